@@ -1,0 +1,1 @@
+"""The usvplan command line."""

@@ -1,0 +1,70 @@
+"""Entry point of the ``usvplan`` command.
+
+Each sub-command lives in its own module with a ``register(subparsers)`` function
+listed in :data:`COMMANDS`; this module only wires them and turns every input
+error into one line on stderr and exit status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+from usvplan import __version__
+
+__all__ = ["COMMANDS", "main"]
+
+# One module per sub-command, in the order of `usvplan --help`.
+COMMANDS: tuple[str, ...] = ("usvplan.cli.reproduce",)
+
+EXIT_USAGE = 2
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with a one-line error message (no usage dump)."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        sys.stderr.write(f"{self.prog}: error: {message}\n")
+        raise SystemExit(EXIT_USAGE)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The full argument parser, with every sub-command of :data:`COMMANDS`."""
+    parser = _Parser(prog="usvplan", description="Path planning for unmanned surface vehicles.")
+    parser.add_argument("--version", action="version", version=f"usvplan {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    for module in COMMANDS:
+        importlib.import_module(module).register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the CLI; return the exit status (0 ok, 2 bad input, 1 no path/failed run)."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help(sys.stderr)
+        return EXIT_USAGE
+    try:
+        status = args.func(args)
+    except ValueError as exc:  # every usvplan input error is a ValueError
+        _fail(str(exc))
+        return EXIT_USAGE
+    except OSError as exc:
+        name = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
+        _fail(f"{name}{exc.strerror or exc}")
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        return 130
+    return int(status or 0)
+
+
+def _fail(message: str) -> None:
+    line = " ".join(message.split()) or "invalid input"
+    sys.stderr.write(f"usvplan: error: {line}\n")
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

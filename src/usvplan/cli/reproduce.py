@@ -1,0 +1,43 @@
+"""``usvplan reproduce [global|dynamic] --out DIR``: the paper's experiments."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+from pathlib import Path
+
+__all__ = ["register"]
+
+# experiment name -> module with run(out: Path, *, quick: bool, progress: bool) -> list[Path]
+EXPERIMENTS = {
+    "global": "usvplan.experiments.paper_global",
+    "dynamic": "usvplan.experiments.paper_dynamic",
+}
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``reproduce`` sub-command."""
+    p = sub.add_parser(
+        "reproduce",
+        help="reproduce the paper's tables and figures",
+        description="Reproduce the paper's experiments: Tables 1, 3, 4 and Figs. 2, 5, 8, 12, "
+        "13 (global), Figs. 14-15 (dynamic). With no experiment named, runs all.",
+    )
+    p.add_argument("experiment", nargs="?", choices=[*EXPERIMENTS, "all"], default="all")
+    p.add_argument("--out", type=Path, default=Path("results"), help="output folder")
+    p.add_argument(
+        "--quick", action="store_true", help="fewer timing repetitions (for smoke tests)"
+    )
+    p.add_argument("--no-progress", action="store_true", help="no progress bars")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the chosen experiments and list the files written."""
+    names = list(EXPERIMENTS) if args.experiment == "all" else [args.experiment]
+    for name in names:
+        module = importlib.import_module(EXPERIMENTS[name])
+        written = module.run(args.out / name, quick=args.quick, progress=not args.no_progress)
+        for path in written:
+            print(path)
+    return 0

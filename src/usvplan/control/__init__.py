@@ -1,0 +1,1 @@
+"""Local control: the Dynamic Window Approach as a sampler plus critics."""

@@ -1,0 +1,252 @@
+"""Parameters declared once: frozen dataclasses whose fields carry unit, range and doc.
+
+Every planner, smoother, vehicle and controller has one parameter class built with
+:func:`param` fields and derived from :class:`Params`. The CLI, the YAML loader
+and the benchmark sweeps all read the same declaration through
+:func:`from_mapping` and :func:`describe`, so a range is written in one place.
+
+Examples
+--------
+>>> from dataclasses import dataclass
+>>> @dataclass(frozen=True)
+... class Demo(Params):
+...     speed: float = param(1.0, unit="m/s", low=0.0, doc="cruise speed")
+...     mode: str = param("a", choices=("a", "b"), doc="mode")
+>>> Demo(speed=2).speed
+2.0
+>>> from_mapping(Demo, {"speed": 3}, where="vehicle").speed
+3.0
+>>> from_mapping(Demo, {"sped": 3}, where="vehicle")
+Traceback (most recent call last):
+...
+usvplan.errors.ParameterError: vehicle.sped: unknown parameter (known: mode, speed)
+>>> Demo(speed=-1.0)
+Traceback (most recent call last):
+...
+usvplan.errors.ParameterError: speed: must be >= 0.0 [m/s], got -1.0
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import types
+import typing
+from collections.abc import Mapping
+from typing import Any
+
+from usvplan.errors import ParameterError
+
+__all__ = ["Params", "describe", "from_mapping", "param", "validate"]
+
+
+def param(
+    default: Any,
+    *,
+    doc: str,
+    unit: str = "",
+    low: float | None = None,
+    high: float | None = None,
+    low_open: bool = False,
+    high_open: bool = False,
+    choices: tuple[Any, ...] | None = None,
+) -> Any:
+    """Declare a parameter field with its unit, range and meaning.
+
+    ``low``/``high`` bound the value (closed unless ``low_open``/``high_open``);
+    ``choices`` lists the allowed values of a string parameter. ``None`` is only
+    accepted where the annotation allows it and is never range-checked.
+    """
+    meta = {
+        "doc": doc,
+        "unit": unit,
+        "low": low,
+        "high": high,
+        "low_open": low_open,
+        "high_open": high_open,
+        "choices": choices,
+    }
+    if isinstance(default, list | dict | set):
+        raise TypeError("mutable defaults are not allowed; use a tuple")
+    return dataclasses.field(default=default, metadata=meta)
+
+
+class Params:
+    """Mixin for frozen parameter dataclasses: validates and coerces on creation."""
+
+    def __post_init__(self) -> None:
+        validate(self)
+        self._check()
+
+    def _check(self) -> None:
+        """Cross-field checks; override and raise :class:`ParameterError`."""
+
+    def to_dict(self) -> dict[str, Any]:
+        """Return the parameters as a plain dict (tuples become lists)."""
+        out: dict[str, Any] = {}
+        for f in dataclasses.fields(self):  # type: ignore[arg-type]
+            value = getattr(self, f.name)
+            out[f.name] = list(value) if isinstance(value, tuple) else value
+        return out
+
+
+def _hints(cls: type) -> dict[str, Any]:
+    return typing.get_type_hints(cls)
+
+
+def _allowed_types(annotation: Any) -> tuple[tuple[type, ...], bool]:
+    """Return (concrete types, allows None) of a field annotation."""
+    origin = typing.get_origin(annotation)
+    if origin in (typing.Union, types.UnionType):
+        members = typing.get_args(annotation)
+        allows_none = type(None) in members
+        concrete: list[type] = []
+        for member in members:
+            if member is not type(None):
+                concrete.extend(_allowed_types(member)[0])
+        return tuple(concrete), allows_none
+    if origin is tuple:
+        return (tuple,), False
+    return (annotation,), False
+
+
+def _coerce(name: str, value: Any, annotation: Any) -> Any:
+    kinds, allows_none = _allowed_types(annotation)
+    if value is None:
+        if allows_none:
+            return None
+        raise ParameterError(f"{name}: must not be null")
+    if bool in kinds:
+        if isinstance(value, bool):
+            return value
+        if kinds == (bool,):
+            raise ParameterError(f"{name}: expected true or false, got {value!r}")
+    if float in kinds and isinstance(value, int | float) and not isinstance(value, bool):
+        value = float(value)
+        if math.isnan(value):
+            raise ParameterError(f"{name}: must be a number, got NaN")
+        return value
+    if int in kinds and isinstance(value, int) and not isinstance(value, bool):
+        return int(value)
+    if int in kinds and isinstance(value, float) and value.is_integer() and float not in kinds:
+        return int(value)
+    if str in kinds and isinstance(value, str):
+        return value
+    if tuple in kinds and isinstance(value, list | tuple):
+        tuple_type = next(a for a in _flatten(annotation) if typing.get_origin(a) is tuple)
+        args = typing.get_args(tuple_type)
+        item = args[0] if args else Any
+        if item is Any:
+            return tuple(value)
+        return tuple(_coerce(f"{name}[{i}]", v, item) for i, v in enumerate(value))
+    expected = " or ".join(k.__name__ for k in kinds) + (" or null" if allows_none else "")
+    raise ParameterError(f"{name}: expected {expected}, got {value!r}")
+
+
+def _flatten(annotation: Any) -> list[Any]:
+    if typing.get_origin(annotation) in (typing.Union, types.UnionType):
+        return [a for a in typing.get_args(annotation)]
+    return [annotation]
+
+
+def validate(obj: Any, where: str = "") -> None:
+    """Coerce and range-check every field of a :class:`Params` instance in place.
+
+    Raises
+    ------
+    ParameterError
+        Naming the field (prefixed by ``where``), the expected range and the value.
+    """
+    hints = _hints(type(obj))
+    prefix = f"{where}." if where else ""
+    for f in dataclasses.fields(obj):
+        name = prefix + f.name
+        value = _coerce(name, getattr(obj, f.name), hints[f.name])
+        object.__setattr__(obj, f.name, value)
+        meta = f.metadata
+        if value is None or not meta:
+            continue
+        choices = meta.get("choices")
+        if choices is not None and value not in choices:
+            allowed = ", ".join(map(str, choices))
+            raise ParameterError(f"{name}: expected one of {allowed}, got {value!r}")
+        unit = f" [{meta['unit']}]" if meta.get("unit") else ""
+        values = value if isinstance(value, tuple) else (value,)
+        for v in values:
+            if not isinstance(v, int | float) or isinstance(v, bool):
+                continue
+            low, high = meta.get("low"), meta.get("high")
+            if low is not None and (v <= low if meta["low_open"] else v < low):
+                op = ">" if meta["low_open"] else ">="
+                raise ParameterError(f"{name}: must be {op} {low}{unit}, got {v!r}")
+            if high is not None and (v >= high if meta["high_open"] else v > high):
+                op = "<" if meta["high_open"] else "<="
+                raise ParameterError(f"{name}: must be {op} {high}{unit}, got {v!r}")
+            if isinstance(v, float) and math.isinf(v) and (low is not None and high is not None):
+                raise ParameterError(f"{name}: must be finite, got {v!r}")
+
+
+def from_mapping(cls: type, mapping: Mapping[str, Any] | None, where: str = "") -> Any:
+    """Build parameter class ``cls`` from a mapping, rejecting unknown keys.
+
+    Parameters
+    ----------
+    cls : type
+        A frozen dataclass derived from :class:`Params`.
+    mapping : Mapping or None
+        Keys are field names; ``None`` gives the defaults.
+    where : str
+        Dotted location used in error messages, e.g. ``"planner"``.
+    """
+    if mapping is None:
+        mapping = {}
+    prefix = f"{where}." if where else ""
+    if not isinstance(mapping, Mapping):
+        raise ParameterError(f"{where or 'parameters'}: expected a mapping, got {mapping!r}")
+    known = {f.name for f in dataclasses.fields(cls)}
+    for key in mapping:
+        if key not in known:
+            names = ", ".join(sorted(known))
+            raise ParameterError(f"{prefix}{key}: unknown parameter (known: {names})")
+    obj = cls.__new__(cls)
+    for f in dataclasses.fields(cls):
+        object.__setattr__(obj, f.name, mapping.get(f.name, f.default))
+    validate(obj, where)
+    obj._check()
+    return obj
+
+
+def describe(cls: type) -> list[dict[str, Any]]:
+    """List the declared parameters of ``cls``: name, default, unit, range, doc.
+
+    Examples
+    --------
+    >>> from dataclasses import dataclass
+    >>> @dataclass(frozen=True)
+    ... class P(Params):
+    ...     w: float = param(1.5, low=1.0, doc="heuristic weight")
+    >>> describe(P)[0]["range"]
+    '[1.0, inf)'
+    """
+    rows = []
+    for f in dataclasses.fields(cls):
+        meta = f.metadata
+        if meta.get("choices"):
+            rng = "{" + ", ".join(map(str, meta["choices"])) + "}"
+        elif meta.get("low") is not None or meta.get("high") is not None:
+            lo = "-inf" if meta.get("low") is None else meta["low"]
+            hi = "inf" if meta.get("high") is None else meta["high"]
+            rng = ("(" if meta.get("low_open") or meta.get("low") is None else "[") + f"{lo}, {hi}"
+            rng += ")" if meta.get("high_open") or meta.get("high") is None else "]"
+        else:
+            rng = ""
+        rows.append(
+            {
+                "name": f.name,
+                "default": f.default,
+                "unit": meta.get("unit", ""),
+                "range": rng,
+                "doc": meta.get("doc", ""),
+            }
+        )
+    return rows

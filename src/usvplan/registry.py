@@ -1,0 +1,74 @@
+"""Explicit registries of named components (planners, smoothers, critics, ...).
+
+A registry maps a name to ``"module:attribute"`` and imports the component only
+when it is asked for, so the table is explicit (one line per component, no
+if/elif chain, no import side effects) and cheap to load. A component class has
+a class attribute ``Params`` (a :class:`~usvplan.params.Params` dataclass) and an
+``__init__(self, params)``.
+
+Examples
+--------
+>>> reg = Registry("thing", {"atomic": "usvplan._atomic:atomic_write"})
+>>> reg.names()
+['atomic']
+>>> reg.get("nope")
+Traceback (most recent call last):
+...
+usvplan.errors.UnknownComponent: unknown thing 'nope' (known: atomic)
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Mapping
+from typing import Any
+
+from usvplan.errors import ParameterError, UnknownComponent
+from usvplan.params import from_mapping
+
+__all__ = ["Registry"]
+
+
+class Registry:
+    """Name -> lazily imported component."""
+
+    def __init__(self, kind: str, entries: Mapping[str, str]) -> None:
+        self.kind = kind
+        self._entries = dict(entries)
+
+    def names(self) -> list[str]:
+        """Registered names, sorted."""
+        return sorted(self._entries)
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._entries
+
+    def get(self, name: str) -> Any:
+        """The component registered as ``name``."""
+        if not isinstance(name, str) or name not in self._entries:
+            known = ", ".join(self.names())
+            raise UnknownComponent(f"unknown {self.kind} {name!r} (known: {known})")
+        module, _, attr = self._entries[name].partition(":")
+        return getattr(importlib.import_module(module), attr)
+
+    def make(
+        self, spec: str | Mapping[str, Any], where: str | None = None, **overrides: Any
+    ) -> Any:
+        """Build a component from a name or a ``{"type": name, **params}`` mapping.
+
+        ``overrides`` replace keys of ``spec``. Unknown or out-of-range parameters
+        raise :class:`~usvplan.errors.ParameterError` naming ``where.key``.
+        """
+        where = where or self.kind
+        if isinstance(spec, str):
+            name, params = spec, {}
+        elif isinstance(spec, Mapping):
+            if "type" not in spec:
+                raise ParameterError(f"{where}.type: missing (one of {', '.join(self.names())})")
+            name = spec["type"]
+            params = {k: v for k, v in spec.items() if k != "type"}
+        else:
+            raise ParameterError(f"{where}: expected a name or a mapping with 'type', got {spec!r}")
+        params.update(overrides)
+        cls = self.get(name)
+        return cls(from_mapping(cls.Params, params, where))

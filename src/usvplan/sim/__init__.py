@@ -1,0 +1,1 @@
+"""Scenarios, moving obstacles and the closed-loop simulator."""

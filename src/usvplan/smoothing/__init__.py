@@ -1,0 +1,1 @@
+"""Path post-processing: node optimisation (prune) and Bezier smoothing."""

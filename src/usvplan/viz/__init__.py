@@ -1,0 +1,1 @@
+"""Plotting. matplotlib is imported inside functions only."""
