@@ -22,6 +22,7 @@ __all__ = [
     "ScenarioError",
     "StartOccupied",
     "StartOutOfBounds",
+    "TrafficFormatError",
     "UnknownComponent",
     "UsvplanError",
 ]
@@ -110,3 +111,7 @@ class UnknownComponent(ParameterError):
 
 class ScenarioError(UsvplanError):
     """A scenario file or dict is invalid; the message names the field."""
+
+
+class TrafficFormatError(UsvplanError):
+    """A vessel-traffic (AIS) file is malformed; the message names the file and line."""

@@ -17,7 +17,10 @@ from usvplan import __version__
 __all__ = ["COMMANDS", "main"]
 
 # One module per sub-command, in the order of `usvplan --help`.
-COMMANDS: tuple[str, ...] = ("usvplan.cli.reproduce",)
+COMMANDS: tuple[str, ...] = (
+    "usvplan.cli.traffic",
+    "usvplan.cli.reproduce",
+)
 
 EXIT_USAGE = 2
 

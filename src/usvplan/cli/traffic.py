@@ -1,0 +1,70 @@
+"""``usvplan traffic AIS.csv --origin LAT,LON --out OBSTACLES.yaml``: AIS -> moving obstacles."""
+
+from __future__ import annotations
+
+import argparse
+from datetime import UTC, datetime
+from pathlib import Path
+
+__all__ = ["register"]
+
+
+def _pair(text: str) -> tuple[float, float]:
+    try:
+        a, b = (float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected two numbers 'A,B', got {text!r}") from None
+    return a, b
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``traffic`` sub-command."""
+    p = sub.add_parser(
+        "traffic",
+        help="convert AIS vessel reports into scenario moving obstacles",
+        description="Read a MarineCadastre AIS CSV, project it on a local frame at --origin and "
+        "write a YAML file with `frame` and `obstacles` (trajectory obstacles, times in s from "
+        "--start, positions in m east/north of the origin) to paste into a scenario.",
+    )
+    p.add_argument("ais", type=Path, help="MarineCadastre CSV file")
+    p.add_argument("--origin", type=_pair, required=True, metavar="LAT,LON",
+                   help="geodetic reference [deg] of the scenario's world (0, 0)")  # fmt: skip
+    p.add_argument("--out", type=Path, required=True, help="YAML file to write")
+    p.add_argument("--min-speed", type=float, default=0.0, metavar="KN",
+                   help="leave out vessels never faster than this [kn] (moored ones)")  # fmt: skip
+    p.add_argument("--start", default=None, metavar="ISO",
+                   help="UTC time that becomes t = 0 (default: the first report)")  # fmt: skip
+    p.add_argument("--margin", type=float, default=0.0, help="added to every radius [m]")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Convert and write the obstacle list; print a one-line summary."""
+    import yaml
+
+    from usvplan._atomic import atomic_write_text
+    from usvplan.errors import TrafficFormatError
+    from usvplan.traffic.ais import KNOT, LocalFrame, read_marinecadastre, tracks_to_obstacles
+
+    t0 = None
+    if args.start is not None:
+        try:
+            stamp = datetime.fromisoformat(args.start)
+        except ValueError:
+            raise TrafficFormatError(f"--start is not an ISO 8601 time: {args.start!r}") from None
+        t0 = (stamp if stamp.tzinfo else stamp.replace(tzinfo=UTC)).timestamp()
+    if args.min_speed < 0 or args.margin < 0:
+        raise TrafficFormatError("--min-speed and --margin must be >= 0")
+    frame = LocalFrame(*args.origin)
+    tracks = read_marinecadastre(args.ais)
+    obstacles = tracks_to_obstacles(
+        tracks, frame, t0=t0, min_speed=args.min_speed * KNOT, margin=args.margin
+    )
+    doc = {
+        "frame": {"lat0": frame.lat0, "lon0": frame.lon0, "projection": "local tangent plane"},
+        "source": str(args.ais),
+        "obstacles": obstacles,
+    }
+    atomic_write_text(args.out, yaml.safe_dump(doc, sort_keys=False, default_flow_style=None))
+    print(f"{len(obstacles)} of {len(tracks)} vessels written to {args.out}")
+    return 0

@@ -1,0 +1,5 @@
+"""Real vessel traffic (AIS) as moving obstacles."""
+
+from usvplan.traffic.ais import LocalFrame, VesselTrack, read_marinecadastre, tracks_to_obstacles
+
+__all__ = ["LocalFrame", "VesselTrack", "read_marinecadastre", "tracks_to_obstacles"]

@@ -1,0 +1,249 @@
+"""AIS vessel reports -> tracks in a local metric frame -> moving-obstacle specs.
+
+Reads the MarineCadastre / US Coast Guard CSV layout (``MMSI, BaseDateTime, LAT,
+LON, SOG, COG, Heading, VesselName, ..., Length, Width, ...``). Speeds are
+converted from knots to m/s and courses from the marine convention (clockwise from
+north, degrees) to the library's heading ``psi`` (counter-clockwise from east,
+radians): ``psi = pi/2 - COG`` (SPEC section 7). The "not available" sentinels
+(SOG 102.3, COG >= 360, Heading 511) become NaN.
+
+Positions are projected on a local tangent plane at a reference latitude and
+longitude with the WGS-84 meridional and prime-vertical radii of curvature
+(equirectangular about the reference). Over a harbour (tens of km) the error is
+well below an AIS position's own accuracy (~10 m).
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import math
+import os
+from collections.abc import Iterable, Sequence
+from datetime import UTC, datetime
+
+import numpy as np
+
+from usvplan.errors import TrafficFormatError
+
+__all__ = ["KNOT", "LocalFrame", "VesselTrack", "read_marinecadastre", "tracks_to_obstacles"]
+
+KNOT = 1852.0 / 3600.0
+"""One knot [m/s]."""
+
+_WGS84_A = 6378137.0  # semi-major axis [m]
+_WGS84_E2 = 6.69437999014e-3  # first eccentricity squared
+_REQUIRED = ("MMSI", "BaseDateTime", "LAT", "LON", "SOG", "COG")
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class VesselTrack:
+    """One vessel's reports, sorted by time, duplicates removed.
+
+    Attributes
+    ----------
+    mmsi : int
+    name : str
+    length, width : float
+        Hull dimensions [m]; NaN when not reported.
+    time : numpy.ndarray
+        UTC POSIX time of each report [s].
+    lat, lon : numpy.ndarray
+        Position [deg].
+    speed : numpy.ndarray
+        Speed over ground [m/s] (NaN where not available).
+    course : numpy.ndarray
+        Course over ground as a heading ``psi`` [rad], CCW from east (NaN where n/a).
+    """
+
+    mmsi: int
+    name: str
+    length: float
+    width: float
+    time: np.ndarray
+    lat: np.ndarray
+    lon: np.ndarray
+    speed: np.ndarray
+    course: np.ndarray
+
+    @property
+    def max_speed(self) -> float:
+        """Largest reported speed over ground [m/s] (0 if none is available)."""
+        finite = self.speed[np.isfinite(self.speed)]
+        return float(finite.max()) if len(finite) else 0.0
+
+
+@dataclasses.dataclass(frozen=True)
+class LocalFrame:
+    """Local east-north frame [m] tangent at ``(lat0, lon0)`` [deg].
+
+    Examples
+    --------
+    >>> f = LocalFrame(40.0, -74.0)
+    >>> x, y = f.to_local(np.array([40.0, 40.01]), np.array([-74.0, -73.99]))
+    >>> np.round(x, 1).tolist(), np.round(y, 1).tolist()
+    ([0.0, 853.9], [0.0, 1110.3])
+    >>> lat, lon = f.to_geodetic(x, y)
+    >>> np.allclose(lat, [40.0, 40.01]) and np.allclose(lon, [-74.0, -73.99])
+    True
+    """
+
+    lat0: float
+    lon0: float
+
+    def __post_init__(self) -> None:
+        if not (-89.0 <= self.lat0 <= 89.0) or not (-180.0 <= self.lon0 <= 180.0):
+            raise TrafficFormatError(f"reference ({self.lat0}, {self.lon0}) is not a valid lat/lon")
+
+    @property
+    def _radii(self) -> tuple[float, float]:
+        s = math.sin(math.radians(self.lat0))
+        w = 1.0 - _WGS84_E2 * s * s
+        meridional = _WGS84_A * (1.0 - _WGS84_E2) / w**1.5
+        prime_vertical = _WGS84_A / math.sqrt(w)
+        return meridional, prime_vertical * math.cos(math.radians(self.lat0))
+
+    def to_local(self, lat: np.ndarray, lon: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """East and north offsets [m] of geodetic positions [deg]."""
+        m, p = self._radii
+        dlon = (np.asarray(lon, float) - self.lon0 + 180.0) % 360.0 - 180.0
+        return np.radians(dlon) * p, np.radians(np.asarray(lat, float) - self.lat0) * m
+
+    def to_geodetic(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Inverse of :meth:`to_local`: latitude and longitude [deg]."""
+        m, p = self._radii
+        return self.lat0 + np.degrees(np.asarray(y, float) / m), self.lon0 + np.degrees(
+            np.asarray(x, float) / p
+        )
+
+
+def _number(text: str, path: object, line: int, column: str) -> float:
+    try:
+        value = float(text) if text.strip() != "" else math.nan
+    except ValueError:
+        raise TrafficFormatError(f"{path}:{line}: {column} is not a number: {text!r}") from None
+    return value
+
+
+def _utc_seconds(text: str, path: object, line: int) -> float:
+    try:
+        stamp = datetime.fromisoformat(text.strip())
+    except ValueError:
+        raise TrafficFormatError(f"{path}:{line}: BaseDateTime is not ISO 8601: {text!r}") from None
+    if stamp.tzinfo is None:
+        stamp = stamp.replace(tzinfo=UTC)  # MarineCadastre times are UTC
+    return stamp.timestamp()
+
+
+def read_marinecadastre(path: str | os.PathLike[str]) -> list[VesselTrack]:
+    """Read a MarineCadastre AIS CSV into one :class:`VesselTrack` per MMSI.
+
+    Tracks are ordered by MMSI; within a track, reports by time, and a report
+    repeating an earlier timestamp is dropped (the first one is kept).
+
+    Raises
+    ------
+    TrafficFormatError
+        Missing columns, unparsable numbers or times, positions out of range; the
+        message names the file and the line.
+    """
+    rows: dict[int, list[tuple[float, ...]]] = {}
+    names: dict[int, tuple[str, float, float]] = {}
+    with open(path, newline="", encoding="utf-8") as handle:
+        reader = csv.DictReader(handle)
+        missing = [c for c in _REQUIRED if c not in (reader.fieldnames or [])]
+        if missing:
+            raise TrafficFormatError(f"{path}:1: missing column(s) {', '.join(missing)}")
+        for line, row in enumerate(reader, start=2):
+            if None in row.values() or None in row:
+                raise TrafficFormatError(f"{path}:{line}: wrong number of fields")
+            try:
+                mmsi = int(row["MMSI"])
+            except ValueError:
+                raise TrafficFormatError(f"{path}:{line}: MMSI is not an integer") from None
+            t = _utc_seconds(row["BaseDateTime"], path, line)
+            lat = _number(row["LAT"], path, line, "LAT")
+            lon = _number(row["LON"], path, line, "LON")
+            if not (-90.0 <= lat <= 90.0 and -180.0 <= lon <= 180.0):
+                raise TrafficFormatError(f"{path}:{line}: position ({lat}, {lon}) out of range")
+            sog = _number(row["SOG"], path, line, "SOG")
+            cog = _number(row["COG"], path, line, "COG")
+            speed = math.nan if not (0.0 <= sog < 102.2) else sog * KNOT
+            course = math.nan if not (0.0 <= cog < 360.0) else math.pi / 2 - math.radians(cog)
+            rows.setdefault(mmsi, []).append((t, lat, lon, speed, course))
+            if mmsi not in names:
+                length = _number(row.get("Length", ""), path, line, "Length")
+                width = _number(row.get("Width", ""), path, line, "Width")
+                names[mmsi] = ((row.get("VesselName") or "").strip(), length, width)
+    tracks = []
+    for mmsi in sorted(rows):
+        data = np.array(sorted(rows[mmsi], key=lambda r: r[0]))
+        keep = np.r_[True, np.diff(data[:, 0]) > 0]
+        data = data[keep]
+        name, length, width = names[mmsi]
+        course = np.arctan2(np.sin(data[:, 4]), np.cos(data[:, 4]))  # wrap to (-pi, pi]
+        tracks.append(
+            VesselTrack(mmsi, name, length, width, data[:, 0], data[:, 1], data[:, 2],
+                        data[:, 3], course)
+        )  # fmt: skip
+    return tracks
+
+
+def tracks_to_obstacles(
+    tracks: Iterable[VesselTrack],
+    frame: LocalFrame,
+    *,
+    t0: float | None = None,
+    min_speed: float = 0.0,
+    default_radius: float = 10.0,
+    margin: float = 0.0,
+    bounds: Sequence[float] | None = None,
+) -> list[dict]:
+    """Turn tracks into scenario obstacle specs ``{"radius", "trajectory": [[t, x, y], ...]}``.
+
+    Parameters
+    ----------
+    tracks : iterable of VesselTrack
+    frame : LocalFrame
+        Projection to the scenario's world frame [m].
+    t0 : float, optional
+        UTC POSIX time [s] that becomes scenario time 0; default the earliest report.
+    min_speed : float
+        Tracks whose largest speed over ground is below this [m/s] are left out
+        (moored vessels); 0 keeps every vessel.
+    default_radius : float
+        Radius [m] of a vessel whose length and width are not reported.
+    margin : float
+        Added to every radius [m].
+    bounds : (xmin, ymin, xmax, ymax), optional
+        Keep only tracks with at least one report inside this box [m].
+
+    Returns
+    -------
+    list of dict
+        Radius = half the larger hull dimension (a circle covering the hull when
+        the position is its centre) plus ``margin``. A vessel reported once
+        stays put: its trajectory repeats the one sample 1 s later.
+    """
+    tracks = list(tracks)
+    if not tracks:
+        return []
+    if t0 is None:
+        t0 = min(float(tr.time[0]) for tr in tracks)
+    out = []
+    for tr in tracks:
+        if tr.max_speed < min_speed:
+            continue
+        x, y = frame.to_local(tr.lat, tr.lon)
+        if bounds is not None:
+            xmin, ymin, xmax, ymax = bounds
+            if not np.any((x >= xmin) & (x <= xmax) & (y >= ymin) & (y <= ymax)):
+                continue
+        size = np.nanmax([tr.length, tr.width]) if np.isfinite([tr.length, tr.width]).any() else 0
+        radius = (0.5 * float(size) if size > 0 else default_radius) + margin
+        t = tr.time - t0
+        samples = np.c_[t, x, y]
+        if len(samples) == 1:
+            samples = np.vstack([samples, samples + np.array([1.0, 0.0, 0.0])])
+        out.append({"radius": round(radius, 3), "trajectory": np.round(samples, 3).tolist()})
+    return out
