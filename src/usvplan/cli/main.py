@@ -18,7 +18,12 @@ __all__ = ["COMMANDS", "main"]
 
 # One module per sub-command, in the order of `usvplan --help`.
 COMMANDS: tuple[str, ...] = (
+    "usvplan.cli.info",
+    "usvplan.cli.convert",
+    "usvplan.cli.plan",
+    "usvplan.cli.bench",
     "usvplan.cli.traffic",
+    "usvplan.cli.simulate",
     "usvplan.cli.reproduce",
 )
 
@@ -52,6 +57,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_USAGE
     try:
         status = args.func(args)
+    except BrokenPipeError:
+        # The reader went away (`usvplan info MAP | head`): not an error of ours.
+        _silence_stdout()
+        return 0
     except ValueError as exc:  # every usvplan input error is a ValueError
         _fail(str(exc))
         return EXIT_USAGE
@@ -62,6 +71,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         return 130
     return int(status or 0)
+
+
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null so the interpreter's final flush cannot fail again."""
+    import os
+
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, sys.stdout.fileno())
 
 
 def _fail(message: str) -> None:

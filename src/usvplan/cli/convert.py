@@ -1,0 +1,42 @@
+"""``usvplan convert MAP OUT``: convert a map between formats (chosen by extension)."""
+
+from __future__ import annotations
+
+import argparse
+
+from usvplan.cli.info import add_load_options, load_options
+
+__all__ = ["register", "run"]
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``convert`` sub-command."""
+    p = sub.add_parser(
+        "convert",
+        help="convert a map between formats",
+        description="Read MAP and write it as OUT; both formats follow from the extensions "
+        "(.map Moving AI, .yaml ROS map_server + .pgm, .png/.pgm image, .txt text grid, "
+        ".npy). The output is written atomically.",
+    )
+    p.add_argument("map", help="input map file")
+    p.add_argument("out", help="output file (.map, .yaml, .png, .pgm, .txt, .npy)")
+    add_load_options(p)
+    p.add_argument("--to", dest="out_format", help="output format, instead of the extension")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Load ``args.map`` and save it as ``args.out``; print what was written."""
+    from usvplan.maps.io import detect_format, load_map, save_map
+
+    out_format = detect_format(args.out, args.out_format)
+    grid = load_map(args.map, **load_options(args))
+    save_map(grid, args.out, format=out_format.name)
+    note = ""
+    if not out_format.stores_geometry and (grid.resolution != 1.0 or grid.origin != (0.0, 0.0)):
+        note = (
+            f"; resolution {grid.resolution:g} m and origin ({grid.origin[0]:g}, "
+            f"{grid.origin[1]:g}) m are not stored in this format"
+        )
+    print(f"wrote {args.out} ({out_format.name}, {grid.width} x {grid.height} cells){note}")
+    return 0
