@@ -11,7 +11,8 @@ from hypothesis import strategies as st
 
 from usvplan.cli.main import main
 from usvplan.errors import TrafficFormatError
-from usvplan.traffic.ais import KNOT, LocalFrame, read_marinecadastre, tracks_to_obstacles
+from usvplan.geo import LocalFrame
+from usvplan.traffic.ais import KNOT, read_marinecadastre, tracks_to_obstacles
 
 HEADER = "MMSI,BaseDateTime,LAT,LON,SOG,COG,Heading,VesselName,Length,Width\n"
 

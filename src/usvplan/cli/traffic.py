@@ -44,7 +44,8 @@ def run(args: argparse.Namespace) -> int:
 
     from usvplan._atomic import atomic_write_text
     from usvplan.errors import TrafficFormatError
-    from usvplan.traffic.ais import KNOT, LocalFrame, read_marinecadastre, tracks_to_obstacles
+    from usvplan.geo import LocalFrame
+    from usvplan.traffic.ais import KNOT, read_marinecadastre, tracks_to_obstacles
 
     t0 = None
     if args.start is not None:

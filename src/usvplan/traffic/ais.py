@@ -7,10 +7,8 @@ north, degrees) to the library's heading ``psi`` (counter-clockwise from east,
 radians): ``psi = pi/2 - COG`` (SPEC section 7). The "not available" sentinels
 (SOG 102.3, COG >= 360, Heading 511) become NaN.
 
-Positions are projected on a local tangent plane at a reference latitude and
-longitude with the WGS-84 meridional and prime-vertical radii of curvature
-(equirectangular about the reference). Over a harbour (tens of km) the error is
-well below an AIS position's own accuracy (~10 m).
+Positions are projected to the scenario's world frame with
+:class:`usvplan.geo.LocalFrame`.
 """
 
 from __future__ import annotations
@@ -25,14 +23,13 @@ from datetime import UTC, datetime
 import numpy as np
 
 from usvplan.errors import TrafficFormatError
+from usvplan.geo import LocalFrame
 
-__all__ = ["KNOT", "LocalFrame", "VesselTrack", "read_marinecadastre", "tracks_to_obstacles"]
+__all__ = ["KNOT", "VesselTrack", "read_marinecadastre", "tracks_to_obstacles"]
 
 KNOT = 1852.0 / 3600.0
 """One knot [m/s]."""
 
-_WGS84_A = 6378137.0  # semi-major axis [m]
-_WGS84_E2 = 6.69437999014e-3  # first eccentricity squared
 _REQUIRED = ("MMSI", "BaseDateTime", "LAT", "LON", "SOG", "COG")
 
 
@@ -71,50 +68,6 @@ class VesselTrack:
         """Largest reported speed over ground [m/s] (0 if none is available)."""
         finite = self.speed[np.isfinite(self.speed)]
         return float(finite.max()) if len(finite) else 0.0
-
-
-@dataclasses.dataclass(frozen=True)
-class LocalFrame:
-    """Local east-north frame [m] tangent at ``(lat0, lon0)`` [deg].
-
-    Examples
-    --------
-    >>> f = LocalFrame(40.0, -74.0)
-    >>> x, y = f.to_local(np.array([40.0, 40.01]), np.array([-74.0, -73.99]))
-    >>> np.round(x, 1).tolist(), np.round(y, 1).tolist()
-    ([0.0, 853.9], [0.0, 1110.3])
-    >>> lat, lon = f.to_geodetic(x, y)
-    >>> np.allclose(lat, [40.0, 40.01]) and np.allclose(lon, [-74.0, -73.99])
-    True
-    """
-
-    lat0: float
-    lon0: float
-
-    def __post_init__(self) -> None:
-        if not (-89.0 <= self.lat0 <= 89.0) or not (-180.0 <= self.lon0 <= 180.0):
-            raise TrafficFormatError(f"reference ({self.lat0}, {self.lon0}) is not a valid lat/lon")
-
-    @property
-    def _radii(self) -> tuple[float, float]:
-        s = math.sin(math.radians(self.lat0))
-        w = 1.0 - _WGS84_E2 * s * s
-        meridional = _WGS84_A * (1.0 - _WGS84_E2) / w**1.5
-        prime_vertical = _WGS84_A / math.sqrt(w)
-        return meridional, prime_vertical * math.cos(math.radians(self.lat0))
-
-    def to_local(self, lat: np.ndarray, lon: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """East and north offsets [m] of geodetic positions [deg]."""
-        m, p = self._radii
-        dlon = (np.asarray(lon, float) - self.lon0 + 180.0) % 360.0 - 180.0
-        return np.radians(dlon) * p, np.radians(np.asarray(lat, float) - self.lat0) * m
-
-    def to_geodetic(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Inverse of :meth:`to_local`: latitude and longitude [deg]."""
-        m, p = self._radii
-        return self.lat0 + np.degrees(np.asarray(y, float) / m), self.lon0 + np.degrees(
-            np.asarray(x, float) / p
-        )
 
 
 def _number(text: str, path: object, line: int, column: str) -> float:
