@@ -22,6 +22,7 @@ COMMANDS: tuple[str, ...] = (
     "usvplan.cli.convert",
     "usvplan.cli.plan",
     "usvplan.cli.bench",
+    "usvplan.cli.coast",
     "usvplan.cli.traffic",
     "usvplan.cli.simulate",
     "usvplan.cli.reproduce",

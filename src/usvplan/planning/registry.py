@@ -14,5 +14,15 @@ PLANNERS = Registry(
     "planner",
     {
         # name: "module:Class" — kept sorted
+        "astar": "usvplan.planning.astar:AStar",
+        "dijkstra": "usvplan.planning.astar:Dijkstra",
+        "hybrid": "usvplan.planning.hybrid:Hybrid",
+        "improved_astar": "usvplan.planning.astar:ImprovedAStar",
+        "improved_astar+prune": "usvplan.planning.hybrid:ImprovedAStarPrune",
+        "improved_astar+prune+bezier_paper": "usvplan.planning.hybrid:HybridPaper",
+        "jps": "usvplan.planning.jps:JPS",
+        "rrt": "usvplan.planning.rrt:RRT",
+        "theta_star": "usvplan.planning.theta_star:ThetaStar",
+        "weighted_astar": "usvplan.planning.astar:WeightedAStar",
     },
 )

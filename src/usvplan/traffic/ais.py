@@ -174,9 +174,10 @@ def tracks_to_obstacles(
     Returns
     -------
     list of dict
-        Radius = half the larger hull dimension (a circle covering the hull when
-        the position is its centre) plus ``margin``. A vessel reported once
-        stays put: its trajectory repeats the one sample 1 s later.
+        ``name`` = MMSI and vessel name; radius = half the larger hull dimension
+        (a circle covering the hull when the position is its centre) plus
+        ``margin``. A vessel reported once stays put: its trajectory repeats the
+        one sample 1 s later.
     """
     tracks = list(tracks)
     if not tracks:
@@ -198,5 +199,8 @@ def tracks_to_obstacles(
         samples = np.c_[t, x, y]
         if len(samples) == 1:
             samples = np.vstack([samples, samples + np.array([1.0, 0.0, 0.0])])
-        out.append({"radius": round(radius, 3), "trajectory": np.round(samples, 3).tolist()})
+        label = f"MMSI {tr.mmsi} {tr.name}".strip()
+        out.append(
+            {"name": label, "radius": round(radius, 3), "trajectory": np.round(samples, 3).tolist()}
+        )
     return out

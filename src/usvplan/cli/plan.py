@@ -1,0 +1,133 @@
+"""``usvplan plan MAP --start X,Y --goal X,Y --planner NAME``: one planning query.
+
+``--start``/``--goal`` are cells ``(x, y)`` in usvplan's convention (0-based,
+y up: row 0 is the bottom of the map, SPEC section 1). Planner parameters given
+as options (``--heuristic``, ``--weight``, ``--corner``, ``--seed``) or as
+``--param KEY=VALUE`` go to the planner's parameter class; one the planner does
+not have is an error naming it. A warm-up query (start to start) runs first, so
+``planning_time_s`` measures the search, not the loading of the compiled
+kernels. Exit status: 0 path found, 1 no path or budget spent (said on stderr),
+2 bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import Any
+
+__all__ = ["cell_arg", "param_arg", "register", "run"]
+
+
+def cell_arg(text: str) -> tuple[int, int]:
+    """Parse ``X,Y`` (two integers) into a cell."""
+    parts = text.split(",")
+    try:
+        x, y = (int(p) for p in parts)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected X,Y (two integers), got {text!r}") from None
+    return x, y
+
+
+def param_arg(text: str) -> tuple[str, Any]:
+    """Parse ``KEY=VALUE``; the value is read as YAML (numbers, true/false, strings)."""
+    import yaml
+
+    key, sep, value = text.partition("=")
+    if not sep or not key.strip():
+        raise argparse.ArgumentTypeError(f"expected KEY=VALUE, got {text!r}")
+    try:
+        parsed = yaml.safe_load(value) if value.strip() else ""
+    except yaml.YAMLError:
+        parsed = value
+    return key.strip(), parsed
+
+
+def add_planner_options(p: argparse.ArgumentParser) -> None:
+    """Options shared by ``plan`` and ``bench`` that set planner parameters."""
+    p.add_argument("--planner", default="astar", help="registered planner name (default astar)")
+    p.add_argument(
+        "--heuristic", choices=("octile", "euclidean", "chebyshev", "manhattan"), help="A* family"
+    )
+    p.add_argument("--weight", type=float, help="heuristic weight (weighted_astar)")
+    p.add_argument("--corner", choices=("no-cut", "cut"), help="corner rule of grid planners")
+    p.add_argument("--seed", type=int, help="random seed (rrt)")
+    p.add_argument(
+        "--param",
+        type=param_arg,
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="any other planner parameter, e.g. --param step_size=3 (repeatable)",
+    )
+
+
+def planner_params(args: argparse.Namespace) -> dict[str, Any]:
+    """The planner parameters given on the command line."""
+    params = {
+        name: getattr(args, name)
+        for name in ("heuristic", "weight", "corner", "seed")
+        if getattr(args, name) is not None
+    }
+    params.update(dict(args.param))
+    return params
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``plan`` sub-command."""
+    p = sub.add_parser(
+        "plan",
+        help="plan a path between two cells of a map",
+        description="Plan a path from --start to --goal (cells X,Y; 0-based, y up: row 0 is "
+        "the bottom row of the map) with a registered planner. Exit 0 found, 1 no path or "
+        "budget spent, 2 bad input.",
+    )
+    p.add_argument("map", help="map file (any format usvplan reads)")
+    p.add_argument("--start", type=cell_arg, required=True, metavar="X,Y", help="start cell")
+    p.add_argument("--goal", type=cell_arg, required=True, metavar="X,Y", help="goal cell")
+    add_planner_options(p)
+    p.add_argument("--max-expansions", type=int, metavar="N", help="expansion/iteration budget")
+    p.add_argument("--max-seconds", type=float, metavar="S", help="wall-time budget [s]")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--plot", metavar="OUT.png", help="write a figure of the result")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Load the map, plan, print the result; return the exit status."""
+    from usvplan.maps.io import load_map
+    from usvplan.planning.base import Budget
+    from usvplan.planning.registry import PLANNERS
+
+    grid = load_map(args.map)
+    planner = PLANNERS.make(args.planner, **planner_params(args))
+    budget = Budget(max_expansions=args.max_expansions, max_seconds=args.max_seconds)
+    # warm-up: loads the compiled kernels, so planning_time_s measures the search only
+    planner.plan(grid, args.start, args.start)
+    result = planner.plan(grid, args.start, args.goal, budget=budget)
+    if args.plot:
+        from usvplan.viz.plan_plot import plot_plan
+
+        plot_plan(grid, result, args.plot, start=args.start, goal=args.goal)
+    if args.json:
+        print(json.dumps(result.to_dict()))
+    else:
+        print(_summary(result, args))
+    if result.found:
+        return 0
+    reason = result.info.get("reason", "")
+    what = "no path" if result.status.value == "no_path" else "budget spent"
+    sys.stderr.write(f"usvplan: {what}" + (f": {reason}" if reason else "") + "\n")
+    return 1
+
+
+def _summary(result: Any, args: argparse.Namespace) -> str:
+    head = f"{result.planner}: {result.status.value}"
+    if result.found:
+        nodes = len(result.path)
+        head += (
+            f", length {result.length:.6g} m, {result.turning_points} turning points, {nodes} nodes"
+        )
+    head += f", {result.expansions} expansions, {1e3 * result.planning_time_s:.3g} ms"
+    return f"{head}\n  start {args.start} -> goal {args.goal} (cells, y up)"

@@ -1,0 +1,47 @@
+"""``usvplan simulate SCENARIO --out DIR [--animate] [--seed N]``: one closed-loop run."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+__all__ = ["register", "run"]
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``simulate`` sub-command."""
+    p = sub.add_parser(
+        "simulate",
+        help="simulate a scenario (global plan + DWA + USV model)",
+        description="Run a scenario YAML in closed loop and write trace.csv, summary.json, "
+        "fig14.png (map and tracks), fig15.png (attitude, velocities, distance to the moving "
+        "obstacle) and, with --animate, run.gif. Exit status 0 when the goal is reached, "
+        "1 otherwise (collision, timeout, stuck, no path), 2 on bad input.",
+    )
+    p.add_argument("scenario", type=Path, help="scenario YAML file")
+    p.add_argument("--out", type=Path, required=True, help="output folder")
+    p.add_argument("--animate", action="store_true", help="also write run.gif")
+    p.add_argument("--seed", type=int, default=None, help="override the scenario's seed")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Simulate, write the files, print a one-line result and the file list."""
+    from usvplan.sim.api import simulate
+    from usvplan.sim.report import write_outputs
+
+    if args.seed is not None and args.seed < 0:
+        raise ValueError(f"--seed: must be >= 0, got {args.seed}")
+    result = simulate(args.scenario, seed=args.seed)
+    written = write_outputs(result, args.out, animate=args.animate)
+    s = result.summary()
+    moving = s["min_dist_moving_m"]
+    print(
+        f"{s['outcome']}: t = {s['time_s']:.1f} s, driven {s['driven_length_m']:.2f} m, "
+        f"min gap static {s['min_dist_static_m']:.3f} m"
+        + (f", moving {moving:.3f} m" if moving is not None else "")
+        + f", {s['replans']} replans, wall {s['wall_time_s']:.2f} s"
+    )
+    for path in written:
+        print(path)
+    return 0 if result.reached else 1

@@ -1,0 +1,235 @@
+"""DWA critics (paper Eq. 22): independent scorers with ``prepare / score / weight``.
+
+Each critic returns a raw score per sample, *higher is better* and ``>= 0``; the
+controller keeps the feasible samples, divides every critic's scores by their sum
+over the feasible samples (the usual normalisation of Eq. 22, which keeps ratios
+and makes the weights scale-free) and adds them with the critics' weights:
+``f = alpha*heading + beta*clearance + gamma*velocity + delta*time`` plus our
+``progress`` and ``smoothness`` terms.
+
+* ``heading`` — alignment of the trajectory's final heading with the bearing from
+  its end point to the look-ahead point on the global path: ``1 - |err| / pi``.
+* ``clearance`` — the smallest gap between the hull disc and any obstacle (map and
+  triggered moving obstacles) along the trajectory, capped at ``cap`` [m].
+* ``velocity`` — ``v / v_max``.
+* ``time`` — predicted time until the trajectory comes within the caution distance (the
+  safety distance plus ``caution_margin``) of a triggered moving obstacle, capped at the
+  horizon, divided by the horizon (static obstacles are left to ``clearance``).
+* ``progress`` — how much closer the end point is to the look-ahead point than the
+  start, shifted to ``[0, 1]`` (DWB's path/goal-distance critics in one).
+* ``smoothness`` — closeness of the yaw rate to the present one (against chatter).
+
+Examples
+--------
+>>> import numpy as np
+>>> ctx = CriticContext(
+...     x=0.0, y=0.0, psi=0.0, target=np.array([1.0, 0.0]), v_max=1.0, horizon=2.0,
+...     robot_radius=0.1, reach=2.0)
+>>> r = Rollouts(vs=np.array([1.0, 0.5]), ws=np.zeros(2),
+...     end_pose=np.array([[2.0, 0.0, 0.0], [1.0, 1.0, -np.pi / 2]]),
+...     gap=np.array([0.3, 2.0]), ttc=np.array([2.0, 1.0]))
+>>> HeadingCritic(HeadingCritic.Params()).score(ctx, r).tolist()
+[0.0, 1.0]
+>>> VelocityCritic(VelocityCritic.Params()).score(ctx, r).tolist()
+[1.0, 0.5]
+>>> ClearanceCritic(ClearanceCritic.Params(cap=1.0)).score(ctx, r).tolist()
+[0.3, 1.0]
+>>> TimeCritic(TimeCritic.Params()).score(ctx, r).tolist()
+[1.0, 0.5]
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import ClassVar
+
+import numba
+import numpy as np
+
+from usvplan.params import Params, param
+from usvplan.registry import Registry
+
+__all__ = [
+    "CRITICS",
+    "ClearanceCritic",
+    "CriticContext",
+    "HeadingCritic",
+    "ProgressCritic",
+    "Rollouts",
+    "SmoothnessCritic",
+    "TimeCritic",
+    "VelocityCritic",
+]
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class CriticContext:
+    """What every critic may read besides the rollouts (SI units)."""
+
+    x: float
+    y: float
+    psi: float
+    target: np.ndarray  # look-ahead point on the global path [m]
+    v_max: float
+    horizon: float  # [s]
+    robot_radius: float
+    reach: float  # farthest a sample can travel over the horizon [m]
+    r: float = 0.0  # present yaw rate [rad/s]
+    omega_max: float = 0.0  # [rad/s]
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Rollouts:
+    """Per-sample results of the rollout (arrays of length n)."""
+
+    vs: np.ndarray  # commanded speed [m/s]
+    ws: np.ndarray  # commanded yaw rate [rad/s]
+    end_pose: np.ndarray  # (n, 3) x, y [m], psi [rad] at the end of the horizon
+    gap: np.ndarray  # min gap hull-obstacle along the trajectory [m]
+    ttc: np.ndarray  # predicted time to the caution distance, capped at horizon [s]
+
+
+class Critic:
+    """Base class: ``prepare`` once per control step, then ``score`` the samples."""
+
+    name: ClassVar[str] = ""
+
+    @dataclasses.dataclass(frozen=True)
+    class Params(Params):
+        weight: float = param(1.0, low=0.0, doc="weight in Eq. 22")
+
+    def __init__(self, params: Params) -> None:
+        self.params = params
+
+    @property
+    def weight(self) -> float:
+        """Weight of the normalised score."""
+        return self.params.weight
+
+    def prepare(self, ctx: CriticContext) -> None:
+        """Hook called once per control step before :meth:`score` (default: nothing)."""
+
+    def score(self, ctx: CriticContext, r: Rollouts) -> np.ndarray:
+        """Raw score per sample, ``>= 0``, higher is better."""
+        raise NotImplementedError
+
+
+class HeadingCritic(Critic):
+    """Alignment of the final heading with the bearing to the look-ahead point."""
+
+    name = "heading"
+
+    def score(self, ctx: CriticContext, r: Rollouts) -> np.ndarray:
+        return _heading(r.end_pose, float(ctx.target[0]), float(ctx.target[1]))
+
+
+class ClearanceCritic(Critic):
+    """Smallest hull-obstacle gap along the trajectory, capped."""
+
+    name = "clearance"
+
+    @dataclasses.dataclass(frozen=True)
+    class Params(Params):
+        weight: float = param(1.0, low=0.0, doc="weight in Eq. 22")
+        cap: float = param(2.0, unit="m", low=0.0, low_open=True, doc="gaps above count as cap")
+
+    def score(self, ctx: CriticContext, r: Rollouts) -> np.ndarray:
+        return _clip(r.gap, 1.0, 0.0, self.params.cap)
+
+
+class VelocityCritic(Critic):
+    """Forward speed ``v / v_max``."""
+
+    name = "velocity"
+
+    def score(self, ctx: CriticContext, r: Rollouts) -> np.ndarray:
+        return _clip(r.vs, 1.0 / ctx.v_max, 0.0, 1.0)
+
+
+class TimeCritic(Critic):
+    """Predicted time to the caution distance of a triggered moving obstacle, over the horizon."""
+
+    name = "time"
+
+    def score(self, ctx: CriticContext, r: Rollouts) -> np.ndarray:
+        return _clip(r.ttc, 1.0 / ctx.horizon, 0.0, 1.0)
+
+
+class SmoothnessCritic(Critic):
+    """Closeness of the yaw rate to the present one: ``1 - |w - r| / (2 omega_max)``.
+
+    Damps the left-right chatter of a pure heading critic next to an obstacle
+    (the role of DWB's oscillation critic).
+    """
+
+    name = "smoothness"
+
+    def score(self, ctx: CriticContext, r: Rollouts) -> np.ndarray:
+        if ctx.omega_max <= 0.0:
+            return np.ones(r.ws.shape)
+        return _smooth(r.ws, ctx.r, ctx.omega_max)
+
+
+class ProgressCritic(Critic):
+    """Approach of the end point to the look-ahead point, in ``[0, 1]``."""
+
+    name = "progress"
+
+    def score(self, ctx: CriticContext, r: Rollouts) -> np.ndarray:
+        if ctx.reach <= 0.0:
+            return np.full(r.vs.shape, 0.5)
+        d0 = math.hypot(ctx.target[0] - ctx.x, ctx.target[1] - ctx.y)
+        return _progress(r.end_pose, float(ctx.target[0]), float(ctx.target[1]), d0, ctx.reach)
+
+
+# -- numba loops (a control step scores a few hundred samples) ----------------------
+@numba.njit(cache=True)
+def _heading(end_pose: np.ndarray, tx: float, ty: float) -> np.ndarray:
+    out = np.empty(end_pose.shape[0])
+    for i in range(end_pose.shape[0]):
+        dx, dy = tx - end_pose[i, 0], ty - end_pose[i, 1]
+        if dx * dx + dy * dy < 1e-18:
+            out[i] = 1.0
+            continue
+        err = (math.atan2(dy, dx) - end_pose[i, 2] + math.pi) % (2.0 * math.pi) - math.pi
+        out[i] = 1.0 - abs(err) / math.pi
+    return out
+
+
+@numba.njit(cache=True)
+def _clip(values: np.ndarray, scale: float, lo: float, hi: float) -> np.ndarray:
+    out = np.empty(values.shape[0])
+    for i in range(values.shape[0]):
+        out[i] = min(max(values[i] * scale, lo), hi)
+    return out
+
+
+@numba.njit(cache=True)
+def _smooth(ws: np.ndarray, r: float, omega_max: float) -> np.ndarray:
+    out = np.empty(ws.shape[0])
+    for i in range(ws.shape[0]):
+        out[i] = min(max(1.0 - abs(ws[i] - r) / (2.0 * omega_max), 0.0), 1.0)
+    return out
+
+
+@numba.njit(cache=True)
+def _progress(end_pose: np.ndarray, tx: float, ty: float, d0: float, reach: float) -> np.ndarray:
+    out = np.empty(end_pose.shape[0])
+    for i in range(end_pose.shape[0]):
+        d1 = math.hypot(tx - end_pose[i, 0], ty - end_pose[i, 1])
+        out[i] = min(max((d0 - d1 + reach) / (2.0 * reach), 0.0), 1.0)
+    return out
+
+
+CRITICS = Registry(
+    "critic",
+    {
+        "clearance": "usvplan.control.critics:ClearanceCritic",
+        "heading": "usvplan.control.critics:HeadingCritic",
+        "progress": "usvplan.control.critics:ProgressCritic",
+        "smoothness": "usvplan.control.critics:SmoothnessCritic",
+        "time": "usvplan.control.critics:TimeCritic",
+        "velocity": "usvplan.control.critics:VelocityCritic",
+    },
+)

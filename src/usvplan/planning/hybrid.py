@@ -1,0 +1,230 @@
+"""The paper's hybrid global planner: improved A*, then node optimisation, then smoothing.
+
+Three registered stages of one pipeline (SPEC sections 3-6):
+
+=====================================  ===========================================
+planner                                stages
+=====================================  ===========================================
+``improved_astar+prune``               improvement 1 + 2 (polyline, any-angle)
+``improved_astar+prune+bezier_paper``  + the paper's grouped Bezier (improvement 3)
+``hybrid``                             + our G2 smoother by default (``smoothing``)
+=====================================  ===========================================
+
+The result's ``path`` is the dense curve sampled every ``sample_step`` (the
+pruned polyline's nodes when ``smoothing="none"``), ``length`` its polyline
+length (the conformance contract: length of ``path``; the exact arc length of
+the analytic curve is ``info["arc_length"]``; they differ by the chord error,
+about 1e-5 relative at the default spacing), ``turning_points`` those of the
+pruned polyline (as the paper counts, SPEC section 6), ``cells`` improved A*'s
+cells. ``info`` holds each stage: ``raw_path`` (improved A*'s polyline [m]),
+``pruned`` (the optimised nodes [m]), ``curve`` (the
+:class:`~usvplan.smoothing.curve.PiecewiseBezier`), ``max_curvature`` [1/m],
+``clearance`` [m] (exact for polylines, minimum over the dense samples for
+curves), ``clearance_certified`` (every piece proven to keep ``robot_radius +
+margin``: exact for segments, sphere tracing for curves), ``continuity``
+(C0/G1/G2), ``smoother`` (its diagnostics) and ``stage_times_s``.
+
+Units: ``safe_radius``, ``robot_radius``, ``margin``, ``r_min`` and
+``sample_step`` are metres; the paper's values (0.4 and 0.1 cells) are the
+defaults on its 1 m grids.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Sequence
+from typing import Any, ClassVar
+
+import numpy as np
+
+from usvplan.maps.grid import GridMap
+from usvplan.metrics import polyline_clearance, polyline_length, turning_points
+from usvplan.params import Params, param
+from usvplan.planning.base import Budget, PlanResult, PlanStatus, check_query
+from usvplan.planning.registry import PLANNERS
+from usvplan.smoothing.bezier_paper import BezierPaper, BezierPaperParams
+from usvplan.smoothing.curve import PiecewiseBezier
+from usvplan.smoothing.g2 import G2Params, G2Smoother
+from usvplan.smoothing.prune import prune_cells
+
+__all__ = ["Hybrid", "HybridPaper", "HybridParams", "ImprovedAStarPrune"]
+
+_SMOOTHING = ("g2", "paper", "none")
+
+
+@dataclasses.dataclass(frozen=True)
+class HybridParams(Params):
+    """Parameters of the hybrid global pipeline."""
+
+    smoothing: str = param("g2", choices=_SMOOTHING, doc="g2 (ours), paper (Eq. 10-12) or none")
+    heuristic: str = param(
+        "octile",
+        choices=("octile", "euclidean", "chebyshev", "manhattan"),
+        doc="improved A* heuristic (the paper uses manhattan, not optimal on an 8-grid)",
+    )
+    endpoints: str = param(
+        "strict", choices=("strict", "relaxed"), doc="improved A* rules at start and goal"
+    )
+    safe_radius: float = param(
+        0.4, unit="m", low=0.0, doc="node optimisation clearance (paper: 0.4 cells)"
+    )
+    robot_radius: float = param(0.1, unit="m", low=0.0, doc="USV radius (paper: 0.1 cells)")
+    margin: float = param(0.2, unit="m", low=0.0, doc="clearance beyond the radius the curve keeps")
+    r_min: float | None = param(
+        None, unit="m", low=0.0, low_open=True, doc="minimum turning radius (g2 only)"
+    )
+    sample_step: float | None = param(
+        None, unit="m", low=0.0, low_open=True, doc="curve sample spacing (None: 0.1 cells)"
+    )
+
+
+@dataclasses.dataclass(frozen=True)
+class PruneOnlyParams(HybridParams):
+    """Parameters of ``improved_astar+prune`` (``smoothing`` fixed to none)."""
+
+    smoothing: str = param("none", choices=("none",), doc="no smoothing (stage 2 of 3)")
+
+
+@dataclasses.dataclass(frozen=True)
+class PaperParams(HybridParams):
+    """Parameters of ``improved_astar+prune+bezier_paper`` (``smoothing`` = paper)."""
+
+    smoothing: str = param("paper", choices=("paper",), doc="the paper's Bezier (stage 3)")
+
+
+class Hybrid:
+    """The hybrid global planner ``hybrid`` (improved A* -> prune -> G2 by default).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> occ = np.zeros((8, 8), dtype=bool); occ[2:6, 3:5] = True
+    >>> r = Hybrid(HybridParams()).plan(occ, (0, 0), (7, 7))
+    >>> r.status.value, r.turning_points, r.info["continuity"]
+    ('found', 1, 'G2')
+    >>> bool(r.info["clearance"] >= 0.3), bool(r.length < r.info["raw_length"])
+    (True, True)
+    """
+
+    name: ClassVar[str] = "hybrid"
+    Params: ClassVar[type] = HybridParams
+    optimal: ClassVar[bool] = False
+    any_angle: ClassVar[bool] = True
+
+    def __init__(self, params: HybridParams | None = None) -> None:
+        self.params = params or self.Params()
+        p = self.params
+        self._astar = PLANNERS.make(
+            {"type": "improved_astar", "heuristic": p.heuristic, "endpoints": p.endpoints}
+        )
+        if p.smoothing == "g2":
+            self._smoother: Any = G2Smoother(
+                G2Params(
+                    r_min=p.r_min,
+                    robot_radius=p.robot_radius,
+                    margin=p.margin,
+                    sample_step=p.sample_step,
+                )
+            )
+        elif p.smoothing == "paper":
+            self._smoother = BezierPaper(
+                BezierPaperParams(
+                    robot_radius=p.robot_radius, margin=p.margin, sample_step=p.sample_step
+                )
+            )
+        else:
+            self._smoother = None
+
+    def plan(
+        self,
+        grid: GridMap | np.ndarray,
+        start: Sequence[int],
+        goal: Sequence[int],
+        *,
+        budget: Budget | None = None,
+    ) -> PlanResult:
+        """Plan from cell ``start`` to cell ``goal`` (``(x, y)``, y up); see the module doc.
+
+        ``budget`` limits the improved A* search; pruning and smoothing are linear
+        in the path's size and always run to completion.
+
+        Raises
+        ------
+        StartOutOfBounds, GoalOutOfBounds, StartOccupied, GoalOccupied
+        """
+        started = time.perf_counter()
+        grid, s, t = check_query(grid, start, goal)
+        raw = self._astar.plan(grid, s, t, budget=budget)
+        t_search = time.perf_counter()
+        if raw.status is not PlanStatus.FOUND:
+            return dataclasses.replace(
+                raw,
+                planner=self.name,
+                planning_time_s=time.perf_counter() - started,
+                info={**raw.info, "stage": "improved_astar"},
+            )
+        kept = prune_cells(raw.cells, grid, self.params.safe_radius)
+        pruned = grid.cell_to_world(kept)
+        t_prune = time.perf_counter()
+        info: dict[str, Any] = {
+            "raw_path": raw.path,
+            "raw_length": raw.length,
+            "raw_turning_points": raw.turning_points,
+            "pruned": pruned,
+            "pruned_length": polyline_length(pruned),
+        }
+        need = self.params.robot_radius + self.params.margin
+        if self._smoother is None:
+            path = pruned
+            curve = PiecewiseBezier.from_polyline(pruned)
+            clearance = polyline_clearance(pruned, grid)
+            certified = clearance >= need
+            info["smoother"] = {}
+        else:
+            smoothed = self._smoother.smooth(pruned, grid)
+            path, curve = smoothed.points, smoothed.curve
+            # the start's clearance bounds the minimum: cap the scan there (fast in open water)
+            cap = float(grid.clearance(path[0]))
+            clearance = float(grid.clearance(path, cap=cap).min())
+            certified = bool(smoothed.info["clearance_certified"])
+            info["smoother"] = {k: v for k, v in smoothed.info.items() if k != "groups"}
+        t_smooth = time.perf_counter()
+        info.update(
+            curve=curve,
+            arc_length=curve.length(),
+            max_curvature=curve.max_curvature(),
+            continuity=curve.continuity(),
+            clearance=clearance,
+            clearance_certified=certified,
+            stage_times_s={
+                "improved_astar": t_search - started,
+                "prune": t_prune - t_search,
+                "smooth": t_smooth - t_prune,
+            },
+        )
+        return PlanResult(
+            status=PlanStatus.FOUND,
+            planner=self.name,
+            path=path,
+            cells=raw.cells,
+            length=polyline_length(path),
+            turning_points=turning_points(pruned),
+            expansions=raw.expansions,
+            planning_time_s=time.perf_counter() - started,
+            info=info,
+        )
+
+
+class ImprovedAStarPrune(Hybrid):
+    """Stages 1-2: improved A* then node optimisation (a polyline)."""
+
+    name: ClassVar[str] = "improved_astar+prune"
+    Params: ClassVar[type] = PruneOnlyParams
+
+
+class HybridPaper(Hybrid):
+    """Stages 1-3 as in the paper: improved A*, node optimisation, grouped Bezier."""
+
+    name: ClassVar[str] = "improved_astar+prune+bezier_paper"
+    Params: ClassVar[type] = PaperParams

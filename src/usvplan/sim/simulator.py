@@ -1,0 +1,323 @@
+"""Closed-loop simulation: global plan on the inflated map, DWA, 3-DOF model, moving discs.
+
+Flow of :func:`run`:
+
+1. The global path is planned on the map inflated by ``robot_radius +
+   inflation_margin`` between the cells that contain the start and goal positions.
+   If a cell is blocked after inflation (a start close to the shore), the nearest
+   cell centre free in the inflated map is used instead — the search is over
+   Euclidean distance from the true position, ties to the lower ``(y, x)`` — and a
+   ``start_adjusted`` / ``goal_adjusted`` event says so. The driven path begins at
+   the true start; the DWA steers onto the plan. A start inside a true obstacle or
+   outside the map is a :class:`~usvplan.errors.ScenarioError`.
+2. Physics advances every ``physics_dt`` with the acceleration-limited model; the
+   controller runs every ``control_dt`` (a whole multiple) and its command is held
+   in between (separate rates, as HighwayEnv).
+3. Events (``Event(t, kind, detail)``): ``reached`` (within ``goal_tolerance``),
+   ``collision`` (hull disc overlaps the true map or a moving disc; ends the run),
+   ``braking`` (start of a period with no admissible DWA sample), ``stuck`` (no
+   progress of ``dwa.stuck_progress`` toward the goal for ``dwa.stuck_time``),
+   ``replanned`` / ``replan_failed`` (a new global path from the present pose, with
+   the moving obstacles stamped into the grid when ``stamp_obstacles``), ``gave_up``
+   (stuck more than ``max_replans`` times; the run ends there), ``no_path`` (no global
+   plan at all) and ``timeout``. Every run ends with exactly one of ``reached``,
+   ``collision``, ``gave_up``, ``no_path`` or ``timeout`` (its ``outcome``).
+
+The run is deterministic: the only randomness is the optional sensing noise,
+drawn from ``numpy.random.default_rng(seed)``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from typing import Any
+
+import numpy as np
+
+from usvplan.control.dwa import DWA
+from usvplan.errors import ScenarioError
+from usvplan.maps.grid import GridMap
+from usvplan.sim.obstacles import ObstacleSet
+from usvplan.sim.scenario import Scenario
+from usvplan.vehicle.model import State, step
+
+__all__ = ["TRACE_COLUMNS", "Event", "SimResult", "run"]
+
+TRACE_COLUMNS = (
+    "t",
+    "x",
+    "y",
+    "psi",
+    "u",
+    "v",
+    "r",
+    "cmd_v",
+    "cmd_omega",
+    "dist_static",
+    "dist_moving",
+)
+"""Trace columns: time [s]; pose [m, m, rad]; surge, sway [m/s]; yaw rate [rad/s];
+commanded speed [m/s] and yaw rate [rad/s]; gap between the hull disc and the
+nearest map obstacle / moving disc [m] (``inf`` without moving obstacles)."""
+
+FINAL_EVENTS = ("reached", "collision", "gave_up", "no_path", "timeout")
+
+
+@dataclasses.dataclass(frozen=True)
+class Event:
+    """Something that happened at time ``t`` [s]."""
+
+    t: float
+    kind: str
+    detail: str = ""
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready form."""
+        return {"t": self.t, "kind": self.kind, "detail": self.detail}
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class SimResult:
+    """Outcome of :func:`run`: trace columns, events, the global path(s)."""
+
+    trace: dict[str, np.ndarray]
+    events: list[Event]
+    path: np.ndarray  # the first global path [m]
+    paths: list[np.ndarray]  # every global path (initial + replans)
+    obstacle_tracks: np.ndarray  # (T, n, 2) true obstacle positions at trace times
+    obstacle_radii: np.ndarray
+    outcome: str
+    wall_time_s: float
+    scenario: Scenario
+
+    @property
+    def reached(self) -> bool:
+        """Whether the goal was reached."""
+        return self.outcome == "reached"
+
+    def summary(self) -> dict[str, Any]:
+        """JSON-ready summary: outcome, times, distances, path lengths, events."""
+        tr = self.trace
+        xy = np.column_stack([tr["x"], tr["y"]])
+        driven = float(np.hypot(*np.diff(xy, axis=0).T).sum()) if len(xy) > 1 else 0.0
+        plan_len = float(np.hypot(*np.diff(self.path, axis=0).T).sum()) if len(self.path) else 0.0
+        moving = tr["dist_moving"]
+        finite = moving[np.isfinite(moving)]
+        return {
+            "scenario": self.scenario.name,
+            "outcome": self.outcome,
+            "reached": self.reached,
+            "collision": any(e.kind == "collision" for e in self.events),
+            "time_s": float(tr["t"][-1]) if len(tr["t"]) else 0.0,
+            "driven_length_m": driven,
+            "global_path_length_m": plan_len,
+            "min_dist_static_m": float(tr["dist_static"].min()) if len(tr["t"]) else None,
+            "min_dist_moving_m": float(finite.min()) if finite.size else None,
+            "t_min_dist_moving_s": float(tr["t"][np.argmin(moving)]) if finite.size else None,
+            "replans": sum(e.kind == "replanned" for e in self.events),
+            "braking_episodes": sum(e.kind == "braking" for e in self.events),
+            "wall_time_s": self.wall_time_s,
+            "events": [e.to_dict() for e in self.events],
+        }
+
+
+def _nearest_free(grid: GridMap, point: np.ndarray) -> tuple[int, int] | None:
+    """Free cell of ``grid`` whose centre is nearest ``point``; ties to lower (y, x)."""
+    free = np.argwhere(~grid.occupancy)  # rows (y, x), sorted
+    if free.size == 0:
+        return None
+    centres = grid.cell_to_world(free[:, ::-1])
+    d = np.hypot(centres[:, 0] - point[0], centres[:, 1] - point[1])
+    k = int(np.argmin(d))
+    return int(free[k, 1]), int(free[k, 0])
+
+
+def _plan_cell(grid: GridMap, point: np.ndarray) -> tuple[tuple[int, int] | None, bool]:
+    """Cell to plan from/to for a world point; ``(cell, adjusted)``."""
+    cell = grid.world_to_cell(point)
+    if grid.is_free(cell):
+        return (int(cell[0]), int(cell[1])), False
+    return _nearest_free(grid, point), True
+
+
+def _stamp(grid: GridMap, centres: np.ndarray, radii: np.ndarray, keep: np.ndarray) -> GridMap:
+    """Block cells whose centre lies within the given discs (except the cell ``keep``)."""
+    occ = grid.occupancy.copy()
+    ys, xs = np.mgrid[0 : grid.height, 0 : grid.width]
+    cx = grid.origin[0] + (xs + 0.5) * grid.resolution
+    cy = grid.origin[1] + (ys + 0.5) * grid.resolution
+    for (px, py), rad in zip(centres, radii, strict=True):
+        occ |= np.hypot(cx - px, cy - py) < rad
+    kx, ky = int(keep[0]), int(keep[1])
+    if 0 <= kx < grid.width and 0 <= ky < grid.height:
+        occ[ky, kx] = grid.occupancy[ky, kx]
+    return grid.with_occupancy(occ)
+
+
+class _Planner:
+    """Global (re)planning on the inflated map."""
+
+    def __init__(self, scenario: Scenario) -> None:
+        self.sc = scenario
+        self.planner = scenario.make_planner()
+        radius = scenario.vehicle.robot_radius + scenario.settings.inflation_margin
+        self.inflated = scenario.grid.inflate(radius)
+        self.radius = radius
+
+    def plan(
+        self, start: np.ndarray, goal: np.ndarray, t: float, events: list[Event], stamp: Any = None
+    ) -> np.ndarray | None:
+        grid = self.inflated
+        if stamp is not None:
+            grid = _stamp(grid, stamp[0], stamp[1] + self.radius, grid.world_to_cell(start))
+        s, s_adj = _plan_cell(grid, start)
+        g, g_adj = _plan_cell(grid, goal)
+        if s is None or g is None:
+            return None
+        if s_adj:
+            events.append(Event(t, "start_adjusted", f"planning from cell {s}"))
+        if g_adj:
+            events.append(Event(t, "goal_adjusted", f"planning to cell {g}"))
+        result = self.planner.plan(grid, s, g)
+        if not result.found or len(result.path) == 0:
+            return None
+        return np.vstack([start[None, :], np.asarray(result.path, dtype=float), goal[None, :]])
+
+
+def _check_pose(sc: Scenario) -> None:
+    grid = sc.grid
+    for name, pt in (("start", sc.start[:2]), ("goal", sc.goal)):
+        cell = grid.world_to_cell(np.asarray(pt))
+        if not grid.in_bounds(cell):
+            raise ScenarioError(f"{name}: {list(pt)} is outside the map")
+        if grid.clearance(np.asarray(pt)) < sc.vehicle.robot_radius and name == "start":
+            raise ScenarioError(f"{name}: the hull at {list(pt)} overlaps an obstacle")
+        if not grid.is_free(cell):
+            raise ScenarioError(f"{name}: {list(pt)} lies in an obstacle cell")
+
+
+def run(scenario: Scenario, seed: int | None = None) -> SimResult:
+    """Simulate ``scenario``; ``seed`` overrides the scenario's seed.
+
+    Returns
+    -------
+    SimResult
+    """
+    wall0 = time.perf_counter()
+    sc = scenario
+    st = sc.settings
+    _check_pose(sc)
+    rng = np.random.default_rng(st.seed if seed is None else seed)
+    veh = sc.vehicle
+    obstacles = ObstacleSet(sc.obstacles)
+    events: list[Event] = []
+    start = np.array(sc.start[:2], dtype=float)
+    goal = np.array(sc.goal, dtype=float)
+    planner = _Planner(sc)
+    path = planner.plan(start, goal, 0.0, events)
+    n_ratio = round(st.control_dt / st.physics_dt)
+    n_physics = math.ceil(st.time_limit / st.physics_dt - 1e-9)
+    cols: dict[str, list[float]] = {c: [] for c in TRACE_COLUMNS}
+    tracks: list[np.ndarray] = []
+    state = State(float(start[0]), float(start[1]), float(sc.start[2]))
+    paths: list[np.ndarray] = []
+
+    def record(t: float, s: State, cmd_v: float, cmd_w: float) -> tuple[float, float]:
+        obs_pos = obstacles.positions(t)
+        d_static = float(sc.grid.clearance([s.x, s.y])) - veh.robot_radius
+        if len(obstacles):
+            d_move = float(
+                (np.hypot(obs_pos[:, 0] - s.x, obs_pos[:, 1] - s.y) - obstacles.radii).min()
+                - veh.robot_radius
+            )
+        else:
+            d_move = math.inf
+        for name, val in zip(
+            TRACE_COLUMNS,
+            (t, s.x, s.y, s.psi, s.u, s.v, s.r, cmd_v, cmd_w, d_static, d_move),
+            strict=True,
+        ):
+            cols[name].append(val)
+        tracks.append(obs_pos)
+        return d_static, d_move
+
+    outcome = ""
+    if path is None:
+        events.append(Event(0.0, "no_path", "no global path on the inflated map"))
+        outcome = "no_path"
+        record(0.0, state, 0.0, 0.0)
+    else:
+        paths.append(path)
+        dwa = DWA(sc.dwa, veh, sc.grid, control_period=st.control_dt, current=st.current)
+        dwa.reset(path)
+        cmd_v = cmd_w = 0.0
+        braking = False
+        best_goal_dist = math.hypot(goal[0] - state.x, goal[1] - state.y)
+        last_progress_t = 0.0
+        replans = 0
+        for k in range(n_physics + 1):
+            t = k * st.physics_dt
+            d_static, d_move = record(t, state, cmd_v, cmd_w)
+            if d_static < 0.0 or d_move < 0.0:
+                what = "map" if d_static < 0.0 else "moving obstacle"
+                events.append(Event(t, "collision", f"hull overlaps a {what}"))
+                outcome = "collision"
+                break
+            d_goal = math.hypot(goal[0] - state.x, goal[1] - state.y)
+            if d_goal <= st.goal_tolerance:
+                events.append(Event(t, "reached", f"{d_goal:.3f} m from the goal"))
+                outcome = "reached"
+                break
+            if k == n_physics:
+                events.append(Event(t, "timeout", f"{d_goal:.3f} m from the goal"))
+                outcome = "timeout"
+                break
+            if k % n_ratio == 0:
+                if d_goal < best_goal_dist - sc.dwa.stuck_progress:
+                    best_goal_dist = d_goal
+                    last_progress_t = t
+                if t - last_progress_t >= sc.dwa.stuck_time:
+                    events.append(Event(t, "stuck", f"no progress for {sc.dwa.stuck_time:g} s"))
+                    replans += 1
+                    if replans > st.max_replans:
+                        events.append(Event(t, "gave_up", f"stuck after {st.max_replans} replans"))
+                        outcome = "gave_up"
+                        break
+                    else:
+                        here = np.array([state.x, state.y])
+                        stamp = None
+                        if st.stamp_obstacles and len(obstacles):
+                            stamp = (obstacles.positions(t), obstacles.radii)
+                        new = planner.plan(here, goal, t, events, stamp)
+                        if new is None and stamp is not None:
+                            new = planner.plan(here, goal, t, events)
+                        if new is None:
+                            events.append(Event(t, "replan_failed", "no path from here"))
+                        else:
+                            events.append(Event(t, "replanned", f"{len(new)} points"))
+                            paths.append(new)
+                            dwa.reset(new)
+                    last_progress_t = t
+                    best_goal_dist = d_goal
+                snap = obstacles.snapshot(t, rng, st.sensing_noise)
+                cmd = dwa.compute(state, snap, t)
+                cmd_v, cmd_w = cmd.v, cmd.omega
+                if cmd.status == "braking" and not braking:
+                    events.append(Event(t, "braking", "no admissible DWA sample"))
+                braking = cmd.status == "braking"
+            state = step(state, cmd_v, cmd_w, st.physics_dt, veh, st.current)
+    trace = {c: np.asarray(v, dtype=float) for c, v in cols.items()}
+    track_arr = np.asarray(tracks, dtype=float).reshape(len(tracks), len(obstacles), 2)
+    return SimResult(
+        trace=trace,
+        events=events,
+        path=paths[0] if paths else np.zeros((0, 2)),
+        paths=paths,
+        obstacle_tracks=track_arr,
+        obstacle_radii=obstacles.radii.copy(),
+        outcome=outcome,
+        wall_time_s=time.perf_counter() - wall0,
+        scenario=sc,
+    )

@@ -1,0 +1,96 @@
+"""Each critic alone, with exact expected values; the registry."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from usvplan.control.critics import CRITICS, CriticContext, Rollouts
+from usvplan.errors import ParameterError, UnknownComponent
+
+CTX = CriticContext(
+    x=0.0,
+    y=0.0,
+    psi=0.0,
+    target=np.array([4.0, 0.0]),
+    v_max=2.0,
+    horizon=3.0,
+    robot_radius=0.2,
+    reach=6.0,
+)
+
+
+def rollouts(**kw):
+    n = 4
+    base = {
+        "vs": np.array([2.0, 1.0, 0.5, 0.0]),
+        "ws": np.zeros(n),
+        "end_pose": np.array(
+            [
+                [6.0, 0.0, 0.0],  # past the target facing away from it (bearing pi)
+                [3.0, 0.0, 0.0],  # short of it, facing it
+                [2.0, 2.0, -math.pi / 2],  # bearing -45 deg, heading -90 deg
+                [0.0, 0.0, math.pi / 2],  # bearing 0, heading 90 deg
+            ]
+        ),
+        "gap": np.array([0.1, 0.7, 3.0, -0.2]),
+        "ttc": np.array([3.0, 1.5, 0.3, 0.0]),
+    }
+    base.update(kw)
+    return Rollouts(**base)
+
+
+def test_heading():
+    h = CRITICS.make("heading").score(CTX, rollouts())
+    assert h.tolist() == pytest.approx([0.0, 1.0, 0.75, 0.5])
+
+
+def test_heading_at_target_is_perfect():
+    r = rollouts(end_pose=np.array([[4.0, 0.0, 2.0]] * 4))
+    assert CRITICS.make("heading").score(CTX, r).tolist() == [1.0] * 4
+
+
+def test_clearance_capped_and_clipped():
+    c = CRITICS.make({"type": "clearance", "cap": 1.0}).score(CTX, rollouts())
+    assert c.tolist() == pytest.approx([0.1, 0.7, 1.0, 0.0])
+
+
+def test_velocity():
+    assert CRITICS.make("velocity").score(CTX, rollouts()).tolist() == [1.0, 0.5, 0.25, 0.0]
+
+
+def test_time():
+    assert CRITICS.make("time").score(CTX, rollouts()).tolist() == pytest.approx(
+        [1.0, 0.5, 0.1, 0.0]
+    )
+
+
+def test_progress():
+    # d0 = 4; d_end = 2, 1, 2*sqrt(2), 4; score = (4 - d_end + 6) / 12
+    p = CRITICS.make("progress").score(CTX, rollouts())
+    expected = [(10 - 2) / 12, (10 - 1) / 12, (10 - 2 * math.sqrt(2)) / 12, 6 / 12]
+    assert p.tolist() == pytest.approx(expected)
+
+
+def test_smoothness():
+    ctx = CriticContext(0.0, 0.0, 0.0, np.zeros(2), 1.0, 1.0, 0.1, 1.0, r=0.2, omega_max=0.5)
+    r = rollouts(ws=np.array([0.2, -0.3, 0.7, 0.0]))
+    assert CRITICS.make("smoothness").score(ctx, r).tolist() == pytest.approx([1.0, 0.5, 0.5, 0.8])
+
+
+def test_weights_and_registry_errors():
+    assert CRITICS.make({"type": "time", "weight": 0.25}).weight == 0.25
+    assert CRITICS.names() == [
+        "clearance",
+        "heading",
+        "progress",
+        "smoothness",
+        "time",
+        "velocity",
+    ]
+    with pytest.raises(UnknownComponent):
+        CRITICS.make("nope")
+    with pytest.raises(ParameterError, match=r"critic\.weight"):
+        CRITICS.make({"type": "heading", "weight": -1})

@@ -1,0 +1,152 @@
+"""DWA: never a colliding sample, braking when all are blocked, trigger, goal."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from usvplan.control.dwa import DWA, DWAParams
+from usvplan.errors import ParameterError
+from usvplan.maps.grid import GridMap
+from usvplan.sim.obstacles import ObstacleSnapshot
+from usvplan.vehicle.model import State, VehicleParams, step
+
+VEH = VehicleParams(robot_radius=0.3, v_max=1.0, omega_max=0.8, a_v_max=0.5, a_omega_max=2.0)
+PARAMS = DWAParams(dt=0.1, predict_time=2.0, v_samples=8, omega_samples=9)
+
+
+def fine_min_gaps(grid, state, v, w, snap, horizon, acc=0.0, v_top=0.0, sub=20, dt=0.1):
+    """Independent check: pose on a 20x finer time grid, exact distances from GridMap.
+
+    The speed is ``v``, growing by ``acc`` [m/s^2] up to ``v_top`` once per ``dt``
+    (as the rollout of an accelerating sample).
+    """
+    n = round(horizon / dt) * sub
+    s = State(state.x, state.y, state.psi)
+    static, moving = math.inf, math.inf
+    for k in range(1, n + 1):
+        speed = min(v_top, v + acc * dt * ((k - 1) // sub)) if acc > 0 else v
+        s = step(s, speed, w, dt / sub)
+        t = k * dt / sub
+        static = min(static, float(grid.clearance([s.x, s.y])))
+        if len(snap):
+            pos = snap.positions + t * snap.velocities
+            d = np.hypot(pos[:, 0] - s.x, pos[:, 1] - s.y) - snap.radii
+            moving = min(moving, float(d.min()))
+    return static, moving
+
+
+def random_scene(seed):
+    rng = np.random.default_rng(seed)
+    occ = rng.random((14, 14)) < 0.12
+    grid = GridMap(occ, resolution=0.5)
+    free = np.argwhere(grid.clearance_field > 0.9)
+    if len(free) == 0:
+        return None
+    cy, cx = free[rng.integers(len(free))]
+    x, y = grid.cell_to_world([cx, cy])
+    m = int(rng.integers(0, 6))
+    ang = rng.uniform(0, 2 * math.pi, m)
+    dist = rng.uniform(1.3, 3.0, m)
+    pos = np.column_stack([x + dist * np.cos(ang), y + dist * np.sin(ang)])
+    vel = rng.normal(0, 0.5, (m, 2))
+    snap = ObstacleSnapshot(pos, vel, rng.uniform(0.1, 0.5, m))
+    state = State(x, y, rng.uniform(-math.pi, math.pi), rng.uniform(0, 1.0), 0.0, 0.0)
+    goal = grid.cell_to_world(np.argwhere(~occ)[rng.integers((~occ).sum())][::-1])
+    return grid, state, snap, goal
+
+
+@given(seed=st.integers(0, 10_000))
+@settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+def test_never_chooses_a_colliding_sample(seed):
+    scene = random_scene(seed)
+    if scene is None:
+        return
+    grid, state, snap, goal = scene
+    static0 = float(grid.clearance([state.x, state.y]))
+    d0 = np.hypot(snap.positions[:, 0] - state.x, snap.positions[:, 1] - state.y) - snap.radii
+    dwa = DWA(PARAMS, VEH, grid, control_period=0.1)
+    dwa.reset(np.array([[state.x, state.y], goal]))
+    cmd = dwa.compute(state, snap)
+    if cmd.status == "braking":
+        assert cmd.v == VEH.v_min
+        return
+    if cmd.status == "goal":
+        return
+    static, moving = fine_min_gaps(
+        grid, state, cmd.v, cmd.omega, snap, PARAMS.predict_time, cmd.info["acc"], cmd.info["v_top"]
+    )
+    need_static = min(VEH.robot_radius + PARAMS.static_margin, static0)
+    assert static >= need_static - 1e-9
+    if len(snap):
+        need = np.minimum(VEH.robot_radius + PARAMS.safety_margin, d0).min()
+        assert moving >= need - 1e-9
+
+
+def test_brakes_when_every_sample_collides():
+    occ = np.zeros((10, 20), dtype=bool)
+    occ[:, 12:] = True  # a wall at x = 12 m
+    grid = GridMap(occ)
+    veh = VehicleParams(robot_radius=0.3, v_max=1.0, omega_max=0.2, a_v_max=0.1, a_omega_max=1.0)
+    dwa = DWA(DWAParams(dt=0.1, predict_time=3.0), veh, grid, control_period=0.1)
+    dwa.reset(np.array([[10.0, 5.0], [11.5, 5.0]]))
+    cmd = dwa.compute(State(10.5, 5.0, 0.0, 1.0), ObstacleSnapshot.empty())
+    assert cmd.status == "braking"
+    assert cmd.info["n_feasible"] == 0
+    assert cmd.v == 0.0
+    # every hardest-brake sample hits the wall at the same step: no turn while moving
+    assert cmd.omega == 0.0
+
+
+def test_turns_in_place_toward_path_once_stopped_and_blocked():
+    occ = np.zeros((10, 20), dtype=bool)
+    occ[:, 12:] = True
+    grid = GridMap(occ)
+    veh = VehicleParams(robot_radius=0.3, v_max=1.0, omega_max=0.2, a_v_max=0.1, a_omega_max=1.0)
+    p = DWAParams(dt=0.1, predict_time=3.0, static_margin=0.5)
+    dwa = DWA(p, veh, grid, control_period=0.1)
+    dwa.reset(np.array([[11.5, 5.0], [11.5, 9.0]]))  # path goes north
+    # at rest, 0.7 m from the wall: the V_a limit v <= sqrt(2 * 0 * a) admits nothing
+    cmd = dwa.compute(State(11.3, 5.0, 0.0), ObstacleSnapshot.empty())
+    assert cmd.status in {"braking", "ok"}
+    if cmd.status == "braking":
+        assert cmd.v == 0.0 and cmd.omega > 0.0  # turn left, toward the path
+
+
+def test_avoids_wall_when_possible_and_follows_free_path():
+    grid = GridMap(np.zeros((10, 10), dtype=bool))
+    dwa = DWA(DWAParams(), VehicleParams(v_max=1.0), grid, control_period=0.5)
+    dwa.reset(np.array([[1.0, 5.0], [9.0, 5.0]]))
+    cmd = dwa.compute(State(1.0, 5.0, 0.0, 0.5), ObstacleSnapshot.empty())
+    assert cmd.status == "ok" and cmd.omega == 0.0 and cmd.v == pytest.approx(0.75)
+
+
+def test_trigger_by_range_and_by_prediction():
+    grid = GridMap(np.zeros((40, 40), dtype=bool))
+    p = DWAParams(sensing_range=2.0, predict_time=3.0)
+    dwa = DWA(p, VehicleParams(v_max=1.0), grid, control_period=0.1)
+    dwa.reset(np.array([[5.0, 20.0], [35.0, 20.0]]))
+    state = State(5.0, 20.0, 0.0, 1.0)
+    far = ObstacleSnapshot(np.array([[12.0, 20.0]]), np.zeros((1, 2)), np.array([0.5]))
+    assert dwa.compute(state, far).info["triggered"].tolist() == []
+    near = ObstacleSnapshot(np.array([[7.0, 20.0]]), np.zeros((1, 2)), np.array([0.5]))
+    assert dwa.compute(state, near).info["triggered"].tolist() == [0]
+    # far away but closing head-on at 2 m/s: inside the safety distance within 3 s
+    closing = ObstacleSnapshot(np.array([[12.0, 20.0]]), np.array([[-2.0, 0.0]]), np.array([0.5]))
+    assert dwa.compute(state, closing).info["triggered"].tolist() == [0]
+
+
+def test_goal_status_inside_tolerance():
+    grid = GridMap(np.zeros((10, 10), dtype=bool))
+    dwa = DWA(DWAParams(goal_tolerance=0.5), VehicleParams(), grid)
+    dwa.reset(np.array([[1.0, 1.0], [5.0, 5.0]]))
+    assert dwa.compute(State(4.7, 5.1, 0.0), ObstacleSnapshot.empty()).status == "goal"
+
+
+def test_params_predict_time_multiple_of_dt():
+    with pytest.raises(ParameterError, match="predict_time"):
+        DWAParams(dt=0.3, predict_time=1.0)

@@ -1,0 +1,111 @@
+"""Scenario validation: errors name the key path; units converted at the edge."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from usvplan.errors import ScenarioError
+from usvplan.sim.scenario import Scenario
+
+BASE = {
+    "map": {"rows": ["......", "......", "......"], "resolution": 1.0},
+    "start": [0.5, 0.5, 90.0],
+    "goal": [5.5, 2.5],
+    "planner": "astar",
+}
+
+
+def make(**changes):
+    d = {**BASE, **changes}
+    return Scenario.from_dict(d)
+
+
+def test_defaults_and_conversions():
+    sc = make(vehicle={"max_yaw_rate_deg": 30.0, "max_yaw_accel_deg": 90.0})
+    assert sc.start == (0.5, 0.5, pytest.approx(math.pi / 2))
+    assert sc.vehicle.omega_max == pytest.approx(math.radians(30))
+    assert sc.vehicle.a_omega_max == pytest.approx(math.pi / 2)
+    assert sc.dwa.goal_tolerance == sc.goal_tolerance == 0.3
+
+
+@pytest.mark.parametrize(
+    ("changes", "message"),
+    [
+        ({"colour": "red"}, r"^colour: unknown key"),
+        ({"start": [0.5, 0.5]}, r"^start: expected a list of 3"),
+        ({"goal": [1, "x"]}, r"^goal\[1\]: expected a finite number"),
+        ({"time_limit": -1}, r"^time_limit: must be > 0"),
+        ({"control_dt": 0.07, "physics_dt": 0.05}, r"^control_dt: must be a whole multiple"),
+        ({"vehicle": {"v_max": 0}}, r"^vehicle\.v_max: must be > 0"),
+        ({"vehicle": {"max_yaw_rate": 20}}, r"^vehicle\.max_yaw_rate: unknown parameter"),
+        ({"dwa": {"alpha": -1}}, r"^dwa\.alpha: must be >= 0"),
+        ({"dwa": {"goal_tolerance": 1}}, r"^dwa\.goal_tolerance: set goal_tolerance"),
+        ({"dwa": {"predict_time": 1.05}}, r"^predict_time: must be a whole multiple"),
+        ({"planner": "warp_drive"}, r"^planner\.type: unknown planner"),
+        ({"planner": {"type": "astar", "bogus": 1}}, r"^planner\.bogus: unknown parameter"),
+        ({"obstacles": {"a": 1}}, r"^obstacles: expected a list"),
+        ({"obstacles": [{"radius": 1, "velocity": [0, 0]}]}, r"^obstacles\[0\]\.start: missing"),
+        (
+            {"obstacles": [{"radius": 1, "velocity": [0, 0], "start": [0, 0]}, {"radius": 1}]},
+            r"^obstacles\[1\]: give exactly one of",
+        ),
+        (
+            {
+                "obstacles": [
+                    {"radius": 1, "velocity": [0, 0], "start": [0, 0]},
+                    {"radius": 1, "velocity": [0, 0], "start": [0, 0]},
+                    {"radius": 1, "waypoints": [[0, 0], [1, 1]], "speed": 0},
+                ]
+            },
+            r"^obstacles\[2\]\.speed: must be > 0",
+        ),
+        (
+            {"obstacles": [{"radius": -1, "waypoints": [[0, 0]], "speed": 1}]},
+            r"^obstacles\[0\]\.radius: must be > 0",
+        ),
+        (
+            {"obstacles": [{"radius": 1, "waypoints": [[0, 0]], "speed": 1, "sped": 2}]},
+            r"^obstacles\[0\]\.sped: unknown key",
+        ),
+        (
+            {"obstacles": [{"radius": 1, "trajectory": [[0, 0, 0], [0, 1, 1]]}]},
+            r"^obstacles\[0\]\.trajectory: times must be strictly increasing",
+        ),
+        (
+            {"obstacles": [{"radius": 1, "trajectory": [[0, 0]]}]},
+            r"^obstacles\[0\]\.trajectory\[0\]: expected a list of 3",
+        ),
+        (
+            {"obstacles": [{"radius": 1, "waypoints": [[0, 0]], "speed": 1, "loop": "yes"}]},
+            r"^obstacles\[0\]\.loop: expected true or false",
+        ),
+        ({"map": {"rows": ["..x"]}}, r"^map"),
+    ],
+)
+def test_errors_name_the_key(changes, message):
+    with pytest.raises(ValueError, match=message):
+        make(**changes)
+
+
+def test_missing_required_key():
+    d = dict(BASE)
+    del d["goal"]
+    with pytest.raises(ScenarioError, match=r"^goal: missing"):
+        Scenario.from_dict(d)
+
+
+def test_yaml_file_with_relative_map(tmp_path):
+    (tmp_path / "maps").mkdir()
+    (tmp_path / "maps" / "m.txt").write_text("....\n....\n")
+    (tmp_path / "s.yaml").write_text(
+        "map: maps/m.txt\nstart: [0.5, 0.5, 0]\ngoal: [3.5, 1.5]\nplanner: astar\n"
+        "obstacles:\n  - {radius: 0.3, trajectory: [[0, 1, 1], [5, 2, 1]], loop: true}\n"
+    )
+    sc = Scenario.from_yaml(tmp_path / "s.yaml")
+    assert sc.grid.shape == (2, 4)
+    assert sc.obstacles[0].loop
+    (tmp_path / "bad.yaml").write_text("map: [unclosed\n")
+    with pytest.raises(ScenarioError, match="not valid YAML"):
+        Scenario.from_yaml(tmp_path / "bad.yaml")

@@ -1,0 +1,230 @@
+"""Closed-loop runs: outcomes, safety, blocked cases, determinism, the paper case."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from usvplan.errors import ScenarioError
+from usvplan.sim.api import simulate
+from usvplan.sim.simulator import FINAL_EVENTS
+
+FAST = {
+    "physics_dt": 0.1,
+    "control_dt": 0.2,
+    "time_limit": 80.0,
+    "planner": "astar",
+    "inflation_margin": 0.2,
+    "vehicle": {"robot_radius": 0.25, "v_max": 1.0, "a_v_max": 0.5, "max_yaw_rate_deg": 45.0},
+    "dwa": {
+        "dt": 0.2,
+        "predict_time": 4.0,
+        "v_samples": 6,
+        "omega_samples": 9,
+        "stuck_time": 8.0,
+        "sensing_range": 3.0,
+        "safety_margin": 0.3,
+    },
+}
+
+
+def final_events(result):
+    return [e.kind for e in result.events if e.kind in FINAL_EVENTS]
+
+
+def corridor(rows):
+    return {"rows": rows, "resolution": 1.0}
+
+
+def test_open_water_reaches_goal_without_events():
+    res = simulate(
+        {**FAST, "map": corridor(["." * 12] * 5), "start": [0.5, 2.5, 0], "goal": [11.5, 2.5]}
+    )
+    assert res.outcome == "reached" and final_events(res) == ["reached"]
+    assert res.trace["x"][-1] == pytest.approx(11.5, abs=0.31)
+    assert np.all(res.trace["dist_static"] >= 0.1 - 1e-6)  # static_margin kept
+
+
+def test_rates_are_separate():
+    res = simulate(
+        {
+            **FAST,
+            "map": corridor(["." * 12] * 5),
+            "start": [0.5, 2.5, 0],
+            "goal": [11.5, 2.5],
+            "physics_dt": 0.05,
+            "control_dt": 0.25,
+        }
+    )
+    t, cmd = res.trace["t"], res.trace["cmd_v"]
+    changes = t[1:][np.diff(cmd) != 0]
+    # a new command appears in the row after the control instant that computed it
+    assert np.allclose(np.round((changes - 0.05) / 0.25), (changes - 0.05) / 0.25)
+    assert np.allclose(np.diff(t), 0.05)
+
+
+def test_start_next_to_the_shore_is_adjusted():
+    rows = ["############", "............", "............", "............", "############"]
+    res = simulate(
+        {
+            **FAST,
+            "map": corridor(rows),
+            "start": [0.5, 1.3, 0],
+            "goal": [11.5, 2.5],
+            "inflation_margin": 0.5,
+        }
+    )
+    kinds = [e.kind for e in res.events]
+    assert "start_adjusted" in kinds
+    assert res.outcome == "reached"
+
+
+def test_start_in_obstacle_is_an_error():
+    with pytest.raises(ScenarioError, match=r"^start:"):
+        simulate(
+            {
+                **FAST,
+                "map": corridor(["#....", "....."]),
+                "start": [0.5, 1.5, 0],
+                "goal": [4.5, 0.5],
+            }
+        )
+
+
+def test_no_path_is_an_outcome():
+    rows = ["...#...", "...#...", "...#..."]
+    res = simulate({**FAST, "map": corridor(rows), "start": [0.5, 1.5, 0], "goal": [6.5, 1.5]})
+    assert res.outcome == "no_path" and final_events(res) == ["no_path"]
+
+
+def test_parked_obstacle_in_a_dead_end_channel_stops_and_gives_up():
+    rows = ["#" * 16, "." * 16, "." * 16, "." * 16, "#" * 16]
+    sc = {
+        **FAST,
+        "map": corridor(rows),
+        "start": [0.5, 2.5, 0],
+        "goal": [15.5, 2.5],
+        "max_replans": 2,
+        "obstacles": [{"radius": 1.5, "waypoints": [[8.0, 2.5]], "speed": 1.0}],
+    }
+    res = simulate(sc)
+    kinds = [e.kind for e in res.events]
+    assert res.outcome == "gave_up"
+    assert "stuck" in kinds and ("replan_failed" in kinds or "replanned" in kinds)
+    assert "collision" not in kinds
+    assert res.trace["t"][-1] < sc["time_limit"]  # ended, no endless loop
+    assert res.summary()["min_dist_moving_m"] >= 0.0
+
+
+def test_parked_obstacle_in_open_water_is_passed():
+    sc = {
+        **FAST,
+        "map": corridor(["." * 20] * 9),
+        "start": [0.5, 4.5, 0],
+        "goal": [19.5, 4.5],
+        "obstacles": [{"radius": 1.0, "waypoints": [[10.0, 4.5]], "speed": 1.0}],
+    }
+    res = simulate(sc)
+    assert res.outcome == "reached"
+    assert "collision" not in [e.kind for e in res.events]
+    # the safety margin, up to the acceleration ramp inside one control period
+    assert res.summary()["min_dist_moving_m"] >= 0.3 - 1e-3
+
+
+def test_same_seed_same_trace_with_noise():
+    sc = {
+        **FAST,
+        "map": corridor(["." * 14] * 7),
+        "start": [0.5, 3.5, 0],
+        "goal": [13.5, 3.5],
+        "sensing_noise": 0.05,
+        "obstacles": [{"radius": 0.5, "velocity": [0.0, 0.5], "start": [7.0, 0.0]}],
+    }
+    a, b = simulate(sc, seed=3), simulate(sc, seed=3)
+    for col in a.trace:
+        assert np.array_equal(a.trace[col], b.trace[col]), col
+    c = simulate(sc, seed=4)
+    assert not all(np.array_equal(a.trace[k], c.trace[k]) for k in a.trace)
+
+
+def _random_scenario(seed: int) -> dict:
+    rng = np.random.default_rng(seed)
+    w, h = 14, 10
+    occ = np.zeros((h, w), dtype=bool)
+    for _ in range(rng.integers(2, 6)):
+        x0, y0 = rng.integers(2, w - 3), rng.integers(0, h - 1)
+        occ[y0 : y0 + rng.integers(1, 4), x0 : x0 + rng.integers(1, 3)] = True
+    occ[:, :2] = False
+    occ[:, -2:] = False
+    sy, gy = int(rng.integers(1, h - 1)), int(rng.integers(1, h - 1))
+    rows = ["".join("#" if c else "." for c in row) for row in occ[::-1]]
+    obstacles = []
+    for _ in range(rng.integers(1, 6)):
+        # aimed to cross the straight start-goal line about when the USV gets there
+        f = rng.uniform(0.25, 0.75)
+        cross = np.array([0.5 + f * (w - 1), sy + 0.5 + f * (gy - sy)])
+        speed = rng.uniform(0.2, 0.6)
+        ang = rng.uniform(0, 2 * np.pi)
+        vel = speed * np.array([np.cos(ang), np.sin(ang)])
+        t_cross = f * (w - 1) / 0.9
+        obstacles.append(
+            {
+                "radius": float(rng.uniform(0.2, 0.6)),
+                "velocity": vel.tolist(),
+                "start": (cross - vel * t_cross).tolist(),
+            }
+        )
+    return {
+        **FAST,
+        "map": corridor(rows),
+        "start": [0.5, sy + 0.5, float(rng.uniform(-90, 90))],
+        "goal": [w - 0.5, gy + 0.5],
+        "obstacles": obstacles,
+        "time_limit": 60.0,
+        "max_replans": 2,
+        "seed": seed,
+    }
+
+
+@pytest.mark.parametrize("batch", range(4))
+def test_monte_carlo_no_static_collision_and_clear_endings(batch):
+    outcomes = []
+    for seed in range(batch * 55, batch * 55 + 55):  # 220 scenarios in all
+        res = simulate(_random_scenario(seed))
+        finals = final_events(res)
+        assert len(finals) == 1, (seed, finals)
+        assert finals[-1] == res.events[-1].kind == res.outcome
+        assert np.all(res.trace["dist_static"] >= 0.0), seed
+        assert not any(e.kind == "collision" and "map" in e.detail for e in res.events), seed
+        outcomes.append(res.outcome)
+    # the DWA gets through most of them (moving discs may still ram a slower USV)
+    assert outcomes.count("reached") >= 0.8 * len(outcomes), outcomes
+
+
+def test_paper_scenario_reaches_goal_safely():
+    from usvplan.experiments._paths import scenario_path
+    from usvplan.planning.registry import PLANNERS
+
+    if "hybrid" not in PLANNERS:
+        pytest.skip("the hybrid planner (issue 4) is not registered in this tree")
+    res = simulate(scenario_path("paper_dynamic.yaml"))
+    s = res.summary()
+    assert res.outcome == "reached" and not s["collision"]
+    assert s["min_dist_moving_m"] >= res.scenario.dwa.safety_margin - 1e-3
+    assert s["min_dist_static_m"] >= res.scenario.dwa.static_margin - 1e-3
+    assert s["min_dist_moving_m"] < 1.5  # the obstacle really crosses the route
+    assert any(e.kind == "reached" for e in res.events)
+
+
+def test_cross_current_is_compensated():
+    sc = {
+        **FAST,
+        "map": corridor(["." * 20] * 8),
+        "start": [0.5, 4.0, 0],
+        "goal": [19.5, 4.0],
+        "current": [0.0, 0.15],
+    }
+    res = simulate(sc)
+    assert res.outcome == "reached"
+    assert np.max(np.abs(res.trace["v"])) == pytest.approx(0.15)  # sway from the current
+    assert np.all(res.trace["dist_static"] >= 0.1 - 1e-3)
