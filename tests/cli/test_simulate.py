@@ -89,10 +89,6 @@ def test_bad_scenario_is_one_line_exit_2(scenario, tmp_path, capsys):
 
 
 def test_reproduce_dynamic(tmp_path):
-    from usvplan.planning.registry import PLANNERS
-
-    if "hybrid" not in PLANNERS:
-        pytest.skip("the hybrid planner (issue 4) is not registered in this tree")
     assert main(["reproduce", "dynamic", "--out", str(tmp_path), "--no-progress"]) == 0
     folder = tmp_path / "dynamic"
     for name in ("trace.csv", "summary.json", "fig14.png", "fig15.png", "comparison.md"):

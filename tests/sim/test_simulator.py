@@ -203,10 +203,7 @@ def test_monte_carlo_no_static_collision_and_clear_endings(batch):
 
 def test_paper_scenario_reaches_goal_safely():
     from usvplan.experiments._paths import scenario_path
-    from usvplan.planning.registry import PLANNERS
 
-    if "hybrid" not in PLANNERS:
-        pytest.skip("the hybrid planner (issue 4) is not registered in this tree")
     res = simulate(scenario_path("paper_dynamic.yaml"))
     s = res.summary()
     assert res.outcome == "reached" and not s["collision"]
