@@ -99,3 +99,15 @@ def test_timing_stats():
     assert stats["min_s"] <= stats["median_s"] <= stats["max_s"]
     with pytest.raises(ValueError):
         timing_stats(lambda: None, runs=0)
+
+
+@pytest.mark.parametrize(
+    "fn", [polyline_length, turning_points, total_heading_change, discrete_curvature]
+)
+def test_points_of_the_wrong_shape_are_a_typed_error(fn):
+    from usvplan.errors import ParameterError
+
+    for bad in (np.array([0.0, 3.0, 4.0]), np.zeros((3, 3))):
+        with pytest.raises(ParameterError, match=r"\(N, 2\)"):
+            fn(bad)
+    assert np.size(fn(np.zeros((0, 2)))) <= 1  # empty paths are fine: 0 or an empty array

@@ -41,8 +41,14 @@ class LocalFrame:
     lon0: float
 
     def __post_init__(self) -> None:
-        if not (-89.0 <= self.lat0 <= 89.0) or not (-180.0 <= self.lon0 <= 180.0):
-            raise UsvplanError(f"reference ({self.lat0}, {self.lon0}) is not a valid lat/lon")
+        try:
+            lat0, lon0 = float(self.lat0), float(self.lon0)
+        except (TypeError, ValueError):
+            lat0 = lon0 = math.nan
+        if not (-89.0 <= lat0 <= 89.0) or not (-180.0 <= lon0 <= 180.0):
+            raise UsvplanError(f"reference ({self.lat0!r}, {self.lon0!r}) is not a valid lat/lon")
+        object.__setattr__(self, "lat0", lat0)
+        object.__setattr__(self, "lon0", lon0)
 
     @property
     def _radii(self) -> tuple[float, float]:

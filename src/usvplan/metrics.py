@@ -14,6 +14,8 @@ from typing import Any
 
 import numpy as np
 
+from usvplan.errors import ParameterError
+
 __all__ = [
     "continuity_class",
     "discrete_curvature",
@@ -28,6 +30,16 @@ __all__ = [
 ]
 
 
+def _as_points(points: np.ndarray) -> np.ndarray:
+    """``points`` as an ``(N, 2)`` float array (N may be 0); anything else is an error."""
+    p = np.asarray(points, dtype=float)
+    if p.ndim != 2 or p.shape[1] != 2:
+        if p.size == 0:
+            return p.reshape(0, 2)
+        raise ParameterError(f"points must have shape (N, 2), got {p.shape}")
+    return p
+
+
 def polyline_length(points: np.ndarray) -> float:
     """Sum of segment lengths of an ``(N, 2)`` polyline.
 
@@ -36,7 +48,7 @@ def polyline_length(points: np.ndarray) -> float:
     >>> polyline_length(np.array([[0, 0], [3, 4], [3, 5]]))
     6.0
     """
-    p = np.asarray(points, dtype=float)
+    p = _as_points(points)
     if len(p) < 2:
         return 0.0
     return float(np.hypot(*np.diff(p, axis=0).T).sum())
@@ -54,7 +66,7 @@ def turning_points(points: np.ndarray, tol: float = 1e-9) -> int:
     >>> turning_points(np.array([[0, 0], [1, 1], [2, 2], [3, 2], [4, 2], [4, 3]]))
     2
     """
-    p = np.asarray(points, dtype=float)
+    p = _as_points(points)
     if len(p) < 3:
         return 0
     seg = np.diff(p, axis=0)
@@ -70,7 +82,7 @@ def turning_points(points: np.ndarray, tol: float = 1e-9) -> int:
 
 
 def _headings(points: np.ndarray) -> np.ndarray:
-    p = np.asarray(points, dtype=float)
+    p = _as_points(points)
     seg = np.diff(p, axis=0)
     seg = seg[np.hypot(*seg.T) > 0] if len(seg) else seg
     return np.arctan2(seg[:, 1], seg[:, 0]) if len(seg) else np.zeros(0)
@@ -118,7 +130,7 @@ def discrete_curvature(points: np.ndarray) -> np.ndarray:
     >>> discrete_curvature(c).round(6).tolist()
     [0.5, 0.5, 0.5, 0.5, 0.5]
     """
-    p = np.asarray(points, dtype=float)
+    p = _as_points(points)
     if len(p) < 3:
         return np.zeros(0)
     a, b, c = p[:-2], p[1:-1], p[2:]
@@ -151,7 +163,7 @@ def max_abs_curvature(
             return math.inf
         return float(np.abs(k).max()) if len(k) else 0.0
     if points is None:
-        raise ValueError("give curvature or points")
+        raise ParameterError("give curvature or points")
     return math.inf if turning_points(points) > 0 else 0.0
 
 
@@ -254,7 +266,7 @@ def timing_stats(fn: Callable[[], Any], runs: int = 50, warmup: int = 3) -> dict
     ['max_s', 'mean_s', 'median_s', 'min_s', 'runs']
     """
     if runs < 1 or warmup < 0:
-        raise ValueError(f"runs must be >= 1 and warmup >= 0, got {runs}, {warmup}")
+        raise ParameterError(f"runs must be >= 1 and warmup >= 0, got {runs}, {warmup}")
     for _ in range(warmup):
         fn()
     times = []

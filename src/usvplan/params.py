@@ -39,6 +39,8 @@ from usvplan.errors import ParameterError
 
 __all__ = ["Params", "describe", "from_mapping", "param", "validate"]
 
+_INT64_MIN, _INT64_MAX = -(2**63), 2**63 - 1
+
 
 def param(
     default: Any,
@@ -55,7 +57,10 @@ def param(
 
     ``low``/``high`` bound the value (closed unless ``low_open``/``high_open``);
     ``choices`` lists the allowed values of a string parameter. ``None`` is only
-    accepted where the annotation allows it and is never range-checked.
+    accepted where the annotation allows it and is never range-checked. NaN is
+    never accepted. Infinity is accepted only on an open-ended side: ``+inf`` where
+    ``high`` is None (e.g. an unlimited time budget), ``-inf`` where ``low`` is None;
+    a parameter bounded on both sides is always finite.
     """
     meta = {
         "doc": doc,
@@ -122,23 +127,37 @@ def _coerce(name: str, value: Any, annotation: Any) -> Any:
         if kinds == (bool,):
             raise ParameterError(f"{name}: expected true or false, got {value!r}")
     if float in kinds and isinstance(value, int | float) and not isinstance(value, bool):
-        value = float(value)
+        try:
+            value = float(value)
+        except OverflowError:  # an int beyond float range, e.g. 10**400 from YAML
+            raise ParameterError(f"{name}: number too large, got {value!r}") from None
         if math.isnan(value):
             raise ParameterError(f"{name}: must be a number, got NaN")
         return value
-    if int in kinds and isinstance(value, int) and not isinstance(value, bool):
-        return int(value)
-    if int in kinds and isinstance(value, float) and value.is_integer() and float not in kinds:
-        return int(value)
+    if int in kinds and not isinstance(value, bool):
+        if isinstance(value, float) and value.is_integer() and float not in kinds:
+            value = int(value)
+        if isinstance(value, int):
+            if not _INT64_MIN <= value <= _INT64_MAX:  # numpy and numba kernels use int64
+                raise ParameterError(f"{name}: outside the 64-bit integer range, got {value!r}")
+            return int(value)
     if str in kinds and isinstance(value, str):
         return value
     if tuple in kinds and isinstance(value, list | tuple):
         tuple_type = next(a for a in _flatten(annotation) if typing.get_origin(a) is tuple)
         args = typing.get_args(tuple_type)
-        item = args[0] if args else Any
-        if item is Any:
+        if not args:
             return tuple(value)
-        return tuple(_coerce(f"{name}[{i}]", v, item) for i, v in enumerate(value))
+        if len(args) == 2 and args[1] is Ellipsis:  # tuple[T, ...]: any length
+            items = [args[0]] * len(value)
+        else:  # tuple[A, B]: exactly these
+            if len(value) != len(args):
+                raise ParameterError(f"{name}: expected {len(args)} items, got {len(value)}")
+            items = list(args)
+        return tuple(
+            v if item is Any else _coerce(f"{name}[{i}]", v, item)
+            for i, (v, item) in enumerate(zip(value, items, strict=True))
+        )
     expected = " or ".join(k.__name__ for k in kinds) + (" or null" if allows_none else "")
     raise ParameterError(f"{name}: expected {expected}, got {value!r}")
 
@@ -182,7 +201,8 @@ def validate(obj: Any, where: str = "") -> None:
             if high is not None and (v >= high if meta["high_open"] else v > high):
                 op = "<" if meta["high_open"] else "<="
                 raise ParameterError(f"{name}: must be {op} {high}{unit}, got {v!r}")
-            if isinstance(v, float) and math.isinf(v) and (low is not None and high is not None):
+            # inf only where the range is open-ended on that side (see param())
+            if isinstance(v, float) and math.isinf(v) and (high if v > 0 else low) is not None:
                 raise ParameterError(f"{name}: must be finite, got {v!r}")
 
 

@@ -9,7 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 from PIL import Image
-from scipy import ndimage
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
 
 from usvplan.cli.main import main
 from usvplan.maps import GridMap
@@ -22,9 +23,31 @@ def run_cli(capsys, *argv):
     return status, out, err
 
 
+def four_connected_region_sizes(blocked):
+    """Sizes of the 4-connected free regions, as components of the cell graph.
+
+    scipy.sparse.csgraph on an explicit edge list: independent of the
+    ``ndimage.label`` that ``GridMap.free_regions`` uses.
+    """
+    free = ~blocked
+    index = np.arange(free.size).reshape(free.shape)
+    right = free[:, :-1] & free[:, 1:]
+    up = free[:-1, :] & free[1:, :]
+    rows = np.r_[index[:, :-1][right], index[:-1, :][up]]
+    cols = np.r_[index[:, 1:][right], index[1:, :][up]]
+    graph = coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(free.size, free.size))
+    _, labels = connected_components(graph, directed=False)
+    return np.unique(labels[free.ravel()], return_counts=True)[1]
+
+
+def test_region_oracle_on_a_hand_drawn_grid():
+    blocked = np.array([[0, 1, 0, 0], [1, 1, 0, 1], [0, 1, 1, 0]], bool)  # 4 regions
+    assert sorted(four_connected_region_sizes(blocked).tolist()) == [1, 1, 1, 3]
+
+
 def expected_figures(blocked_topdown):
-    labels, regions = ndimage.label(~blocked_topdown)  # 4-connected (cross) by default
-    sizes = np.bincount(labels.ravel())[1:]
+    sizes = four_connected_region_sizes(blocked_topdown)
+    regions = len(sizes)
     return {
         "height": blocked_topdown.shape[0],
         "width": blocked_topdown.shape[1],
@@ -229,3 +252,14 @@ def test_console_script_in_a_subprocess(tmp_path):
         f"usvplan: error: {tmp_path / 'bad.map'}:3: truncated header: no 'map' line "
         "(expected type/height/width/map)"
     ]
+
+
+@pytest.mark.parametrize(("source", "out"), [("m.pgm", "m.yaml"), ("m.pgm", "m.pgm")])
+def test_convert_never_overwrites_its_input(capsys, tmp_path, source, out):
+    original = tmp_path / source
+    Image.fromarray(np.array([[0, 120, 255]], dtype=np.uint8)).save(original)
+    before = original.read_bytes()
+    status, _, err = run_cli(capsys, "convert", original, tmp_path / out)
+    assert status == 2 and "would overwrite the input map" in err and err.count("\n") == 1
+    assert original.read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == [source]

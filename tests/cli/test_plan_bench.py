@@ -141,3 +141,47 @@ def test_bench_mismatch_exit_1(files, capsys):
     s.write_text(SCEN.replace("6.00000000", "6.00001000"))
     code, out, _ = run(capsys, "bench", m, "--scen", s)
     assert code == 1 and "MISMATCH" in out and "1 mismatches" in out
+
+
+@pytest.mark.parametrize(
+    ("scen", "needle"),
+    [
+        # the map's size but a start on one of its rocks: a .scen of another map
+        ("version 1\n0\tm.map\t5\t4\t1\t1\t4\t2\t5.0\n", "scenario 0: start (1, 2) is an obstacle"),
+        ("version 1\n0\tm.map\t5\t9\t0\t0\t4\t2\t6.0\n", "height 9 differs"),
+        ("version 1\n0\tm.map\t5\t4\t0\t0\n", "9 tab-separated fields"),
+        ("version 1\n0\tm.map\t5\t4\t0\t0\t4\t2\tnan\n", "optimal_length"),
+        ("0\tm.map\t5\t4\t0\t0\t4\t2\t6.0\n", "version"),
+    ],
+)
+def test_bench_bad_scen_is_one_line_exit_2(files, capsys, scen, needle):
+    m, s = files
+    s.write_text(scen)
+    code, out, err = run(capsys, "bench", m, "--scen", s)
+    assert code == 2 and out == ""
+    assert err.count("\n") == 1 and needle in err, err
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["plan", "missing.map", "--start", "0,3", "--goal", "4,1"],
+        ["plan", "{m}", "--start", "1.5,3", "--goal", "4,1"],
+        ["plan", "{m}", "--start", "0,3,1", "--goal", "4,1"],
+        ["plan", "{m}", "--start", "", "--goal", "4,1"],
+        ["plan", "{m}", "--start", "1" + "0" * 400 + ",1", "--goal", "4,1"],
+        ["plan", "{m}", "--start", "0,3", "--goal", "-" + "9" * 30 + ",1"],
+        ["plan", "{m}", "--start", "0,3", "--goal", "4,1", "--max-seconds", "nan"],
+        ["plan", "{m}", "--start", "0,3", "--goal", "4,1", "--weight", "x"],
+        ["plan", "{m}", "--start", "0,3", "--goal", "4,1", "--param", "nokey"],
+        ["plan", "{s}", "--start", "0,3", "--goal", "4,1"],
+        ["bench", "{m}", "--scen", "missing.scen"],
+        ["bench", "{m}", "--scen", "{s}", "--limit", "0"],
+        ["bench", "{s}", "--scen", "{s}"],
+    ],
+)
+def test_garbage_is_one_line_exit_2(files, capsys, argv):
+    m, s = files
+    code, out, err = run(capsys, *(a.format(m=m, s=s) for a in argv))
+    assert code == 2 and out == "" and err.count("\n") == 1, err
+    assert "Traceback" not in err

@@ -117,3 +117,39 @@ def test_run_quick_writes_tables_figures_and_true_values(tmp_path, maps):
             if paper["length"] is not None:
                 assert float(row["paper_length"]) == paper["length"]
     np.testing.assert_equal(len(summary["tables"]["table4"]["rows"]), 7)
+
+
+def test_full_run_times_50_runs_after_warmup_and_csv_holds_the_measured_values(
+    tmp_path, maps, monkeypatch
+):
+    from usvplan.experiments import paper_global
+
+    calls = []
+
+    def fake_timing(fn, runs=50, warmup=3):
+        calls.append((runs, warmup))
+        fn()  # the timed callable really plans
+        return {"median_s": 0.25e-3, "mean_s": 0.5e-3, "min_s": 0.0, "max_s": 1.0, "runs": runs}
+
+    monkeypatch.setattr(paper_global, "timing_stats", fake_timing)
+    run(tmp_path, quick=False, progress=False)
+    cfg = load_config()
+    assert len(calls) == sum(len(t["rows"]) for t in cfg["tables"].values())
+    assert all(runs >= 50 and warmup >= 1 for runs, warmup in calls)
+    assert "QUICK MODE" not in (tmp_path / "table4.md").read_text()
+    for tid, table in cfg["tables"].items():
+        grid = usvplan.load_map(cfg["maps"][table["map"]])
+        with open(tmp_path / f"{tid}.csv", newline="") as f:
+            rows = list(csv.DictReader(f))
+        for row, spec in zip(rows, table["rows"], strict=True):
+            result = PLANNERS.make(spec["planner"]).plan(grid, table["start"], table["goal"])
+            expected = paper_global.measure(result, grid)
+            assert row["status"] == expected["status"] == "found"
+            assert float(row["length"]) == expected["length"] == result.length
+            assert int(row["turning_points"]) == result.turning_points
+            assert float(row["max_curvature"]) == expected["max_curvature"]
+            assert float(row["clearance"]) == expected["clearance"]
+            assert float(row["heading_change_deg"]) == expected["heading_change_deg"]
+            assert row["continuity"] == expected["continuity"]
+            assert float(row["time_median_ms"]) == 0.25 and float(row["time_mean_ms"]) == 0.5
+            assert int(row["runs"]) == 50

@@ -43,6 +43,9 @@ def test_open_sea_and_land_cells():
         ((37.4, -122.0, 38.0, -122.6), 500.0, "west < east"),
         ((37.4, -122.6, 38.0, -122.0), 0.0, "resolution"),
         ((37.4, -122.6, 38.0, -122.0), 1.0, "exceed"),
+        ((37.4, -122.6, 38.0, -122.0), "fine", "resolution"),
+        ((37.4, -122.6, 38.0, -122.0), float("nan"), "resolution"),
+        ((37.4, -122.6, 38.0), 500.0, "bounds"),
     ],
 )
 def test_bad_requests_are_parameter_errors(bounds, resolution, needle):

@@ -154,3 +154,32 @@ def test_npy_pickles_and_garbage_are_refused(tmp_path):
 def test_npy_accepts_0_1_numbers(tmp_path):
     np.save(tmp_path / "i.npy", np.array([[0, 1], [1, 0]], dtype=np.uint8))
     assert read_npy(tmp_path / "i.npy").occupancy.tolist() == [[False, True], [True, False]]
+
+
+def test_png_cut_after_its_pixel_data_is_refused(tmp_path):
+    """Pillow decodes a PNG without its IEND chunk; the loader verifies the chunks."""
+    good = tmp_path / "g.png"
+    Image.fromarray(np.zeros((30, 30), dtype=np.uint8)).save(good)
+    data = good.read_bytes()
+    assert data[-12:] == b"\x00\x00\x00\x00IEND\xaeB`\x82"
+    (tmp_path / "t.png").write_bytes(data[:-12])
+    with pytest.raises(MapFormatError, match="truncated or corrupt"):
+        read_image(tmp_path / "t.png")
+
+
+def test_image_beyond_pillows_bomb_limit_is_a_map_format_error(tmp_path):
+    path = tmp_path / "huge.pgm"
+    path.write_bytes(b"P5\n100000 100000\n255\n\x00\x00")  # 10^10 pixels claimed
+    with pytest.raises(MapFormatError, match="too large") as info:
+        read_image(path)
+    assert str(path) in str(info.value)
+
+
+def test_npy_with_a_damaged_header_is_a_map_format_error(tmp_path):
+    """np.load's header parser raises tokenize.TokenError here (found by fuzzing)."""
+    np.save(tmp_path / "g.npy", np.zeros((2, 2), dtype=bool))
+    data = bytearray((tmp_path / "g.npy").read_bytes())
+    data[18] = ord("(")  # inside the header dict: an unclosed bracket
+    (tmp_path / "d.npy").write_bytes(bytes(data))
+    with pytest.raises(MapFormatError, match=r"not a readable \.npy"):
+        read_npy(tmp_path / "d.npy")

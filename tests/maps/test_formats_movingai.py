@@ -172,3 +172,11 @@ def test_blocked_cells_match_a_character_count(tmp_path):
         for y, r in enumerate(rows)
         for x, ch in enumerate(r)
     )
+
+
+def test_non_ascii_digits_in_the_header_are_refused(tmp_path):
+    path = tmp_path / "sup.map"
+    path.write_text("type octile\nheight \u00b2\nwidth 1\nmap\n.\n", encoding="utf-8")
+    with pytest.raises(MapFormatError, match="height must be a positive integer") as info:
+        read_movingai_map(path)
+    assert info.value.line == 2

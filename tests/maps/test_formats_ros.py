@@ -213,3 +213,22 @@ def test_empty_yaml(tmp_path):
     with pytest.raises(MapFormatError, match="empty YAML file") as info:
         read_ros_map(tmp_path / "m.yaml")
     assert info.value.line == 1
+
+
+def test_deeply_nested_yaml_is_a_map_format_error(tmp_path):
+    path = tmp_path / "deep.yaml"
+    path.write_text("image: " + "[" * 20000)
+    with pytest.raises(MapFormatError, match="nested too deeply"):
+        read_ros_map(path)
+
+
+def test_no_image_is_left_when_the_yaml_cannot_be_written(tmp_path):
+    (tmp_path / "m.yaml").mkdir()
+    with pytest.raises(IsADirectoryError):
+        write_ros_map(GridMap([[True, False]]), tmp_path / "m.yaml")
+    assert not (tmp_path / "m.pgm").exists()
+    (tmp_path / "n.pgm").write_bytes(b"old")
+    (tmp_path / "n.yaml").mkdir()
+    with pytest.raises(IsADirectoryError):
+        write_ros_map(GridMap([[True, False]]), tmp_path / "n.yaml")
+    assert (tmp_path / "n.pgm").read_bytes() == b"old"  # checked before anything is written

@@ -6,7 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from usvplan.errors import MapFormatError, OutOfBounds
+from usvplan.errors import MapFormatError, OutOfBounds, ParameterError
 from usvplan.maps import GridMap
 
 
@@ -91,3 +91,98 @@ def test_bad_maps_raise_map_format_error(occ, kwargs):
 def test_free_regions_are_four_connected():
     occ = np.array([[0, 1], [1, 0]], bool)  # two cells touching only diagonally
     assert GridMap(occ).free_regions()[1] == 2
+
+
+@settings(max_examples=200, deadline=None)
+@given(arrays(bool, st.tuples(st.integers(1, 40), st.integers(1, 40))))
+def test_numba_field_equals_the_scipy_half_lattice_reference(occ):
+    from usvplan.maps import _distance
+
+    assert np.allclose(
+        _distance.centre_clearance_field(occ), _distance.centre_clearance_field_edt(occ), atol=1e-12
+    )
+
+
+def test_field_on_a_long_open_map_hand_values():
+    occ = np.zeros((1, 7), bool)
+    occ[0, 6] = True  # a 1-row strip: every centre is 0.5 from the top/bottom border
+    assert GridMap(occ).clearance_field.tolist() == [[0.5] * 6 + [0.0]]
+    occ = np.zeros((9, 9), bool)
+    occ[4, 4] = True  # centre block; corner cell (0, 0) is nearest to the border
+    f = GridMap(occ, resolution=2.0).clearance_field
+    assert f[4, 4] == 0.0 and f[0, 0] == 1.0  # half a cell of 2 m
+    assert f[2, 2] == pytest.approx(2.0 * np.sqrt(4.5))  # block corner (1.5, 1.5) cells away
+    assert f[4, 2] == pytest.approx(2.0 * 1.5)  # block's facing edge 1.5 cells away
+
+
+@pytest.mark.parametrize(
+    ("point", "cell"),
+    [
+        ((-3.0, -2.0), (0, 0)),  # the lower-left corner belongs to cell (0, 0)
+        ((-2.7, -1.7), (1, 1)),  # a boundary computed in floating point, -3 + 0.3 * 1
+        ((-2.1, -2.0), (3, 0)),  # -3 + 0.3 * 3: 2.9999999999999996 cells without snapping
+        ((-3.0000001, -2.0), (-1, 0)),  # just left of the map
+        ((-1.8, -0.8), (4, 4)),  # the far corner is outside ([k, k+1) cells)
+    ],
+)
+def test_world_to_cell_at_exact_boundaries_and_negative_origin(point, cell):
+    g = GridMap(np.zeros((4, 4), bool), resolution=0.3, origin=(-3.0, -2.0))
+    assert tuple(g.world_to_cell(point).tolist()) == cell
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    st.integers(-50, 50),
+    st.integers(-50, 50),
+    st.floats(0.01, 10.0),
+    st.floats(-1e4, 1e4),
+    st.floats(-1e4, 1e4),
+)
+def test_cell_corners_round_trip(kx, ky, res, ox, oy):
+    g = GridMap(np.zeros((2, 2), bool), resolution=res, origin=(ox, oy))
+    assert g.world_to_cell(g.grid_to_world([kx, ky])).tolist() == [kx, ky]
+    assert g.world_to_cell(g.cell_to_world([kx, ky])).tolist() == [kx, ky]
+
+
+def test_world_to_cell_refuses_non_finite_points():
+    g = GridMap(np.zeros((2, 2), bool))
+    for bad in ([np.nan, 0.0], [[0.0, 0.0], [0.0, np.inf]]):
+        with pytest.raises(OutOfBounds, match="NaN or infinite"):
+            g.world_to_cell(bad)
+    assert g.world_to_cell([1e300, -1e300]).tolist() == [2**62, -(2**62)]  # no int64 wrap
+
+
+@pytest.mark.parametrize("cell", [(0.5, 0), (-0.5, 0), (np.nan, 0), (np.inf, 0), ("a", 0), (1,)])
+def test_non_integral_cells_are_refused_not_truncated(cell):
+    g = GridMap(np.zeros((2, 2), bool))
+    with pytest.raises(OutOfBounds, match="integer cell indices"):
+        g.is_free(cell)
+    with pytest.raises(OutOfBounds, match="integer cell indices"):
+        g.check_cell(cell)
+    assert g.is_free((1.0, np.int64(1))) and g.check_cell(np.array([1, 0])) == (1, 0)
+
+
+def test_clearance_outside_and_at_nan_points_is_zero():
+    g = GridMap(np.zeros((3, 3), bool), origin=(-1.5, -1.5))
+    got = g.clearance([[0.0, 0.0], [-1.5, 0.0], [-1.6, 0.0], [np.nan, 0.0], [0.0, np.inf]])
+    assert got.tolist() == [1.5, 0.0, 0.0, 0.0, 0.0]
+
+
+def test_inflate_edges():
+    occ = np.zeros((1, 5), bool)
+    occ[0, 2] = True
+    g = GridMap(occ)
+    # cell 0's centre is 0.5 from the border and 1.5 from the block: strict "<"
+    assert g.inflate(1.5).occupancy.astype(int).tolist() == [[1, 1, 1, 1, 1]]
+    assert g.inflate(0.5000001).occupancy.astype(int).tolist() == [[1, 1, 1, 1, 1]]
+    assert g.inflate(0.0) is g and g.inflate(-1.0) is g
+    for bad in (np.nan, np.inf, "wide", None):
+        with pytest.raises(ParameterError):
+            g.inflate(bad)
+
+
+def test_extent_must_be_finite():
+    with pytest.raises(MapFormatError, match="extent overflows"):
+        GridMap(np.zeros((20, 20), bool), resolution=1e308)
+    with pytest.raises(MapFormatError, match="extent overflows"):
+        GridMap(np.zeros((2, 2), bool), resolution=1e308, origin=(1.7e308, 0.0))

@@ -107,10 +107,16 @@ def test_random_maps_valid_and_deterministic(name, seed):
 @pytest.mark.parametrize("name", NAMES)
 def test_start_equals_goal(name):
     occ = np.zeros((5, 5), dtype=bool)
-    result = make(name).plan(occ, (2, 2), (2, 2))
-    assert result.status is PlanStatus.FOUND
-    assert result.length == 0.0
-    np.testing.assert_allclose(result.path[0], [2.5, 2.5])
+    occ[1, 1] = True
+    for grid in (GridMap(occ), GridMap(occ, resolution=0.5, origin=(3.0, -2.0))):
+        result = make(name).plan(grid, (2, 2), (2, 2))
+        assert result.status is PlanStatus.FOUND
+        assert result.length == 0.0 and result.turning_points == 0
+        np.testing.assert_array_equal(result.path, grid.cell_to_world([(2, 2)]))  # one point
+        if result.cells is not None:
+            assert result.cells.tolist() == [[2, 2]]
+    tiny = make(name).plan(np.zeros((1, 1), dtype=bool), (0, 0), (0, 0))
+    assert tiny.found and tiny.path.tolist() == [[0.5, 0.5]]
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -149,10 +155,17 @@ def test_tiny_budget_is_spent(name):
 OPTIMAL = [n for n in NAMES if PLANNERS.get(n).optimal]
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(seed=st.integers(0, 2**32 - 1), density=st.floats(0.0, 0.45))
-def test_optimal_planners_match_dijkstra(seed, density):
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    density=st.floats(0.0, 0.45),
+    diagonal_gaps=st.booleans(),
+)
+def test_optimal_planners_match_dijkstra(seed, density, diagonal_gaps):
     occ = random_map(seed, size=18, density=density)
+    if diagonal_gaps:  # a checkerboard of rocks: one-cell diagonal gaps everywhere
+        yy, xx = np.mgrid[:18, :18]
+        occ = occ & ((xx + yy) % 2 == 0)
     pair = connected_pair(occ, seed)
     if pair is None:
         return
@@ -185,10 +198,36 @@ def test_expansion_budget_is_exact(name):
     assert enough.found and enough.expansions == full.expansions
 
 
-def test_time_budget_stops_between_chunks():
-    from usvplan.planning._paths import TIME_CHUNK
+def test_time_budget_stops_after_the_first_chunk():
+    from usvplan.planning._paths import FIRST_CHUNK
 
     occ = np.zeros((400, 400), dtype=bool)
     result = make("dijkstra").plan(occ, (0, 0), (399, 399), budget=Budget(max_seconds=1e-9))
     assert result.status is PlanStatus.BUDGET_SPENT
-    assert result.expansions == TIME_CHUNK
+    assert result.expansions == FIRST_CHUNK
+
+
+def _maze_like(size: int = 160) -> np.ndarray:
+    """Sparse rocks plus a serpentine of walls: every planner needs many expansions."""
+    occ = np.random.default_rng(1).random((size, size)) < 0.04
+    for x in range(8, size - 8, 16):
+        occ[: size - 4, x] = True
+        occ[4:, x + 8] = True
+        occ[size - 4 :, x - 1 : x + 2] = False  # keep the gaps open
+        occ[:4, x + 7 : x + 10] = False
+    occ[0:2, 0:2] = occ[-2:, -2:] = False
+    return occ
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_time_budget_is_honoured_by_every_planner(name):
+    from usvplan.planning._paths import FIRST_CHUNK
+
+    occ = _maze_like()
+    planner = make(name)
+    full = planner.plan(occ, (0, 0), (159, 159))
+    assert full.expansions > FIRST_CHUNK  # so a tiny time budget must cut it
+    result = planner.plan(occ, (0, 0), (159, 159), budget=Budget(max_seconds=1e-9))
+    assert result.status is PlanStatus.BUDGET_SPENT, name
+    assert len(result.path) == 0 and math.isinf(result.length)
+    assert result.expansions < full.expansions

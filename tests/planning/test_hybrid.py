@@ -101,3 +101,72 @@ def test_random_maps_collision_free_and_deterministic(seed, density, name):
     if name != "improved_astar+prune":
         assert float(grid.clearance(r.path).min()) >= 0.3 - 1e-9
         assert r.info["clearance_certified"]
+
+
+def _adversarial_map(rng: np.random.Generator, kind: int, size: int) -> np.ndarray:
+    if kind == 0:  # pairs of diagonal rocks: one-cell diagonal gaps everywhere
+        occ = np.zeros((size, size), dtype=bool)
+        for _ in range(int(rng.integers(1, size * 2))):
+            x, y = rng.integers(0, size - 1, 2)
+            occ[y, x] = occ[y + 1, x + 1] = True
+        return occ
+    if kind == 1:  # a random walk carved in rock: one-cell corridors
+        occ = np.ones((size, size), dtype=bool)
+        x = y = 0
+        for _ in range(size * 4):
+            occ[y, x] = False
+            if rng.random() < 0.5:
+                x = int(np.clip(x + rng.choice([-1, 1]), 0, size - 1))
+            else:
+                y = int(np.clip(y + rng.choice([-1, 1]), 0, size - 1))
+        occ[y, x] = False
+        return occ
+    return rng.random((size, size)) < rng.uniform(0.0, 0.4)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    seed=st.integers(0, 2**31),
+    kind=st.integers(0, 2),
+    smoothing=st.sampled_from(["g2", "paper"]),
+    endpoints=st.sampled_from(["strict", "relaxed"]),
+    robot_radius=st.floats(0.0, 0.3),
+    margin=st.floats(0.0, 0.3),
+    r_min=st.one_of(st.none(), st.floats(0.2, 5.0)),
+    resolution=st.sampled_from([0.5, 1.0, 2.0]),
+)
+def test_curve_clearance_is_certified_on_adversarial_maps(
+    seed, kind, smoothing, endpoints, robot_radius, margin, r_min, resolution
+):
+    rng = np.random.default_rng(seed)
+    occ = _adversarial_map(rng, kind, int(rng.integers(6, 24)))
+    free = np.argwhere(~occ)
+    if len(free) < 2:
+        return
+    (sy, sx), (gy, gx) = free[rng.choice(len(free), 2, replace=False)]
+    grid = GridMap(occ, resolution=resolution, origin=(-7.0, 3.0))
+    params = {
+        "type": "hybrid",
+        "smoothing": smoothing,
+        "endpoints": endpoints,
+        "robot_radius": robot_radius * resolution,
+        "margin": margin * resolution,
+        "r_min": None if smoothing == "paper" or r_min is None else r_min * resolution,
+    }
+    r = PLANNERS.make(params).plan(grid, (int(sx), int(sy)), (int(gx), int(gy)))
+    if not r.found:
+        return
+    need = (robot_radius + margin) * resolution
+    dense, _ = r.info["curve"].sample(0.002 * resolution)  # far finer than the checks
+    assert polyline_clearance(dense, grid) > 0.0  # never touches or crosses a square
+    pruned_clear = polyline_clearance(r.info["pruned"], grid)
+    # certified exactly when the polyline it came from allows it, and then true
+    assert r.info["clearance_certified"] == (pruned_clear >= need - 1e-12) or (
+        pruned_clear - need < 1e-3 * resolution  # within the certificate's tolerance
+    )
+    if r.info["clearance_certified"]:
+        assert float(grid.clearance(dense).min()) >= need - 1e-9
+    np.testing.assert_allclose(r.path[0], grid.cell_to_world([(sx, sy)])[0], atol=1e-12)
+    np.testing.assert_allclose(r.path[-1], grid.cell_to_world([(gx, gy)])[0], atol=1e-12)
+    if params["r_min"] is not None and r.info["smoother"]["r_min_violations"] == 0:
+        assert r.info["max_curvature"] <= (1.0 + 1e-6) / params["r_min"]

@@ -122,9 +122,19 @@ def _toward(k):
 @pytest.mark.parametrize(
     ("blocked_neighbours", "edge_to", "rule"),
     [
-        ((2,), 3, "a"),  # dangerous node: obstacle up -> no step up-right
+        # (a) dangerous node: a blocked orthogonal neighbour excludes its two diagonals
+        ((2,), 1, "a"),
+        ((2,), 3, "a"),
+        ((4,), 1, "a"),
+        ((4,), 6, "a"),
+        ((5,), 3, "a"),
         ((5,), 8, "a"),
-        ((1, 3), 2, "b"),  # narrow passage up between 1 and 3
+        ((7,), 6, "a"),
+        ((7,), 8, "a"),
+        # (b) narrow passage: a free orthogonal neighbour between two blocked diagonals
+        ((1, 3), 2, "b"),
+        ((1, 6), 4, "b"),
+        ((3, 8), 5, "b"),
         ((6, 8), 7, "b"),
         ((1, 5), 2, "c"),  # Table 2
         ((4, 3), 2, "c"),
@@ -195,3 +205,26 @@ def test_paper_manhattan_heuristic_is_accepted():
     occ = np.zeros((10, 10), dtype=bool)
     r = PLANNERS.make("improved_astar", heuristic="manhattan").plan(occ, (1, 1), (8, 8))
     assert r.found and math.isclose(r.length, 7 * math.sqrt(2))
+
+
+@pytest.mark.parametrize("rule", ["improved", "no-cut", "cut"])
+def test_successor_tables_equal_the_independent_predicate_for_all_256_patterns(rule):
+    from usvplan.planning._rules import RULE_CODES, neighbours_of, successor_tables
+
+    table = successor_tables()[RULE_CODES[rule]]
+    for mask in range(256):
+        occ = np.zeros((3, 3), dtype=bool)
+        for k in range(1, 9):
+            if mask >> (k - 1) & 1:
+                dx, dy = OFFSETS[k]
+                occ[1 + dy, 1 + dx] = True
+        expected = set()
+        for k, (dx, dy) in OFFSETS.items():
+            n = (1 + dx, 1 + dy)
+            if rule == "improved":
+                ok = not improved_excluded(occ, (1, 1), n)
+            else:
+                ok = legal_step(occ, (1, 1), n, rule)
+            if ok:
+                expected.add(k)
+        assert set(neighbours_of(table[mask])) == expected, (rule, mask)

@@ -89,3 +89,17 @@ def test_direct_connection_within_tolerance():
 def test_parameter_ranges(bad):
     with pytest.raises(ParameterError):
         PLANNERS.make("rrt", **bad)
+
+
+@pytest.mark.parametrize("seed", [0, 5])
+def test_a_generous_time_budget_does_not_change_the_tree(seed):
+    # under max_seconds the iterations are run in smaller chunks; the draws are one
+    # stream in iteration order, so the path must be the same bit for bit
+    occ = _maze()
+    free = PLANNERS.make("rrt", seed=seed).plan(occ, (2, 2), (27, 27))
+    timed = PLANNERS.make("rrt", seed=seed).plan(
+        occ, (2, 2), (27, 27), budget=Budget(max_seconds=600.0)
+    )
+    assert free.found and timed.found
+    np.testing.assert_array_equal(free.path, timed.path)
+    assert free.expansions == timed.expansions

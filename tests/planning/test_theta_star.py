@@ -90,3 +90,10 @@ def test_goes_round_a_wall_through_its_end_corner(corner):
     astar = PLANNERS.make("astar", corner=corner).plan(occ, (1, 1), (7, 1))
     assert lower_bound - 1e-9 <= r.length < astar.length - 1e-6
     assert r.turning_points <= 3 < astar.turning_points
+
+
+def test_line_of_sight_rejects_an_unknown_corner_rule():
+    from usvplan.errors import ParameterError
+
+    with pytest.raises(ParameterError, match="corner"):
+        line_of_sight(np.zeros((3, 3), dtype=bool), (0, 0), (2, 2), "nocut")

@@ -6,7 +6,7 @@ import itertools
 
 import numpy as np
 import pytest
-from _smoothing_cases import improved_path, random_grid
+from _smoothing_cases import convex_clearance, improved_path, random_grid
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -93,6 +93,12 @@ def test_pruned_polyline_properties(seed, density, radius):
     for a, b in itertools.pairwise(pruned):
         t = np.linspace(0, 1, 800)[:, None]
         assert grid.clearance(a + t * (b - a)).min() >= min(radius, raw_clear) - 1e-9
+    # exact both ways (independent convex search): a new segment keeps the radius, and
+    # every kept interior node is needed (skipping it would come closer than the radius)
+    limit = min(radius, raw_clear)
+    for j in range(1, len(pruned) - 1):
+        assert convex_clearance(grid, pruned[j - 1], pruned[j]) >= limit - 1e-9
+        assert convex_clearance(grid, pruned[j - 1], pruned[j + 1]) < max(radius, 1e-9) + 1e-9
     # a fixed point: pruning again deletes nothing, and the result is deterministic
     assert prune_cells(kept, grid, radius).tolist() == kept.tolist()
     assert prune_cells(cells, grid, radius).tolist() == kept.tolist()

@@ -47,3 +47,12 @@ def test_bad_input_is_a_typed_error(name):
         smoother.smooth(np.array([[0.5, 0.5], [np.nan, 1.0]]), grid)
     with pytest.raises(ParameterError):
         SMOOTHERS.make({"type": name, "no_such_parameter": 1})
+
+
+@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("poly", [[[1.5, 2.5]], [[1.5, 2.5], [1.5, 2.5]]])
+def test_a_single_point_stays_a_single_point(name, poly):
+    grid = GridMap(np.zeros((4, 4), dtype=bool))
+    out = SMOOTHERS.make(name).smooth(np.array(poly), grid)
+    assert out.points.tolist() == [[1.5, 2.5]]
+    assert out.curvature.tolist() == [0.0] and out.length == 0.0

@@ -10,7 +10,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from usvplan.cli.main import main
-from usvplan.errors import TrafficFormatError
+from usvplan.errors import TrafficFormatError, UsvplanError
 from usvplan.geo import LocalFrame
 from usvplan.traffic.ais import KNOT, read_marinecadastre, tracks_to_obstacles
 
@@ -60,6 +60,8 @@ def test_duplicates_dropped_and_order_by_time(tmp_path):
         ("1,2022-01-03T00:00:00,95,-74,1,0,0,A,1,1\n", ":2: position"),
         ("1,2022-01-03T00:00:00,40,-74,fast,0,0,A,1,1\n", ":2: SOG"),
         ("1,2022-01-03T00:00:00,40,-74\n", ":2: wrong number"),
+        ("1,2022-01-03T00:00:00,nan,-74,1,0,0,A,1,1\n", ":2: position"),
+        ("1,2022-01-03T00:00:00,40,inf,1,0,0,A,1,1\n", ":2: position"),
     ],
 )
 def test_malformed_rows_name_the_line(tmp_path, body, needle):
@@ -148,3 +150,34 @@ def test_cli_bad_input_is_one_line_exit_2(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "BaseDateTime" in err
     assert not (tmp_path / "o").exists()
+
+
+def test_binary_and_malformed_csv_are_traffic_format_errors(tmp_path):
+    binary = tmp_path / "b.csv"
+    binary.write_bytes(b"MMSI,BaseDateTime\n\xff\xfe\x00garbage")
+    with pytest.raises(TrafficFormatError, match=r"b\.csv: not a UTF-8 text file \(byte 18\)"):
+        read_marinecadastre(binary)
+    huge = tmp_path / "q.csv"  # a field beyond csv's limit: csv.Error, not a ValueError
+    huge.write_text("MMSI,BaseDateTime,LAT,LON,SOG,COG\n1," + "9" * 200_000 + ",40,-74,1,0\n")
+    with pytest.raises(TrafficFormatError, match=r"q\.csv: malformed CSV: field larger"):
+        read_marinecadastre(huge)
+
+
+@pytest.mark.parametrize(("option", "value"), [("--min-speed", "nan"), ("--margin", "inf")])
+def test_cli_refuses_non_finite_options(tmp_path, capsys, option, value):
+    path = write(tmp_path, "1,2022-01-03T00:00:00,40,-74,1,0,0,A,1,1\n")
+    out = tmp_path / "o.yaml"
+    argv = ["traffic", str(path), "--origin", "40,-74", "--out", str(out), option, value]
+    assert main(argv) == 2
+    assert capsys.readouterr().err == (
+        f"usvplan: error: {option} must be a finite number >= 0, got {value}\n"
+    )
+    assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    ("lat0", "lon0"), [(math.nan, 0.0), (95.0, 0.0), (0.0, 181.0), ("north", 0.0), (None, 0.0)]
+)
+def test_local_frame_refuses_bad_references(lat0, lon0):
+    with pytest.raises(UsvplanError, match="is not a valid lat/lon"):
+        LocalFrame(lat0, lon0)

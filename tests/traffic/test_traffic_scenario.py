@@ -50,3 +50,37 @@ def test_template_errors_name_the_key(tmp_path):
     csv.write_text("MMSI,BaseDateTime,LAT,LON,SOG,COG\n1,2022-01-03T00:00:00,37.8,-122.4,5,0\n")
     with pytest.raises(ScenarioError, match=r"^goal_latlon"):
         traffic_scenario(template, ais_file=csv)
+
+
+@pytest.mark.parametrize(
+    ("coast", "needle"),
+    [
+        (
+            {"bounds_deg": [37.7, -122.5, 37.9, -122.3], "resolution": [1]},
+            r"^coast\.resolution: expected",
+        ),
+        ({"bounds_deg": [37.7, -122.5, 37.9, -122.3]}, r"^coast\.resolution: missing"),
+        (
+            {"bounds_deg": [37.7, -122.5, 37.9, -122.3], "resolution": 0},
+            r"^coast\.resolution: must",
+        ),
+        ({"bounds_deg": [37.9, -122.5, 37.7, -122.3], "resolution": 200.0}, r"^coast\.bounds_deg"),
+        ({"bounds_deg": "x", "resolution": 200.0}, r"^coast\.bounds_deg: expected"),
+    ],
+)
+def test_template_numbers_are_checked_before_use(coast, needle):
+    template = {"coast": coast, "ais": {}, "start_latlon": [37.8, -122.4, 0.0]}
+    template["goal_latlon"] = [37.8, -122.4]
+    with pytest.raises(ScenarioError, match=needle):
+        traffic_scenario(template)
+
+
+def test_template_yaml_errors(tmp_path):
+    deep = tmp_path / "deep.yaml"
+    deep.write_text("coast: " + "[" * 20000)
+    with pytest.raises(ScenarioError, match="nested too deeply"):
+        traffic_scenario(deep)
+    binary = tmp_path / "bin.yaml"
+    binary.write_bytes(b"coast: \xff\xfe")
+    with pytest.raises(ScenarioError, match="not a UTF-8 text file"):
+        traffic_scenario(binary)

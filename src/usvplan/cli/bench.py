@@ -83,7 +83,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the scenarios; print one line each and a summary."""
-    from usvplan.errors import ParameterError
+    from usvplan.errors import InvalidQuery, ParameterError, ScenarioError
     from usvplan.maps.formats.movingai import read_movingai_map, read_scen
     from usvplan.planning.registry import PLANNERS
 
@@ -93,14 +93,21 @@ def run(args: argparse.Namespace) -> int:
     scenarios = read_scen(args.scen, grid.height, width=grid.width)
     tolerances = printed_tolerances(_optimal_fields(args.scen))
     planner = PLANNERS.make(args.planner, **planner_params(args))
-    if scenarios:  # warm-up: numba kernels load from their cache once
-        planner.plan(grid, scenarios[0].start, scenarios[0].start)
     chosen = scenarios if args.limit is None else scenarios[: args.limit]
+    if chosen:  # warm-up: numba kernels load from their cache once
+        warm = next((sc.start for sc in chosen if grid.is_free(sc.start)), None)
+        if warm is not None:
+            planner.plan(grid, warm, warm)
     rows: list[dict[str, Any]] = []
     mismatches = 0
     started = time.perf_counter()
     for sc in chosen:
-        result = planner.plan(grid, sc.start, sc.goal)
+        try:
+            result = planner.plan(grid, sc.start, sc.goal)
+        except InvalidQuery as exc:  # a blocked or outside cell: the .scen is another map's
+            raise ScenarioError(
+                f"{args.scen}: scenario {sc.index}: {exc} (is the .scen for {args.map}?)"
+            ) from None
         length = result.length / grid.resolution if result.found else None
         tol = max(1e-6 * sc.optimal, tolerances[sc.index]) + 1e-12
         match = length is not None and abs(length - sc.optimal) <= tol

@@ -27,11 +27,15 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Build, save and describe the map."""
-    from usvplan._atomic import atomic_write_text
+    from usvplan._atomic import atomic_write_text, check_target
     from usvplan.maps.coast import coast_grid
-    from usvplan.maps.io import save_map
+    from usvplan.maps.io import detect_format, save_map
 
     bounds = (args.south, args.west, args.north, args.east)
+    geo_path = args.out.with_name(args.out.stem + ".geo.json")
+    detect_format(args.out)  # an unknown extension fails before the land mask is loaded
+    for target in (args.out, geo_path):  # before the land mask is sampled, not after
+        check_target(target)
     grid, frame = coast_grid(bounds, args.resolution)
     save_map(grid, args.out)
     geo = {
@@ -41,7 +45,6 @@ def run(args: argparse.Namespace) -> int:
         "resolution_m": args.resolution,
         "source": "GLOBE 30-arc-second land mask (global-land-mask, MIT)",
     }  # fmt: skip
-    geo_path = args.out.with_name(args.out.stem + ".geo.json")
     atomic_write_text(geo_path, json.dumps(geo, indent=2) + "\n")
     print(f"{grid.width} x {grid.height} cells, {grid.free_fraction:.1%} water -> {args.out}")
     return 0

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 from usvplan.cli.info import add_load_options, load_options
 
@@ -25,11 +26,30 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
+def _refuse_overwriting_the_input(source: Path, out: Path, out_format: str) -> None:
+    """A ROS output also writes ``OUT.pgm``: never over the map being converted.
+
+    ``convert harbour.pgm harbour.yaml`` would otherwise replace the original
+    (greyscale) image with its thresholded copy. Converting a file onto itself is
+    refused for the same reason.
+    """
+    from usvplan.errors import ParameterError
+
+    written = [out, out.with_suffix(".pgm")] if out_format == "ros" else [out]
+    for target in written:
+        if target.exists() and source.exists() and target.samefile(source):
+            raise ParameterError(
+                f"{target}: converting would overwrite the input map {source}; "
+                "choose another output name"
+            )
+
+
 def run(args: argparse.Namespace) -> int:
     """Load ``args.map`` and save it as ``args.out``; print what was written."""
     from usvplan.maps.io import detect_format, load_map, save_map
 
     out_format = detect_format(args.out, args.out_format)
+    _refuse_overwriting_the_input(Path(args.map), Path(args.out), out_format.name)
     grid = load_map(args.map, **load_options(args))
     save_map(grid, args.out, format=out_format.name)
     note = ""

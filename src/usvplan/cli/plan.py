@@ -27,6 +27,8 @@ def cell_arg(text: str) -> tuple[int, int]:
         x, y = (int(p) for p in parts)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected X,Y (two integers), got {text!r}") from None
+    if max(abs(x), abs(y)) > 2**53:  # no map is that large; float conversion would overflow
+        raise argparse.ArgumentTypeError(f"cell {text!r} is outside every map")
     return x, y
 
 

@@ -34,7 +34,11 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the chosen experiments and list the files written."""
+    from usvplan._atomic import ensure_dir
+
     names = list(EXPERIMENTS) if args.experiment == "all" else [args.experiment]
+    for name in names:  # an unusable --out fails now, in one line, not after minutes of work
+        ensure_dir(args.out / name)
     for name in names:
         module = importlib.import_module(EXPERIMENTS[name])
         written = module.run(args.out / name, quick=args.quick, progress=not args.no_progress)

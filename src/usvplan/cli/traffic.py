@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 from datetime import UTC, datetime
 from pathlib import Path
 
@@ -42,8 +43,8 @@ def run(args: argparse.Namespace) -> int:
     """Convert and write the obstacle list; print a one-line summary."""
     import yaml
 
-    from usvplan._atomic import atomic_write_text
-    from usvplan.errors import TrafficFormatError
+    from usvplan._atomic import atomic_write_text, check_target
+    from usvplan.errors import ParameterError, TrafficFormatError
     from usvplan.geo import LocalFrame
     from usvplan.traffic.ais import KNOT, read_marinecadastre, tracks_to_obstacles
 
@@ -54,9 +55,11 @@ def run(args: argparse.Namespace) -> int:
         except ValueError:
             raise TrafficFormatError(f"--start is not an ISO 8601 time: {args.start!r}") from None
         t0 = (stamp if stamp.tzinfo else stamp.replace(tzinfo=UTC)).timestamp()
-    if args.min_speed < 0 or args.margin < 0:
-        raise TrafficFormatError("--min-speed and --margin must be >= 0")
+    for option, value in (("--min-speed", args.min_speed), ("--margin", args.margin)):
+        if not (math.isfinite(value) and value >= 0):
+            raise ParameterError(f"{option} must be a finite number >= 0, got {value}")
     frame = LocalFrame(*args.origin)
+    check_target(args.out)  # say so before the conversion, not after
     tracks = read_marinecadastre(args.ais)
     obstacles = tracks_to_obstacles(
         tracks, frame, t0=t0, min_speed=args.min_speed * KNOT, margin=args.margin

@@ -161,7 +161,7 @@ def _is_cell_path(result: PlanResult, grid: GridMap) -> bool:
 def measure(result: PlanResult, grid: GridMap) -> dict[str, Any]:
     """Metrics of one planner result (SPEC section 6), for the tables."""
     curve = result.info.get("curve")
-    smoothed = curve is not None and len(result.path) != len(result.info.get("pruned", ()))
+    smoothed = bool(result.info.get("smoother"))  # the hybrid stages that ran a smoother
     if curve is not None:
         max_k = float(curve.max_curvature())
         continuity = continuity_class(curve)

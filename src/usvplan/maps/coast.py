@@ -61,8 +61,13 @@ def coast_grid(bounds: Sequence[float], resolution: float) -> tuple[GridMap, Loc
             f"bounds: need -89 <= south < north <= 89 and -180 <= west < east <= 180 [deg], "
             f"got ({south}, {west}, {north}, {east})"
         )
-    if not (math.isfinite(resolution) and resolution > 0):
-        raise ParameterError(f"resolution: must be > 0 [m], got {resolution!r}")
+    try:
+        res = float(resolution)
+    except (TypeError, ValueError):
+        res = math.nan
+    if not (math.isfinite(res) and res > 0):
+        raise ParameterError(f"resolution: must be a finite number > 0 [m], got {resolution!r}")
+    resolution = res
     frame = LocalFrame(0.5 * (south + north), west)
     x_east, _ = frame.to_local(np.array([frame.lat0]), np.array([east]))
     _, y_edges = frame.to_local(np.array([south, north]), np.array([west, west]))

@@ -17,7 +17,7 @@ from collections.abc import Sequence
 import numpy as np
 from scipy import ndimage
 
-from usvplan.errors import MapFormatError, OutOfBounds
+from usvplan.errors import MapFormatError, OutOfBounds, ParameterError
 from usvplan.maps import _distance
 
 __all__ = ["GridMap", "as_gridmap"]
@@ -80,6 +80,11 @@ class GridMap:
             raise MapFormatError(f"resolution must be a finite number > 0, got {resolution!r}")
         if not (math.isfinite(ox) and math.isfinite(oy)):
             raise MapFormatError(f"origin must be finite, got {origin!r}")
+        far = (ox + occ.shape[1] * res, oy + occ.shape[0] * res)
+        if not (math.isfinite(far[0]) and math.isfinite(far[1])):
+            raise MapFormatError(
+                f"the map's extent overflows: origin {origin!r} + size x resolution {resolution!r}"
+            )
         occ = np.array(occ, dtype=bool, order="C", copy=True)
         occ.setflags(write=False)
         self._occ = occ
@@ -149,15 +154,19 @@ class GridMap:
         return bool(inside) if inside.ndim == 0 else inside
 
     def is_free(self, cell: Sequence[int] | np.ndarray) -> bool:
-        """Whether cell ``(x, y)`` is inside the map and not blocked."""
-        x, y = int(cell[0]), int(cell[1])
+        """Whether cell ``(x, y)`` is inside the map and not blocked.
+
+        Raises :class:`OutOfBounds` for indices that are not integers (``2.5``,
+        NaN): no such cell exists, and truncating ``-0.5`` to ``0`` would be wrong.
+        """
+        x, y = _cell_indices(cell, "cell")
         if not (0 <= x < self.width and 0 <= y < self.height):
             return False
         return not bool(self._occ[y, x])
 
     def check_cell(self, cell: Sequence[int] | np.ndarray, what: str = "cell") -> tuple[int, int]:
-        """Return ``cell`` as an int tuple; raise :class:`OutOfBounds` if outside."""
-        x, y = int(cell[0]), int(cell[1])
+        """Return ``cell`` as an int tuple; :class:`OutOfBounds` if outside or not integral."""
+        x, y = _cell_indices(cell, what)
         if not (0 <= x < self.width and 0 <= y < self.height):
             raise OutOfBounds(f"{what} ({x}, {y}) is outside the {self.width}x{self.height} map")
         return x, y
@@ -168,9 +177,32 @@ class GridMap:
         return np.asarray(self._origin) + (c + 0.5) * self._resolution
 
     def world_to_cell(self, points: np.ndarray | Sequence) -> np.ndarray:
-        """Integer cells ``(x, y)`` containing world points [m] (may be outside the map)."""
-        p = np.asarray(points, dtype=float)
-        return np.floor((p - np.asarray(self._origin)) / self._resolution).astype(np.int64)
+        """Integer cells ``(x, y)`` containing world points [m] (may be outside the map).
+
+        Cell ``k`` is the half-open interval ``[k, k+1)`` (SPEC section 1), so a point
+        on a cell boundary belongs to the cell above/right of it. A grid coordinate
+        within 1e-9 cells of an integer counts as that integer, so that a boundary
+        computed in floating point (``origin + k * resolution``) maps to ``k`` and not,
+        by rounding, to ``k - 1``.
+
+        Raises
+        ------
+        OutOfBounds
+            A coordinate is NaN or infinite (no cell contains it).
+
+        Examples
+        --------
+        >>> g = GridMap([[False] * 4], resolution=0.1, origin=(0.1, -0.3))
+        >>> g.world_to_cell([[0.3, -0.3], [0.2999, -0.2001], [0.0, -0.31]]).tolist()
+        [[2, 0], [1, 0], [-1, -1]]
+        """
+        q = self.world_to_grid(points)
+        if not np.isfinite(q).all():
+            raise OutOfBounds(f"world point(s) with NaN or infinite coordinates: {points!r}")
+        nearest = np.rint(q)
+        q = np.where(np.abs(q - nearest) <= 1e-9 * np.maximum(1.0, np.abs(nearest)), nearest, q)
+        limit = float(2**62)  # far outside any map, and still an int64
+        return np.clip(np.floor(q), -limit, limit).astype(np.int64)
 
     def world_to_grid(self, points: np.ndarray | Sequence) -> np.ndarray:
         """Continuous grid coordinates [cells] of world points [m]."""
@@ -187,8 +219,10 @@ class GridMap:
     def clearance_field(self) -> np.ndarray:
         """``(H, W)`` exact distance [m] from each cell centre to the nearest obstacle square.
 
-        Computed once (scipy's Euclidean distance transform on the half-cell
-        lattice) and cached; 0 on obstacle cells; the map border counts as obstacle.
+        Computed once, exactly, in O(H W) time and one float64 array of memory
+        (a separable transform, see :mod:`usvplan.maps._distance`; 4000 x 4000
+        cells take about 1 s) and cached; 0 on obstacle cells; the map border
+        counts as obstacle.
         """
         field = _distance.centre_clearance_field(self._occ) * self._resolution
         field.setflags(write=False)
@@ -211,7 +245,8 @@ class GridMap:
         Returns
         -------
         numpy.ndarray
-            Shape ``()`` or ``(N,)``; 0 inside obstacles and outside the map.
+            Shape ``()`` or ``(N,)``; 0 inside obstacles, outside the map and at NaN
+            points (no unknown position is reported as safe).
 
         Examples
         --------
@@ -243,9 +278,12 @@ class GridMap:
         >>> GridMap(occ).inflate(0.5).occupancy.astype(int).tolist()
         [[0, 0, 1, 0, 0]]
         """
-        radius = float(radius)
+        try:
+            radius = float(radius)
+        except (TypeError, ValueError):
+            raise ParameterError(f"inflation radius must be a number [m], got {radius!r}") from None
         if not math.isfinite(radius):
-            raise ValueError(f"inflation radius must be finite, got {radius}")
+            raise ParameterError(f"inflation radius must be finite [m], got {radius}")
         if radius <= 0.0:
             return self
         return GridMap(self.clearance_field < radius, self._resolution, self._origin)
@@ -261,6 +299,17 @@ class GridMap:
         """
         labels, count = ndimage.label(~self._occ)
         return labels, int(count)
+
+
+def _cell_indices(cell: Sequence[int] | np.ndarray, what: str) -> tuple[int, int]:
+    """``(x, y)`` as Python ints; :class:`OutOfBounds` for non-integral or non-finite values."""
+    try:
+        x, y = (float(v) for v in (cell[0], cell[1]))
+    except (TypeError, ValueError, IndexError):
+        raise OutOfBounds(f"{what} must be two integer cell indices, got {cell!r}") from None
+    if not (x.is_integer() and y.is_integer()):
+        raise OutOfBounds(f"{what} must be two integer cell indices, got {cell!r}")
+    return int(x), int(y)
 
 
 def as_gridmap(grid: GridMap | np.ndarray | Sequence[Sequence[bool]]) -> GridMap:

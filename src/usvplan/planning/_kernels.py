@@ -45,6 +45,7 @@ __all__ = [
     "heap_pop",
     "heap_push",
     "heuristic",
+    "neighbour_mask",
     "search",
     "trace_path",
 ]
@@ -161,6 +162,21 @@ def heap_pop(hk, hn, size):  # noqa: ANN001
     return node, size
 
 
+@numba.njit(cache=True, inline="always")
+def neighbour_mask(state, p: int, wp: int) -> int:  # noqa: ANN001
+    """8-bit mask of the blocked neighbours of padded node ``p`` (bit ``k - 1`` = paper's k)."""
+    return (
+        (state[p + wp - 1] & 1)
+        | ((state[p + wp] & 1) << 1)
+        | ((state[p + wp + 1] & 1) << 2)
+        | ((state[p - 1] & 1) << 3)
+        | ((state[p + 1] & 1) << 4)
+        | ((state[p - wp - 1] & 1) << 5)
+        | ((state[p - wp] & 1) << 6)
+        | ((state[p - wp + 1] & 1) << 7)
+    )
+
+
 @numba.njit(cache=True)
 def search(
     state,  # noqa: ANN001
@@ -215,16 +231,7 @@ def search(
         expansions += 1
         if p == goal:
             return FOUND, size, expansions
-        blocked = (
-            (state[p + wp - 1] & 1)
-            | ((state[p + wp] & 1) << 1)
-            | ((state[p + wp + 1] & 1) << 2)
-            | ((state[p - 1] & 1) << 3)
-            | ((state[p + 1] & 1) << 4)
-            | ((state[p - wp - 1] & 1) << 5)
-            | ((state[p - wp] & 1) << 6)
-            | ((state[p - wp + 1] & 1) << 7)
-        )
+        blocked = neighbour_mask(state, p, wp)
         allowed = start_table[blocked] if p == start else table[blocked]
         py = p // wp
         px = p - py * wp

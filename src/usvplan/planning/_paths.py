@@ -11,11 +11,15 @@ import numpy as np
 
 from usvplan.maps.grid import GridMap
 from usvplan.metrics import polyline_length, turning_points
+from usvplan.planning._kernels import GROW, SEEN, OpenList
 from usvplan.planning.base import Budget, PlanResult, PlanStatus
 
 __all__ = [
+    "FIRST_CHUNK",
+    "TIME_CHUNK",
     "UNLIMITED",
     "BudgetClock",
+    "GridSearch",
     "cells_result",
     "failed_result",
     "padded_state",
@@ -25,9 +29,13 @@ __all__ = [
 
 #: Expansion quota that stands for "no limit".
 UNLIMITED = 1 << 62
-#: Expansions per kernel call when a wall-time budget is set: about 5-20 ms of search,
-#: so ``max_seconds`` is honoured to that granularity.
+#: Largest expansion quota per kernel call when a wall-time budget is set.
 TIME_CHUNK = 1 << 16
+#: First quota under a wall-time budget. Later quotas double up to the chunk and are
+#: cut to what the measured time per expansion fits in the time left, so a search
+#: overruns ``max_seconds`` by about one small chunk, whatever an expansion costs
+#: (a Theta* expansion with long sight lines costs 10x an A* one).
+FIRST_CHUNK = 256
 
 
 def padded_state(grid: GridMap) -> tuple[np.ndarray, int]:
@@ -38,25 +46,99 @@ def padded_state(grid: GridMap) -> tuple[np.ndarray, int]:
     return state.reshape(-1), w + 2
 
 
+class GridSearch:
+    """The per-query arrays of the best-first kernels, the start pushed on the open list.
+
+    ``state``/``wp`` as :func:`padded_state`; ``g`` (cost so far [cells], valid where
+    ``state`` has the SEEN bit) and ``parent`` per padded node; ``start``/``goal`` are
+    padded node indices; ``heap`` the :class:`~usvplan.planning._kernels.OpenList`
+    holding the start with key ``first_key``.
+    """
+
+    def __init__(
+        self,
+        grid: GridMap,
+        start: tuple[int, int],
+        goal: tuple[int, int],
+        first_key: float = 0.0,
+        capacity: int = 4096,
+    ) -> None:
+        self.state, self.wp = padded_state(grid)
+        size = self.state.shape[0]
+        self.g = np.empty(size)
+        self.parent = np.empty(size, dtype=np.int32)
+        self.start = (start[1] + 1) * self.wp + start[0] + 1
+        self.goal = (goal[1] + 1) * self.wp + goal[0] + 1
+        self.g[self.start] = 0.0
+        self.parent[self.start] = -1
+        self.state[self.start] |= SEEN
+        self.heap = OpenList(capacity)
+        self.heap.push(first_key, 0.0, self.start)
+
+    def stepper(
+        self, kernel: Callable[[np.ndarray, np.ndarray, int, int], tuple[int, int, int]]
+    ) -> Callable[[int], tuple[int, int]]:
+        """``step(quota) -> (code, expansions)`` for :func:`run_chunks`.
+
+        ``kernel(heap_keys, heap_nodes, heap_size, quota)`` runs a search kernel and
+        returns ``(code, heap_size, expansions)``; a ``GROW`` code enlarges the heap
+        and calls it again with the quota left.
+        """
+        heap = self.heap
+
+        def step(quota: int) -> tuple[int, int]:
+            done = 0
+            while True:
+                code, heap.size, part = kernel(heap.key, heap.node, heap.size, quota - done)
+                done += part
+                if code != GROW:
+                    return code, done
+                heap.grow()
+
+        return step
+
+
 class BudgetClock:
     """Splits a :class:`Budget` into kernel quotas.
 
     ``max_expansions`` is enforced exactly inside the kernels. ``max_seconds`` is
-    checked between chunks of ``chunk`` expansions (default :data:`TIME_CHUNK`),
-    so a search may run over it by one chunk (a few milliseconds).
+    checked between kernel calls: the first call gets :data:`FIRST_CHUNK`
+    expansions, each later one twice the previous (at most ``chunk``, default
+    :data:`TIME_CHUNK`) but no more than the time left allows at the rate measured
+    so far (setup included, so the estimate errs on the short side).
+
+    Examples
+    --------
+    >>> clock = BudgetClock(Budget(max_seconds=60.0), time.perf_counter())
+    >>> clock.quota(), clock.spend(256), clock.quota() <= 512
+    (256, True, True)
+    >>> BudgetClock(Budget(max_expansions=10), 0.0).quota()
+    10
     """
 
     def __init__(self, budget: Budget | None, started: float, chunk: int = TIME_CHUNK) -> None:
-        self.chunk = int(chunk)
+        self.chunk = max(1, int(chunk))
         limit = None if budget is None else budget.max_expansions
         seconds = None if budget is None else budget.max_seconds
         self.remaining = UNLIMITED if limit is None else limit
+        self.started = started
         self.deadline = None if seconds is None else started + seconds
         self.used = 0
+        self._next = min(FIRST_CHUNK, self.chunk)
 
     def quota(self) -> int:
         """Expansions the next kernel call may do."""
-        return self.remaining if self.deadline is None else min(self.remaining, self.chunk)
+        if self.deadline is None:
+            return self.remaining
+        quota = self._next
+        self._next = min(2 * self._next, self.chunk)
+        if self.used > 0:
+            now = time.perf_counter()
+            per_expansion = (now - self.started) / self.used
+            if per_expansion > 0.0:
+                fits = (self.deadline - now) / per_expansion
+                quota = min(quota, max(16, int(fits) + 1))
+        return min(self.remaining, quota)
 
     def spend(self, expansions: int) -> bool:
         """Record ``expansions``; return whether the budget still allows more."""

@@ -54,13 +54,7 @@ import numpy as np
 from usvplan.maps.grid import GridMap
 from usvplan.params import Params, param
 from usvplan.planning import _kernels, _rules
-from usvplan.planning._paths import (
-    BudgetClock,
-    cells_result,
-    failed_result,
-    padded_state,
-    run_chunks,
-)
+from usvplan.planning._paths import BudgetClock, GridSearch, cells_result, failed_result, run_chunks
 from usvplan.planning.base import Budget, PlanResult, PlanStatus, check_query
 
 __all__ = ["AStar", "Dijkstra", "ImprovedAStar", "WeightedAStar", "grid_search"]
@@ -97,39 +91,35 @@ def grid_search(
     ``start_rule`` applies to the edges out of the start, and an edge into the
     goal is allowed when ``rule`` or ``goal_rule`` allows it.
     """
-    state, wp = padded_state(grid)
-    n = state.shape[0]
-    g = np.empty(n)  # valid where state has the SEEN bit
-    parent = np.empty(n, dtype=np.int32)
-    s = (start[1] + 1) * wp + start[0] + 1
-    t = (goal[1] + 1) * wp + goal[0] + 1
-    g[s] = 0.0
-    state[s] |= _kernels.SEEN
-    parent[s] = -1
     hkind = _kernels.HEURISTIC_CODES[heuristic]
     h0 = _kernels.heuristic(hkind, start[0] - goal[0], start[1] - goal[1])
-    heap = _kernels.OpenList()
-    heap.push(weight * h0, 0.0, s)
+    run = GridSearch(grid, start, goal, first_key=weight * h0)
     table = _TABLES[rule]
     start_table = _TABLES[rule if start_rule is None else start_rule]
     goal_table = _TABLES[rule if goal_rule is None else goal_rule]
     clock = BudgetClock(budget, time.perf_counter())
-
-    def step(quota: int) -> tuple[int, int]:
-        done = 0
-        while True:
-            code, heap.size, part = _kernels.search(
-                state, g, parent, heap.key, heap.node, heap.size, wp, s, t, table,
-                start_table, goal_table, hkind, float(weight), quota - done,
-            )  # fmt: skip
-            done += part
-            if code != _kernels.GROW:
-                return code, done
-            heap.grow()
-
+    step = run.stepper(
+        lambda hk, hn, size, quota: _kernels.search(
+            run.state,
+            run.g,
+            run.parent,
+            hk,
+            hn,
+            size,
+            run.wp,
+            run.start,
+            run.goal,
+            table,
+            start_table,
+            goal_table,
+            hkind,
+            float(weight),
+            quota,
+        )
+    )
     code = run_chunks(clock, step, _kernels.MORE)
     if code == _kernels.FOUND:
-        return PlanStatus.FOUND, _kernels.trace_path(parent, wp, t), clock.used
+        return PlanStatus.FOUND, _kernels.trace_path(run.parent, run.wp, run.goal), clock.used
     status = PlanStatus.NO_PATH if code == _kernels.NO_PATH else PlanStatus.BUDGET_SPENT
     return status, None, clock.used
 

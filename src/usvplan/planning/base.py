@@ -123,19 +123,32 @@ class Planner(Protocol):
 
 
 def parse_cell(value: Sequence[int] | np.ndarray, what: str) -> tuple[int, int]:
-    """Validate a cell given as two integers ``(x, y)``."""
+    """Validate a cell given as two integers ``(x, y)``.
+
+    Examples
+    --------
+    >>> parse_cell((3, 4.0), "start")
+    (3, 4)
+    >>> parse_cell("12", "goal")
+    Traceback (most recent call last):
+    ...
+    usvplan.errors.InvalidGoal: goal must be two integers (x, y), got '12'
+    """
     error = InvalidStart if what == "start" else InvalidGoal
+    message = f"{what} must be two integers (x, y), got {value!r}"
+    if isinstance(value, str | bytes):
+        raise error(message)
     try:
         items = list(value)
-    except TypeError:
-        raise error(f"{what} must be two integers (x, y), got {value!r}") from None
-    if len(items) != 2:
-        raise error(f"{what} must be two integers (x, y), got {value!r}")
-    out = []
-    for item in items:
-        if isinstance(item, bool) or not float(item).is_integer():
-            raise error(f"{what} must be two integers (x, y), got {value!r}")
-        out.append(int(item))
+        if len(items) != 2:
+            raise error(message)
+        out = []
+        for item in items:
+            if isinstance(item, bool | str | bytes) or not float(item).is_integer():
+                raise error(message)
+            out.append(int(item))
+    except (TypeError, ValueError, OverflowError):
+        raise error(message) from None
     return out[0], out[1]
 
 

@@ -50,13 +50,7 @@ from usvplan.maps.grid import GridMap
 from usvplan.params import Params
 from usvplan.planning import _kernels
 from usvplan.planning._kernels import CLOSED, FOUND, GROW, MORE, NO_PATH, SEEN
-from usvplan.planning._paths import (
-    BudgetClock,
-    cells_result,
-    failed_result,
-    padded_state,
-    run_chunks,
-)
+from usvplan.planning._paths import BudgetClock, GridSearch, cells_result, failed_result, run_chunks
 from usvplan.planning.base import Budget, PlanResult, PlanStatus, check_query
 
 __all__ = ["JPS"]
@@ -310,7 +304,8 @@ class JPS:
     ) -> PlanResult:
         """Plan from cell ``start`` to cell ``goal`` (``(x, y)``, y up).
 
-        ``max_seconds`` is checked every :data:`TIME_CHUNK` jump-point expansions.
+        ``max_seconds`` is checked between kernel calls of at most :data:`TIME_CHUNK`
+        jump-point expansions (see :class:`~usvplan.planning._paths.BudgetClock`).
 
         Raises
         ------
@@ -318,34 +313,27 @@ class JPS:
         """
         started = time.perf_counter()
         grid, s_cell, t_cell = check_query(grid, start, goal)
-        state, wp = padded_state(grid)
-        table = _cached_tables(grid, state, wp)
-        g = np.empty(state.shape[0])
-        parent = np.empty(state.shape[0], dtype=np.int32)
-        s = (s_cell[1] + 1) * wp + s_cell[0] + 1
-        t = (t_cell[1] + 1) * wp + t_cell[0] + 1
-        g[s] = 0.0
-        parent[s] = -1
-        state[s] |= SEEN
-        heap = _kernels.OpenList(1024)
-        heap.push(0.0, 0.0, s)
+        run = GridSearch(grid, s_cell, t_cell, capacity=1024)
+        table = _cached_tables(grid, run.state, run.wp)
         clock = BudgetClock(budget, started, chunk=TIME_CHUNK)
-
-        def step(quota: int) -> tuple[int, int]:
-            done = 0
-            while True:
-                code, heap.size, part = jps_search(
-                    state, g, parent, heap.key, heap.node, heap.size, table, wp, s, t,
-                    quota - done,
-                )  # fmt: skip
-                done += part
-                if code != GROW:
-                    return code, done
-                heap.grow()
-
+        step = run.stepper(
+            lambda hk, hn, size, quota: jps_search(
+                run.state,
+                run.g,
+                run.parent,
+                hk,
+                hn,
+                size,
+                table,
+                run.wp,
+                run.start,
+                run.goal,
+                quota,
+            )
+        )
         code = run_chunks(clock, step, MORE)
         if code == FOUND:
-            jumps = _kernels.trace_path(parent, wp, t)
+            jumps = _kernels.trace_path(run.parent, run.wp, run.goal)
             info = {"jump_points": jumps}
             return cells_result(self.name, grid, _expand(jumps), clock.used, started, info)
         status = PlanStatus.NO_PATH if code == NO_PATH else PlanStatus.BUDGET_SPENT

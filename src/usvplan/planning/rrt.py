@@ -51,6 +51,8 @@ __all__ = ["CONTACT", "RRT", "segment_free"]
 CONTACT = 1e-9
 #: Iterations per kernel call (random numbers are drawn per chunk, in order).
 CHUNK = 2048
+#: First chunk under a wall-time budget (then doubling up to CHUNK).
+FIRST_CHUNK = 64
 
 
 @numba.njit(cache=True)
@@ -183,8 +185,8 @@ class RRT:
     ) -> PlanResult:
         """Plan from cell ``start`` to cell ``goal`` (``(x, y)``, y up).
 
-        ``budget.max_expansions`` caps iterations; ``max_seconds`` is checked every
-        :data:`CHUNK` iterations.
+        ``budget.max_expansions`` caps iterations; ``max_seconds`` is checked between
+        chunks of iterations (:data:`FIRST_CHUNK`, doubling up to :data:`CHUNK`).
 
         Raises
         ------
@@ -214,11 +216,16 @@ class RRT:
             joined = 0
         rng = np.random.Generator(np.random.PCG64(p.seed))
         out_of_time = False
+        # under a time budget chunks start small and double: a late chunk (O(tree) nearest
+        # searches per iteration) can take tens of ms. The draws form one stream in
+        # iteration order, so the chunking never changes the tree.
+        chunk = CHUNK if deadline is None else FIRST_CHUNK
         while joined < 0 and used < limit:
             if deadline is not None and time.perf_counter() >= deadline:
                 out_of_time = True
                 break
-            draws = rng.random((min(CHUNK, limit - used), 3))
+            draws = rng.random((min(chunk, limit - used), 3))
+            chunk = min(2 * chunk, CHUNK)
             joined, count, done = _grow(
                 state, wp, xs, ys, parents, count, draws, float(grid.width),
                 float(grid.height), gx, gy, p.step_size, p.goal_bias, p.goal_tolerance,

@@ -41,12 +41,14 @@ from typing import ClassVar
 import numba
 import numpy as np
 
+from usvplan.errors import ParameterError
 from usvplan.maps.grid import GridMap, as_gridmap
 from usvplan.params import Params, param
 from usvplan.planning import _kernels, _rules
 from usvplan.planning._kernels import CLOSED, FOUND, GROW, MORE, NO_PATH, SEEN
 from usvplan.planning._paths import (
     BudgetClock,
+    GridSearch,
     cells_result,
     failed_result,
     padded_state,
@@ -104,6 +106,8 @@ def line_of_sight(
 
     See the module docstring for the exact rule; cells outside the map are blocked.
     """
+    if corner not in ("no-cut", "cut"):
+        raise ParameterError(f"corner must be 'no-cut' or 'cut', got {corner!r}")
     g = as_gridmap(grid)
     state, wp = padded_state(g)
     for c in (a, b):
@@ -150,16 +154,7 @@ def theta_search(
         expansions += 1
         if p == goal:
             return FOUND, size, expansions
-        blocked = (
-            (state[p + wp - 1] & 1)
-            | ((state[p + wp] & 1) << 1)
-            | ((state[p + wp + 1] & 1) << 2)
-            | ((state[p - 1] & 1) << 3)
-            | ((state[p + 1] & 1) << 4)
-            | ((state[p - wp - 1] & 1) << 5)
-            | ((state[p - wp] & 1) << 6)
-            | ((state[p - wp + 1] & 1) << 7)
-        )
+        blocked = _kernels.neighbour_mask(state, p, wp)
         allowed = table[blocked]
         q = parent[p]
         if q >= 0:
@@ -227,35 +222,28 @@ class ThetaStar:
         """
         started = time.perf_counter()
         grid, s_cell, t_cell = check_query(grid, start, goal)
-        state, wp = padded_state(grid)
-        g = np.empty(state.shape[0])
-        parent = np.empty(state.shape[0], dtype=np.int32)
-        s = (s_cell[1] + 1) * wp + s_cell[0] + 1
-        t = (t_cell[1] + 1) * wp + t_cell[0] + 1
-        g[s] = 0.0
-        parent[s] = -1
-        state[s] |= SEEN
-        heap = _kernels.OpenList(1024)
-        heap.push(0.0, 0.0, s)
+        run = GridSearch(grid, s_cell, t_cell, capacity=1024)
         table = _TABLES[_rules.RULE_CODES[self.params.corner]]
         no_cut = self.params.corner == "no-cut"
         clock = BudgetClock(budget, started)
-
-        def step(quota: int) -> tuple[int, int]:
-            done = 0
-            while True:
-                code, heap.size, part = theta_search(
-                    state, g, parent, heap.key, heap.node, heap.size, wp, t, table,
-                    no_cut, quota - done,
-                )  # fmt: skip
-                done += part
-                if code != GROW:
-                    return code, done
-                heap.grow()
-
+        step = run.stepper(
+            lambda hk, hn, size, quota: theta_search(
+                run.state,
+                run.g,
+                run.parent,
+                hk,
+                hn,
+                size,
+                run.wp,
+                run.goal,
+                table,
+                no_cut,
+                quota,
+            )
+        )
         code = run_chunks(clock, step, MORE)
         if code == FOUND:
-            nodes = _kernels.trace_path(parent, wp, t)
+            nodes = _kernels.trace_path(run.parent, run.wp, run.goal)
             return cells_result(self.name, grid, nodes, clock.used, started)
         status = PlanStatus.NO_PATH if code == NO_PATH else PlanStatus.BUDGET_SPENT
         return failed_result(self.name, status, clock.used, started)

@@ -17,6 +17,10 @@ from usvplan.smoothing import _bezier as _bz
 
 __all__ = ["PiecewiseBezier", "bezier_curvature", "bezier_derivatives", "bezier_points"]
 
+#: Most samples :meth:`PiecewiseBezier.sample` returns (about 500 MB of points and
+#: curvature); a smaller step is an input error, not a reason to exhaust memory.
+MAX_SAMPLES = 20_000_000
+
 
 def bezier_points(ctrl: np.ndarray, t: np.ndarray) -> np.ndarray:
     """Points ``B(t)`` (paper Eq. 6) of the Bezier curve with ``(n+1, 2)`` control points.
@@ -161,7 +165,8 @@ class PiecewiseBezier:
         Returns
         -------
         points : (K, 2) ndarray
-            First = start, last = end; shared joints appear once.
+            First = start, last = end; shared joints appear once; a single point
+            when the whole curve is one point.
         curvature : (K,) ndarray
             Signed curvature (Eq. 9); at a joint the larger-magnitude side's value;
             ``nan`` at a joint whose tangent turns (a corner: infinite curvature).
@@ -169,10 +174,16 @@ class PiecewiseBezier:
         if not step > 0.0:
             raise ParameterError(f"sample step must be > 0, got {step!r}")
         lengths = self.piece_lengths()
+        counts = [max(2, math.ceil(length / step) + 1) for length in lengths]
+        if sum(counts) > MAX_SAMPLES:
+            raise ParameterError(
+                f"sample step {step!r} gives {sum(counts)} samples over a length of "
+                f"{float(lengths.sum()):.6g} (at most {MAX_SAMPLES}): use a larger step"
+            )
         pts_parts: list[np.ndarray] = []
         k_parts: list[np.ndarray] = []
         for i, c in enumerate(self._pieces):
-            n = max(2, math.ceil(lengths[i] / step) + 1)
+            n = counts[i]
             t = np.linspace(0.0, 1.0, n)
             pts = _bz.points(c, t)
             kap = np.zeros(n) if len(c) == 2 else _bz.curvature(c, t)
@@ -186,7 +197,10 @@ class PiecewiseBezier:
                 k_parts[-1] = k_parts[-1][:-1]
             pts_parts.append(pts)
             k_parts.append(kap)
-        return np.vstack(pts_parts), np.concatenate(k_parts)
+        points, curvature = np.vstack(pts_parts), np.concatenate(k_parts)
+        if not (points != points[0]).any():
+            return points[:1], np.zeros(1)  # a curve that is one point (start == goal)
+        return points, curvature
 
     def _g1_joint(self, i: int, angle_tol: float = 1e-6) -> bool:
         flags = self._g1.get(angle_tol)

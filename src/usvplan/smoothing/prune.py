@@ -24,6 +24,7 @@ from typing import ClassVar
 import numba
 import numpy as np
 
+from usvplan.errors import ParameterError
 from usvplan.maps.grid import GridMap, as_gridmap
 from usvplan.params import Params, param
 from usvplan.smoothing._geometry import segment_clear
@@ -155,7 +156,7 @@ def prune_cells(
     g = as_gridmap(grid)
     c = np.ascontiguousarray(np.asarray(cells), dtype=np.int64)
     if c.ndim != 2 or c.shape[1] != 2:
-        raise ValueError(f"cells must have shape (N, 2), got {c.shape}")
+        raise ParameterError(f"cells must have shape (N, 2), got {c.shape}")
     if len(c) < 3:
         return c.copy()
     c = remove_collinear(c)

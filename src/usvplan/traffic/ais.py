@@ -100,6 +100,32 @@ def read_marinecadastre(path: str | os.PathLike[str]) -> list[VesselTrack]:
         Missing columns, unparsable numbers or times, positions out of range; the
         message names the file and the line.
     """
+    try:
+        rows, names = _read_rows(path)
+    except UnicodeDecodeError as exc:
+        raise TrafficFormatError(
+            f"{path}: not a UTF-8 text file (byte {exc.start}): expected a MarineCadastre CSV"
+        ) from None
+    except csv.Error as exc:  # not a ValueError: would escape the CLI's error handling
+        raise TrafficFormatError(f"{path}: malformed CSV: {exc}") from None
+    tracks = []
+    for mmsi in sorted(rows):
+        data = np.array(sorted(rows[mmsi], key=lambda r: r[0]))
+        keep = np.r_[True, np.diff(data[:, 0]) > 0]
+        data = data[keep]
+        name, length, width = names[mmsi]
+        course = np.arctan2(np.sin(data[:, 4]), np.cos(data[:, 4]))  # wrap to (-pi, pi]
+        tracks.append(
+            VesselTrack(mmsi, name, length, width, data[:, 0], data[:, 1], data[:, 2],
+                        data[:, 3], course)
+        )  # fmt: skip
+    return tracks
+
+
+def _read_rows(
+    path: str | os.PathLike[str],
+) -> tuple[dict[int, list[tuple[float, ...]]], dict[int, tuple[str, float, float]]]:
+    """Per MMSI, the reports ``(t, lat, lon, speed, course)`` and ``(name, length, width)``."""
     rows: dict[int, list[tuple[float, ...]]] = {}
     names: dict[int, tuple[str, float, float]] = {}
     with open(path, newline="", encoding="utf-8") as handle:
@@ -128,18 +154,7 @@ def read_marinecadastre(path: str | os.PathLike[str]) -> list[VesselTrack]:
                 length = _number(row.get("Length", ""), path, line, "Length")
                 width = _number(row.get("Width", ""), path, line, "Width")
                 names[mmsi] = ((row.get("VesselName") or "").strip(), length, width)
-    tracks = []
-    for mmsi in sorted(rows):
-        data = np.array(sorted(rows[mmsi], key=lambda r: r[0]))
-        keep = np.r_[True, np.diff(data[:, 0]) > 0]
-        data = data[keep]
-        name, length, width = names[mmsi]
-        course = np.arctan2(np.sin(data[:, 4]), np.cos(data[:, 4]))  # wrap to (-pi, pi]
-        tracks.append(
-            VesselTrack(mmsi, name, length, width, data[:, 0], data[:, 1], data[:, 2],
-                        data[:, 3], course)
-        )  # fmt: skip
-    return tracks
+    return rows, names
 
 
 def tracks_to_obstacles(

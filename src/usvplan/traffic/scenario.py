@@ -11,6 +11,7 @@ key is a scenario key (see ``docs/simulation.md``) and passes through unchanged.
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Mapping
 from pathlib import Path
@@ -19,7 +20,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from usvplan.errors import ScenarioError
+from usvplan.errors import ParameterError, ScenarioError
 from usvplan.maps.coast import coast_grid
 from usvplan.traffic.ais import KNOT, read_marinecadastre, tracks_to_obstacles
 
@@ -46,6 +47,20 @@ def _latlon(template: Mapping[str, Any], key: str, size: int) -> list[float]:
         return [float(v) for v in value]
     except (TypeError, ValueError):
         raise ScenarioError(f"{key}: expected {size} numbers, got {value!r}") from None
+
+
+def _number(
+    section: Mapping[str, Any], key: str, where: str, default: float | None = None
+) -> float:
+    """``section[key]`` as a finite number >= 0 (``default`` when absent)."""
+    value = section.get(key, default)
+    if value is None:
+        raise ScenarioError(f"{where}.{key}: missing")
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise ScenarioError(f"{where}.{key}: expected a finite number, got {value!r}")
+    if value < 0:
+        raise ScenarioError(f"{where}.{key}: must be >= 0, got {value!r}")
+    return float(value)
 
 
 def traffic_scenario(
@@ -80,14 +95,28 @@ def traffic_scenario(
         try:
             template = yaml.safe_load(Path(template).read_text(encoding="utf-8"))
         except yaml.YAMLError as exc:
-            raise ScenarioError(f"{os.fspath(template)}: not valid YAML: {exc}") from None
+            reason = " ".join(str(exc).split())
+            raise ScenarioError(f"{os.fspath(template)}: not valid YAML: {reason}") from None
+        except RecursionError:  # PyYAML recurses once per nesting level
+            raise ScenarioError(
+                f"{os.fspath(template)}: not valid YAML: nested too deeply"
+            ) from None
+        except UnicodeDecodeError as exc:
+            raise ScenarioError(
+                f"{os.fspath(template)}: not a UTF-8 text file (byte {exc.start})"
+            ) from None
         if not isinstance(template, Mapping):
             raise ScenarioError("traffic template: expected a mapping at the top level")
     coast = _section(template, "coast", ("bounds_deg", "resolution"))
     ais = _section(template, "ais", ("file", "min_speed_kn", "margin"))
     start = _latlon(template, "start_latlon", 3)
     goal = _latlon(template, "goal_latlon", 2)
-    grid, frame = coast_grid(coast.get("bounds_deg", ()), float(coast.get("resolution", 0.0)))
+    try:
+        grid, frame = coast_grid(coast.get("bounds_deg", ()), _number(coast, "resolution", "coast"))
+    except ParameterError as exc:  # "bounds: ..." / "resolution: ..." -> the template's keys
+        key, _, reason = str(exc).partition(": ")
+        field = {"bounds": "bounds_deg"}.get(key, key)
+        raise ScenarioError(f"coast.{field}: {reason}") from None
     if ais_file is None and "file" not in ais:
         raise ScenarioError("ais.file: no AIS file given (template key or ais_file argument)")
     path = Path(ais_file) if ais_file is not None else base / str(ais["file"])
@@ -97,8 +126,8 @@ def traffic_scenario(
     obstacles = tracks_to_obstacles(
         tracks,
         frame,
-        min_speed=float(ais.get("min_speed_kn", 0.0)) * KNOT,
-        margin=float(ais.get("margin", 0.0)),
+        min_speed=_number(ais, "min_speed_kn", "ais", 0.0) * KNOT,
+        margin=_number(ais, "margin", "ais", 0.0),
         bounds=extent,
     )
     points = []

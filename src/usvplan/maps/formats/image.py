@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import io
 import os
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -67,9 +68,19 @@ def load_pixels(path: str | os.PathLike[str]) -> tuple[np.ndarray, np.ndarray]:
     from PIL import Image, UnidentifiedImageError
 
     try:
-        with Image.open(path) as im:
-            im.load()
-            return _pixels_of(im, path)
+        with warnings.catch_warnings():
+            # maps of 90-180 Mpixel are legitimate (coastlines): no warning on stderr;
+            # larger ones still raise DecompressionBombError, reported below
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            # verify() walks the chunks and their CRCs: a PNG cut after its pixel data
+            # still decodes, but it is a damaged file and is refused as one
+            with Image.open(path) as im:
+                im.verify()
+            with Image.open(path) as im:
+                im.load()
+                return _pixels_of(im, path)
+    except Image.DecompressionBombError as exc:
+        raise MapFormatError(f"image too large to read safely: {exc}", path) from None
     except UnidentifiedImageError:
         raise MapFormatError("not an image file that Pillow can read", path) from None
     except (FileNotFoundError, IsADirectoryError, PermissionError):

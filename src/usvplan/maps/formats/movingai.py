@@ -70,7 +70,7 @@ def _parse_header(lines: list[str], path: object) -> tuple[int, int, int]:
             raise MapFormatError(f"header key {key!r} given twice", path, line=number)
         if key == "type" and value != "octile":
             raise MapFormatError(f"map type must be 'octile', got {value!r}", path, line=number)
-        if key != "type" and not (value.isdigit() and int(value) > 0):
+        if key != "type" and not (value.isascii() and value.isdigit() and int(value) > 0):
             raise MapFormatError(
                 f"{key} must be a positive integer, got {value!r}", path, line=number
             )

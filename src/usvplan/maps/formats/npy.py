@@ -41,8 +41,11 @@ def read_npy(path: str | os.PathLike[str]) -> GridMap:
         array = np.load(path, allow_pickle=False)
     except (FileNotFoundError, IsADirectoryError, PermissionError):
         raise
-    except (ValueError, OSError, EOFError) as exc:
-        raise MapFormatError(f"not a readable .npy array: {exc}", path) from None
+    except Exception as exc:
+        # np.load parses the header with tokenize/ast: a damaged one raises
+        # ValueError, EOFError, SyntaxError, tokenize.TokenError, MemoryError, ...
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise MapFormatError(f"not a readable .npy array: {reason}", path) from None
     if not isinstance(array, np.ndarray) or array.ndim != 2:
         shape = getattr(array, "shape", None)
         raise MapFormatError(f"expected a 2-D array, got shape {shape}", path)

@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from usvplan._atomic import atomic_write_bytes, atomic_write_text
+from usvplan._atomic import atomic_write_bytes, atomic_write_text, check_target
 from usvplan.errors import MapFormatError
 from usvplan.maps.formats._common import check_resolution, check_unit_interval
 from usvplan.maps.formats.image import check_unknown, encode_image, load_pixels
@@ -58,6 +58,8 @@ def _parse_yaml(path: Path) -> tuple[dict, dict[str, int]]:
         line = mark.line + 1 if mark is not None else None
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
         raise MapFormatError(f"bad YAML: {problem}", path, line=line) from None
+    except RecursionError:  # PyYAML recurses once per nesting level: "[[[[..."
+        raise MapFormatError("bad YAML: nested too deeply", path) from None
     if data is None:
         raise MapFormatError("empty YAML file: expected map_server keys", path, line=1)
     if not isinstance(data, dict):
@@ -113,7 +115,10 @@ def read_ros_map(path: str | os.PathLike[str], *, unknown: str = "blocked") -> G
     occupied, free = _classify(brightness, meta)
     unknown_cells = ~(occupied | free) | transparent
     blocked = (occupied & ~transparent) | (unknown_cells & unknown_blocked)
-    return GridMap(blocked[::-1], meta.resolution, meta.origin)
+    try:
+        return GridMap(blocked[::-1], meta.resolution, meta.origin)
+    except MapFormatError as exc:  # e.g. origin + size x resolution overflows: name the file
+        raise MapFormatError(str(exc), path) from None
 
 
 @dataclass(frozen=True)
@@ -225,7 +230,8 @@ def write_ros_map(
     Blocked cells are written 0, free cells 254 (trinary, ``negate: 0``,
     ``occupied_thresh: 0.65``, ``free_thresh: 0.25``), so that map_server and
     :func:`read_ros_map` read back the same grid, resolution and origin. The image
-    is written before the YAML, each atomically.
+    is written before the YAML, each atomically; if the YAML cannot be written, a
+    newly created image is removed again.
     """
     if image_format not in ("pgm", "png"):
         raise MapFormatError(f"image_format must be 'pgm' or 'png', got {image_format!r}", path)
@@ -234,7 +240,7 @@ def write_ros_map(
     if image == path:
         raise MapFormatError("the YAML file and its image would have the same name", path)
     pixels = np.where(grid.occupancy[::-1], OCCUPIED_PIXEL, FREE_PIXEL).astype(np.uint8)
-    atomic_write_bytes(image, encode_image(pixels, image.suffix, image))
+    encoded = encode_image(pixels, image.suffix, image)
     doc = {
         "image": image.name,
         "mode": "trinary",
@@ -244,4 +250,13 @@ def write_ros_map(
         "occupied_thresh": 0.65,
         "free_thresh": 0.25,
     }
-    atomic_write_text(path, yaml.safe_dump(doc, sort_keys=False, default_flow_style=None))
+    text = yaml.safe_dump(doc, sort_keys=False, default_flow_style=None)
+    check_target(path)  # fail before the image is written, not after
+    image_existed = image.exists()
+    atomic_write_bytes(image, encoded)
+    try:
+        atomic_write_text(path, text)
+    except BaseException:
+        if not image_existed:  # no half map (an image without its YAML) left behind
+            image.unlink(missing_ok=True)
+        raise
