@@ -185,3 +185,17 @@ def test_garbage_is_one_line_exit_2(files, capsys, argv):
     code, out, err = run(capsys, *(a.format(m=m, s=s) for a in argv))
     assert code == 2 and out == "" and err.count("\n") == 1, err
     assert "Traceback" not in err
+
+
+def test_plot_must_be_a_png_and_is_refused_before_planning(tmp_path, capsys):
+    from usvplan.cli.main import main
+
+    grid_file = tmp_path / "m.txt"
+    grid_file.write_text("...\n...\n")
+    out = tmp_path / "fig.bin"
+    assert (
+        main(["plan", str(grid_file), "--start", "0,0", "--goal", "2,1", "--plot", str(out)]) == 2
+    )
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and ".png" in err
+    assert not out.exists()

@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from pathlib import Path
 from typing import Any
 
 __all__ = ["cell_arg", "param_arg", "register", "run"]
@@ -98,10 +99,16 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Load the map, plan, print the result; return the exit status."""
+    from usvplan._atomic import check_target
+    from usvplan.errors import ParameterError
     from usvplan.maps.io import load_map
     from usvplan.planning.base import Budget
     from usvplan.planning.registry import PLANNERS
 
+    if args.plot:
+        if Path(args.plot).suffix.lower() != ".png":
+            raise ParameterError(f"--plot: the figure is a PNG; name a .png file, got {args.plot}")
+        check_target(args.plot)
     grid = load_map(args.map)
     planner = PLANNERS.make(args.planner, **planner_params(args))
     budget = Budget(max_expansions=args.max_expansions, max_seconds=args.max_seconds)
