@@ -33,7 +33,7 @@ dwa:
   gamma: 0.4                   # velocity
   delta: 0.3                   # time to collision
   progress_weight: 0.5         # ours: approach to the look-ahead point
-  smoothness_weight: 0.2       # ours: damps yaw-rate chatter
+  smoothness_weight: 1.0       # ours: damps yaw-rate chatter (0.2 gave 0 <-> -20 deg/s flips)
   clearance_cap: 1.0           # [m]
   sensing_range: 3.0           # [m] moving obstacles trigger inside this gap
   safety_margin: 0.4           # [m] paper safe radius, kept from the moving obstacle

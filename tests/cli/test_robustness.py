@@ -264,49 +264,17 @@ def test_outputs_get_ordinary_permissions(d, capsys):
     capsys.readouterr()
 
 
-# Known failures outside the maps/CLI-core area (reported to their owners). strict=True:
-# when one is fixed, its XPASS fails the run, so the marker is removed and the case joins
-# CASES above.
-KNOWN_ELSEWHERE = [
-    pytest.param(
-        "sc_inf.yaml",
-        "run",
-        "time_limit",
-        marks=pytest.mark.xfail(
-            strict=True, raises=OverflowError, reason="sim/simulator.py: int(inf / dt)"
-        ),
-        id="simulate time_limit .inf",
-    ),
-    pytest.param(
-        "deep.yaml",
-        "run",
-        "deep.yaml",
-        marks=pytest.mark.xfail(
-            strict=True, raises=RecursionError, reason="sim/scenario.py: yaml recursion"
-        ),
-        id="simulate YAML nested 20000 deep",
-    ),
-    pytest.param(
-        "garbage.yaml",
-        "run",
-        "garbage.yaml",
-        marks=pytest.mark.xfail(strict=True, reason="sim/scenario.py: decode error names no file"),
-        id="simulate binary YAML names the file",
-    ),
-    pytest.param(
-        "good.yaml",
-        "regular",
-        "Not a directory",
-        marks=pytest.mark.xfail(
-            strict=True, reason="cli/simulate.py + sim/report.py: mkdir after the run"
-        ),
-        id="simulate --out a regular file",
-    ),
+# Scenario files the simulator must refuse in one line, before running.
+SIMULATE_CASES = [
+    pytest.param("sc_inf.yaml", "run", "time_limit", id="simulate time_limit .inf"),
+    pytest.param("deep.yaml", "run", "deep.yaml", id="simulate YAML nested 20000 deep"),
+    pytest.param("garbage.yaml", "run", "garbage.yaml", id="simulate binary YAML names the file"),
+    pytest.param("good.yaml", "regular", "Not a directory", id="simulate --out a regular file"),
 ]
 
 
-@pytest.mark.parametrize(("scenario", "out", "named"), KNOWN_ELSEWHERE)
-def test_simulate_known_failures(d, capsys, scenario, out, named):
+@pytest.mark.parametrize(("scenario", "out", "named"), SIMULATE_CASES)
+def test_simulate_refuses_in_one_line(d, capsys, scenario, out, named):
     (d / "sc_inf.yaml").write_text(GOOD_SCENARIO.replace("time_limit: 20", "time_limit: .inf"))
     (d / "deep.yaml").write_text("[" * 20000)
     assert main(["simulate", str(d / scenario), "--out", str(d / out)]) == 2

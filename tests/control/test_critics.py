@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -50,6 +51,16 @@ def test_heading():
 def test_heading_at_target_is_perfect():
     r = rollouts(end_pose=np.array([[4.0, 0.0, 2.0]] * 4))
     assert CRITICS.make("heading").score(CTX, r).tolist() == [1.0] * 4
+
+
+def test_heading_counts_arrival_at_the_goal_as_perfect():
+    # target (4, 0) is the goal: ends within the tolerance have arrived, whatever
+    # their heading; the one 0.31 m away is still scored by its bearing (pi away)
+    ends = np.array([[3.8, 0.0, math.pi], [4.0, 0.29, 1.0], [4.31, 0.0, 0.0], [0.0, 0.0, 0.0]])
+    ctx = dataclasses.replace(CTX, goal_tolerance=0.3)
+    h = CRITICS.make("heading").score(ctx, rollouts(end_pose=ends))
+    assert h.tolist() == pytest.approx([1.0, 1.0, 0.0, 1.0])
+    assert CRITICS.make("heading").score(CTX, rollouts(end_pose=ends))[0] == pytest.approx(0.0)
 
 
 def test_clearance_capped_and_clipped():

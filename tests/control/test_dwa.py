@@ -19,11 +19,16 @@ VEH = VehicleParams(robot_radius=0.3, v_max=1.0, omega_max=0.8, a_v_max=0.5, a_o
 PARAMS = DWAParams(dt=0.1, predict_time=2.0, v_samples=8, omega_samples=9)
 
 
-def fine_min_gaps(grid, state, v, w, snap, horizon, acc=0.0, v_top=0.0, sub=20, dt=0.1):
+def fine_min_gaps(
+    grid, state, v, w, snap, horizon, acc=0.0, v_top=0.0, sub=20, dt=0.1, goal=None, need=0.0
+):
     """Independent check: pose on a 20x finer time grid, exact distances from GridMap.
 
     The speed is ``v``, growing by ``acc`` [m/s^2] up to ``v_top`` once per ``dt``
-    (as the rollout of an accelerating sample).
+    (as the rollout of an accelerating sample). With ``goal``, the run ends at the first
+    rollout step inside the goal disc when braking from there fits in the map's gap
+    beyond ``need``: the map gap of that end is the gap there less the braking distance
+    (distances are 1-Lipschitz along the straight brake).
     """
     n = round(horizon / dt) * sub
     s = State(state.x, state.y, state.psi)
@@ -32,7 +37,16 @@ def fine_min_gaps(grid, state, v, w, snap, horizon, acc=0.0, v_top=0.0, sub=20, 
         speed = min(v_top, v + acc * dt * ((k - 1) // sub)) if acc > 0 else v
         s = step(s, speed, w, dt / sub)
         t = k * dt / sub
-        static = min(static, float(grid.clearance([s.x, s.y])))
+        gap = float(grid.clearance([s.x, s.y]))
+        if (
+            goal is not None
+            and k % sub == 0
+            and math.dist((s.x, s.y), goal) <= PARAMS.goal_tolerance
+        ):
+            brake = speed * speed / (2.0 * VEH.a_v_max)
+            if gap - need >= brake:
+                return min(static, gap - brake), moving
+        static = min(static, gap)
         if len(snap):
             pos = snap.positions + t * snap.velocities
             d = np.hypot(pos[:, 0] - s.x, pos[:, 1] - s.y) - snap.radii
@@ -77,11 +91,30 @@ def test_never_chooses_a_colliding_sample(seed):
         return
     if cmd.status == "goal":
         return
-    static, moving = fine_min_gaps(
-        grid, state, cmd.v, cmd.omega, snap, PARAMS.predict_time, cmd.info["acc"], cmd.info["v_top"]
-    )
     need_static = min(VEH.robot_radius + PARAMS.static_margin, static0)
+    static, moving = fine_min_gaps(
+        grid,
+        state,
+        cmd.v,
+        cmd.omega,
+        snap,
+        PARAMS.predict_time,
+        cmd.info["acc"],
+        cmd.info["v_top"],
+        goal=goal,
+        need=VEH.robot_radius + PARAMS.static_margin,
+    )
     assert static >= need_static - 1e-9
+    if cmd.status == "evading":
+        # nothing is collision-free: it keeps at least as far from the discs as the
+        # hardest straight brake (up to one step of relative motion, the coarser grid)
+        assert cmd.info["n_feasible"] == 0
+        v_brake = max(VEH.v_min, state.u - VEH.a_v_max * 0.1)
+        b_static, b_moving = fine_min_gaps(grid, state, v_brake, 0.0, snap, PARAMS.predict_time)
+        if b_static >= need_static:
+            step_len = (VEH.v_max + np.hypot(*snap.velocities.T).max()) * PARAMS.dt
+            assert moving >= b_moving - step_len
+        return
     if len(snap):
         need = np.minimum(VEH.robot_radius + PARAMS.safety_margin, d0).min()
         assert moving >= need - 1e-9
@@ -100,6 +133,27 @@ def test_brakes_when_every_sample_collides():
     assert cmd.v == 0.0
     # every hardest-brake sample hits the wall at the same step: no turn while moving
     assert cmd.omega == 0.0
+
+
+def test_evades_a_disc_closing_on_a_stopped_usv():
+    """At rest, a disc closes head-on: every sample touches its safety zone, yet the
+    DWA must not stand still; it takes the sample whose trajectory keeps farthest
+    from the disc (checked independently on a 20x finer time grid)."""
+    grid = GridMap(np.zeros((20, 20), dtype=bool))
+    veh = VehicleParams(robot_radius=0.25, v_max=1.0, omega_max=math.radians(45), a_v_max=0.5)
+    p = DWAParams(dt=0.2, predict_time=4.0)
+    dwa = DWA(p, veh, grid, control_period=0.2)
+    dwa.reset(np.array([[10.0, 10.0], [19.0, 10.0]]))
+    snap = ObstacleSnapshot(np.array([[13.0, 10.0]]), np.array([[-0.8, 0.0]]), np.array([0.5]))
+    state = State(10.0, 10.0, 0.0)
+    cmd = dwa.compute(state, snap)
+    assert cmd.info["n_feasible"] == 0
+    assert cmd.status == "evading" and cmd.v > 0.0
+    args = (cmd.info["acc"], cmd.info["v_top"])
+    _, chosen = fine_min_gaps(grid, state, cmd.v, cmd.omega, snap, 4.0, *args, dt=0.2)
+    _, standing = fine_min_gaps(grid, state, 0.0, 0.0, snap, 4.0, dt=0.2)
+    assert standing < 0.0  # standing still, the disc runs the USV over
+    assert chosen > standing + 0.25  # no sample escapes within 4 s; this one gets furthest
 
 
 def test_turns_in_place_toward_path_once_stopped_and_blocked():
@@ -150,3 +204,69 @@ def test_goal_status_inside_tolerance():
 def test_params_predict_time_multiple_of_dt():
     with pytest.raises(ParameterError, match="predict_time"):
         DWAParams(dt=0.3, predict_time=1.0)
+
+
+def test_escape_margin_matches_a_brute_force_closest_approach():
+    """The end-state margin (hold course or stop, one more horizon) equals the
+    closest approach found by dense sampling of the same linear motions."""
+    rng = np.random.default_rng(7)
+    grid = GridMap(np.zeros((40, 40), dtype=bool))
+    veh = VehicleParams(robot_radius=0.25, v_max=1.0, a_v_max=0.5)
+    p = DWAParams(dt=0.2, predict_time=2.0, safety_margin=0.3)
+    dwa = DWA(p, veh, grid, current=(0.05, -0.02))
+    n, m = 60, 3
+    vs, accs = rng.uniform(0, 1, n), np.zeros(n)
+    ends = np.column_stack([rng.uniform(15, 25, (n, 2)), rng.uniform(-np.pi, np.pi, n)])
+    snap = ObstacleSnapshot(
+        rng.uniform(15, 25, (m, 2)), rng.normal(0, 0.6, (m, 2)), rng.uniform(0.2, 0.6, m)
+    )
+    wanted = np.ones(n, dtype=bool)
+    wanted[::7] = False
+    margin = dwa._escape_at_end(vs, accs, 1.0, ends, snap, np.ones(m, dtype=bool), wanted)
+    assert np.all(margin[~wanted] == -np.inf)
+    s = np.linspace(0.0, 2.0, 4001)[:, None, None]
+    obs = snap.positions + (2.0 + s) * snap.velocities  # from the end of the horizon on
+    for i in range(n):
+        best = -np.inf
+        for speed in (0.0, vs[i]):
+            u = np.array([0.05, -0.02]) + speed * np.array([np.cos(ends[i, 2]), np.sin(ends[i, 2])])
+            own = ends[i, :2] + s * u
+            d = np.hypot(*np.moveaxis(own - obs, -1, 0)) - snap.radii
+            best = max(best, d.min() - 0.55)
+            if speed == 0.0 and best >= 0.0:
+                best = 0.0  # a way out by stopping: only the sign is returned
+                break
+        if wanted[i]:
+            assert margin[i] == pytest.approx(best, abs=2e-3)
+
+
+def test_does_not_stop_in_a_discs_way_just_beyond_the_horizon():
+    """A disc comes head-on along the path and the goal is behind it: braking to a
+    stop is collision-free within the 2 s horizon, but leaves the USV in the disc's
+    way. The DWA takes a sample from whose end it can still get out of the way."""
+    grid = GridMap(np.zeros((20, 30), dtype=bool))
+    veh = VehicleParams(
+        robot_radius=0.25, v_max=1.0, omega_max=math.radians(45), a_v_max=0.5, a_omega_max=4.0
+    )
+    p = DWAParams(dt=0.2, predict_time=2.0, safety_margin=0.3, sensing_range=5.0)
+    dwa = DWA(p, veh, grid, control_period=0.2)
+    dwa.reset(np.array([[5.0, 10.0], [25.0, 10.0]]))
+    snap = ObstacleSnapshot(np.array([[8.0, 10.0]]), np.array([[-0.5, 0.0]]), np.array([0.5]))
+    state = State(5.0, 10.0, 0.0, 0.3)
+    cmd = dwa.compute(state, snap)
+    assert cmd.status == "ok" and cmd.info["trapped"] > 0
+    assert cmd.omega != 0.0  # it turns out of the disc's lane
+    _, moving = fine_min_gaps(grid, state, cmd.v, cmd.omega, snap, 2.0, dt=0.2)
+    assert moving >= 0.55 - 1e-6
+    # independent check: from the chosen sample's end (fine steps), stopping or
+    # holding course for 2 s more keeps the 0.55 m hull + safety distance
+    end = State(state.x, state.y, state.psi)
+    for _ in range(400):
+        end = step(end, cmd.v, cmd.omega, 0.005)
+    s = np.linspace(0.0, 2.0, 2001)[:, None]
+    disc = snap.positions[0] + (2.0 + s) * snap.velocities[0]
+    ways_out = []
+    for speed in (0.0, cmd.v):
+        own = np.array([end.x, end.y]) + s * speed * np.array([np.cos(end.psi), np.sin(end.psi)])
+        ways_out.append(np.hypot(*(own - disc).T).min() - 0.5 >= 0.55 - 1e-3)
+    assert any(ways_out)

@@ -45,6 +45,28 @@ def test_open_water_reaches_goal_without_events():
     assert np.all(res.trace["dist_static"] >= 0.1 - 1e-6)  # static_margin kept
 
 
+@pytest.mark.parametrize("goal", [[13.5, 5.5], [13.5, 0.5]])
+def test_goal_half_a_metre_from_the_map_edge_is_reached_promptly(goal):
+    # The hull (0.25) plus static margin (0.1) fits 0.5 m from the edge. Rollouts
+    # end at the goal (the run ends there) instead of running on into the edge, so
+    # the approach is not slowed to a crawl: 13 m at 1 m/s (2 s to accelerate) take
+    # about 16-18 s (before: 22-24 s, and timeouts in the Monte Carlo below).
+    sc = {**FAST, "map": corridor(["." * 14] * 10), "start": [0.5, 5.5, 0], "goal": goal}
+    res = simulate(sc)
+    assert res.outcome == "reached"
+    assert res.trace["t"][-1] < 19.0
+    assert res.trace["dist_static"].min() >= 0.1 - 1e-3
+
+
+def test_goal_too_close_to_the_map_is_an_error():
+    sc = {**FAST, "map": corridor(["." * 14] * 10), "start": [0.5, 5.5, 0]}
+    # 0.1 m from the edge + tolerance 0.1 < hull 0.25 + margin 0.1: unreachable
+    with pytest.raises(ScenarioError, match=r"^goal: .*goal_tolerance"):
+        simulate({**sc, "goal": [13.9, 5.5], "goal_tolerance": 0.1})
+    # 0.1 + 0.3 >= 0.35: some point within the tolerance is drivable; it is reached
+    assert simulate({**sc, "goal": [13.9, 5.5]}).outcome == "reached"
+
+
 def test_rates_are_separate():
     res = simulate(
         {
@@ -131,6 +153,23 @@ def test_parked_obstacle_in_open_water_is_passed():
     assert res.summary()["min_dist_moving_m"] >= 0.3 - 1e-3
 
 
+def test_usv_at_rest_gets_out_of_a_closing_discs_way():
+    # a disc 2.5 m ahead closes head-on at 0.8 m/s on a USV starting from rest:
+    # braking would wait for the hit; evading must avoid it
+    sc = {
+        **FAST,
+        "map": corridor(["." * 20] * 20),
+        "start": [10.0, 10.0, 0],
+        "goal": [19.0, 10.0],
+        "obstacles": [{"radius": 0.5, "velocity": [-0.8, 0.0], "start": [13.0, 10.0]}],
+    }
+    res = simulate(sc)
+    kinds = [e.kind for e in res.events]
+    assert kinds[0] == "evading" and "collision" not in kinds
+    assert res.outcome == "reached"
+    assert res.summary()["min_dist_moving_m"] > 0.1
+
+
 def test_same_seed_same_trace_with_noise():
     sc = {
         **FAST,
@@ -186,19 +225,27 @@ def _random_scenario(seed: int) -> dict:
     }
 
 
-@pytest.mark.parametrize("batch", range(4))
-def test_monte_carlo_no_static_collision_and_clear_endings(batch):
-    outcomes = []
-    for seed in range(batch * 55, batch * 55 + 55):  # 220 scenarios in all
+def test_monte_carlo_no_static_collision_and_clear_endings():
+    outcomes, moving_hits = [], []
+    margin = FAST["dwa"].get("static_margin", 0.1)  # DWAParams' default
+    for seed in range(220):
         res = simulate(_random_scenario(seed))
         finals = final_events(res)
         assert len(finals) == 1, (seed, finals)
         assert finals[-1] == res.events[-1].kind == res.outcome
-        assert np.all(res.trace["dist_static"] >= 0.0), seed
+        # the hull keeps the static margin from the map at every physics step (the
+        # rollouts check a chord-enlarged threshold; 1 mm for the control period's ramp)
+        assert res.trace["dist_static"].min() >= margin - 1e-3, seed
         assert not any(e.kind == "collision" and "map" in e.detail for e in res.events), seed
+        if res.outcome == "collision":
+            moving_hits.append(seed)
         outcomes.append(res.outcome)
-    # the DWA gets through most of them (moving discs may still ram a slower USV)
-    assert outcomes.count("reached") >= 0.8 * len(outcomes), outcomes
+    # The discs (0.2-0.6 m/s) are slower than the USV (1 m/s) and aimed at its route:
+    # none may hit it (samples whose end leaves the USV in a disc's way are avoided,
+    # V_a counts the map only). 204 of 220 reach the goal (the rest: timeouts along
+    # obstacle-hugging A* paths and gave-ups after replanning).
+    assert moving_hits == []
+    assert outcomes.count("reached") >= 0.92 * len(outcomes), outcomes
 
 
 def test_paper_scenario_reaches_goal_safely():

@@ -27,12 +27,16 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Simulate, write the files, print a one-line result and the file list."""
+    from usvplan._atomic import ensure_dir
     from usvplan.sim.api import simulate
     from usvplan.sim.report import write_outputs
+    from usvplan.sim.scenario import load_scenario
 
     if args.seed is not None and args.seed < 0:
         raise ValueError(f"--seed: must be >= 0, got {args.seed}")
-    result = simulate(args.scenario, seed=args.seed)
+    scenario = load_scenario(args.scenario)  # bad input fails here, leaving nothing behind
+    ensure_dir(args.out)  # an unusable output folder fails before a long run, not after it
+    result = simulate(scenario, seed=args.seed)
     written = write_outputs(result, args.out, animate=args.animate)
     s = result.summary()
     moving = s["min_dist_moving_m"]

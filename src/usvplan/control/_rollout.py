@@ -104,6 +104,9 @@ def rollout(
     v_top: float,
     drift_x: float,
     drift_y: float,
+    goal_x: float,
+    goal_y: float,
+    goal_tolerance: float,
     dt: float,
     n_steps: int,
     left: np.ndarray,
@@ -135,6 +138,7 @@ def rollout(
     min_static: np.ndarray,
     min_gap: np.ndarray,
     collide_step: np.ndarray,
+    static_step: np.ndarray,
     caution_step: np.ndarray,
     end_pose: np.ndarray,
 ) -> None:
@@ -143,6 +147,11 @@ def rollout(
     Sample ``i`` starts at speed ``vs[i]`` and yaw rate ``ws[i]``; its speed grows
     by ``accs[i]`` [m/s^2] per second up to ``v_top`` (0 = constant speed); a
     known water current ``(drift_x, drift_y)`` [m/s] drifts every trajectory.
+    A trajectory ends at its first point within ``goal_tolerance`` of
+    ``(goal_x, goal_y)`` (the run ends there) if its speed there can be braked to
+    rest inside the free disc around that point (``v^2 / (2 a_v_max)`` within the
+    map's gap beyond the threshold): a goal just before a wall stays reachable.
+    ``goal_tolerance <= 0`` turns that off.
     Distances in metres, from the hull centre to the map / to a disc's rim.
 
     Sample 0 is the present motion. It is scanned over the whole horizon with
@@ -151,7 +160,9 @@ def rollout(
     Then, per sample: ``min_static`` (map only), ``min_gap`` (map and triggered
     obstacles; both exact below ``gap_cap``, else some value above it),
     ``collide_step`` (first step whose point is inside a threshold of the map or of
-    any active obstacle), ``caution_step`` (first step within the caution distance
+    any active obstacle), ``static_step`` (first step inside the map's threshold:
+    the map is scanned before the moving obstacles, so this is exact even when a
+    moving obstacle is hit first), ``caution_step`` (first step within the caution distance
     of a triggered obstacle); step ``n_steps + 1`` means "never".
     Obstacle ``j`` is at ``obs_pos[j] + k dt obs_vel[j]`` at step ``k`` (constant
     velocity); ``order`` lists the obstacles nearest first; ``clear_cap`` is the
@@ -206,6 +217,9 @@ def rollout(
         px[0] = x0
         py[0] = y0
         v_peak = v
+        k_goal = never
+        v_goal = v
+        goal_r2 = goal_tolerance * goal_tolerance if goal_tolerance > 0.0 else -1.0
         for k in range(1, n_steps + 1):
             chord = v * sinc
             px[k] = px[k - 1] + chord * hc + drift_x * dt
@@ -216,6 +230,10 @@ def rollout(
             if accs[i] > 0.0:
                 v = min(v_top, v + accs[i] * dt)
                 v_peak = max(v_peak, v)
+            gdx, gdy = px[k] - goal_x, py[k] - goal_y
+            if k_goal == never and gdx * gdx + gdy * gdy <= goal_r2:
+                k_goal = k
+                v_goal = v
         chord_max = v_peak * sinc + drift  # longest step over ground
         # Gaps above cap_i change nothing for this sample: the clearance critic caps
         # them at clear_cap and V_a (Eq. 18) binds only below v^2 / (2 a).
@@ -229,6 +247,22 @@ def rollout(
         )
         # Sample 0 is scanned over the whole horizon; the others stop at a collision.
         k_lim = n_steps
+        if k_goal < never:
+            # The goal is reached at step k_goal: the run ends there, and the rest of
+            # the rollout (which may head on into a wall behind the goal) is replaced
+            # by a stop — allowed when the stopping distance fits in the free disc
+            # around the arrival point. Else the rollout goes on as usual.
+            d_g = resolution * _static_clearance(
+                left,
+                right,
+                field,
+                (px[k_goal] - origin_x) * inv_res,
+                (py[k_goal] - origin_y) * inv_res,
+                cap_cells,
+            )
+            if d_g - ts >= v_goal * v_goal / (2.0 * a_v_max):
+                k_lim = k_goal
+        k_stop = k_lim  # last point of the trajectory that happens
         collide_at = never
 
         # -- the map ---------------------------------------------------------------
@@ -251,12 +285,13 @@ def rollout(
             if d < best_s:
                 best_s = d
             if k > 0 and d < ts:
-                collide_at = k
+                collide_at = min(collide_at, k)  # the first one (sample 0 scans on)
                 if i > 0:
                     k_lim = k
                     break
             next_k = k + _jump(d, max(min(best_s, cap_i), ts), chord_max, k_lim)
         min_static[i] = min(best_s, gap_cap)
+        static_step[i] = collide_at
         best_all = best_s
         caution_all = never
 
@@ -321,7 +356,7 @@ def rollout(
         min_gap[i] = min(best_all, gap_cap)
         collide_step[i] = collide_at
         caution_step[i] = caution_all
-        k_end = n_steps if (i == 0 or collide_at == never) else collide_at
+        k_end = k_stop if (i == 0 or collide_at == never) else collide_at
         end_pose[i, 0] = px[k_end]
         end_pose[i, 1] = py[k_end]
         end_pose[i, 2] = psi0 + w * dt * k_end
@@ -340,6 +375,7 @@ def screen(
     a_omega_max: float,
     n_steps: int,
     min_gap: np.ndarray,
+    va_gap: np.ndarray,
     collide_step: np.ndarray,
     caution_step: np.ndarray,
     gap: np.ndarray,
@@ -351,7 +387,8 @@ def screen(
 
     ``gap`` is the smallest distance between the hull and the map or a triggered
     moving obstacle along the trajectory (>= 0); ``admissible`` needs the peak speed
-    ``<= sqrt(2 gap a_v_max)`` and ``|omega| <= sqrt(2 gap a_omega_max)``; ``ttc`` [s]
+    ``<= sqrt(2 g a_v_max)`` and ``|omega| <= sqrt(2 g a_omega_max)`` with ``g`` the
+    hull gap from ``va_gap`` (centre distances, like ``min_gap``); ``ttc`` [s]
     is the first time within the caution distance of a triggered obstacle, capped
     at the horizon.
     """
@@ -362,9 +399,151 @@ def screen(
         v_peak = vs[i]
         if accs[i] > 0.0:
             v_peak = min(v_top, vs[i] + accs[i] * horizon)
+        ga = max(va_gap[i] - robot_radius, 0.0)
         admissible[i] = (
             feasible[i]
-            and v_peak <= math.sqrt(2.0 * g * a_v_max) + 1e-12
-            and abs(ws[i]) <= math.sqrt(2.0 * g * a_omega_max) + 1e-12
+            and v_peak <= math.sqrt(2.0 * ga * a_v_max) + 1e-12
+            and abs(ws[i]) <= math.sqrt(2.0 * ga * a_omega_max) + 1e-12
         )
         ttc[i] = min(caution_step[i] * dt, horizon)
+
+
+@numba.njit(cache=True, inline="always")
+def _closest_offset(
+    ex: float,
+    ey: float,
+    obs_pos: np.ndarray,
+    obs_vel: np.ndarray,
+    ux: float,
+    uy: float,
+    horizon: float,
+) -> tuple[float, float]:
+    """Offset from a disc to a point, both moving linearly over one more horizon [m].
+
+    The point starts at ``(ex, ey)`` with velocity ``(ux, uy)``; the disc's centre at its
+    position after ``horizon`` (it keeps ``obs_vel``). Returns the offset at the closest
+    approach within ``[0, horizon]``.
+    """
+    rx = ex - (obs_pos[0] + horizon * obs_vel[0])
+    ry = ey - (obs_pos[1] + horizon * obs_vel[1])
+    dvx, dvy = ux - obs_vel[0], uy - obs_vel[1]
+    dv2 = dvx * dvx + dvy * dvy
+    s = 0.0
+    if dv2 > 1e-18:
+        s = min(max(-(rx * dvx + ry * dvy) / dv2, 0.0), horizon)
+    return rx + s * dvx, ry + s * dvy
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _stop_clear(
+    end_pose: np.ndarray,
+    obs_pos: np.ndarray,
+    obs_vel: np.ndarray,
+    obs_radius: np.ndarray,
+    triggered: np.ndarray,
+    horizon: float,
+    drift_x: float,
+    drift_y: float,
+    need: float,
+    i: int,
+) -> bool:
+    """Whether stopping at sample ``i``'s end keeps ``need`` from every triggered rim
+    over one more horizon (squared distances: no square root)."""
+    ex, ey = end_pose[i, 0], end_pose[i, 1]
+    for j in range(obs_radius.shape[0]):
+        if not triggered[j]:
+            continue
+        qx, qy = _closest_offset(ex, ey, obs_pos[j], obs_vel[j], drift_x, drift_y, horizon)
+        lim = obs_radius[j] + need
+        if qx * qx + qy * qy < lim * lim:
+            return False
+    return True
+
+
+@numba.njit(cache=True, error_model="numpy")
+def escape_margin(
+    vs: np.ndarray,
+    accs: np.ndarray,
+    v_top: float,
+    end_pose: np.ndarray,
+    obs_pos: np.ndarray,
+    obs_vel: np.ndarray,
+    obs_radius: np.ndarray,
+    triggered: np.ndarray,
+    horizon: float,
+    drift_x: float,
+    drift_y: float,
+    need: float,
+    left: np.ndarray,
+    right: np.ndarray,
+    field: np.ndarray,
+    origin_x: float,
+    origin_y: float,
+    resolution: float,
+    hull: float,
+    wanted: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """How far [m] each sample's end state keeps out of the triggered obstacles' way.
+
+    Over one more ``horizon`` after the end, the USV either stops (drifting with
+    the current) or holds its end speed and heading; obstacle ``j`` goes on at
+    constant velocity from ``obs_pos[j] + horizon obs_vel[j]``. The margin is the
+    better of the two of ``min_j (closest centre distance - radius_j) - need``
+    (closed-form closest approach of two linear motions); holding course counts
+    as ``-inf`` when one of 4 points along it is closer than ``hull`` to the map.
+
+    Only the signs matter, and the values only when no sample has a way out: a
+    sample for which stopping keeps clear (tested first, on squared distances)
+    gets ``0``, the other ``wanted`` ones their exact margin. Samples not
+    ``wanted`` get ``-inf``.
+    """
+    inv_res = 1.0 / resolution
+    cap = hull * inv_res + 1.0
+    for i in range(vs.shape[0]):
+        out[i] = -np.inf
+        if not wanted[i]:
+            continue
+        if _stop_clear(
+            end_pose, obs_pos, obs_vel, obs_radius, triggered, horizon, drift_x, drift_y, need, i
+        ):
+            out[i] = 0.0
+            continue
+        v_end = min(v_top, vs[i] + accs[i] * horizon) if accs[i] > 0.0 else vs[i]
+        ex, ey = end_pose[i, 0], end_pose[i, 1]
+        hx, hy = math.cos(end_pose[i, 2]), math.sin(end_pose[i, 2])
+        best = -np.inf
+        for moving in range(2):
+            if moving and best >= 0.0:
+                break
+            ux = drift_x + (v_end * hx if moving else 0.0)
+            uy = drift_y + (v_end * hy if moving else 0.0)
+            if moving:
+                blocked = False
+                for q in range(1, 5):
+                    s = 0.25 * q * horizon
+                    d = resolution * _static_clearance(
+                        left,
+                        right,
+                        field,
+                        (ex + s * ux - origin_x) * inv_res,
+                        (ey + s * uy - origin_y) * inv_res,
+                        cap,
+                    )
+                    if d < hull:
+                        blocked = True
+                        break
+                if blocked:
+                    continue
+            worst = np.inf
+            for j in range(obs_radius.shape[0]):
+                if not triggered[j]:
+                    continue
+                qx, qy = _closest_offset(ex, ey, obs_pos[j], obs_vel[j], ux, uy, horizon)
+                d = math.hypot(qx, qy) - obs_radius[j]
+                if d < worst:
+                    worst = d
+                    if worst - need <= best:
+                        break  # this option cannot beat the other one
+            best = max(best, worst - need)
+        out[i] = best

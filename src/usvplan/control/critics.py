@@ -77,6 +77,9 @@ class CriticContext:
     reach: float  # farthest a sample can travel over the horizon [m]
     r: float = 0.0  # present yaw rate [rad/s]
     omega_max: float = 0.0  # [rad/s]
+    # > 0 when the target is the goal: a trajectory ending this close to it [m] has
+    # arrived (the rollout stops there), so its heading no longer matters
+    goal_tolerance: float = 0.0
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -121,7 +124,7 @@ class HeadingCritic(Critic):
     name = "heading"
 
     def score(self, ctx: CriticContext, r: Rollouts) -> np.ndarray:
-        return _heading(r.end_pose, float(ctx.target[0]), float(ctx.target[1]))
+        return _heading(r.end_pose, float(ctx.target[0]), float(ctx.target[1]), ctx.goal_tolerance)
 
 
 class ClearanceCritic(Critic):
@@ -185,11 +188,12 @@ class ProgressCritic(Critic):
 
 # -- numba loops (a control step scores a few hundred samples) ----------------------
 @numba.njit(cache=True)
-def _heading(end_pose: np.ndarray, tx: float, ty: float) -> np.ndarray:
+def _heading(end_pose: np.ndarray, tx: float, ty: float, arrived: float) -> np.ndarray:
     out = np.empty(end_pose.shape[0])
+    arrived2 = max(arrived * arrived, 1e-18)
     for i in range(end_pose.shape[0]):
         dx, dy = tx - end_pose[i, 0], ty - end_pose[i, 1]
-        if dx * dx + dy * dy < 1e-18:
+        if dx * dx + dy * dy <= arrived2:
             out[i] = 1.0
             continue
         err = (math.atan2(dy, dx) - end_pose[i, 2] + math.pi) % (2.0 * math.pi) - math.pi

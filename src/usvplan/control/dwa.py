@@ -22,11 +22,26 @@ One :meth:`DWA.compute` call:
    closer), never less than the hull itself;
 5. decides which moving obstacles are *triggered*: inside ``sensing_range``, or
    predicted to come within the safety distance of the USV's present motion inside
-   the horizon. Only triggered obstacles enter ``dist`` of V_a (Eq. 18-19:
-   ``v <= sqrt(2 dist a_v_max)``, ``|omega| <= sqrt(2 dist a_omega_max)``) and the
-   clearance and time critics;
-6. scores the admissible samples with the normalised critics of Eq. 22 and returns
+   the horizon. Only triggered obstacles enter the clearance and time critics;
+   V_a (Eq. 18-19: ``v <= sqrt(2 dist a_v_max)``, ``|omega| <= sqrt(2 dist
+   a_omega_max)``) takes ``dist`` from the map only (``va_static_only``, default;
+   braking is no defence against a disc that closes in, and slowing down for a
+   disc coming from behind lets it catch up), or from the map and the triggered
+   obstacles as in the paper;
+6. prefers the samples whose *end* has a way out: a sample can be collision-free
+   over the horizon and still leave the USV (slow, or stopped) in a closing disc's
+   way just beyond it. Over one more horizon the USV stops or holds course, the
+   triggered discs go on; if one of the two keeps ``robot_radius + safety_margin``
+   (and holding course stays clear of the map) the end has a way out. When no
+   admissible sample has one, the samples within 5 cm of the largest margin are
+   kept (an early evasion);
+7. scores the admissible samples with the normalised critics of Eq. 22 and returns
    the best; ties go to the lowest sample index (sample 0 is the current motion).
+
+A trajectory that enters the goal disc (``goal_tolerance``) ends there when its
+speed can be braked to rest inside the free disc around that point: the run ends
+at the goal, and the rest of a constant-speed rollout, which may run on into a
+wall just behind the goal, never happens.
 
 If V_a rejects every collision-free sample (it can, when a moving obstacle closes
 in and only a fast escape is free), V_a is relaxed for that step
@@ -50,7 +65,7 @@ import numba
 import numpy as np
 
 from usvplan.control import sampler
-from usvplan.control._rollout import rollout, screen
+from usvplan.control._rollout import escape_margin, rollout, screen
 from usvplan.control.critics import CRITICS, Critic, CriticContext, Rollouts
 from usvplan.maps._distance import clearance_at
 from usvplan.maps.grid import GridMap
@@ -88,6 +103,10 @@ class DWAParams(Params):
     )
     lookahead: float = param(2.0, unit="m", low=0.0, low_open=True, doc="look-ahead distance")
     goal_tolerance: float = param(0.3, unit="m", low=0.0, low_open=True, doc="goal reached")
+    va_static_only: bool = param(
+        True,
+        doc="V_a (Eq. 18-19) counts the map only: braking is no defence from a moving disc",
+    )
     accelerating_samples: bool = param(
         True, doc="add samples whose rollouts keep accelerating to the top speed"
     )
@@ -112,7 +131,9 @@ class DWAParams(Params):
 class Command:
     """The controller's output: commanded surge ``v`` [m/s] and yaw rate ``omega`` [rad/s].
 
-    ``status`` is ``"ok"``, ``"braking"`` (no admissible sample) or ``"goal"``.
+    ``status`` is ``"ok"``, ``"evading"`` (no collision-free sample: the one that
+    keeps out of a moving obstacle's way longest), ``"braking"`` (nothing better
+    than braking) or ``"goal"``.
     """
 
     v: float
@@ -165,6 +186,34 @@ def _prepare_obstacles(
         in_range[j] = d0[j] <= sensing
     order = np.argsort(d0, kind="mergesort")
     return speed, d0, active, order, in_range
+
+
+def _trajectories(
+    x: float,
+    y: float,
+    psi: float,
+    vs: np.ndarray,
+    ws: np.ndarray,
+    accs: np.ndarray,
+    v_top: float,
+    current: tuple[float, float],
+    dt: float,
+    n_steps: int,
+) -> np.ndarray:
+    """Positions (n, n_steps, 2) [m] of the samples at steps 1..n_steps, as the kernel rolls them.
+
+    Exact arcs per step (chord ``v dt sinc(w dt / 2)`` at the mid-step heading); the
+    accelerating samples' speed grows by ``acc dt`` per step up to ``v_top``.
+    """
+    k = np.arange(n_steps)[None, :]
+    speed = np.where(
+        accs[:, None] > 0.0, np.minimum(v_top, vs[:, None] + accs[:, None] * k * dt), vs[:, None]
+    )
+    sinc = dt * np.sinc(ws * dt / (2.0 * np.pi))  # numpy's sinc is sin(pi x) / (pi x)
+    mid = psi + (k + 0.5) * ws[:, None] * dt
+    step_x = speed * sinc[:, None] * np.cos(mid) + current[0] * dt
+    step_y = speed * sinc[:, None] * np.sin(mid) + current[1] * dt
+    return np.stack([x + np.cumsum(step_x, axis=1), y + np.cumsum(step_y, axis=1)], axis=-1)
 
 
 @numba.njit(cache=True)
@@ -298,7 +347,12 @@ class DWA:
             # (trajectories ending past the goal turn the heading critic around and a
             # DWA orbits the goal).
             # (plus the current's speed: it is a cap on the speed through the water)
-            v_cap = min(v_cap, d_goal / p.predict_time + math.hypot(*self.current))
+            # Trajectories may end up to goal_tolerance past it (they pass through the
+            # goal disc first): with a cap of d_goal / T alone the approach decays
+            # exponentially (time constant T) and a 4 s horizon needs ~10 s for the last 3 m.
+            v_cap = min(
+                v_cap, (d_goal + p.goal_tolerance) / p.predict_time + math.hypot(*self.current)
+            )
         vs, ws, accs = sampler.sample_window(
             state.u,
             state.r,
@@ -328,6 +382,7 @@ class DWA:
             veh.a_omega_max,
             self.n_steps,
             ro["min_gap"],
+            ro["min_static"] if p.va_static_only else ro["min_gap"],
             ro["collide_step"],
             ro["caution_step"],
             gap,
@@ -352,7 +407,26 @@ class DWA:
         info["va_relaxed"] = n_feasible > 0 and n_admissible == 0
         if info["va_relaxed"]:
             admissible = feasible
+        # Prefer samples that end with a way out: a sample may be collision-free over
+        # the horizon and still leave the USV (slow, or stopped) in a closing disc's
+        # way just beyond it — the DWA's horizon myopia that ends in a head-on hit.
+        if n_feasible and triggered.any():
+            margin = self._escape_at_end(
+                vs, accs, v_top, ro["end_pose"], obstacles, triggered, admissible
+            )
+            escape = margin >= 0.0
+            info["trapped"] = int(np.count_nonzero(admissible & ~escape))
+            if (admissible & escape).any():
+                admissible = admissible & escape
+            elif admissible.any():
+                # no way out anywhere: evade early, among the ends that come least close
+                best = margin[admissible].max()
+                admissible = admissible & (margin >= best - 0.05)
         if n_feasible == 0:
+            k = self._evasion(state, vs, ws, accs, v_top, ro, obstacles)
+            if k >= 0:
+                info.update(sample=k, acc=float(accs[k]), v_top=v_top)
+                return Command(float(vs[k]), float(ws[k]), "evading", info)
             omega = self._brake_yaw(state, target, vs, ws, ro, obstacles)
             return Command(veh.v_min, omega, "braking", info)
         idx = np.flatnonzero(admissible)
@@ -368,6 +442,7 @@ class DWA:
             veh.v_max * p.predict_time,
             float(state.r),
             veh.omega_max,
+            p.goal_tolerance if self._index_target >= len(self.path) - 1 else 0.0,
         )
         total = np.zeros(idx.size)
         for critic in self.critics:
@@ -382,6 +457,105 @@ class DWA:
         info.update(score=float(total[best]), sample=k, gap=float(gap[k]), ttc=float(ttc[k]))
         info.update(acc=float(accs[k]), v_top=v_top)
         return Command(float(vs[k]), float(ws[k]), "ok", info)
+
+    def _evasion(
+        self,
+        state: State,
+        vs: np.ndarray,
+        ws: np.ndarray,
+        accs: np.ndarray,
+        v_top: float,
+        ro: dict[str, np.ndarray],
+        obstacles: ObstacleSnapshot,
+    ) -> int:
+        """Sample that keeps farthest from the moving obstacles, or -1 to brake.
+
+        With no collision-free sample, standing still (or braking) in a closing
+        obstacle's way only waits for the hit. Candidates are the samples clear of
+        the map over the whole horizon that can still stop within their gap to it
+        (V_a of Eq. 18 on the map alone), so the map stays as safe as when braking;
+        each is rolled out again over the whole horizon (the kernel stops at the
+        first contact) and the one with the largest predicted minimum distance to
+        the moving obstacles wins (ties: the lower index). -1 when there is no
+        candidate or the winner is a braking sample.
+        """
+        veh, p, never = self.vehicle, self.params, self.n_steps + 1
+        v_peak = np.where(accs > 0.0, np.minimum(v_top, vs + accs * p.predict_time), vs)
+        static_gap = np.maximum(ro["min_static"] - veh.robot_radius, 0.0)
+        clear = (ro["static_step"] == never) & (
+            v_peak <= np.sqrt(2.0 * static_gap * veh.a_v_max) + 1e-12
+        )
+        if not clear.any() or len(obstacles) == 0:
+            return -1
+        idx = np.flatnonzero(clear)
+        xy = _trajectories(
+            state.x,
+            state.y,
+            state.psi,
+            vs[idx],
+            ws[idx],
+            accs[idx],
+            v_top,
+            self.current,
+            p.dt,
+            self.n_steps,
+        )  # (n, K, 2), steps 1..K
+        k = np.arange(1, self.n_steps + 1)[:, None] * p.dt
+        obs = obstacles.positions[None, :, :] + k[:, :, None] * obstacles.velocities[None, :, :]
+        rel = xy[:, :, None, :] - obs[None, :, :, :]  # (n, K, m, 2)
+        dist = np.hypot(rel[..., 0], rel[..., 1]) - obstacles.radii
+        best = int(idx[np.argmax(dist.min(axis=(1, 2)))])  # first maximum: lowest index
+        return -1 if vs[best] <= vs[1] + 1e-12 else best
+
+    def _escape_at_end(
+        self,
+        vs: np.ndarray,
+        accs: np.ndarray,
+        v_top: float,
+        end_pose: np.ndarray,
+        obstacles: ObstacleSnapshot,
+        triggered: np.ndarray,
+        wanted: np.ndarray,
+    ) -> np.ndarray:
+        """Per ``wanted`` sample (else ``-inf``): how far [m] its end stays out of the way.
+
+        "The way" is that of the triggered obstacles.
+
+        Over one more horizon after the trajectory's end, the USV either holds its
+        end speed and heading or stops (drifting with the current); the triggered
+        obstacles go on at constant velocity. The result is the better of the two
+        of the smallest hull-rim distance minus ``robot_radius + safety_margin``
+        (closed-form closest approach of two linear motions); holding course into
+        the map scores ``-inf``. ``>= 0``: the end has a way out (then the value
+        may be that of stopping only; :func:`usvplan.control._rollout.escape_margin`).
+        """
+        p, veh, grid = self.params, self.vehicle, self.grid
+        m = len(obstacles)
+        out = np.empty(vs.size)
+        escape_margin(
+            vs,
+            accs,
+            v_top,
+            end_pose,
+            np.ascontiguousarray(obstacles.positions, dtype=np.float64).reshape(m, 2),
+            np.ascontiguousarray(obstacles.velocities, dtype=np.float64).reshape(m, 2),
+            np.ascontiguousarray(obstacles.radii, dtype=np.float64).reshape(m),
+            triggered,
+            p.predict_time,
+            self.current[0],
+            self.current[1],
+            veh.robot_radius + p.safety_margin - 1e-9,
+            self._left,
+            self._right,
+            self._field,
+            grid.origin[0],
+            grid.origin[1],
+            grid.resolution,
+            veh.robot_radius + p.static_margin,
+            wanted,
+            out,
+        )
+        return out
 
     def _brake_yaw(
         self,
@@ -466,6 +640,7 @@ class DWA:
             "min_static": np.empty(n),
             "min_gap": np.empty(n),
             "collide_step": np.empty(n, dtype=np.int64),
+            "static_step": np.empty(n, dtype=np.int64),
             "caution_step": np.empty(n, dtype=np.int64),
             "end_pose": np.empty((n, 3)),
         }
@@ -479,6 +654,9 @@ class DWA:
             v_top,
             self.current[0],
             self.current[1],
+            float(self.goal[0]),
+            float(self.goal[1]),
+            p.goal_tolerance,
             p.dt,
             self.n_steps,
             self._left,
@@ -510,6 +688,7 @@ class DWA:
             out["min_static"],
             out["min_gap"],
             out["collide_step"],
+            out["static_step"],
             out["caution_step"],
             out["end_pose"],
         )

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from usvplan._atomic import atomic_write_text
+from usvplan._atomic import atomic_write_text, ensure_dir
 from usvplan.sim.simulator import TRACE_COLUMNS, SimResult
 
 __all__ = ["trace_csv", "write_outputs"]
@@ -55,8 +55,7 @@ def write_outputs(
     """Write the run's files into folder ``out``; return their paths."""
     from usvplan.viz import sim_plots
 
-    folder = Path(out)
-    folder.mkdir(parents=True, exist_ok=True)
+    folder = ensure_dir(out)
     written = []
     path = folder / "trace.csv"
     atomic_write_text(path, trace_csv(result))

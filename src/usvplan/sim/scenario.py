@@ -56,7 +56,9 @@ class SimSettings(Params):
     """Scalar top-level keys of a scenario."""
 
     goal_tolerance: float = param(0.3, unit="m", low=0.0, low_open=True, doc="goal reached")
-    time_limit: float = param(600.0, unit="s", low=0.0, low_open=True, doc="simulated time")
+    time_limit: float = param(
+        600.0, unit="s", low=0.0, low_open=True, high=1e6, doc="simulated time (at most ~11 days)"
+    )
     physics_dt: float = param(0.05, unit="s", low=0.0, low_open=True, high=10.0, doc="physics")
     control_dt: float = param(0.1, unit="s", low=0.0, low_open=True, high=60.0, doc="control")
     inflation_margin: float = param(
@@ -183,6 +185,10 @@ class Scenario:
             data = yaml.safe_load(p.read_text(encoding="utf-8"))
         except yaml.YAMLError as exc:
             raise ScenarioError(f"{p}: not valid YAML: {exc}") from None
+        except UnicodeDecodeError:
+            raise ScenarioError(f"{p}: not a text file (UTF-8 expected)") from None
+        except RecursionError:
+            raise ScenarioError(f"{p}: YAML nested too deeply") from None
         if not isinstance(data, Mapping):
             raise ScenarioError(f"{p}: a scenario must be a mapping of keys")
         return cls.from_dict(data, base_dir=p.parent, source=str(p))

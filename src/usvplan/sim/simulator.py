@@ -15,7 +15,9 @@ Flow of :func:`run`:
    in between (separate rates, as HighwayEnv).
 3. Events (``Event(t, kind, detail)``): ``reached`` (within ``goal_tolerance``),
    ``collision`` (hull disc overlaps the true map or a moving disc; ends the run),
-   ``braking`` (start of a period with no admissible DWA sample), ``stuck`` (no
+   ``braking`` (start of a period with no admissible DWA sample), ``evading``
+   (start of a period with no collision-free sample, in which the DWA takes the
+   one that keeps out of a closing moving obstacle's way longest), ``stuck`` (no
    progress of ``dwa.stuck_progress`` toward the goal for ``dwa.stuck_time``),
    ``replanned`` / ``replan_failed`` (a new global path from the present pose, with
    the moving obstacles stamped into the grid when ``stamp_obstacles``), ``gave_up``
@@ -63,6 +65,12 @@ commanded speed [m/s] and yaw rate [rad/s]; gap between the hull disc and the
 nearest map obstacle / moving disc [m] (``inf`` without moving obstacles)."""
 
 FINAL_EVENTS = ("reached", "collision", "gave_up", "no_path", "timeout")
+
+# Controller statuses that open an episode (one event at its start).
+EPISODES = {
+    "braking": "no admissible DWA sample",
+    "evading": "no collision-free sample: keeping out of a moving obstacle's way",
+}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -118,6 +126,7 @@ class SimResult:
             "t_min_dist_moving_s": float(tr["t"][np.argmin(moving)]) if finite.size else None,
             "replans": sum(e.kind == "replanned" for e in self.events),
             "braking_episodes": sum(e.kind == "braking" for e in self.events),
+            "evading_episodes": sum(e.kind == "evading" for e in self.events),
             "wall_time_s": self.wall_time_s,
             "events": [e.to_dict() for e in self.events],
         }
@@ -196,6 +205,18 @@ def _check_pose(sc: Scenario) -> None:
             raise ScenarioError(f"{name}: the hull at {list(pt)} overlaps an obstacle")
         if not grid.is_free(cell):
             raise ScenarioError(f"{name}: {list(pt)} lies in an obstacle cell")
+    # The DWA keeps the hull centre robot_radius + static_margin from the map; the
+    # map's distance is 1-Lipschitz, so if even the goal is short of that by more
+    # than goal_tolerance, no point within the tolerance is reachable: say so now
+    # instead of timing out.
+    need = sc.vehicle.robot_radius + sc.dwa.static_margin
+    gap = float(grid.clearance(np.asarray(sc.goal)))
+    if gap + sc.goal_tolerance < need:
+        raise ScenarioError(
+            f"goal: {list(sc.goal)} is {gap:.3f} m from the map, so no point within "
+            f"goal_tolerance ({sc.goal_tolerance} m) keeps vehicle.robot_radius + "
+            f"dwa.static_margin ({need:.3f} m) from it"
+        )
 
 
 def run(scenario: Scenario, seed: int | None = None) -> SimResult:
@@ -253,7 +274,7 @@ def run(scenario: Scenario, seed: int | None = None) -> SimResult:
         dwa = DWA(sc.dwa, veh, sc.grid, control_period=st.control_dt, current=st.current)
         dwa.reset(path)
         cmd_v = cmd_w = 0.0
-        braking = False
+        episode = ""
         best_goal_dist = math.hypot(goal[0] - state.x, goal[1] - state.y)
         last_progress_t = 0.0
         replans = 0
@@ -304,9 +325,9 @@ def run(scenario: Scenario, seed: int | None = None) -> SimResult:
                 snap = obstacles.snapshot(t, rng, st.sensing_noise)
                 cmd = dwa.compute(state, snap, t)
                 cmd_v, cmd_w = cmd.v, cmd.omega
-                if cmd.status == "braking" and not braking:
-                    events.append(Event(t, "braking", "no admissible DWA sample"))
-                braking = cmd.status == "braking"
+                if cmd.status in EPISODES and cmd.status != episode:
+                    events.append(Event(t, cmd.status, EPISODES[cmd.status]))
+                episode = cmd.status
             state = step(state, cmd_v, cmd_w, st.physics_dt, veh, st.current)
     trace = {c: np.asarray(v, dtype=float) for c, v in cols.items()}
     track_arr = np.asarray(tracks, dtype=float).reshape(len(tracks), len(obstacles), 2)
