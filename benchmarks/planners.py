@@ -30,8 +30,8 @@ import tracemalloc
 from pathlib import Path
 
 import numpy as np
-from scipy import ndimage
 
+from _maps import far_pair4, islands_map, random_map
 from usvplan.maps.grid import GridMap
 from usvplan.planning import PLANNERS
 
@@ -46,31 +46,6 @@ MOVINGAI = [
     ("maze/maze512-1-0.map", "maze/maze512-1-0.map.scen"),
 ]
 CARD, DIAG = 2378, 3363
-
-
-def random_map(n=1024, density=0.25, seed=1):
-    return np.random.default_rng(seed).random((n, n)) < density
-
-
-def islands_map(n=1024, seed=7, count=120):
-    """Open water with round islands of radius 8-45 cells (seeded)."""
-    rng = np.random.default_rng(seed)
-    yy, xx = np.mgrid[0:n, 0:n]
-    occ = np.zeros((n, n), dtype=bool)
-    for _ in range(count):
-        cx, cy = rng.integers(0, n, 2)
-        r = rng.uniform(8, 45)
-        occ |= (xx - cx) ** 2 + (yy - cy) ** 2 < r * r
-    return occ
-
-
-def far_pair(occ):
-    """Lower-left-most and upper-right-most cells of the largest 4-connected region."""
-    labels, _ = ndimage.label(~occ)
-    big = np.argmax(np.bincount(labels.ravel())[1:]) + 1
-    ys, xs = np.nonzero(labels == big)
-    i, j = np.argmin(xs + ys), np.argmax(xs + ys)
-    return (int(xs[i]), int(ys[i])), (int(xs[j]), int(ys[j]))
 
 
 class Tcod:
@@ -128,7 +103,7 @@ def peak_bytes(planner, grid, start, goal):
 
 def bench_map(label, occ, reps):
     grid = GridMap(occ)
-    start, goal = far_pair(occ)
+    start, goal = far_pair4(occ)
     ours = {name: PLANNERS.make(name) for name in ("astar", "jps")}
     peers = {"tcod CustomGraph": Tcod(occ), "pyastar2d (cut, unit diag)": PyAstar(occ)}
     runners = {f"usvplan {n}": (lambda p=p: p.plan(grid, start, goal)) for n, p in ours.items()}
