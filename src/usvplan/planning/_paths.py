@@ -172,18 +172,7 @@ def cells_result(
     """A FOUND result whose path runs through the centres of ``nodes`` (default ``cells``)."""
     cells = np.asarray(cells, dtype=np.int64).reshape(-1, 2)
     through = cells if nodes is None else np.asarray(nodes, dtype=np.int64).reshape(-1, 2)
-    path = grid.cell_to_world(through)
-    return PlanResult(
-        status=PlanStatus.FOUND,
-        planner=name,
-        path=path,
-        cells=cells,
-        length=polyline_length(path),
-        turning_points=turning_points(through),
-        expansions=int(expansions),
-        planning_time_s=time.perf_counter() - started,
-        info=dict(info or {}),
-    )
+    return _found(name, grid.cell_to_world(through), cells, expansions, started, info)
 
 
 def points_result(
@@ -196,11 +185,27 @@ def points_result(
 ) -> PlanResult:
     """A FOUND result through continuous grid points [cells]; ``cells`` is ``None``."""
     path = grid.grid_to_world(np.asarray(points, dtype=float).reshape(-1, 2))
+    return _found(name, path, None, expansions, started, info)
+
+
+def _found(
+    name: str,
+    path: np.ndarray,
+    cells: np.ndarray | None,
+    expansions: int,
+    started: float,
+    info: Mapping[str, Any] | None,
+) -> PlanResult:
+    """The FOUND result of a world path [m]; length and turns are measured on it.
+
+    Turning points are direction changes, so counting them on the world path or on
+    the cells it runs through gives the same number (an affine map keeps them).
+    """
     return PlanResult(
         status=PlanStatus.FOUND,
         planner=name,
         path=path,
-        cells=None,
+        cells=cells,
         length=polyline_length(path),
         turning_points=turning_points(path),
         expansions=int(expansions),
