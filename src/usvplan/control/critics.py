@@ -187,6 +187,16 @@ class ProgressCritic(Critic):
 
 
 # -- numba loops (a control step scores a few hundred samples) ----------------------
+@numba.njit(cache=True, inline="always")
+def _wrap(a: float) -> float:
+    """``a`` [rad] wrapped into ``[-pi, pi)`` (a few turns at most: no ``%``, which is slow)."""
+    while a >= math.pi:
+        a -= 2.0 * math.pi
+    while a < -math.pi:
+        a += 2.0 * math.pi
+    return a
+
+
 @numba.njit(cache=True)
 def _heading(end_pose: np.ndarray, tx: float, ty: float, arrived: float) -> np.ndarray:
     out = np.empty(end_pose.shape[0])
@@ -196,8 +206,7 @@ def _heading(end_pose: np.ndarray, tx: float, ty: float, arrived: float) -> np.n
         if dx * dx + dy * dy <= arrived2:
             out[i] = 1.0
             continue
-        err = (math.atan2(dy, dx) - end_pose[i, 2] + math.pi) % (2.0 * math.pi) - math.pi
-        out[i] = 1.0 - abs(err) / math.pi
+        out[i] = 1.0 - abs(_wrap(math.atan2(dy, dx) - end_pose[i, 2])) / math.pi
     return out
 
 
@@ -221,7 +230,8 @@ def _smooth(ws: np.ndarray, r: float, omega_max: float) -> np.ndarray:
 def _progress(end_pose: np.ndarray, tx: float, ty: float, d0: float, reach: float) -> np.ndarray:
     out = np.empty(end_pose.shape[0])
     for i in range(end_pose.shape[0]):
-        d1 = math.hypot(tx - end_pose[i, 0], ty - end_pose[i, 1])
+        dx, dy = tx - end_pose[i, 0], ty - end_pose[i, 1]
+        d1 = math.sqrt(dx * dx + dy * dy)  # (math.hypot guards overflow: slower)
         out[i] = min(max((d0 - d1 + reach) / (2.0 * reach), 0.0), 1.0)
     return out
 

@@ -65,7 +65,7 @@ import numba
 import numpy as np
 
 from usvplan.control import sampler
-from usvplan.control._rollout import escape_margin, rollout, screen
+from usvplan.control._rollout import escape_margin, rollout, rollout_outputs, screen
 from usvplan.control.critics import CRITICS, Critic, CriticContext, Rollouts
 from usvplan.maps._distance import clearance_at
 from usvplan.maps.grid import GridMap
@@ -165,10 +165,9 @@ def _prepare_obstacles(
     reach: float,
     margin: float,
     sensing: float,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Speeds, present gaps to the rims, which obstacles can matter within ``reach``
-    (+ ``margin``) at constant velocity, their order nearest first, and which are
-    inside the sensing range."""
+    (+ ``margin``) at constant velocity, and which are inside the sensing range."""
     m = pos.shape[0]
     speed = np.empty(m)
     d0 = np.empty(m)
@@ -184,8 +183,7 @@ def _prepare_obstacles(
         d0[j] = math.hypot(pos[j, 0] - x, pos[j, 1] - y) - radii[j]
         active[j] = closest - radii[j] <= reach + margin + speed[j] * dt
         in_range[j] = d0[j] <= sensing
-    order = np.argsort(d0, kind="mergesort")
-    return speed, d0, active, order, in_range
+    return speed, d0, active, in_range
 
 
 def _trajectories(
@@ -226,6 +224,33 @@ def _add_normalised(total: np.ndarray, raw: np.ndarray, weight: float) -> None:
         f = weight / s
         for i in range(raw.shape[0]):
             total[i] += f * raw[i]
+
+
+@numba.njit(cache=True)
+def _gather(
+    keep: np.ndarray,
+    vs: np.ndarray,
+    ws: np.ndarray,
+    end_pose: np.ndarray,
+    gap: np.ndarray,
+    ttc: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``(indices, vs, ws, end_pose, gap, ttc)`` of the ``keep`` samples, in one pass
+    (half the time of five fancy indexings, every control step)."""
+    n = 0
+    for i in range(keep.shape[0]):
+        n += keep[i]
+    idx = np.empty(n, dtype=np.int64)
+    out_v, out_w, out_g, out_t = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    out_e = np.empty((n, 3))
+    k = 0
+    for i in range(keep.shape[0]):
+        if keep[i]:
+            idx[k] = i
+            out_v[k], out_w[k], out_g[k], out_t[k] = vs[i], ws[i], gap[i], ttc[i]
+            out_e[k, 0], out_e[k, 1], out_e[k, 2] = end_pose[i, 0], end_pose[i, 1], end_pose[i, 2]
+            k += 1
+    return idx, out_v, out_w, out_e, out_g, out_t
 
 
 @numba.njit(cache=True)
@@ -429,8 +454,8 @@ class DWA:
                 return Command(float(vs[k]), float(ws[k]), "evading", info)
             omega = self._brake_yaw(state, target, vs, ws, ro, obstacles)
             return Command(veh.v_min, omega, "braking", info)
-        idx = np.flatnonzero(admissible)
-        rolls = Rollouts(vs[idx], ws[idx], ro["end_pose"][idx], gap[idx], ttc[idx])
+        idx, *columns = _gather(admissible, vs, ws, ro["end_pose"], gap, ttc)
+        rolls = Rollouts(*columns)
         ctx = CriticContext(
             x,
             y,
@@ -622,7 +647,7 @@ class DWA:
         pos = np.ascontiguousarray(obstacles.positions, dtype=np.float64).reshape(m, 2)
         vel = np.ascontiguousarray(obstacles.velocities, dtype=np.float64).reshape(m, 2)
         radii = np.ascontiguousarray(obstacles.radii, dtype=np.float64).reshape(m)
-        speed, d0, active, order, in_range = _prepare_obstacles(
+        speed, d0, active, in_range = _prepare_obstacles(
             x,
             y,
             pos,
@@ -634,16 +659,7 @@ class DWA:
             r_d + p.caution_margin + veh.v_max * p.dt,
             veh.robot_radius + p.sensing_range,
         )
-        out = {
-            "triggered": np.empty(m, dtype=np.bool_),
-            "min_dyn0": np.empty(m),
-            "min_static": np.empty(n),
-            "min_gap": np.empty(n),
-            "collide_step": np.empty(n, dtype=np.int64),
-            "static_step": np.empty(n, dtype=np.int64),
-            "caution_step": np.empty(n, dtype=np.int64),
-            "end_pose": np.empty((n, 3)),
-        }
+        out = rollout_outputs(n, m)
         rollout(
             x,
             y,
@@ -667,6 +683,7 @@ class DWA:
             grid.resolution,
             self.gap_cap,
             veh.robot_radius + max(p.clearance_cap, p.static_margin),
+            not p.va_static_only,
             veh.a_v_max,
             veh.a_omega_max,
             r_s,
@@ -680,16 +697,8 @@ class DWA:
             d0 - 1e-9,
             np.full(m, r_d + p.caution_margin),
             active,
-            order,
             in_range,
             r_d,
-            out["triggered"],
-            out["min_dyn0"],
-            out["min_static"],
-            out["min_gap"],
-            out["collide_step"],
-            out["static_step"],
-            out["caution_step"],
-            out["end_pose"],
+            *out.values(),
         )
         return out
