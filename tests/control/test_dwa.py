@@ -179,6 +179,42 @@ def test_avoids_wall_when_possible_and_follows_free_path():
     assert cmd.status == "ok" and cmd.omega == 0.0 and cmd.v == pytest.approx(0.75)
 
 
+def _drivable(grid, a, b, need):
+    """Independent check: points every 1 cm of the segment keep ``need`` from the map."""
+    n = max(2, int(math.dist(a, b) / 0.01))
+    pts = np.linspace(a, b, n)
+    return bool(grid.clearance(pts).min() >= need - 1e-9)
+
+
+def test_lookahead_is_pulled_back_round_a_wall():
+    # a wall from the bottom up to y = 6 at x = 4-5; the path goes up, over it and down
+    occ = np.zeros((10, 10), dtype=bool)
+    occ[:6, 4] = True
+    grid = GridMap(occ)
+    path = np.array([[1.5, 1.5], [1.5, 7.5], [7.5, 7.5], [7.5, 1.5]])
+    veh = VehicleParams(robot_radius=0.3, v_max=1.0)
+    far = DWA(DWAParams(lookahead=10.0, lookahead_visible=False), veh, grid)
+    far.reset(path)
+    blind = far.lookahead_point(1.5, 5.0)
+    assert not _drivable(grid, (1.5, 5.0), blind, 0.01)  # across the wall
+    dwa = DWA(DWAParams(lookahead=10.0), veh, grid)
+    dwa.reset(path)
+    target = dwa.lookahead_point(1.5, 5.0)
+    assert _drivable(grid, (1.5, 5.0), target, veh.robot_radius)
+    j = dwa._index_target
+    # the farthest such point: the candidates beyond it (4 path points apart) are not
+    beyond = range(j + 4, far._index_target + 1, 4)
+    assert not any(_drivable(grid, (1.5, 5.0), dwa.path[k], 0.3) for k in beyond)
+    assert dwa._arc[j] - dwa._arc[dwa._index] > 2.0  # still well ahead along the path
+
+
+def test_lookahead_may_end_at_a_goal_closer_to_the_shore_than_the_hull():
+    grid = GridMap(np.zeros((4, 10), dtype=bool))
+    dwa = DWA(DWAParams(), VehicleParams(robot_radius=0.3, v_max=1.0), grid)
+    dwa.reset(np.array([[1.0, 2.0], [9.9, 2.0]]))  # goal 0.1 m from the map edge
+    assert dwa.lookahead_point(6.0, 2.0).tolist() == [9.9, 2.0]
+
+
 def test_trigger_by_range_and_by_prediction():
     grid = GridMap(np.zeros((40, 40), dtype=bool))
     p = DWAParams(sensing_range=2.0, predict_time=3.0)

@@ -242,10 +242,10 @@ def test_monte_carlo_no_static_collision_and_clear_endings():
         outcomes.append(res.outcome)
     # The discs (0.2-0.6 m/s) are slower than the USV (1 m/s) and aimed at its route:
     # none may hit it (samples whose end leaves the USV in a disc's way are avoided,
-    # V_a counts the map only). 204 of 220 reach the goal (the rest: timeouts along
-    # obstacle-hugging A* paths and gave-ups after replanning).
+    # V_a counts the map only). 219 of 220 reach the goal (one timeout after two
+    # replans); 204 before the look-ahead point was kept in sight of the USV.
     assert moving_hits == []
-    assert outcomes.count("reached") >= 0.92 * len(outcomes), outcomes
+    assert outcomes.count("reached") >= 0.98 * len(outcomes), outcomes
 
 
 def test_paper_scenario_reaches_goal_safely():

@@ -269,8 +269,7 @@ def _scan_disc(
     return best2, k_hit, k_caution
 
 
-# fastmath without "ninf": np.inf marks "no point" (all inputs are finite, no NaN)
-@numba.njit(cache=True, fastmath={"nnan", "nsz", "arcp", "contract", "reassoc"})
+@numba.njit(cache=True)
 def _sweep_disc(
     traj_x: np.ndarray,
     traj_y: np.ndarray,
@@ -697,7 +696,7 @@ def _closest_offset(
     return rx + s * dvx, ry + s * dvy
 
 
-@numba.njit(cache=True, error_model="numpy", fastmath={"nsz", "arcp", "contract", "reassoc"})
+@numba.njit(cache=True, error_model="numpy")
 def _stop_clear(
     end_pose: np.ndarray,
     obs_pos: np.ndarray,

@@ -6,7 +6,12 @@ One :meth:`DWA.compute` call:
    predict_time)`` metres (arc length) beyond the path point nearest to the USV
    (searched forward from the last one, so progress along the path is monotonic);
    the floor keeps every trajectory's end short of it, so that the heading and
-   progress critics never reward stopping short of an overshoot;
+   progress critics never reward stopping short of an overshoot. Where the path
+   turns round a wall that point lies across it, and steering at it drives the
+   USV into the pocket in front of the wall: with ``lookahead_visible`` (default)
+   it is pulled back along the path, a cell at a time, to the farthest point the
+   hull can drive to in a straight line (``robot_radius`` from the map, or as
+   much as the ends of the line keep);
 2. samples the dynamic window V_m ∩ V_d (:mod:`usvplan.control.sampler`) over the
    control period, with the speed capped by ``sqrt(2 a_v_max d_goal)`` so that the
    USV can stop at the goal, and — once the look-ahead point is the goal — by
@@ -102,6 +107,9 @@ class DWAParams(Params):
         0.5, unit="m", low=0.0, doc="beyond the margins: distance that counts for the time critic"
     )
     lookahead: float = param(2.0, unit="m", low=0.0, low_open=True, doc="look-ahead distance")
+    lookahead_visible: bool = param(
+        True, doc="pull the look-ahead point back until the hull can drive straight to it"
+    )
     goal_tolerance: float = param(0.3, unit="m", low=0.0, low_open=True, doc="goal reached")
     va_static_only: bool = param(
         True,
@@ -175,13 +183,13 @@ def _prepare_obstacles(
     in_range = np.zeros(m, dtype=np.bool_)
     for j in range(m):
         speed[j] = math.hypot(vel[j, 0], vel[j, 1])
-        closest = np.inf
+        closest2 = np.inf  # squared, at the rollout steps
         for k in range(n_steps + 1):
-            ox = pos[j, 0] + k * dt * vel[j, 0]
-            oy = pos[j, 1] + k * dt * vel[j, 1]
-            closest = min(closest, math.hypot(ox - x, oy - y))
+            ox = pos[j, 0] + k * dt * vel[j, 0] - x
+            oy = pos[j, 1] + k * dt * vel[j, 1] - y
+            closest2 = min(closest2, ox * ox + oy * oy)
         d0[j] = math.hypot(pos[j, 0] - x, pos[j, 1] - y) - radii[j]
-        active[j] = closest - radii[j] <= reach + margin + speed[j] * dt
+        active[j] = math.sqrt(closest2) - radii[j] <= reach + margin + speed[j] * dt
         in_range[j] = d0[j] <= sensing
     return speed, d0, active, in_range
 
@@ -265,6 +273,60 @@ def _lookahead(
             best, best_d = k, d
     j = int(np.searchsorted(arc, arc[best] + ahead))
     return best, min(j, path.shape[0] - 1)
+
+
+@numba.njit(cache=True)
+def _visible(
+    left: np.ndarray,
+    right: np.ndarray,
+    gx0: float,
+    gy0: float,
+    gx1: float,
+    gy1: float,
+    need: float,
+) -> bool:
+    """Whether every point of the segment (grid units) keeps ``need`` cells from the map
+    (checked every quarter cell), or as much as its ends keep if that is less (a path
+    may end closer to the shore than the hull radius)."""
+    need = min(
+        need, clearance_at(left, right, gx0, gy0, need), clearance_at(left, right, gx1, gy1, need)
+    )
+    need *= 1.0 - 1e-9
+    n = max(1, math.ceil(4.0 * math.hypot(gx1 - gx0, gy1 - gy0)))
+    for q in range(1, n + 1):
+        f = q / n
+        if clearance_at(left, right, gx0 + f * (gx1 - gx0), gy0 + f * (gy1 - gy0), need) < need:
+            return False
+    return True
+
+
+@numba.njit(cache=True)
+def _visible_target(
+    path: np.ndarray,
+    nearest: int,
+    target: int,
+    x: float,
+    y: float,
+    left: np.ndarray,
+    right: np.ndarray,
+    origin_x: float,
+    origin_y: float,
+    resolution: float,
+    need: float,
+    stride: int,
+) -> int:
+    """The farthest path index in ``[nearest, target]``, ``stride`` by ``stride`` back
+    from ``target``, whose straight line from (x, y) keeps ``need`` [m] from the map;
+    ``nearest`` if none."""
+    gx, gy = (x - origin_x) / resolution, (y - origin_y) / resolution
+    j = target
+    while j > nearest:
+        px = (path[j, 0] - origin_x) / resolution
+        py = (path[j, 1] - origin_y) / resolution
+        if _visible(left, right, gx, gy, px, py, need / resolution):
+            return j
+        j = max(nearest, j - stride)
+    return nearest
 
 
 class DWA:
@@ -354,6 +416,24 @@ class DWA:
         self._index, j = _lookahead(
             self.path, self._arc, self._index, window, x, y, max(self.params.lookahead, 1.5 * reach)
         )
+        if self.params.lookahead_visible:
+            # A point far along a path that turns round a wall lies across the wall:
+            # steering at it drives into the pocket in front of it.
+            grid = self.grid
+            j = _visible_target(
+                self.path,
+                self._index,
+                j,
+                x,
+                y,
+                self._left,
+                self._right,
+                grid.origin[0],
+                grid.origin[1],
+                grid.resolution,
+                self.vehicle.robot_radius,
+                4,
+            )
         self._index_target = j
         return self.path[j]
 
