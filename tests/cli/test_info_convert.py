@@ -168,6 +168,9 @@ def malformed_inputs(folder: Path) -> dict[str, list]:
     (folder / "thresh.yaml").write_text(
         "image: m.pgm\nresolution: 1\norigin: [0, 0, 0]\nfree_thresh: 1.2\n"
     )
+    (folder / "twice.yaml").write_text(
+        "image: m.pgm\nresolution: 1\norigin: [0, 0, 0]\nresolution: 2\n"
+    )
     (folder / "trunc.pgm").write_bytes(b"P5\n# c\n5 5\n255\n" + bytes(3))
     (folder / "trunc.yaml").write_text("image: trunc.pgm\nresolution: 1\norigin: [0, 0, 0]\n")
     np.save(folder / "three.npy", np.zeros((2, 2, 2)))
@@ -187,6 +190,7 @@ def malformed_inputs(folder: Path) -> dict[str, list]:
         "zero resolution": [folder / "zero.yaml"],
         "rotated map": [folder / "yaw.yaml"],
         "threshold out of range": [folder / "thresh.yaml"],
+        "key given twice": [folder / "twice.yaml"],
         "truncated image": [folder / "trunc.yaml"],
         "3-D npy": [folder / "three.npy"],
         "unknown extension": [folder / "notes.md"],
@@ -223,6 +227,9 @@ def test_error_line_names_file_and_line(capsys, tmp_path):
     assert status == 2
     where = tmp_path / "width.map"
     assert err == f"usvplan: error: {where}:6: row 1 has 3 characters, the header says width 2\n"
+    status, _, err = run_cli(capsys, "info", tmp_path / "twice.yaml")
+    assert status == 2 and err.startswith(f"usvplan: error: {tmp_path / 'twice.yaml'}:4: ")
+    assert "duplicate key 'resolution'" in err
 
 
 def usvplan_script():

@@ -86,6 +86,13 @@ def test_bad_scenario_is_one_line_exit_2(scenario, tmp_path, capsys):
     assert err.count("\n") == 1
     assert "obstacles[0].colour: unknown key" in err
     assert main(["simulate", str(tmp_path / "missing.yaml"), "--out", str(tmp_path)]) == 2
+    capsys.readouterr()
+    # a block given twice would silently lose the first one: an error naming both lines
+    scenario.write_text(SCENARIO + "time_limit: 5\ntime_limit: 6\n")
+    assert main(["simulate", str(scenario), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "duplicate key 'time_limit' on line" in err
+    assert not (tmp_path / "o").exists()
 
 
 def test_reproduce_dynamic(tmp_path):

@@ -180,9 +180,11 @@ class Scenario:
         """Load and validate a scenario file (the map path is relative to it)."""
         import yaml
 
+        from usvplan._yaml import load_yaml
+
         p = Path(path)
         try:
-            data = yaml.safe_load(p.read_text(encoding="utf-8"))
+            data = load_yaml(p.read_text(encoding="utf-8"))
         except yaml.YAMLError as exc:
             raise ScenarioError(f"{p}: not valid YAML: {exc}") from None
         except UnicodeDecodeError:

@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 import yaml
 
+from usvplan._yaml import load_yaml
 from usvplan.errors import ParameterError, ScenarioError
 from usvplan.maps.coast import coast_grid
 from usvplan.traffic.ais import KNOT, read_marinecadastre, tracks_to_obstacles
@@ -93,7 +94,7 @@ def traffic_scenario(
     if not isinstance(template, Mapping):
         base = Path(template).parent
         try:
-            template = yaml.safe_load(Path(template).read_text(encoding="utf-8"))
+            template = load_yaml(Path(template).read_text(encoding="utf-8"))
         except yaml.YAMLError as exc:
             reason = " ".join(str(exc).split())
             raise ScenarioError(f"{os.fspath(template)}: not valid YAML: {reason}") from None

@@ -29,6 +29,7 @@ import numpy as np
 import yaml
 
 from usvplan._atomic import atomic_write_bytes, atomic_write_text, check_target
+from usvplan._yaml import load_yaml
 from usvplan.errors import MapFormatError
 from usvplan.maps.formats._common import check_resolution, check_unit_interval
 from usvplan.maps.formats.image import check_unknown, encode_image, load_pixels
@@ -52,7 +53,7 @@ def _parse_yaml(path: Path) -> tuple[dict, dict[str, int]]:
     text = path.read_text(encoding="utf-8", errors="replace")
     try:
         node = yaml.compose(text, Loader=yaml.SafeLoader)
-        data = yaml.safe_load(text)
+        data = load_yaml(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         line = mark.line + 1 if mark is not None else None
