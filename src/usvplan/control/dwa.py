@@ -432,7 +432,7 @@ class DWA:
                 grid.origin[1],
                 grid.resolution,
                 self.vehicle.robot_radius,
-                4,
+                4,  # path points every quarter cell (reset): back one cell at a time
             )
         self._index_target = j
         return self.path[j]
