@@ -197,14 +197,17 @@ def test_lookahead_is_pulled_back_round_a_wall():
     far.reset(path)
     blind = far.lookahead_point(1.5, 5.0)
     assert not _drivable(grid, (1.5, 5.0), blind, 0.01)  # across the wall
-    dwa = DWA(DWAParams(lookahead=10.0), veh, grid)
+    params = DWAParams(lookahead=10.0)
+    dwa = DWA(params, veh, grid)
     dwa.reset(path)
     target = dwa.lookahead_point(1.5, 5.0)
-    assert _drivable(grid, (1.5, 5.0), target, veh.robot_radius)
-    j = dwa._index_target
-    # the farthest such point: the candidates beyond it (4 path points apart) are not
-    beyond = range(j + 4, far._index_target + 1, 4)
-    assert not any(_drivable(grid, (1.5, 5.0), dwa.path[k], 0.3) for k in beyond)
+    need = veh.robot_radius + params.static_margin  # what the rollouts keep from the map
+    assert _drivable(grid, (1.5, 5.0), target, need)
+    j, last = dwa._index_target, far._index_target
+    # the farthest such point: back from the blind target a cell (4 points) at a time,
+    # then point by point; none of the points skipped is drivable
+    skipped = [*range(last, j, -4), *range(j + 1, min(j + 4, last + 1))]
+    assert skipped and not any(_drivable(grid, (1.5, 5.0), dwa.path[k], need) for k in skipped)
     assert dwa._arc[j] - dwa._arc[dwa._index] > 2.0  # still well ahead along the path
 
 

@@ -36,6 +36,18 @@ def corridor(rows):
     return {"rows": rows, "resolution": 1.0}
 
 
+def test_a_detour_away_from_the_goal_is_progress_not_stuck():
+    # a wall between start and goal up to y = 12: the path climbs ~11 m away from the
+    # goal's height before it turns; that takes longer than stuck_time at 1 m/s
+    rows = ["." * 9] * 2 + ["....#...."] * 12
+    sc = {**FAST, "map": corridor(rows), "start": [1.5, 0.5, 90], "goal": [7.5, 0.5]}
+    sc["dwa"] = {**FAST["dwa"], "stuck_time": 5.0}
+    res = simulate(sc)
+    assert res.outcome == "reached"
+    assert [e.kind for e in res.events] == ["reached"], res.events
+    assert res.trace["y"].max() > 12.0  # it did go round the top of the wall
+
+
 def test_open_water_reaches_goal_without_events():
     res = simulate(
         {**FAST, "map": corridor(["." * 12] * 5), "start": [0.5, 2.5, 0], "goal": [11.5, 2.5]}
@@ -242,8 +254,8 @@ def test_monte_carlo_no_static_collision_and_clear_endings():
         outcomes.append(res.outcome)
     # The discs (0.2-0.6 m/s) are slower than the USV (1 m/s) and aimed at its route:
     # none may hit it (samples whose end leaves the USV in a disc's way are avoided,
-    # V_a counts the map only). 219 of 220 reach the goal (one timeout after two
-    # replans); 204 before the look-ahead point was kept in sight of the USV.
+    # V_a counts the map only). All 220 reach the goal; 204 did before the look-ahead
+    # point was kept in sight of the USV (the rest timed out or gave up in pockets).
     assert moving_hits == []
     assert outcomes.count("reached") >= 0.98 * len(outcomes), outcomes
 

@@ -9,9 +9,10 @@ One :meth:`DWA.compute` call:
    progress critics never reward stopping short of an overshoot. Where the path
    turns round a wall that point lies across it, and steering at it drives the
    USV into the pocket in front of the wall: with ``lookahead_visible`` (default)
-   it is pulled back along the path, a cell at a time, to the farthest point the
-   hull can drive to in a straight line (``robot_radius`` from the map, or as
-   much as the ends of the line keep);
+   it is pulled back along the path to the farthest point the hull can drive to
+   in a straight line, keeping what the rollouts keep (``robot_radius +
+   static_margin``, or as much as the ends of the line keep); if there is none,
+   the far point stays;
 2. samples the dynamic window V_m ∩ V_d (:mod:`usvplan.control.sampler`) over the
    control period, with the speed capped by ``sqrt(2 a_v_max d_goal)`` so that the
    USV can stop at the goal, and — once the look-ahead point is the goal — by
@@ -122,7 +123,11 @@ class DWAParams(Params):
         30.0, unit="s", low=0.0, low_open=True, doc="no progress for this long = stuck"
     )
     stuck_progress: float = param(
-        0.1, unit="m", low=0.0, low_open=True, doc="progress that resets the stuck timer"
+        0.1,
+        unit="m",
+        low=0.0,
+        low_open=True,
+        doc="progress along the path, or approach to the goal, that resets the stuck timer",
     )
 
     def _check(self) -> None:
@@ -315,18 +320,35 @@ def _visible_target(
     need: float,
     stride: int,
 ) -> int:
-    """The farthest path index in ``[nearest, target]``, ``stride`` by ``stride`` back
-    from ``target``, whose straight line from (x, y) keeps ``need`` [m] from the map;
-    ``nearest`` if none."""
+    """The farthest path index in ``(nearest, target]`` whose straight line from (x, y)
+    keeps ``need`` [m] from the map (:func:`_visible`), or ``target`` if there is none.
+
+    Searched back from ``target`` ``stride`` points at a time, then point by point
+    over the last stride beyond the hit (the first visible point may lie just past a
+    corner). With nothing in sight (the USV hugs a wall) the far target gives the
+    path's direction, better than a point under the USV's own hull.
+    """
     gx, gy = (x - origin_x) / resolution, (y - origin_y) / resolution
-    j = target
-    while j > nearest:
+    need_cells = need / resolution
+
+    def sees(j: int) -> bool:
         px = (path[j, 0] - origin_x) / resolution
         py = (path[j, 1] - origin_y) / resolution
-        if _visible(left, right, gx, gy, px, py, need / resolution):
-            return j
-        j = max(nearest, j - stride)
-    return nearest
+        return _visible(left, right, gx, gy, px, py, need_cells)
+
+    hit = nearest
+    j = target
+    while j > nearest:
+        if sees(j):
+            hit = j
+            break
+        j -= stride
+    if hit == target:
+        return target
+    for k in range(min(target, hit + stride - 1), hit, -1):  # farthest first
+        if sees(k):
+            return k
+    return hit if hit > nearest else target
 
 
 class DWA:
@@ -409,6 +431,15 @@ class DWA:
         """Last point of the path [m]."""
         return self.path[-1]
 
+    @property
+    def remaining(self) -> float:
+        """Arc length [m] of the path from the progress index to the goal.
+
+        It only shrinks as the USV advances along the path (the index moves forward
+        only), also along a detour that leads away from the goal for a while.
+        """
+        return float(self._arc[-1] - self._arc[self._index])
+
     def lookahead_point(self, x: float, y: float) -> np.ndarray:
         """Advance the progress index to the nearest path point; return the look-ahead point."""
         window = max(8, int(4 * self.params.lookahead / (0.25 * self.grid.resolution)))
@@ -431,7 +462,7 @@ class DWA:
                 grid.origin[0],
                 grid.origin[1],
                 grid.resolution,
-                self.vehicle.robot_radius,
+                self.vehicle.robot_radius + self.params.static_margin,
                 4,  # path points every quarter cell (reset): back one cell at a time
             )
         self._index_target = j

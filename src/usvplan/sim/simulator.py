@@ -18,7 +18,8 @@ Flow of :func:`run`:
    ``braking`` (start of a period with no admissible DWA sample), ``evading``
    (start of a period with no collision-free sample, in which the DWA takes the
    one that keeps out of a closing moving obstacle's way longest), ``stuck`` (no
-   progress of ``dwa.stuck_progress`` toward the goal for ``dwa.stuck_time``),
+   progress of ``dwa.stuck_progress`` along the path or toward the goal for
+   ``dwa.stuck_time``),
    ``replanned`` / ``replan_failed`` (a new global path from the present pose, with
    the moving obstacles stamped into the grid when ``stamp_obstacles``), ``gave_up``
    (stuck more than ``max_replans`` times; the run ends there), ``no_path`` (no global
@@ -276,6 +277,7 @@ def run(scenario: Scenario, seed: int | None = None) -> SimResult:
         cmd_v = cmd_w = 0.0
         episode = ""
         best_goal_dist = math.hypot(goal[0] - state.x, goal[1] - state.y)
+        best_remaining = dwa.remaining
         last_progress_t = 0.0
         replans = 0
         for k in range(n_physics + 1):
@@ -296,8 +298,14 @@ def run(scenario: Scenario, seed: int | None = None) -> SimResult:
                 outcome = "timeout"
                 break
             if k % n_ratio == 0:
-                if d_goal < best_goal_dist - sc.dwa.stuck_progress:
-                    best_goal_dist = d_goal
+                # Progress: along the path (a detour may lead away from the goal for
+                # a while) or straight toward the goal.
+                if (
+                    d_goal < best_goal_dist - sc.dwa.stuck_progress
+                    or dwa.remaining < best_remaining - sc.dwa.stuck_progress
+                ):
+                    best_goal_dist = min(best_goal_dist, d_goal)
+                    best_remaining = min(best_remaining, dwa.remaining)
                     last_progress_t = t
                 if t - last_progress_t >= sc.dwa.stuck_time:
                     events.append(Event(t, "stuck", f"no progress for {sc.dwa.stuck_time:g} s"))
@@ -322,6 +330,7 @@ def run(scenario: Scenario, seed: int | None = None) -> SimResult:
                             dwa.reset(new)
                     last_progress_t = t
                     best_goal_dist = d_goal
+                    best_remaining = dwa.remaining
                 snap = obstacles.snapshot(t, rng, st.sensing_noise)
                 cmd = dwa.compute(state, snap, t)
                 cmd_v, cmd_w = cmd.v, cmd.omega

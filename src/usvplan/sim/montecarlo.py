@@ -1,0 +1,180 @@
+"""Random closed-loop scenarios on any map: start/goal pairs in open water, crossing discs.
+
+For Monte Carlo runs on your own map: :func:`water_pairs` draws start/goal pairs
+far apart in the largest connected stretch of water that keeps a clearance, and
+:func:`crossing_scenario` turns one pair into a scenario dict (the input of
+:func:`usvplan.simulate`) with moving discs aimed at the straight start-goal line
+about when the USV gets there. Everything is drawn from the ``rng`` given, so a
+seed gives the same scenarios.
+
+Examples
+--------
+>>> import numpy as np
+>>> from usvplan.maps.grid import GridMap
+>>> grid = GridMap(np.zeros((20, 30), dtype=bool), resolution=1.0)
+>>> rng = np.random.default_rng(0)
+>>> (a, b), = water_pairs(grid, clearance=2.0, count=1, rng=rng)
+>>> bool(np.hypot(*(a - b)) >= 0.3 * 30)
+True
+>>> sc = crossing_scenario({"vehicle": {"v_max": 1.0}}, grid, a, b, rng, max_discs=2)
+>>> sorted(sc)
+['goal', 'map', 'obstacles', 'start', 'time_limit', 'vehicle']
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+from scipy import ndimage
+
+from usvplan.errors import ScenarioError
+from usvplan.maps.grid import GridMap
+
+__all__ = ["HARBOUR_USV", "SMALL_ROBOT", "crossing_scenario", "water_pairs"]
+
+# The simulator plans on the map inflated by robot_radius + inflation_margin: the
+# hybrid's own clearances would count the hull twice.
+_ON_INFLATED_MAP = {
+    "type": "hybrid",
+    "safe_radius": 0.0,
+    "robot_radius": 0.0,
+    "margin": 0.0,
+    "endpoints": "relaxed",
+}
+
+HARBOUR_USV: dict[str, Any] = {
+    "vehicle": {"robot_radius": 3.0, "v_max": 5.0, "a_v_max": 0.3, "max_yaw_rate_deg": 8.0},
+    "dwa": {
+        "dt": 1.0,
+        "predict_time": 30.0,
+        "clearance_cap": 100.0,
+        "sensing_range": 500.0,
+        "safety_margin": 30.0,
+        "static_margin": 10.0,
+        "caution_margin": 60.0,
+        "lookahead": 200.0,
+        "stuck_time": 120.0,
+        "stuck_progress": 10.0,
+    },
+    "physics_dt": 0.5,
+    "control_dt": 1.0,
+    "inflation_margin": 15.0,
+    "goal_tolerance": 50.0,
+    "planner": _ON_INFLATED_MAP,
+}
+"""A 6 m USV at up to 5 m/s (~10 kn) for coastline grids of 10-500 m cells; discs for
+traffic should be 20-60 m in radius at 2-4 m/s."""
+
+SMALL_ROBOT: dict[str, Any] = {
+    "vehicle": {"robot_radius": 0.25, "v_max": 0.8, "a_v_max": 0.5, "max_yaw_rate_deg": 60.0},
+    "dwa": {
+        "dt": 0.1,
+        "predict_time": 3.0,
+        "clearance_cap": 1.0,
+        "sensing_range": 3.0,
+        "safety_margin": 0.3,
+        "static_margin": 0.05,
+        "caution_margin": 0.3,
+        "lookahead": 1.5,
+        "stuck_time": 15.0,
+    },
+    "physics_dt": 0.05,
+    "control_dt": 0.2,
+    "inflation_margin": 0.1,
+    "goal_tolerance": 0.3,
+    "planner": _ON_INFLATED_MAP,
+}
+"""A 0.5 m model boat at up to 0.8 m/s for 3-5 cm grids (ROS map_server maps); discs of
+0.2-0.4 m at 0.2-0.5 m/s."""
+
+
+def water_pairs(
+    grid: GridMap,
+    clearance: float,
+    count: int,
+    rng: np.random.Generator,
+    min_fraction: float = 0.3,
+    max_tries: int = 10_000,
+) -> list[tuple[np.ndarray, np.ndarray]]:
+    """``count`` (start, goal) world points [m] in the largest 4-connected region of
+    cells whose centres keep ``clearance`` [m] from the map, at least ``min_fraction``
+    of the map's larger side apart.
+
+    Raises
+    ------
+    ScenarioError
+        No cell keeps the clearance, or no such pairs are found in ``max_tries`` draws.
+    """
+    clear = grid.clearance_field >= clearance
+    labels, n = ndimage.label(clear)
+    if n == 0:
+        raise ScenarioError(f"no water cell keeps {clearance} m from the map")
+    biggest = int(np.argmax(np.bincount(labels.ravel())[1:])) + 1
+    ys, xs = np.nonzero(labels == biggest)
+    span = min_fraction * max(grid.shape) * grid.resolution
+    pairs: list[tuple[np.ndarray, np.ndarray]] = []
+    for _ in range(max_tries):
+        if len(pairs) == count:
+            return pairs
+        i, j = rng.integers(len(xs), size=2)
+        a = grid.cell_to_world([xs[i], ys[i]])
+        b = grid.cell_to_world([xs[j], ys[j]])
+        if math.hypot(*(a - b)) >= span:
+            pairs.append((a, b))
+    if len(pairs) == count:
+        return pairs
+    raise ScenarioError(f"found {len(pairs)} of {count} start/goal pairs {span:g} m apart")
+
+
+def crossing_scenario(
+    base: Mapping[str, Any],
+    grid: GridMap | Any,
+    start: np.ndarray,
+    goal: np.ndarray,
+    rng: np.random.Generator,
+    max_discs: int = 3,
+    disc_speed: tuple[float, float] = (0.2, 0.6),
+    disc_radius: tuple[float, float] = (0.2, 0.6),
+    time_factor: float = 4.0,
+) -> dict[str, Any]:
+    """A scenario dict: ``base`` (vehicle, dwa, rates, ...) plus map, start, goal, discs.
+
+    The start heading points at the goal; ``0..max_discs`` discs of radius in
+    ``disc_radius`` [m] moving at a speed in ``disc_speed`` [m/s] in a random
+    direction cross the start-goal line at a random fraction of it when the USV,
+    at ``v_max``, would get there; the time limit is ``time_factor`` times the
+    straight-line time plus 60 s. ``grid`` is the map as a :class:`GridMap` (the
+    scenario's distance field is then shared across runs) or anything the scenario's
+    ``map`` key takes.
+    """
+    v_max = float(base.get("vehicle", {}).get("v_max", 1.0))
+    start = np.asarray(start, dtype=float)
+    goal = np.asarray(goal, dtype=float)
+    dist = float(math.hypot(*(goal - start)))
+    obstacles = []
+    for _ in range(int(rng.integers(0, max_discs + 1))):
+        f = rng.uniform(0.2, 0.8)
+        cross = start + f * (goal - start)
+        speed = rng.uniform(*disc_speed)
+        ang = rng.uniform(0.0, 2.0 * math.pi)
+        vel = speed * np.array([math.cos(ang), math.sin(ang)])
+        t_cross = f * dist / v_max
+        obstacles.append(
+            {
+                "radius": float(rng.uniform(*disc_radius)),
+                "velocity": vel.tolist(),
+                "start": (cross - vel * t_cross).tolist(),
+            }
+        )
+    heading = math.degrees(math.atan2(goal[1] - start[1], goal[0] - start[0]))
+    return {
+        **base,
+        "map": grid,
+        "start": [float(start[0]), float(start[1]), heading],
+        "goal": [float(goal[0]), float(goal[1])],
+        "time_limit": time_factor * dist / v_max + 60.0,
+        "obstacles": obstacles,
+    }
