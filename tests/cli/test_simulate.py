@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+import re
 
 import numpy as np
 import pytest
@@ -40,7 +41,7 @@ def test_simulate_writes_all_files(scenario, tmp_path, capsys):
     out = tmp_path / "out"
     assert main(["simulate", str(scenario), "--out", str(out), "--animate"]) == 0
     printed = capsys.readouterr().out
-    assert printed.startswith("reached: t = ")
+    assert re.match(r"reached: 0\.\d{3} m from the goal; t = \d+\.\d s, driven ", printed)
     for name in ("trace.csv", "summary.json", "fig14.png", "fig15.png", "run.gif"):
         assert (out / name).stat().st_size > 0, name
         assert name in printed

@@ -129,6 +129,18 @@ def test_no_path_is_an_outcome():
     rows = ["...#...", "...#...", "...#..."]
     res = simulate({**FAST, "map": corridor(rows), "start": [0.5, 1.5, 0], "goal": [6.5, 1.5]})
     assert res.outcome == "no_path" and final_events(res) == ["no_path"]
+    assert res.events[-1].detail == (
+        "no global path on the inflated map (astar: no_path from cell (0, 1) to cell (6, 1))"
+    )
+    # the paper's planner says which rule refuses the one-cell gaps along the map's edge
+    rows = ["..........", "....#.....", "....#.....", ".........."]
+    sc = {**FAST, "map": corridor(rows), "start": [0.5, 0.5, 0], "goal": [9.5, 3.5]}
+    assert simulate(sc).outcome == "reached"  # astar: along the edge
+    res = simulate({**sc, "planner": "improved_astar"})
+    assert res.events[-1].detail == (
+        "no global path on the inflated map "
+        "(improved_astar: start and goal are not connected under rules (a)-(c))"
+    )
 
 
 def test_parked_obstacle_in_a_dead_end_channel_stops_and_gives_up():

@@ -40,8 +40,9 @@ def run(args: argparse.Namespace) -> int:
     written = write_outputs(result, args.out, animate=args.animate)
     s = result.summary()
     moving = s["min_dist_moving_m"]
+    final = result.events[-1].detail if result.events else ""
     print(
-        f"{s['outcome']}: t = {s['time_s']:.1f} s, driven {s['driven_length_m']:.2f} m, "
+        f"{s['outcome']}: {final}; t = {s['time_s']:.1f} s, driven {s['driven_length_m']:.2f} m, "
         f"min gap static {s['min_dist_static_m']:.3f} m"
         + (f", moving {moving:.3f} m" if moving is not None else "")
         + f", {s['replans']} replans, wall {s['wall_time_s']:.2f} s"

@@ -175,6 +175,7 @@ class _Planner:
         radius = scenario.vehicle.robot_radius + scenario.settings.inflation_margin
         self.inflated = scenario.grid.inflate(radius)
         self.radius = radius
+        self.failure = ""  # why the last plan failed, for the event's detail
 
     def plan(
         self, start: np.ndarray, goal: np.ndarray, t: float, events: list[Event], stamp: Any = None
@@ -185,6 +186,7 @@ class _Planner:
         s, s_adj = _plan_cell(grid, start)
         g, g_adj = _plan_cell(grid, goal)
         if s is None or g is None:
+            self.failure = "no free cell near the " + ("start" if s is None else "goal")
             return None
         if s_adj:
             events.append(Event(t, "start_adjusted", f"planning from cell {s}"))
@@ -192,6 +194,8 @@ class _Planner:
             events.append(Event(t, "goal_adjusted", f"planning to cell {g}"))
         result = self.planner.plan(grid, s, g)
         if not result.found or len(result.path) == 0:
+            why = result.info.get("reason") or f"{result.status.value} from cell {s} to cell {g}"
+            self.failure = f"{result.planner}: {why}"
             return None
         return np.vstack([start[None, :], np.asarray(result.path, dtype=float), goal[None, :]])
 
@@ -267,7 +271,9 @@ def run(scenario: Scenario, seed: int | None = None) -> SimResult:
 
     outcome = ""
     if path is None:
-        events.append(Event(0.0, "no_path", "no global path on the inflated map"))
+        events.append(
+            Event(0.0, "no_path", f"no global path on the inflated map ({planner.failure})")
+        )
         outcome = "no_path"
         record(0.0, state, 0.0, 0.0)
     else:
@@ -323,7 +329,9 @@ def run(scenario: Scenario, seed: int | None = None) -> SimResult:
                         if new is None and stamp is not None:
                             new = planner.plan(here, goal, t, events)
                         if new is None:
-                            events.append(Event(t, "replan_failed", "no path from here"))
+                            events.append(
+                                Event(t, "replan_failed", f"no path from here ({planner.failure})")
+                            )
                         else:
                             events.append(Event(t, "replanned", f"{len(new)} points"))
                             paths.append(new)
