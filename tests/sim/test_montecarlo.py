@@ -62,8 +62,9 @@ def test_discs_cross_the_route_when_the_usv_gets_there(seed):
     a, b = rng.uniform(0, 100, 2), rng.uniform(0, 100, 2)
     if math.dist(a, b) < 1.0:
         return
-    v_max = 2.0
-    sc = crossing_scenario({"vehicle": {"v_max": v_max}}, "map.yaml", a, b, rng, max_discs=4)
+    v_max, hull = 2.0, 0.5
+    base = {"vehicle": {"v_max": v_max, "robot_radius": hull}}
+    sc = crossing_scenario(base, "map.yaml", a, b, rng, max_discs=4)
     dist = math.dist(a, b)
     assert sc["time_limit"] == pytest.approx(4.0 * dist / v_max + 60.0)
     assert sc["start"][2] == pytest.approx(math.degrees(math.atan2(*(b - a)[::-1])))
@@ -71,7 +72,9 @@ def test_discs_cross_the_route_when_the_usv_gets_there(seed):
     u = (b - a) / dist
     for disc in sc["obstacles"]:
         p0, vel = np.array(disc["start"]), np.array(disc["velocity"])
-        assert 0.2 <= np.hypot(*vel) <= 0.6 and 0.2 <= disc["radius"] <= 0.6
+        # defaults scaled to the vehicle: 0.2-0.6 v_max, 1-2 hull radii
+        assert 0.2 * v_max <= np.hypot(*vel) <= 0.6 * v_max and hull <= disc["radius"] <= 2 * hull
+        assert math.dist(p0, a) > disc["radius"] + 2 * hull  # not on top of the USV at t = 0
         # the time it meets the start-goal line, and where along it the USV is then
         side = (p0 - a)[0] * u[1] - (p0 - a)[1] * u[0]
         closing = vel[0] * u[1] - vel[1] * u[0]

@@ -25,6 +25,7 @@ COMMANDS: tuple[str, ...] = (
     "usvplan.cli.coast",
     "usvplan.cli.traffic",
     "usvplan.cli.simulate",
+    "usvplan.cli.montecarlo",
     "usvplan.cli.reproduce",
 )
 

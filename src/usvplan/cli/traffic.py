@@ -7,15 +7,9 @@ import math
 from datetime import UTC, datetime
 from pathlib import Path
 
+from usvplan.cli._args import number_pair
+
 __all__ = ["register"]
-
-
-def _pair(text: str) -> tuple[float, float]:
-    try:
-        a, b = (float(v) for v in text.split(","))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected two numbers 'A,B', got {text!r}") from None
-    return a, b
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -28,7 +22,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--start, positions in m east/north of the origin) to paste into a scenario.",
     )
     p.add_argument("ais", type=Path, help="MarineCadastre CSV file")
-    p.add_argument("--origin", type=_pair, required=True, metavar="LAT,LON",
+    p.add_argument("--origin", type=number_pair, required=True, metavar="LAT,LON",
                    help="geodetic reference [deg] of the scenario's world (0, 0)")  # fmt: skip
     p.add_argument("--out", type=Path, required=True, help="YAML file to write")
     p.add_argument("--min-speed", type=float, default=0.0, metavar="KN",

@@ -4,8 +4,9 @@ For Monte Carlo runs on your own map: :func:`water_pairs` draws start/goal pairs
 far apart in the largest connected stretch of water that keeps a clearance, and
 :func:`crossing_scenario` turns one pair into a scenario dict (the input of
 :func:`usvplan.simulate`) with moving discs aimed at the straight start-goal line
-about when the USV gets there. Everything is drawn from the ``rng`` given, so a
-seed gives the same scenarios.
+about when the USV gets there; :func:`run_batch` runs a batch of them and returns
+one row per run (``usvplan montecarlo`` writes them as CSV). Everything is drawn
+from the ``rng`` given, so a seed gives the same scenarios.
 
 Examples
 --------
@@ -33,7 +34,15 @@ from scipy import ndimage
 from usvplan.errors import ScenarioError
 from usvplan.maps.grid import GridMap
 
-__all__ = ["HARBOUR_USV", "SMALL_ROBOT", "crossing_scenario", "water_pairs"]
+__all__ = [
+    "HARBOUR_USV",
+    "RUN_COLUMNS",
+    "SMALL_ROBOT",
+    "crossing_scenario",
+    "pair_clearance",
+    "run_batch",
+    "water_pairs",
+]
 
 # The simulator plans on the map inflated by robot_radius + inflation_margin: the
 # hybrid's own clearances would count the hull twice.
@@ -136,8 +145,8 @@ def crossing_scenario(
     goal: np.ndarray,
     rng: np.random.Generator,
     max_discs: int = 3,
-    disc_speed: tuple[float, float] = (0.2, 0.6),
-    disc_radius: tuple[float, float] = (0.2, 0.6),
+    disc_speed: tuple[float, float] | None = None,
+    disc_radius: tuple[float, float] | None = None,
     time_factor: float = 4.0,
 ) -> dict[str, Any]:
     """A scenario dict: ``base`` (vehicle, dwa, rates, ...) plus map, start, goal, discs.
@@ -145,30 +154,37 @@ def crossing_scenario(
     The start heading points at the goal; ``0..max_discs`` discs of radius in
     ``disc_radius`` [m] moving at a speed in ``disc_speed`` [m/s] in a random
     direction cross the start-goal line at a random fraction of it when the USV,
-    at ``v_max``, would get there; the time limit is ``time_factor`` times the
-    straight-line time plus 60 s. ``grid`` is the map as a :class:`GridMap` (the
-    scenario's distance field is then shared across runs) or anything the scenario's
-    ``map`` key takes.
+    at ``v_max``, would get there (defaults: 0.2-0.6 ``v_max`` and 1-2 hull
+    radii). A disc whose start lies within its radius plus two hull radii of the
+    USV's start is drawn again (at most 100 times, then left out): a disc on top of
+    the USV at ``t = 0`` is a collision no controller can avoid. The time limit is
+    ``time_factor`` times the straight-line time plus 60 s. ``grid`` is the map as a
+    :class:`GridMap` (the scenario's distance field is then shared across runs) or
+    anything the scenario's ``map`` key takes.
     """
-    v_max = float(base.get("vehicle", {}).get("v_max", 1.0))
+    vehicle = base.get("vehicle", {})
+    v_max = float(vehicle.get("v_max", 1.0))
+    hull = float(vehicle.get("robot_radius", 0.1))
+    disc_speed = disc_speed or (0.2 * v_max, 0.6 * v_max)
+    disc_radius = disc_radius or (hull, 2.0 * hull)
     start = np.asarray(start, dtype=float)
     goal = np.asarray(goal, dtype=float)
     dist = float(math.hypot(*(goal - start)))
     obstacles = []
     for _ in range(int(rng.integers(0, max_discs + 1))):
-        f = rng.uniform(0.2, 0.8)
-        cross = start + f * (goal - start)
-        speed = rng.uniform(*disc_speed)
-        ang = rng.uniform(0.0, 2.0 * math.pi)
-        vel = speed * np.array([math.cos(ang), math.sin(ang)])
-        t_cross = f * dist / v_max
-        obstacles.append(
-            {
-                "radius": float(rng.uniform(*disc_radius)),
-                "velocity": vel.tolist(),
-                "start": (cross - vel * t_cross).tolist(),
-            }
-        )
+        for _attempt in range(100):
+            f = rng.uniform(0.2, 0.8)
+            cross = start + f * (goal - start)
+            speed = rng.uniform(*disc_speed)
+            ang = rng.uniform(0.0, 2.0 * math.pi)
+            vel = speed * np.array([math.cos(ang), math.sin(ang)])
+            radius = float(rng.uniform(*disc_radius))
+            origin = cross - vel * (f * dist / v_max)
+            if math.hypot(*(origin - start)) > radius + 2.0 * hull:
+                obstacles.append(
+                    {"radius": radius, "velocity": vel.tolist(), "start": origin.tolist()}
+                )
+                break
     heading = math.degrees(math.atan2(goal[1] - start[1], goal[0] - start[0]))
     return {
         **base,
@@ -178,3 +194,105 @@ def crossing_scenario(
         "time_limit": time_factor * dist / v_max + 60.0,
         "obstacles": obstacles,
     }
+
+
+RUN_COLUMNS: tuple[str, ...] = (
+    "run",
+    "start_x",
+    "start_y",
+    "goal_x",
+    "goal_y",
+    "discs",
+    "outcome",
+    "time_s",
+    "driven_length_m",
+    "min_dist_static_m",
+    "min_dist_moving_m",
+    "replans",
+    "wall_time_s",
+    "detail",
+)
+"""Columns of :func:`run_batch`'s rows (positions [m], times [s], gaps hull-obstacle [m];
+``min_dist_moving_m`` is ``None`` without discs, ``detail`` the final event's)."""
+
+
+def pair_clearance(grid: GridMap, base: Mapping[str, Any]) -> float:
+    """Check ``base`` (a scenario without ``map``, ``start``, ``goal``, ``obstacles``) on
+    ``grid``; return the clearance [m] the pairs keep: twice ``robot_radius +
+    inflation_margin``.
+
+    Raises
+    ------
+    ScenarioError
+        A bad ``base``; the message names the key.
+    """
+    from usvplan.sim.scenario import Scenario
+
+    for key in ("map", "start", "goal", "obstacles"):
+        if key in base:
+            raise ScenarioError(f"{key}: drawn for every run, not part of the base scenario")
+    cy, cx = np.unravel_index(int(np.argmax(grid.clearance_field)), grid.shape)
+    x, y = (float(v) for v in grid.cell_to_world([cx, cy]))  # the most open water
+    probe = Scenario.from_dict({**base, "map": grid, "start": [x, y, 0.0], "goal": [x, y]})
+    return 2.0 * (probe.vehicle.robot_radius + probe.settings.inflation_margin)
+
+
+def run_batch(
+    grid: GridMap,
+    base: Mapping[str, Any],
+    count: int,
+    rng: np.random.Generator,
+    max_discs: int = 3,
+    disc_speed: tuple[float, float] | None = None,
+    disc_radius: tuple[float, float] | None = None,
+    progress: bool = False,
+) -> list[dict[str, Any]]:
+    """Simulate ``count`` random crossing scenarios on ``grid``; one row per run.
+
+    ``base`` holds everything of a scenario but ``map``, ``start``, ``goal`` and
+    ``obstacles`` (e.g. :data:`HARBOUR_USV`); it is checked before the first run
+    (:func:`pair_clearance`, whose clearance the pairs keep from the map).
+
+    Raises
+    ------
+    ScenarioError
+        A bad ``base`` (the message names the key) or no water for the pairs.
+    """
+    from tqdm import tqdm
+
+    from usvplan.sim.api import simulate
+
+    pairs = water_pairs(grid, pair_clearance(grid, base), count, rng)
+    rows = []
+    for k, (a, b) in enumerate(tqdm(pairs, desc="montecarlo", unit="run", disable=not progress)):
+        scenario = crossing_scenario(
+            base,
+            grid,
+            a,
+            b,
+            rng,
+            max_discs=max_discs,
+            disc_speed=disc_speed,
+            disc_radius=disc_radius,
+        )
+        res = simulate(scenario)
+        s = res.summary()
+        rows.append(
+            {
+                "run": k,
+                "start_x": float(a[0]),
+                "start_y": float(a[1]),
+                "goal_x": float(b[0]),
+                "goal_y": float(b[1]),
+                "discs": len(scenario["obstacles"]),
+                "outcome": res.outcome,
+                "time_s": s["time_s"],
+                "driven_length_m": s["driven_length_m"],
+                "min_dist_static_m": s["min_dist_static_m"],
+                "min_dist_moving_m": s["min_dist_moving_m"],
+                "replans": s["replans"],
+                "wall_time_s": s["wall_time_s"],
+                "detail": res.events[-1].detail if res.events else "",
+            }
+        )
+    return rows
