@@ -170,3 +170,21 @@ def test_curve_clearance_is_certified_on_adversarial_maps(
     np.testing.assert_allclose(r.path[-1], grid.cell_to_world([(gx, gy)])[0], atol=1e-12)
     if params["r_min"] is not None and r.info["smoother"]["r_min_violations"] == 0:
         assert r.info["max_curvature"] <= (1.0 + 1e-6) / params["r_min"]
+
+
+def test_time_budget_spent_before_smoothing_returns_the_stages_done(monkeypatch):
+    import usvplan.planning.hybrid as hybrid_module
+
+    occ = np.zeros((30, 30), dtype=bool)
+    occ[5:25, 14] = True
+    ticks = iter([0.0, *[5.0] * 20])  # the search and the pruning "take" 5 s
+    monkeypatch.setattr(hybrid_module, "_now", lambda: next(ticks))
+    planner = PLANNERS.make("hybrid")
+    late = planner.plan(occ, (0, 0), (29, 29), budget=Budget(max_seconds=1.0))
+    assert late.status is PlanStatus.BUDGET_SPENT and late.path.shape == (0, 2)
+    assert late.info["stage"] == "smoothing" and late.planning_time_s == 5.0
+    assert len(late.info["pruned"]) >= 2 and late.info["pruned_length"] < late.info["raw_length"]
+    ticks = iter([0.0, *[5.0] * 20])
+    ample = planner.plan(occ, (0, 0), (29, 29), budget=Budget(max_seconds=6.0))
+    assert ample.status is PlanStatus.FOUND and ample.info["continuity"] == "G2"
+    np.testing.assert_array_equal(ample.info["pruned"], late.info["pruned"])

@@ -41,6 +41,7 @@ import numpy as np
 from usvplan.maps.grid import GridMap
 from usvplan.metrics import polyline_clearance, polyline_length, turning_points
 from usvplan.params import Params, param
+from usvplan.planning._paths import failed_result
 from usvplan.planning.base import Budget, PlanResult, PlanStatus, check_query
 from usvplan.planning.registry import PLANNERS
 from usvplan.smoothing.bezier_paper import BezierPaper, BezierPaperParams
@@ -51,6 +52,7 @@ from usvplan.smoothing.prune import prune_cells
 __all__ = ["Hybrid", "HybridPaper", "HybridParams", "ImprovedAStarPrune"]
 
 _SMOOTHING = ("g2", "paper", "none")
+_now = time.perf_counter  # the stages' clock (a test replaces it)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -146,27 +148,31 @@ class Hybrid:
     ) -> PlanResult:
         """Plan from cell ``start`` to cell ``goal`` (``(x, y)``, y up); see the module doc.
 
-        ``budget`` limits the improved A* search; pruning and smoothing are linear
-        in the path's size and always run to completion.
+        ``budget`` limits the improved A* search. Its ``max_seconds`` counts for
+        the whole query: when the search and the node optimisation have used it
+        up, smoothing does not start and the result is ``BUDGET_SPENT``, with the
+        stages done in ``info`` (``raw_path``, ``pruned``: a drivable polyline for a
+        caller in a hurry). A stage that has started runs to its end (smoothing is
+        linear in the path's size: ~30 ms for 190 nodes on a 1024 x 1024 map).
 
         Raises
         ------
         StartOutOfBounds, GoalOutOfBounds, StartOccupied, GoalOccupied
         """
-        started = time.perf_counter()
+        started = _now()
         grid, s, t = check_query(grid, start, goal)
         raw = self._astar.plan(grid, s, t, budget=budget)
-        t_search = time.perf_counter()
+        t_search = _now()
         if raw.status is not PlanStatus.FOUND:
             return dataclasses.replace(
                 raw,
                 planner=self.name,
-                planning_time_s=time.perf_counter() - started,
+                planning_time_s=_now() - started,
                 info={**raw.info, "stage": "improved_astar"},
             )
         kept = prune_cells(raw.cells, grid, self.params.safe_radius)
         pruned = grid.cell_to_world(kept)
-        t_prune = time.perf_counter()
+        t_prune = _now()
         info: dict[str, Any] = {
             "raw_path": raw.path,
             "raw_length": raw.length,
@@ -174,6 +180,11 @@ class Hybrid:
             "pruned": pruned,
             "pruned_length": polyline_length(pruned),
         }
+        if budget is not None and budget.max_seconds is not None:
+            if t_prune - started >= budget.max_seconds:
+                info["stage"] = "smoothing"
+                spent = failed_result(self.name, PlanStatus.BUDGET_SPENT, raw.expansions, 0.0, info)
+                return dataclasses.replace(spent, planning_time_s=_now() - started)
         need = self.params.robot_radius + self.params.margin
         if self._smoother is None:
             path = pruned
@@ -189,7 +200,7 @@ class Hybrid:
             clearance = float(grid.clearance(path, cap=cap).min())
             certified = bool(smoothed.info["clearance_certified"])
             info["smoother"] = {k: v for k, v in smoothed.info.items() if k != "groups"}
-        t_smooth = time.perf_counter()
+        t_smooth = _now()
         info.update(
             curve=curve,
             arc_length=curve.length(),
@@ -211,7 +222,7 @@ class Hybrid:
             length=polyline_length(path),
             turning_points=turning_points(pruned),
             expansions=raw.expansions,
-            planning_time_s=time.perf_counter() - started,
+            planning_time_s=_now() - started,
             info=info,
         )
 
