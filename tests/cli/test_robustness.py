@@ -35,6 +35,7 @@ def d(tmp_path: Path) -> Path:
     """A folder of good and malformed inputs (names used by CASES)."""
     rng = np.random.default_rng(7)
     (tmp_path / "ok.txt").write_text("..#\n...\n")
+    (tmp_path / "water.txt").write_text(("." * 12 + "\n") * 12)
     (tmp_path / "ok.map").write_text("type octile\nheight 2\nwidth 3\nmap\n..@\n...\n")
     (tmp_path / "ok.scen").write_text("version 1\n0\tok.map\t3\t2\t0\t1\t1\t0\t1.41421356\n")
     (tmp_path / "ok.csv").write_text(GOOD_CSV)
@@ -197,6 +198,15 @@ CASES = [
     ),
     (["simulate", "{d}/good.yaml", "--out", "{d}/run", "--seed", "-1"], "run"),
     (["simulate", "{d}/good.yaml", "--out", "{d}/regular/run"], None),
+    *((["montecarlo", f"{{d}}/{m}", "--out", "{d}/mc"], "mc") for m in MAP_INPUTS),
+    *(
+        (["montecarlo", "{d}/ok.txt", "--out", "{d}/mc", "--base", f"{{d}}/{s}"], "mc")
+        for s in ("missing.yaml", "folder.yaml", "empty.yaml", "garbage.yaml", "list.yaml")
+    ),
+    (["montecarlo", "{d}/ok.txt", "--out", "{d}/mc", "--base", "{d}/good.yaml"], "mc"),
+    (["montecarlo", "{d}/ok.txt", "--out", "{d}/mc"], "mc"),  # no water keeps 36 m
+    (["montecarlo", "{d}/water.txt", "--out", "{d}/regular/mc", "--preset", "small"], None),
+    (["montecarlo", "{d}/ok.txt", "--out", "{d}/mc", "--runs", "-3"], "mc"),
     (["reproduce", "--out", "{d}/regular/results"], None),
     (["reproduce", "global", "--out", "{d}/ok.txt"], None),
     (["reproduce", "nothing", "--out", "{d}/results"], "results"),

@@ -88,7 +88,7 @@ def run(args: argparse.Namespace) -> int:
     from usvplan._atomic import atomic_write_text, ensure_dir
     from usvplan.errors import ParameterError, ScenarioError
     from usvplan.maps.io import load_map
-    from usvplan.sim.montecarlo import RUN_COLUMNS, pair_clearance, run_batch
+    from usvplan.sim.montecarlo import RUN_COLUMNS, pair_clearance, run_batch, water_pairs
 
     if not 1 <= args.runs <= 100_000:
         raise ParameterError(f"--runs: must be in [1, 100000], got {args.runs}")
@@ -107,19 +107,22 @@ def run(args: argparse.Namespace) -> int:
     base = _base(args)
     grid = load_map(args.map)
     try:
-        pair_clearance(grid, base)  # a bad base fails here, before anything is written
+        clearance = pair_clearance(grid, base)  # a bad base fails here, before any output
     except ScenarioError as exc:
         raise ScenarioError(f"{args.base or '--preset'}: {exc}") from None
+    rng = np.random.default_rng(args.seed)
+    pairs = water_pairs(grid, clearance, args.runs, rng)  # no such water: fails here too
     folder = ensure_dir(args.out)  # an unusable folder fails before the runs, not after
     rows = run_batch(
         grid,
         base,
         args.runs,
-        np.random.default_rng(args.seed),
+        rng,
         max_discs=args.max_discs,
         disc_speed=speeds,
         disc_radius=radii,
         progress=not args.no_progress,
+        pairs=pairs,
     )
     buf = io.StringIO()
     writer = csv.DictWriter(buf, fieldnames=RUN_COLUMNS, lineterminator="\n")

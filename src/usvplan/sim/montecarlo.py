@@ -246,12 +246,14 @@ def run_batch(
     disc_speed: tuple[float, float] | None = None,
     disc_radius: tuple[float, float] | None = None,
     progress: bool = False,
+    pairs: list[tuple[np.ndarray, np.ndarray]] | None = None,
 ) -> list[dict[str, Any]]:
     """Simulate ``count`` random crossing scenarios on ``grid``; one row per run.
 
     ``base`` holds everything of a scenario but ``map``, ``start``, ``goal`` and
     ``obstacles`` (e.g. :data:`HARBOUR_USV`); it is checked before the first run
-    (:func:`pair_clearance`, whose clearance the pairs keep from the map).
+    (:func:`pair_clearance`, whose clearance the pairs keep from the map). ``pairs``
+    drawn beforehand from the same ``rng`` (:func:`water_pairs`) give the same batch.
 
     Raises
     ------
@@ -262,7 +264,8 @@ def run_batch(
 
     from usvplan.sim.api import simulate
 
-    pairs = water_pairs(grid, pair_clearance(grid, base), count, rng)
+    if pairs is None:
+        pairs = water_pairs(grid, pair_clearance(grid, base), count, rng)
     rows = []
     for k, (a, b) in enumerate(tqdm(pairs, desc="montecarlo", unit="run", disable=not progress)):
         scenario = crossing_scenario(
