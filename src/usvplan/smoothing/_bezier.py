@@ -12,7 +12,16 @@ import math
 import numba
 import numpy as np
 
-__all__ = ["arc_length", "curvature", "derivatives", "points"]
+__all__ = [
+    "arc_length",
+    "curvature",
+    "derivatives",
+    "end_curvatures",
+    "end_tangents",
+    "max_abs_curvature",
+    "points",
+    "sample_chain",
+]
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(16)
 _GL_X = np.ascontiguousarray(0.5 * (_GL_X + 1.0))
@@ -99,3 +108,113 @@ def _arc_length(c: np.ndarray, gx: np.ndarray, gw: np.ndarray) -> float:
 def arc_length(c: np.ndarray) -> float:
     """Arc length (exact for segments, 64-node Gauss-Legendre otherwise)."""
     return float(_arc_length(c, _GL_X, _GL_W))
+
+
+# -- a whole chain at once --------------------------------------------------------
+# A chain is packed as ``ctrl`` ((sum of n_i + 1), 2) with piece ``i`` at rows
+# ``offsets[i]:offsets[i + 1]``: one numba call instead of a Python loop of several
+# calls per piece (a G2 path on a large map has hundreds of pieces).
+
+
+@numba.njit(cache=True)
+def _unit_grid(n: int) -> np.ndarray:
+    """``n`` parameters from 0 to 1, the values of ``np.linspace(0, 1, n)``."""
+    t = np.empty(n)
+    step = 1.0 / (n - 1)
+    for j in range(n):
+        t[j] = j * step
+    t[n - 1] = 1.0
+    return t
+
+
+@numba.njit(cache=True)
+def sample_chain(
+    ctrl: np.ndarray, offsets: np.ndarray, counts: np.ndarray, g1: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Points and signed curvature of every piece at ``counts[i]`` parameter-uniform
+    samples, consecutive pieces sharing their joint sample.
+
+    At a joint the point is the next piece's start and the curvature the
+    larger-magnitude side's, or ``nan`` where ``g1[joint]`` is false (a corner).
+    """
+    n_pieces = offsets.shape[0] - 1
+    total = 1
+    for i in range(n_pieces):
+        total += counts[i] - 1
+    pts = np.empty((total, 2))
+    kap = np.empty(total)
+    pos = 0
+    for i in range(n_pieces):
+        c = ctrl[offsets[i] : offsets[i + 1]]
+        n = counts[i]
+        t = _unit_grid(n)
+        p = points(c, t)
+        k = np.zeros(n) if c.shape[0] == 2 else curvature(c, t)
+        if i > 0:
+            pos -= 1  # the joint: the previous piece's last sample is replaced
+            prev = kap[pos]
+            if not g1[i - 1]:
+                k[0] = np.nan
+            elif np.isfinite(prev) and abs(prev) > abs(k[0]):
+                k[0] = prev
+        for j in range(n):
+            pts[pos, 0] = p[j, 0]
+            pts[pos, 1] = p[j, 1]
+            kap[pos] = k[j]
+            pos += 1
+    return pts, kap
+
+
+@numba.njit(cache=True)
+def max_abs_curvature(ctrl: np.ndarray, offsets: np.ndarray, t: np.ndarray) -> float:
+    """Largest |curvature| of the curved pieces at parameters ``t`` (0 for segments)."""
+    best = 0.0
+    for i in range(offsets.shape[0] - 1):
+        c = ctrl[offsets[i] : offsets[i + 1]]
+        if c.shape[0] > 2:
+            k = curvature(c, t)
+            for j in range(k.shape[0]):
+                best = max(best, abs(k[j]))
+    return best
+
+
+@numba.njit(cache=True)
+def end_curvatures(ctrl: np.ndarray, offsets: np.ndarray) -> np.ndarray:
+    """``(pieces, 2)``: signed curvature at t = 0 and t = 1 of every piece."""
+    out = np.zeros((offsets.shape[0] - 1, 2))
+    ends = np.array([0.0, 1.0])
+    for i in range(offsets.shape[0] - 1):
+        c = ctrl[offsets[i] : offsets[i + 1]]
+        if c.shape[0] > 2:
+            k = curvature(c, ends)
+            out[i, 0] = k[0]
+            out[i, 1] = k[1]
+    return out
+
+
+@numba.njit(cache=True)
+def _end_tangent(c: np.ndarray, at_end: bool) -> tuple[float, float]:
+    """Unit tangent at t = 0 or t = 1: the first control-point difference longer than
+    ``1e-12 (1 + |end point|)`` from that end; (0, 0) for a piece that is a point."""
+    m = c.shape[0]
+    k0 = m - 1 if at_end else 0
+    fx, fy = c[k0, 0], c[k0, 1]
+    scale = 1e-12 * (1.0 + max(abs(fx), abs(fy)))
+    for q in range(1, m):
+        k = m - 1 - q if at_end else q
+        vx, vy = c[k, 0] - fx, c[k, 1] - fy
+        n = math.hypot(vx, vy)
+        if n > scale:
+            return (-vx / n, -vy / n) if at_end else (vx / n, vy / n)
+    return 0.0, 0.0
+
+
+@numba.njit(cache=True)
+def end_tangents(ctrl: np.ndarray, offsets: np.ndarray) -> np.ndarray:
+    """``(pieces, 4)``: unit tangent at t = 0 (columns 0-1) and t = 1 (2-3) of every piece."""
+    out = np.empty((offsets.shape[0] - 1, 4))
+    for i in range(offsets.shape[0] - 1):
+        c = ctrl[offsets[i] : offsets[i + 1]]
+        out[i, 0], out[i, 1] = _end_tangent(c, False)
+        out[i, 2], out[i, 3] = _end_tangent(c, True)
+    return out

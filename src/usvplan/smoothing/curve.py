@@ -57,24 +57,6 @@ def bezier_curvature(ctrl: np.ndarray, t: np.ndarray) -> np.ndarray:
     return _bz.curvature(c, np.ascontiguousarray(np.atleast_1d(t), dtype=np.float64))
 
 
-def _end_tangent(ctrl: np.ndarray, at_end: bool) -> tuple[float, float]:
-    """Unit tangent at t=0 or t=1 (first non-degenerate control-point difference)."""
-    m = len(ctrl)
-    order = range(m - 1, -1, -1) if at_end else range(m)
-    first = None
-    for k in order:
-        x, y = float(ctrl[k, 0]), float(ctrl[k, 1])
-        if first is None:
-            first = (x, y)
-            scale = 1e-12 * (1.0 + max(abs(x), abs(y)))
-            continue
-        vx, vy = x - first[0], y - first[1]
-        n = math.hypot(vx, vy)
-        if n > scale:
-            return (-vx / n, -vy / n) if at_end else (vx / n, vy / n)
-    return (0.0, 0.0)
-
-
 class PiecewiseBezier:
     """A chain of Bezier pieces, each an ``(n+1, 2)`` array of control points.
 
@@ -95,7 +77,7 @@ class PiecewiseBezier:
     'G1'
     """
 
-    __slots__ = ("_g1", "_lengths", "_pieces")
+    __slots__ = ("_g1", "_lengths", "_packed", "_pieces")
 
     def __init__(self, pieces: Sequence[np.ndarray]) -> None:
         out = []
@@ -116,7 +98,8 @@ class PiecewiseBezier:
             raise ParameterError("a curve needs at least one piece")
         self._pieces = tuple(out)
         self._lengths: np.ndarray | None = None
-        self._g1: dict[float, list[bool]] = {}
+        self._g1: dict[float, np.ndarray] = {}
+        self._packed: tuple[np.ndarray, np.ndarray] | None = None
 
     @classmethod
     def from_polyline(cls, points: np.ndarray) -> PiecewiseBezier:
@@ -180,41 +163,36 @@ class PiecewiseBezier:
                 f"sample step {step!r} gives {sum(counts)} samples over a length of "
                 f"{float(lengths.sum()):.6g} (at most {MAX_SAMPLES}): use a larger step"
             )
-        pts_parts: list[np.ndarray] = []
-        k_parts: list[np.ndarray] = []
-        for i, c in enumerate(self._pieces):
-            n = counts[i]
-            t = np.linspace(0.0, 1.0, n)
-            pts = _bz.points(c, t)
-            kap = np.zeros(n) if len(c) == 2 else _bz.curvature(c, t)
-            if i > 0:
-                prev = k_parts[-1][-1]
-                if not self._g1_joint(i - 1):
-                    kap[0] = np.nan
-                elif np.isfinite(prev) and abs(prev) > abs(kap[0]):
-                    kap[0] = prev
-                pts_parts[-1] = pts_parts[-1][:-1]
-                k_parts[-1] = k_parts[-1][:-1]
-            pts_parts.append(pts)
-            k_parts.append(kap)
-        points, curvature = np.vstack(pts_parts), np.concatenate(k_parts)
+        ctrl, offsets = self._chain()
+        points, curvature = _bz.sample_chain(
+            ctrl, offsets, np.asarray(counts, dtype=np.int64), self._g1_flags()
+        )
         if not (points != points[0]).any():
             return points[:1], np.zeros(1)  # a curve that is one point (start == goal)
         return points, curvature
 
-    def _g1_joint(self, i: int, angle_tol: float = 1e-6) -> bool:
+    def _chain(self) -> tuple[np.ndarray, np.ndarray]:
+        """All control points in one ``(rows, 2)`` array and each piece's row offsets."""
+        if self._packed is None:
+            sizes = np.array([len(c) for c in self._pieces], dtype=np.int64)
+            offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
+            self._packed = (np.ascontiguousarray(np.vstack(self._pieces)), offsets)
+        return self._packed
+
+    def _g1_flags(self, angle_tol: float = 1e-6) -> np.ndarray:
+        """Per joint: whether the unit tangents agree within ``angle_tol`` [rad] (a
+        zero-length piece carries no direction and counts as agreeing)."""
         flags = self._g1.get(angle_tol)
         if flags is None:
-            flags = [self._tangent_continuous(k, angle_tol) for k in range(len(self._pieces) - 1)]
+            tan = _bz.end_tangents(*self._chain())
+            a, b = tan[:-1, 2:], tan[1:, :2]  # end of piece i, start of piece i + 1
+            zero = ~a.any(axis=1) | ~b.any(axis=1)
+            cross = np.abs(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0])
+            dot = a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1]
+            flags = zero | ((cross <= angle_tol) & (dot > 0.0))
+            flags.setflags(write=False)
             self._g1[angle_tol] = flags
-        return flags[i]
-
-    def _tangent_continuous(self, i: int, angle_tol: float) -> bool:
-        ax, ay = _end_tangent(self._pieces[i], at_end=True)
-        bx, by = _end_tangent(self._pieces[i + 1], at_end=False)
-        if (ax == 0.0 and ay == 0.0) or (bx == 0.0 and by == 0.0):
-            return True  # a zero-length piece carries no direction
-        return abs(ax * by - ay * bx) <= angle_tol and ax * bx + ay * by > 0.0
+        return flags
 
     def joint_classes(self, angle_tol: float = 1e-6, curvature_tol: float = 1e-6) -> list[str]:
         """Continuity class of every joint: ``'C0'``, ``'G1'`` or ``'G2'``.
@@ -222,22 +200,11 @@ class PiecewiseBezier:
         G1: the unit tangents agree within ``angle_tol`` [rad]; G2: also the
         signed curvatures agree within ``curvature_tol * (1 + |kappa|)``.
         """
-        out = []
-        for i in range(len(self._pieces) - 1):
-            if not self._g1_joint(i, angle_tol):
-                out.append("C0")
-                continue
-            ka = self._end_curvature(self._pieces[i], at_end=True)
-            kb = self._end_curvature(self._pieces[i + 1], at_end=False)
-            ok = abs(ka - kb) <= curvature_tol * (1.0 + max(abs(ka), abs(kb)))
-            out.append("G2" if ok else "G1")
-        return out
-
-    @staticmethod
-    def _end_curvature(c: np.ndarray, at_end: bool) -> float:
-        if len(c) == 2:
-            return 0.0
-        return float(bezier_curvature(c, np.array([1.0 if at_end else 0.0]))[0])
+        g1 = self._g1_flags(angle_tol)
+        ends = _bz.end_curvatures(*self._chain())
+        ka, kb = ends[:-1, 1], ends[1:, 0]
+        g2 = np.abs(ka - kb) <= curvature_tol * (1.0 + np.maximum(np.abs(ka), np.abs(kb)))
+        return ["G2" if b else "G1" if a else "C0" for a, b in zip(g1, g1 & g2, strict=True)]
 
     def continuity(self, angle_tol: float = 1e-6, curvature_tol: float = 1e-6) -> str:
         """Weakest joint class of the curve (``'G2'`` for a single piece)."""
@@ -252,11 +219,7 @@ class PiecewiseBezier:
 
         ``inf`` if any joint is a corner (tangent discontinuity).
         """
-        best = 0.0
+        if not self._g1_flags().all():
+            return math.inf
         t = np.linspace(0.0, 1.0, max(3, int(samples_per_piece)))
-        for i, c in enumerate(self._pieces):
-            if i > 0 and not self._g1_joint(i - 1):
-                return math.inf
-            if len(c) > 2:
-                best = max(best, float(np.abs(_bz.curvature(c, t)).max()))
-        return best
+        return float(_bz.max_abs_curvature(*self._chain(), t))
