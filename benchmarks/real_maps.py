@@ -15,14 +15,12 @@ from __future__ import annotations
 import argparse
 import collections
 import statistics
-import time
 from pathlib import Path
 
 import numpy as np
 
 from usvplan.maps.io import load_map
-from usvplan.sim.api import simulate
-from usvplan.sim.montecarlo import HARBOUR_USV, SMALL_ROBOT, crossing_scenario, water_pairs
+from usvplan.sim.montecarlo import HARBOUR_USV, SMALL_ROBOT, run_batch
 
 DATA = Path(__file__).resolve().parent.parent.parent / "shared" / "data"
 SMALL = (SMALL_ROBOT, (0.2, 0.5), (0.2, 0.4))  # preset, disc speeds [m/s], disc radii [m]
@@ -40,26 +38,20 @@ MAPS = {
 def run_map(name: str, runs: int, seed: int) -> None:
     rel, (base, speeds, radii) = MAPS[name]
     grid = load_map(DATA / rel)
-    rng = np.random.default_rng(seed)
-    clearance = 2.0 * (base["vehicle"]["robot_radius"] + base["inflation_margin"])
-    outcomes: collections.Counter[str] = collections.Counter()
-    walls, static_gap, moving_gap = [], np.inf, np.inf
-    for a, b in water_pairs(grid, clearance, runs, rng):
-        scenario = crossing_scenario(base, grid, a, b, rng, disc_speed=speeds, disc_radius=radii)
-        t0 = time.perf_counter()
-        res = simulate(scenario)
-        walls.append(time.perf_counter() - t0)
-        summary = res.summary()
-        outcomes[res.outcome] += 1
-        static_gap = min(static_gap, summary["min_dist_static_m"])
-        if summary["min_dist_moving_m"] is not None:
-            moving_gap = min(moving_gap, summary["min_dist_moving_m"])
+    rows = run_batch(
+        grid, base, runs, np.random.default_rng(seed), disc_speed=speeds, disc_radius=radii
+    )
+    outcomes = collections.Counter(r["outcome"] for r in rows)
+    static_gap = min(r["min_dist_static_m"] for r in rows)
+    moving = [r["min_dist_moving_m"] for r in rows if r["min_dist_moving_m"] is not None]
+    moving_gap = min(moving, default=np.inf)
+    wall = statistics.median(r["wall_time_s"] for r in rows)
     margins = f"static_margin {base['dwa']['static_margin']}, safety {base['dwa']['safety_margin']}"
     print(
         f"{name:24s} {grid.shape[1]}x{grid.shape[0]} @ {grid.resolution:g} m: "
         + ", ".join(f"{k} {v}" for k, v in outcomes.most_common())
         + f"; least gap to map {static_gap:.2f} m, to a disc {moving_gap:.2f} m ({margins});"
-        f" wall median {statistics.median(walls):.2f} s"
+        f" wall median {wall:.2f} s"
     )
 
 

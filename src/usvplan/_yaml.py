@@ -20,11 +20,15 @@ usvplan._yaml.DuplicateKeyError: duplicate key 'a' on line 4 (first on line 1)
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
 from typing import Any
 
 import yaml
 
-__all__ = ["DuplicateKeyError", "load_yaml"]
+from usvplan.errors import ScenarioError
+
+__all__ = ["DuplicateKeyError", "load_yaml", "read_yaml_file"]
 
 _MERGE_TAG = "tag:yaml.org,2002:merge"
 
@@ -73,3 +77,18 @@ def load_yaml(text: str) -> Any:
         Bad YAML, or a duplicate key (:class:`DuplicateKeyError`).
     """
     return yaml.load(text, Loader=_StrictLoader)  # a SafeLoader: no arbitrary objects
+
+
+def read_yaml_file(path: str | os.PathLike[str]) -> Any:
+    """:func:`load_yaml` of a UTF-8 file, every failure to parse a :class:`ScenarioError`
+    that names the file in one line (a missing or unreadable file stays an ``OSError``).
+    """
+    where = os.fspath(path)
+    try:
+        return load_yaml(Path(path).read_text(encoding="utf-8"))
+    except yaml.YAMLError as exc:
+        raise ScenarioError(f"{where}: not valid YAML: {' '.join(str(exc).split())}") from None
+    except RecursionError:  # PyYAML recurses once per nesting level
+        raise ScenarioError(f"{where}: not valid YAML: nested too deeply") from None
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(f"{where}: not a UTF-8 text file (byte {exc.start})") from None

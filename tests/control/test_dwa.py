@@ -261,7 +261,14 @@ def test_escape_margin_matches_a_brute_force_closest_approach():
     )
     wanted = np.ones(n, dtype=bool)
     wanted[::7] = False
-    margin = dwa._escape_at_end(vs, accs, 1.0, ends, snap, np.ones(m, dtype=bool), wanted)
+    ro = {  # what DWA._roll hands on: the end poses and the kernel's obstacle arrays
+        "end_pose": ends,
+        "obs_pos": snap.positions,
+        "obs_vel": snap.velocities,
+        "obs_radius": snap.radii,
+        "triggered": np.ones(m, dtype=bool),
+    }
+    margin = dwa._escape_at_end(vs, accs, 1.0, ro, wanted)
     assert np.all(margin[~wanted] == -np.inf)
     s = np.linspace(0.0, 2.0, 4001)[:, None, None]
     obs = snap.positions + (2.0 + s) * snap.velocities  # from the end of the horizon on

@@ -13,8 +13,13 @@ from scipy import ndimage
 from usvplan.errors import ScenarioError
 from usvplan.maps.grid import GridMap
 from usvplan.maps.io import load_map
-from usvplan.sim.api import simulate
-from usvplan.sim.montecarlo import HARBOUR_USV, SMALL_ROBOT, crossing_scenario, water_pairs
+from usvplan.sim.montecarlo import (
+    HARBOUR_USV,
+    SMALL_ROBOT,
+    crossing_scenario,
+    run_batch,
+    water_pairs,
+)
 
 
 def islands(seed: int) -> GridMap:
@@ -96,13 +101,8 @@ def test_closed_loop_on_real_maps_reaches_and_keeps_the_margins(
 ):
     grid = load_map(shared_data / rel)
     rng = np.random.default_rng(1)
-    clearance = 2.0 * (base["vehicle"]["robot_radius"] + base["inflation_margin"])
-    for a, b in water_pairs(grid, clearance, 4, rng):
-        res = simulate(
-            crossing_scenario(base, grid, a, b, rng, disc_speed=speeds, disc_radius=radii)
-        )
-        s = res.summary()
-        assert res.outcome == "reached", (rel, a, b, res.events)
-        assert s["min_dist_static_m"] >= base["dwa"]["static_margin"] - 1e-3
-        if s["min_dist_moving_m"] is not None:
-            assert s["min_dist_moving_m"] >= base["dwa"]["safety_margin"] - 1e-3
+    for row in run_batch(grid, base, 4, rng, disc_speed=speeds, disc_radius=radii):
+        assert row["outcome"] == "reached", (rel, row)
+        assert row["min_dist_static_m"] >= base["dwa"]["static_margin"] - 1e-3
+        if row["min_dist_moving_m"] is not None:
+            assert row["min_dist_moving_m"] >= base["dwa"]["safety_margin"] - 1e-3

@@ -58,20 +58,13 @@ def _check_range(option: str, value: tuple[float, float], positive: bool) -> Non
 
 
 def _base(args: argparse.Namespace) -> dict:
-    from usvplan._yaml import load_yaml
+    from usvplan._yaml import read_yaml_file
     from usvplan.errors import ScenarioError
     from usvplan.sim.montecarlo import HARBOUR_USV, SMALL_ROBOT
 
     if args.base is None:
         return {"harbour": HARBOUR_USV, "small": SMALL_ROBOT}[args.preset]
-    import yaml
-
-    try:
-        data = load_yaml(args.base.read_text(encoding="utf-8"))
-    except yaml.YAMLError as exc:
-        raise ScenarioError(f"{args.base}: not valid YAML: {exc}") from None
-    except (UnicodeDecodeError, RecursionError):
-        raise ScenarioError(f"{args.base}: not a readable YAML text") from None
+    data = read_yaml_file(args.base)
     if not isinstance(data, dict):
         raise ScenarioError(f"{args.base}: a base scenario must be a mapping of keys")
     return data
@@ -79,6 +72,7 @@ def _base(args: argparse.Namespace) -> dict:
 
 def run(args: argparse.Namespace) -> int:
     """Run the batch, write the files, print a one-line summary and the file paths."""
+    import collections
     import csv
     import io
     import json
@@ -128,15 +122,13 @@ def run(args: argparse.Namespace) -> int:
     writer = csv.DictWriter(buf, fieldnames=RUN_COLUMNS, lineterminator="\n")
     writer.writeheader()
     writer.writerows(rows)
-    counts: dict[str, int] = {}
-    for row in rows:
-        counts[row["outcome"]] = counts.get(row["outcome"], 0) + 1
+    counts = collections.Counter(row["outcome"] for row in rows)
     moving = [r["min_dist_moving_m"] for r in rows if r["min_dist_moving_m"] is not None]
     summary = {
         "map": str(args.map),
         "runs": len(rows),
         "seed": args.seed,
-        "outcomes": counts,
+        "outcomes": dict(counts.most_common()),
         "min_dist_static_m": min(r["min_dist_static_m"] for r in rows),
         "min_dist_moving_m": min(moving) if moving else None,
         "wall_time_s": sum(r["wall_time_s"] for r in rows),
@@ -147,7 +139,7 @@ def run(args: argparse.Namespace) -> int:
     gap_moving = summary["min_dist_moving_m"]
     print(
         f"{len(rows)} runs: "
-        + ", ".join(f"{k} {v}" for k, v in sorted(counts.items(), key=lambda kv: -kv[1]))
+        + ", ".join(f"{k} {v}" for k, v in counts.most_common())
         + f"; least gap to the map {summary['min_dist_static_m']:.3f} m"
         + (f", to a disc {gap_moving:.3f} m" if gap_moving is not None else "")
         + f"; wall {summary['wall_time_s']:.1f} s"

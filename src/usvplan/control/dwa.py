@@ -547,9 +547,7 @@ class DWA:
         # the horizon and still leave the USV (slow, or stopped) in a closing disc's
         # way just beyond it — the DWA's horizon myopia that ends in a head-on hit.
         if n_feasible and triggered.any():
-            margin = self._escape_at_end(
-                vs, accs, v_top, ro["end_pose"], obstacles, triggered, admissible
-            )
+            margin = self._escape_at_end(vs, accs, v_top, ro, admissible)
             escape = margin >= 0.0
             info["trapped"] = int(np.count_nonzero(admissible & ~escape))
             if (admissible & escape).any():
@@ -648,14 +646,12 @@ class DWA:
         vs: np.ndarray,
         accs: np.ndarray,
         v_top: float,
-        end_pose: np.ndarray,
-        obstacles: ObstacleSnapshot,
-        triggered: np.ndarray,
+        ro: dict[str, np.ndarray],
         wanted: np.ndarray,
     ) -> np.ndarray:
         """Per ``wanted`` sample (else ``-inf``): how far [m] its end stays out of the way.
 
-        "The way" is that of the triggered obstacles.
+        "The way" is that of the triggered obstacles; ``ro`` is :meth:`_roll`'s result.
 
         Over one more horizon after the trajectory's end, the USV either holds its
         end speed and heading or stops (drifting with the current); the triggered
@@ -666,17 +662,16 @@ class DWA:
         may be that of stopping only; :func:`usvplan.control._rollout.escape_margin`).
         """
         p, veh, grid = self.params, self.vehicle, self.grid
-        m = len(obstacles)
         out = np.empty(vs.size)
         escape_margin(
             vs,
             accs,
             v_top,
-            end_pose,
-            np.ascontiguousarray(obstacles.positions, dtype=np.float64).reshape(m, 2),
-            np.ascontiguousarray(obstacles.velocities, dtype=np.float64).reshape(m, 2),
-            np.ascontiguousarray(obstacles.radii, dtype=np.float64).reshape(m),
-            triggered,
+            ro["end_pose"],
+            ro["obs_pos"],
+            ro["obs_vel"],
+            ro["obs_radius"],
+            ro["triggered"],
             p.predict_time,
             self.current[0],
             self.current[1],
@@ -742,7 +737,12 @@ class DWA:
         v_top: float,
         obstacles: ObstacleSnapshot,
     ) -> dict[str, np.ndarray]:
-        """Run the kernel; thresholds and the trigger are decided here."""
+        """Run the kernel; thresholds and the trigger are decided here.
+
+        Returns the kernel's outputs (:func:`~usvplan.control._rollout.rollout_outputs`)
+        and the obstacle arrays it was given (``obs_pos``, ``obs_vel``, ``obs_radius``),
+        for the escape rule to reuse.
+        """
         p, veh, grid = self.params, self.vehicle, self.grid
         n, m = vs.size, len(obstacles)
         r_s = veh.robot_radius + p.static_margin
@@ -812,4 +812,5 @@ class DWA:
             r_d,
             *out.values(),
         )
+        out.update(obs_pos=pos, obs_vel=vel, obs_radius=radii)
         return out

@@ -36,10 +36,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from usvplan._atomic import atomic_write_text
-from usvplan._yaml import load_yaml
+from usvplan._yaml import read_yaml_file
 from usvplan.errors import ScenarioError
 from usvplan.experiments._paths import scenario_path
 from usvplan.maps.grid import GridMap
@@ -96,12 +95,7 @@ def load_config(path: str | Path | None = None) -> dict[str, Any]:
     file = Path(path) if path is not None else scenario_file()
     if not file.is_file():
         raise ScenarioError(f"{file}: experiment description not found")
-    try:
-        cfg = load_yaml(file.read_text(encoding="utf-8"))
-    except yaml.YAMLError as exc:
-        raise ScenarioError(f"{file}: not valid YAML: {' '.join(str(exc).split())}") from None
-    except (UnicodeDecodeError, RecursionError):
-        raise ScenarioError(f"{file}: not a readable YAML text") from None
+    cfg = read_yaml_file(file)
     if not isinstance(cfg, Mapping) or "maps" not in cfg or "tables" not in cfg:
         raise ScenarioError(f"{file}: needs 'maps' and 'tables'")
     maps = {k: (file.parent / v).resolve() for k, v in cfg["maps"].items()}

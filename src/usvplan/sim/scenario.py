@@ -178,19 +178,10 @@ class Scenario:
     @classmethod
     def from_yaml(cls, path: str | os.PathLike[str]) -> Scenario:
         """Load and validate a scenario file (the map path is relative to it)."""
-        import yaml
-
-        from usvplan._yaml import load_yaml
+        from usvplan._yaml import read_yaml_file
 
         p = Path(path)
-        try:
-            data = load_yaml(p.read_text(encoding="utf-8"))
-        except yaml.YAMLError as exc:
-            raise ScenarioError(f"{p}: not valid YAML: {exc}") from None
-        except UnicodeDecodeError:
-            raise ScenarioError(f"{p}: not a text file (UTF-8 expected)") from None
-        except RecursionError:
-            raise ScenarioError(f"{p}: YAML nested too deeply") from None
+        data = read_yaml_file(p)
         if not isinstance(data, Mapping):
             raise ScenarioError(f"{p}: a scenario must be a mapping of keys")
         return cls.from_dict(data, base_dir=p.parent, source=str(p))

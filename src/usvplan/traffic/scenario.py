@@ -18,9 +18,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
-from usvplan._yaml import load_yaml
+from usvplan._yaml import read_yaml_file
 from usvplan.errors import ParameterError, ScenarioError
 from usvplan.maps.coast import coast_grid
 from usvplan.traffic.ais import KNOT, read_marinecadastre, tracks_to_obstacles
@@ -93,19 +92,7 @@ def traffic_scenario(
     base = Path(".")
     if not isinstance(template, Mapping):
         base = Path(template).parent
-        try:
-            template = load_yaml(Path(template).read_text(encoding="utf-8"))
-        except yaml.YAMLError as exc:
-            reason = " ".join(str(exc).split())
-            raise ScenarioError(f"{os.fspath(template)}: not valid YAML: {reason}") from None
-        except RecursionError:  # PyYAML recurses once per nesting level
-            raise ScenarioError(
-                f"{os.fspath(template)}: not valid YAML: nested too deeply"
-            ) from None
-        except UnicodeDecodeError as exc:
-            raise ScenarioError(
-                f"{os.fspath(template)}: not a UTF-8 text file (byte {exc.start})"
-            ) from None
+        template = read_yaml_file(template)
         if not isinstance(template, Mapping):
             raise ScenarioError("traffic template: expected a mapping at the top level")
     coast = _section(template, "coast", ("bounds_deg", "resolution"))
