@@ -37,7 +37,7 @@ import numpy as np
 from usvplan.control._rollout import rollout
 from usvplan.control.dwa import DWA, DWAParams
 from usvplan.maps.grid import GridMap
-from usvplan.sim.obstacles import ObstacleSnapshot
+from usvplan.snapshot import ObstacleSnapshot
 from usvplan.vehicle.model import State, VehicleParams
 
 OBSTACLES = np.array(
@@ -101,24 +101,8 @@ def time_call(fn, repeat: int) -> float:
 
 def kernel_only(dwa: DWA, state: State, snap: ObstacleSnapshot):
     """The rollout kernel alone on the same samples (no Python around it)."""
-    from usvplan.control import sampler
-
-    vs, ws, accs = sampler.sample_window(state.u, state.r, dwa.vehicle, dwa.control_period, 20, 18)
-    captured = {}
-
-    def capture(*args):
-        captured["args"] = args
-        return rollout(*args)
-
-    import usvplan.control.dwa as dwa_module
-
-    original = dwa_module.rollout
-    dwa_module.rollout = capture
-    try:
-        dwa._roll(state.x, state.y, state.psi, vs, ws, accs, 1.0, snap)
-    finally:
-        dwa_module.rollout = original
-    args = captured["args"]
+    ro = dwa.generator.generate(state, 1.0, snap, dwa.goal)
+    args = (ro.setup, ro.samples, ro.view, ro.limits, ro.obstacles)
     return lambda: rollout(*args)
 
 
@@ -152,7 +136,7 @@ def main() -> None:
     kernel()
     print(
         f"usvplan: {cmd.info['n_samples']} samples, {len(OBSTACLES)} obstacles; "
-        f"chose v={cmd.v:.3f} m/s, omega={math.degrees(cmd.omega):.2f} deg/s"
+        f"chose v={cmd.surge:.3f} m/s, omega={math.degrees(cmd.omega):.2f} deg/s"
     )
 
     pr = None

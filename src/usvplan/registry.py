@@ -34,7 +34,27 @@ class Registry:
 
     def __init__(self, kind: str, entries: Mapping[str, str]) -> None:
         self.kind = kind
-        self._entries = dict(entries)
+        self._entries: dict[str, Any] = dict(entries)
+
+    def register(self, name: str, target: str | Any) -> None:
+        """Add ``name``: a ``"module:attribute"`` string or the component itself.
+
+        For components defined outside the package (a plug-in, a test); a name
+        registered already raises :class:`~usvplan.errors.ParameterError`.
+
+        >>> reg = Registry("thing", {})
+        >>> reg.register("mine", dict)
+        >>> reg.get("mine") is dict
+        True
+        """
+        if not isinstance(name, str) or not name or name in self._entries:
+            raise ParameterError(f"{self.kind} {name!r}: empty or registered already")
+        self._entries[name] = target
+
+    def unregister(self, name: str) -> None:
+        """Remove ``name`` (a plug-in's clean-up); unknown names raise ``UnknownComponent``."""
+        self.get(name)
+        del self._entries[name]
 
     def names(self) -> list[str]:
         """Registered names, sorted."""
@@ -48,7 +68,10 @@ class Registry:
         if not isinstance(name, str) or name not in self._entries:
             known = ", ".join(self.names())
             raise UnknownComponent(f"unknown {self.kind} {name!r} (known: {known})")
-        module, _, attr = self._entries[name].partition(":")
+        entry = self._entries[name]
+        if not isinstance(entry, str):
+            return entry
+        module, _, attr = entry.partition(":")
         return getattr(importlib.import_module(module), attr)
 
     def make(

@@ -8,7 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from usvplan.control.critics import CRITICS, CriticContext, Rollouts
+from usvplan.control.critics import CRITICS, CriticContext
+from usvplan.control.trajectories import Trajectories
 from usvplan.errors import ParameterError, UnknownComponent
 
 CTX = CriticContext(
@@ -26,8 +27,8 @@ CTX = CriticContext(
 def rollouts(**kw):
     n = 4
     base = {
-        "vs": np.array([2.0, 1.0, 0.5, 0.0]),
-        "ws": np.zeros(n),
+        "v": np.array([2.0, 1.0, 0.5, 0.0]),
+        "omega": np.zeros(n),
         "end_pose": np.array(
             [
                 [6.0, 0.0, 0.0],  # past the target facing away from it (bearing pi)
@@ -37,10 +38,10 @@ def rollouts(**kw):
             ]
         ),
         "gap": np.array([0.1, 0.7, 3.0, -0.2]),
-        "ttc": np.array([3.0, 1.5, 0.3, 0.0]),
+        "time_to_caution": np.array([3.0, 1.5, 0.3, 0.0]),
     }
     base.update(kw)
-    return Rollouts(**base)
+    return Trajectories(**base)
 
 
 def test_heading():
@@ -87,7 +88,7 @@ def test_progress():
 
 def test_smoothness():
     ctx = CriticContext(0.0, 0.0, 0.0, np.zeros(2), 1.0, 1.0, 0.1, 1.0, r=0.2, omega_max=0.5)
-    r = rollouts(ws=np.array([0.2, -0.3, 0.7, 0.0]))
+    r = rollouts(omega=np.array([0.2, -0.3, 0.7, 0.0]))
     assert CRITICS.make("smoothness").score(ctx, r).tolist() == pytest.approx([1.0, 0.5, 0.5, 0.8])
 
 

@@ -3,16 +3,19 @@
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from usvplan.control._structs import ObstacleArrays, SampleSet
 from usvplan.control.dwa import DWA, DWAParams
+from usvplan.control.fallbacks import escape_at_end
 from usvplan.errors import ParameterError
 from usvplan.maps.grid import GridMap
-from usvplan.sim.obstacles import ObstacleSnapshot
+from usvplan.snapshot import ObstacleSnapshot
 from usvplan.vehicle.model import State, VehicleParams, step
 
 VEH = VehicleParams(robot_radius=0.3, v_max=1.0, omega_max=0.8, a_v_max=0.5, a_omega_max=2.0)
@@ -87,7 +90,7 @@ def test_never_chooses_a_colliding_sample(seed):
     dwa.reset(np.array([[state.x, state.y], goal]))
     cmd = dwa.compute(state, snap)
     if cmd.status == "braking":
-        assert cmd.v == VEH.v_min
+        assert cmd.surge == VEH.v_min
         return
     if cmd.status == "goal":
         return
@@ -95,7 +98,7 @@ def test_never_chooses_a_colliding_sample(seed):
     static, moving = fine_min_gaps(
         grid,
         state,
-        cmd.v,
+        cmd.surge,
         cmd.omega,
         snap,
         PARAMS.predict_time,
@@ -130,7 +133,7 @@ def test_brakes_when_every_sample_collides():
     cmd = dwa.compute(State(10.5, 5.0, 0.0, 1.0), ObstacleSnapshot.empty())
     assert cmd.status == "braking"
     assert cmd.info["n_feasible"] == 0
-    assert cmd.v == 0.0
+    assert cmd.surge == 0.0
     # every hardest-brake sample hits the wall at the same step: no turn while moving
     assert cmd.omega == 0.0
 
@@ -148,9 +151,9 @@ def test_evades_a_disc_closing_on_a_stopped_usv():
     state = State(10.0, 10.0, 0.0)
     cmd = dwa.compute(state, snap)
     assert cmd.info["n_feasible"] == 0
-    assert cmd.status == "evading" and cmd.v > 0.0
+    assert cmd.status == "evading" and cmd.surge > 0.0
     args = (cmd.info["acc"], cmd.info["v_top"])
-    _, chosen = fine_min_gaps(grid, state, cmd.v, cmd.omega, snap, 4.0, *args, dt=0.2)
+    _, chosen = fine_min_gaps(grid, state, cmd.surge, cmd.omega, snap, 4.0, *args, dt=0.2)
     _, standing = fine_min_gaps(grid, state, 0.0, 0.0, snap, 4.0, dt=0.2)
     assert standing < 0.0  # standing still, the disc runs the USV over
     assert chosen > standing + 0.25  # no sample escapes within 4 s; this one gets furthest
@@ -168,7 +171,7 @@ def test_turns_in_place_toward_path_once_stopped_and_blocked():
     cmd = dwa.compute(State(11.3, 5.0, 0.0), ObstacleSnapshot.empty())
     assert cmd.status in {"braking", "ok"}
     if cmd.status == "braking":
-        assert cmd.v == 0.0 and cmd.omega > 0.0  # turn left, toward the path
+        assert cmd.surge == 0.0 and cmd.omega > 0.0  # turn left, toward the path
 
 
 def test_avoids_wall_when_possible_and_follows_free_path():
@@ -176,7 +179,7 @@ def test_avoids_wall_when_possible_and_follows_free_path():
     dwa = DWA(DWAParams(), VehicleParams(v_max=1.0), grid, control_period=0.5)
     dwa.reset(np.array([[1.0, 5.0], [9.0, 5.0]]))
     cmd = dwa.compute(State(1.0, 5.0, 0.0, 0.5), ObstacleSnapshot.empty())
-    assert cmd.status == "ok" and cmd.omega == 0.0 and cmd.v == pytest.approx(0.75)
+    assert cmd.status == "ok" and cmd.omega == 0.0 and cmd.surge == pytest.approx(0.75)
 
 
 def _drivable(grid, a, b, need):
@@ -203,12 +206,14 @@ def test_lookahead_is_pulled_back_round_a_wall():
     target = dwa.lookahead_point(1.5, 5.0)
     need = veh.robot_radius + params.static_margin  # what the rollouts keep from the map
     assert _drivable(grid, (1.5, 5.0), target, need)
-    j, last = dwa._index_target, far._index_target
+    j, last = dwa.tracker.target_index, far.tracker.target_index
     # the farthest such point: back from the blind target a cell (4 points) at a time,
     # then point by point; none of the points skipped is drivable
     skipped = [*range(last, j, -4), *range(j + 1, min(j + 4, last + 1))]
     assert skipped and not any(_drivable(grid, (1.5, 5.0), dwa.path[k], need) for k in skipped)
-    assert dwa._arc[j] - dwa._arc[dwa._index] > 2.0  # still well ahead along the path
+    assert (
+        dwa.tracker.arc[j] - dwa.tracker.arc[dwa.tracker.index] > 2.0
+    )  # still well ahead along the path
 
 
 def test_lookahead_may_end_at_a_goal_closer_to_the_shore_than_the_hull():
@@ -252,7 +257,7 @@ def test_escape_margin_matches_a_brute_force_closest_approach():
     grid = GridMap(np.zeros((40, 40), dtype=bool))
     veh = VehicleParams(robot_radius=0.25, v_max=1.0, a_v_max=0.5)
     p = DWAParams(dt=0.2, predict_time=2.0, safety_margin=0.3)
-    dwa = DWA(p, veh, grid, current=(0.05, -0.02))
+    # the current (0.05, -0.02) m/s drifts the stopped USV (setup.drift_* below)
     n, m = 60, 3
     vs, accs = rng.uniform(0, 1, n), np.zeros(n)
     ends = np.column_stack([rng.uniform(15, 25, (n, 2)), rng.uniform(-np.pi, np.pi, n)])
@@ -261,14 +266,18 @@ def test_escape_margin_matches_a_brute_force_closest_approach():
     )
     wanted = np.ones(n, dtype=bool)
     wanted[::7] = False
-    ro = {  # what DWA._roll hands on: the end poses and the kernel's obstacle arrays
-        "end_pose": ends,
-        "obs_pos": snap.positions,
-        "obs_vel": snap.velocities,
-        "obs_radius": snap.radii,
-        "triggered": np.ones(m, dtype=bool),
-    }
-    margin = dwa._escape_at_end(vs, accs, 1.0, ro, wanted)
+    m_arr = np.zeros(m)
+    ro = SimpleNamespace(  # what the trajectory generator hands on
+        samples=SampleSet(vs, np.zeros(n), accs, 1.0),
+        result=SimpleNamespace(end_pose=ends, triggered=np.ones(m, dtype=bool)),
+        obstacles=ObstacleArrays(
+            snap.positions, snap.velocities, snap.radii, m_arr, m_arr, m_arr, m_arr,
+            np.ones(m, bool), np.ones(m, bool), 0.0,
+        ),
+        setup=SimpleNamespace(drift_x=0.05, drift_y=-0.02),
+        view=grid.kernel_view,
+    )  # fmt: skip
+    margin = escape_at_end(ro, wanted, veh, p.safety_margin, p.static_margin, p.predict_time)
     assert np.all(margin[~wanted] == -np.inf)
     s = np.linspace(0.0, 2.0, 4001)[:, None, None]
     obs = snap.positions + (2.0 + s) * snap.velocities  # from the end of the horizon on
@@ -302,17 +311,17 @@ def test_does_not_stop_in_a_discs_way_just_beyond_the_horizon():
     cmd = dwa.compute(state, snap)
     assert cmd.status == "ok" and cmd.info["trapped"] > 0
     assert cmd.omega != 0.0  # it turns out of the disc's lane
-    _, moving = fine_min_gaps(grid, state, cmd.v, cmd.omega, snap, 2.0, dt=0.2)
+    _, moving = fine_min_gaps(grid, state, cmd.surge, cmd.omega, snap, 2.0, dt=0.2)
     assert moving >= 0.55 - 1e-6
     # independent check: from the chosen sample's end (fine steps), stopping or
     # holding course for 2 s more keeps the 0.55 m hull + safety distance
     end = State(state.x, state.y, state.psi)
     for _ in range(400):
-        end = step(end, cmd.v, cmd.omega, 0.005)
+        end = step(end, cmd.surge, cmd.omega, 0.005)
     s = np.linspace(0.0, 2.0, 2001)[:, None]
     disc = snap.positions[0] + (2.0 + s) * snap.velocities[0]
     ways_out = []
-    for speed in (0.0, cmd.v):
+    for speed in (0.0, cmd.surge):
         own = np.array([end.x, end.y]) + s * speed * np.array([np.cos(end.psi), np.sin(end.psi)])
         ways_out.append(np.hypot(*(own - disc).T).min() - 0.5 >= 0.55 - 1e-3)
     assert any(ways_out)

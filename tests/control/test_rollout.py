@@ -11,12 +11,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from usvplan.control import sampler
-from usvplan.control._rollout import _threshold, _yaw_groups, rollout, rollout_outputs
-from usvplan.control.dwa import _trajectories
+from usvplan.control._motion import yaw_groups as _yaw_groups
+from usvplan.control._rollout import _threshold, rollout
+from usvplan.control._structs import KernelLimits, ObstacleArrays, RolloutSetup, SampleSet
+from usvplan.control.fallbacks import positions as _trajectories
 from usvplan.maps.grid import GridMap
 from usvplan.vehicle.model import VehicleParams
 
@@ -77,42 +79,21 @@ def caps(s: dict) -> tuple[float, float]:
 
 
 def run_kernel(s: dict) -> dict:
-    grid, m, n = s["grid"], len(s["radius"]), s["vs"].size
+    grid, m = s["grid"], len(s["radius"])
     gap_cap, clear_cap = caps(s)
-    left, right = grid._row_tables
     c0 = float(grid.clearance([s["x"], s["y"]]))
     d0 = np.hypot(s["pos"][:, 0] - s["x"], s["pos"][:, 1] - s["y"]) - s["radius"]
     r_d = VEH.robot_radius + SAFETY
-    out = rollout_outputs(n, m)
-    rollout(
-        s["x"],
-        s["y"],
-        s["psi"],
-        s["vs"],
-        s["ws"],
-        s["accs"],
-        s["v_top"],
-        s["drift"][0],
-        s["drift"][1],
-        s["goal"][0],
-        s["goal"][1],
-        GOAL_TOL,
-        DT,
-        N_STEPS,
-        left,
-        right,
-        np.ascontiguousarray(grid.clearance_field / grid.resolution),
-        grid.origin[0],
-        grid.origin[1],
-        grid.resolution,
-        gap_cap,
-        clear_cap,
-        s["va_moving"],
-        VEH.a_v_max,
-        VEH.a_omega_max,
-        VEH.robot_radius + STATIC_MARGIN,
-        c0 - 1e-9,
-        VEH.robot_radius,
+    setup = RolloutSetup(
+        s["x"], s["y"], s["psi"], float(s["drift"][0]), float(s["drift"][1]),
+        float(s["goal"][0]), float(s["goal"][1]), GOAL_TOL, DT, N_STEPS,
+    )  # fmt: skip
+    samples = SampleSet(s["vs"], s["ws"], s["accs"], float(s["v_top"]))
+    limits = KernelLimits(
+        gap_cap, clear_cap, s["va_moving"], VEH.a_v_max, VEH.a_omega_max,
+        VEH.robot_radius + STATIC_MARGIN, c0 - 1e-9, VEH.robot_radius,
+    )  # fmt: skip
+    obs = ObstacleArrays(
         np.ascontiguousarray(s["pos"]).reshape(m, 2),
         np.ascontiguousarray(s["vel"]).reshape(m, 2),
         s["radius"],
@@ -123,9 +104,8 @@ def run_kernel(s: dict) -> dict:
         s["active"],
         d0 <= 2.0,
         r_d,
-        *out.values(),
     )
-    return out
+    return rollout(setup, samples, grid.kernel_view, limits, obs)._asdict()
 
 
 def reference(s: dict) -> dict:
@@ -231,14 +211,17 @@ def reference(s: dict) -> dict:
 
 
 @given(seed=st.integers(0, 100_000))
-@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(
+    max_examples=300,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much],
+)
 def test_rollout_matches_brute_force(seed):
     s = scene(seed)
     got, ref = run_kernel(s), reference(s)
     ok, never = ref["ok"], N_STEPS + 1
     gap_cap = caps(s)[0]
-    if not ok[0]:
-        return  # sample 0 decides the trigger: an ambiguous one changes everything
+    assume(ok[0])  # sample 0 decides the trigger: an ambiguous one changes everything
     np.testing.assert_array_equal(got["triggered"], ref["triggered"])
     act = s["active"]
     np.testing.assert_allclose(got["min_dyn0"][act], ref["min_dyn0"][act], atol=1e-9)

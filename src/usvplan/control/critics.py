@@ -1,11 +1,23 @@
-"""DWA critics (paper Eq. 22): independent scorers with ``prepare / score / weight``.
+"""DWA critics (paper Eq. 22): independent scorers of whole trajectories, built by name.
 
-Each critic returns a raw score per sample, *higher is better* and ``>= 0``; the
-controller keeps the feasible samples, divides every critic's scores by their sum
-over the feasible samples (the usual normalisation of Eq. 22, which keeps ratios
+A critic is one class: a frozen ``Params`` (with its ``weight``) and a
+``score(ctx, traj)`` method that scores *every* sample's trajectory at once —
+``traj`` is a :class:`~usvplan.control.trajectories.Trajectories` (arrays over the
+``S`` samples, the trajectories themselves step-major), ``ctx`` a
+:class:`CriticContext` (own state, look-ahead point, goal, path, the moving
+obstacles' snapshot with velocities) — and returns an ``(S,)`` raw score, *higher
+is better* and ``>= 0``, or ``-inf`` where the sample is inadmissible for this
+critic (a veto). A critic that needs another per-sample quantity computes it from
+``traj.xs``/``traj.ys``/``traj.times`` and ``ctx.obstacles`` itself: no kernel
+change. Register it with one line in :data:`CRITICS` (or ``CRITICS.add`` from
+outside the package) and list it in a scenario: ``dwa: {critics: [{type: heading,
+weight: 1.0}, ...]}``.
+
+The controller drops vetoed samples, divides every critic's scores by their sum
+over the admissible samples (the usual normalisation of Eq. 22, which keeps ratios
 and makes the weights scale-free) and adds them with the critics' weights:
 ``f = alpha*heading + beta*clearance + gamma*velocity + delta*time`` plus our
-``progress`` and ``smoothness`` terms.
+``progress`` and ``smoothness`` terms (the default set, :func:`paper_critics`).
 
 * ``heading`` — alignment of the trajectory's final heading with the bearing from
   its end point to the look-ahead point on the global path: ``1 - |err| / pi``.
@@ -25,16 +37,16 @@ Examples
 >>> ctx = CriticContext(
 ...     x=0.0, y=0.0, psi=0.0, target=np.array([1.0, 0.0]), v_max=1.0, horizon=2.0,
 ...     robot_radius=0.1, reach=2.0)
->>> r = Rollouts(vs=np.array([1.0, 0.5]), ws=np.zeros(2),
+>>> t = Trajectories(v=np.array([1.0, 0.5]), omega=np.zeros(2),
 ...     end_pose=np.array([[2.0, 0.0, 0.0], [1.0, 1.0, -np.pi / 2]]),
-...     gap=np.array([0.3, 2.0]), ttc=np.array([2.0, 1.0]))
->>> HeadingCritic(HeadingCritic.Params()).score(ctx, r).tolist()
+...     gap=np.array([0.3, 2.0]), time_to_caution=np.array([2.0, 1.0]))
+>>> HeadingCritic(HeadingCritic.Params()).score(ctx, t).tolist()
 [0.0, 1.0]
->>> VelocityCritic(VelocityCritic.Params()).score(ctx, r).tolist()
+>>> VelocityCritic(VelocityCritic.Params()).score(ctx, t).tolist()
 [1.0, 0.5]
->>> ClearanceCritic(ClearanceCritic.Params(cap=1.0)).score(ctx, r).tolist()
+>>> ClearanceCritic(ClearanceCritic.Params(cap=1.0)).score(ctx, t).tolist()
 [0.3, 1.0]
->>> TimeCritic(TimeCritic.Params()).score(ctx, r).tolist()
+>>> TimeCritic(TimeCritic.Params()).score(ctx, t).tolist()
 [1.0, 0.5]
 """
 
@@ -47,8 +59,10 @@ from typing import ClassVar
 import numba
 import numpy as np
 
+from usvplan.control.trajectories import Trajectories
 from usvplan.params import Params, param
 from usvplan.registry import Registry
+from usvplan.snapshot import ObstacleSnapshot
 
 __all__ = [
     "CRITICS",
@@ -56,7 +70,6 @@ __all__ = [
     "CriticContext",
     "HeadingCritic",
     "ProgressCritic",
-    "Rollouts",
     "SmoothnessCritic",
     "TimeCritic",
     "VelocityCritic",
@@ -80,21 +93,19 @@ class CriticContext:
     # > 0 when the target is the goal: a trajectory ending this close to it [m] has
     # arrived (the rollout stops there), so its heading no longer matters
     goal_tolerance: float = 0.0
-
-
-@dataclasses.dataclass(frozen=True, eq=False)
-class Rollouts:
-    """Per-sample results of the rollout (arrays of length n)."""
-
-    vs: np.ndarray  # commanded speed [m/s]
-    ws: np.ndarray  # commanded yaw rate [rad/s]
-    end_pose: np.ndarray  # (n, 3) x, y [m], psi [rad] at the end of the horizon
-    gap: np.ndarray  # min gap hull-obstacle along the trajectory [m]
-    ttc: np.ndarray  # predicted time to the caution distance, capped at horizon [s]
+    u: float = 0.0  # present surge speed [m/s]
+    goal: np.ndarray | None = None  # last point of the global path [m]
+    path: np.ndarray | None = None  # (N, 2) the global path being followed [m]
+    obstacles: ObstacleSnapshot | None = None  # the moving obstacles seen now
+    triggered: np.ndarray | None = None  # (m,) bool: obstacles the DWA reacts to
 
 
 class Critic:
-    """Base class: ``prepare`` once per control step, then ``score`` the samples."""
+    """Base class: ``prepare`` once per control step, then ``score`` the samples.
+
+    A subclass sets ``name``, may declare its own ``Params`` (keep a ``weight``
+    field) and implements :meth:`score`.
+    """
 
     name: ClassVar[str] = ""
 
@@ -113,8 +124,8 @@ class Critic:
     def prepare(self, ctx: CriticContext) -> None:
         """Hook called once per control step before :meth:`score` (default: nothing)."""
 
-    def score(self, ctx: CriticContext, r: Rollouts) -> np.ndarray:
-        """Raw score per sample, ``>= 0``, higher is better."""
+    def score(self, ctx: CriticContext, traj: Trajectories) -> np.ndarray:
+        """Raw score per sample, ``>= 0``, higher is better; ``-inf``: inadmissible."""
         raise NotImplementedError
 
 
@@ -123,8 +134,10 @@ class HeadingCritic(Critic):
 
     name = "heading"
 
-    def score(self, ctx: CriticContext, r: Rollouts) -> np.ndarray:
-        return _heading(r.end_pose, float(ctx.target[0]), float(ctx.target[1]), ctx.goal_tolerance)
+    def score(self, ctx: CriticContext, traj: Trajectories) -> np.ndarray:
+        return _heading(
+            traj.end_pose, float(ctx.target[0]), float(ctx.target[1]), ctx.goal_tolerance
+        )
 
 
 class ClearanceCritic(Critic):
@@ -137,8 +150,8 @@ class ClearanceCritic(Critic):
         weight: float = param(1.0, low=0.0, doc="weight in Eq. 22")
         cap: float = param(2.0, unit="m", low=0.0, low_open=True, doc="gaps above count as cap")
 
-    def score(self, ctx: CriticContext, r: Rollouts) -> np.ndarray:
-        return _clip(r.gap, 1.0, 0.0, self.params.cap)
+    def score(self, ctx: CriticContext, traj: Trajectories) -> np.ndarray:
+        return _clip(traj.gap, 1.0, 0.0, self.params.cap)
 
 
 class VelocityCritic(Critic):
@@ -146,8 +159,8 @@ class VelocityCritic(Critic):
 
     name = "velocity"
 
-    def score(self, ctx: CriticContext, r: Rollouts) -> np.ndarray:
-        return _clip(r.vs, 1.0 / ctx.v_max, 0.0, 1.0)
+    def score(self, ctx: CriticContext, traj: Trajectories) -> np.ndarray:
+        return _clip(traj.v, 1.0 / ctx.v_max, 0.0, 1.0)
 
 
 class TimeCritic(Critic):
@@ -155,8 +168,8 @@ class TimeCritic(Critic):
 
     name = "time"
 
-    def score(self, ctx: CriticContext, r: Rollouts) -> np.ndarray:
-        return _clip(r.ttc, 1.0 / ctx.horizon, 0.0, 1.0)
+    def score(self, ctx: CriticContext, traj: Trajectories) -> np.ndarray:
+        return _clip(traj.time_to_caution, 1.0 / ctx.horizon, 0.0, 1.0)
 
 
 class SmoothnessCritic(Critic):
@@ -168,10 +181,10 @@ class SmoothnessCritic(Critic):
 
     name = "smoothness"
 
-    def score(self, ctx: CriticContext, r: Rollouts) -> np.ndarray:
+    def score(self, ctx: CriticContext, traj: Trajectories) -> np.ndarray:
         if ctx.omega_max <= 0.0:
-            return np.ones(r.ws.shape)
-        return _smooth(r.ws, ctx.r, ctx.omega_max)
+            return np.ones(traj.omega.shape)
+        return _smooth(traj.omega, ctx.r, ctx.omega_max)
 
 
 class ProgressCritic(Critic):
@@ -179,11 +192,11 @@ class ProgressCritic(Critic):
 
     name = "progress"
 
-    def score(self, ctx: CriticContext, r: Rollouts) -> np.ndarray:
+    def score(self, ctx: CriticContext, traj: Trajectories) -> np.ndarray:
         if ctx.reach <= 0.0:
-            return np.full(r.vs.shape, 0.5)
+            return np.full(traj.v.shape, 0.5)
         d0 = math.hypot(ctx.target[0] - ctx.x, ctx.target[1] - ctx.y)
-        return _progress(r.end_pose, float(ctx.target[0]), float(ctx.target[1]), d0, ctx.reach)
+        return _progress(traj.end_pose, float(ctx.target[0]), float(ctx.target[1]), d0, ctx.reach)
 
 
 # -- numba loops (a control step scores a few hundred samples) ----------------------

@@ -12,7 +12,8 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from typing import Any, NamedTuple, TypeVar
 
 import numpy as np
 from scipy import ndimage
@@ -20,7 +21,28 @@ from scipy import ndimage
 from usvplan.errors import MapFormatError, OutOfBounds, ParameterError
 from usvplan.maps import _distance
 
-__all__ = ["GridMap", "as_gridmap"]
+__all__ = ["GridMap", "MapView", "as_gridmap"]
+
+_T = TypeVar("_T")
+
+
+class MapView(NamedTuple):
+    """The arrays numba kernels read from a :class:`GridMap` (one argument, not seven).
+
+    ``left``/``right`` are the per-row nearest-obstacle tables of
+    :func:`usvplan.maps._distance.row_neighbour_tables` (what
+    :func:`~usvplan.maps._distance.clearance_at` scans); ``field`` is
+    :attr:`GridMap.clearance_field` in *cells* (C-contiguous); ``origin_x``,
+    ``origin_y`` [m] and ``resolution`` [m/cell] convert world points to grid units.
+    """
+
+    occupancy: np.ndarray
+    left: np.ndarray
+    right: np.ndarray
+    field: np.ndarray
+    origin_x: float
+    origin_y: float
+    resolution: float
 
 
 class GridMap:
@@ -229,8 +251,40 @@ class GridMap:
         return field
 
     @functools.cached_property
-    def _row_tables(self) -> tuple[np.ndarray, np.ndarray]:
+    def row_tables(self) -> tuple[np.ndarray, np.ndarray]:
+        """Per-row nearest-obstacle tables ``(left, right)`` that the clearance kernels scan
+        (:func:`usvplan.maps._distance.row_neighbour_tables`; built once, cached)."""
         return _distance.row_neighbour_tables(self._occ)
+
+    @functools.cached_property
+    def kernel_view(self) -> MapView:
+        """The map's arrays as one :class:`MapView` for numba kernels (built once, cached).
+
+        >>> import numpy as np
+        >>> v = GridMap(np.zeros((2, 3), bool), resolution=0.5).kernel_view
+        >>> v.field.shape, v.resolution
+        ((2, 3), 0.5)
+        """
+        left, right = self.row_tables
+        field = np.ascontiguousarray(self.clearance_field / self._resolution)
+        ox, oy = self._origin
+        return MapView(self._occ, left, right, field, float(ox), float(oy), self._resolution)
+
+    def derived(self, key: str, build: Callable[[GridMap], _T]) -> _T:
+        """``build(self)``, computed once per map and ``key`` and cached with it.
+
+        For tables another package derives from the (immutable) occupancy, e.g. the
+        jump-point tables of :mod:`usvplan.planning.jps`.
+
+        >>> import numpy as np
+        >>> g = GridMap(np.zeros((2, 2), bool))
+        >>> g.derived("free", lambda m: int((~m.occupancy).sum())), g.derived("free", len)
+        (4, 4)
+        """
+        cache: dict[str, Any] = self.__dict__.setdefault("_derived", {})
+        if key not in cache:
+            cache[key] = build(self)
+        return cache[key]
 
     def clearance(self, points: np.ndarray | Sequence, cap: float = math.inf) -> np.ndarray:
         """Exact distance [m] from world points to the nearest obstacle square.
@@ -258,7 +312,7 @@ class GridMap:
         p = self.world_to_grid(points)
         single = p.ndim == 1
         p = np.ascontiguousarray(np.atleast_2d(p), dtype=np.float64)
-        left, right = self._row_tables
+        left, right = self.row_tables
         cap_cells = cap / self._resolution if math.isfinite(cap) else 1e300
         out = _distance.point_clearance(left, right, p, cap_cells) * self._resolution
         return out[0] if single else out

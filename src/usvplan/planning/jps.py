@@ -269,13 +269,14 @@ def _expand(jumps):  # noqa: ANN001
 
 
 def _cached_tables(grid: GridMap, state: np.ndarray, wp: int) -> np.ndarray:
-    """The map's :func:`straight_tables`, kept on the (immutable) GridMap instance."""
-    table = grid.__dict__.get("_usvplan_jps_tables")
-    if table is None:
+    """The map's :func:`straight_tables`, cached with the (immutable) GridMap."""
+
+    def build(_: GridMap) -> np.ndarray:
         table = straight_tables(state, wp)
         table.setflags(write=False)
-        grid.__dict__["_usvplan_jps_tables"] = table
-    return table
+        return table
+
+    return grid.derived("jps.straight_tables", build)
 
 
 @dataclasses.dataclass(frozen=True)

@@ -22,6 +22,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from usvplan.snapshot import ObstacleSnapshot
+
 __all__ = ["MovingObstacle", "ObstacleSet", "ObstacleSnapshot"]
 
 
@@ -134,37 +136,6 @@ class MovingObstacle:
         """True future positions at ``t, t + dt, ...`` up to ``t + horizon``: ``(K, 2)``."""
         n = round(horizon / dt)
         return self.position(t + dt * np.arange(n + 1))
-
-
-@dataclasses.dataclass(frozen=True, eq=False)
-class ObstacleSnapshot:
-    """What the controller sees at one instant: arrays over the obstacles.
-
-    ``positions`` (n, 2) [m], ``velocities`` (n, 2) [m/s], ``radii`` (n,) [m].
-    """
-
-    positions: np.ndarray
-    velocities: np.ndarray
-    radii: np.ndarray
-
-    @classmethod
-    def empty(cls) -> ObstacleSnapshot:
-        """No obstacles."""
-        return cls(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0))
-
-    def __len__(self) -> int:
-        return int(self.radii.shape[0])
-
-    def predict(self, horizon: float, dt: float) -> np.ndarray:
-        """Constant-velocity prediction: ``(K+1, n, 2)`` positions at ``k dt``, ``K dt = horizon``.
-
-        >>> snap = ObstacleSnapshot(np.zeros((1, 2)), np.array([[1.0, 0.0]]), np.ones(1))
-        >>> snap.predict(1.0, 0.5)[:, 0, 0].tolist()
-        [0.0, 0.5, 1.0]
-        """
-        n = round(horizon / dt)
-        k = dt * np.arange(n + 1)
-        return self.positions[None, :, :] + k[:, None, None] * self.velocities[None, :, :]
 
 
 class ObstacleSet:

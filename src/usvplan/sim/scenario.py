@@ -18,7 +18,14 @@ ranges and defaults in ``docs/simulation.md``):
 ``planner``
     A name or ``{type: name, ...}`` of :data:`usvplan.planning.registry.PLANNERS`.
 ``dwa``
-    :class:`usvplan.control.dwa.DWAParams` (its ``goal_tolerance`` comes from the top level).
+    :class:`usvplan.control.dwa.DWAParams` (its ``goal_tolerance`` comes from the top level),
+    plus ``critics: [{type: heading, weight: 1.0}, ...]`` from
+    :data:`usvplan.control.critics.CRITICS` (default: the paper's set).
+``controller``
+    A name or ``{type: name, ...}`` of :data:`usvplan.control.base.CONTROLLERS`
+    (default ``dwa``, whose parameters are the ``dwa`` key).
+``stuck_time``, ``stuck_progress``
+    Stuck detection of the simulator (:class:`SimSettings`; also accepted under ``dwa``).
 ``obstacles``
     A list of moving discs, each with ``radius`` and exactly one of
     ``velocity: [vx, vy]`` + ``start: [x, y]``; ``waypoints: [[x, y], ...]`` + ``speed``
@@ -69,6 +76,16 @@ class SimSettings(Params):
     max_replans: int = param(5, low=0, doc="replans after being stuck before giving up")
     stamp_obstacles: bool = param(True, doc="block moving obstacles' cells when replanning")
     current: tuple[float, float] = param((0.0, 0.0), unit="m/s", doc="uniform water current")
+    stuck_time: float = param(
+        30.0, unit="s", low=0.0, low_open=True, doc="no progress for this long = stuck"
+    )
+    stuck_progress: float = param(
+        0.1,
+        unit="m",
+        low=0.0,
+        low_open=True,
+        doc="progress along the path, or approach to the goal, that resets the stuck timer",
+    )
 
     def _check(self) -> None:
         ratio = self.control_dt / self.physics_dt
@@ -121,6 +138,7 @@ _TOP_KEYS = {
     "vehicle",
     "planner",
     "dwa",
+    "controller",
     "obstacles",
     *(f.name for f in dataclasses.fields(SimSettings)),
 }
@@ -157,6 +175,8 @@ class Scenario:
     name: str = ""
     description: str = ""
     source: str | None = None
+    controller_spec: Any = "dwa"  # a name or {type: name, ...} of CONTROLLERS
+    critic_specs: tuple[Any, ...] | None = None  # dwa.critics; None: the paper's set
 
     # convenient views of the settings
     @property
@@ -174,6 +194,19 @@ class Scenario:
         from usvplan.planning.registry import PLANNERS
 
         return PLANNERS.make(self.planner_spec, where="planner")
+
+    def make_controller(self, **kwargs: Any) -> Any:
+        """A fresh local controller (:data:`~usvplan.control.base.CONTROLLERS`) for this
+        scenario's vehicle and true map; ``kwargs`` go to
+        :func:`~usvplan.control.base.make_controller`."""
+        from usvplan.control.base import make_controller
+
+        spec = self.controller_spec
+        if (spec["type"] if isinstance(spec, Mapping) else spec) == "dwa":
+            spec = {"type": "dwa", "params": self.dwa}
+            if self.critic_specs is not None:
+                kwargs["critics"] = self.critic_specs
+        return make_controller(spec, self.vehicle, self.grid, where="controller", **kwargs)
 
     @classmethod
     def from_yaml(cls, path: str | os.PathLike[str]) -> Scenario:
@@ -202,7 +235,13 @@ class Scenario:
         for key in ("map", "start", "goal"):
             if key not in data:
                 raise ScenarioError(f"{key}: missing")
-        settings = _wrap(lambda: from_mapping(SimSettings, _settings_part(data), ""))
+        # dwa.stuck_time / stuck_progress (older files): settings of the simulator now
+        stuck = {k: v for k, v in (_mapping_or_empty(data.get("dwa"))).items() if k in _STUCK}
+        if stuck.keys() & data.keys():
+            raise ScenarioError(
+                f"dwa.{min(stuck.keys() & data.keys())}: also given at the top level"
+            )
+        settings = _wrap(lambda: from_mapping(SimSettings, {**_settings_part(data), **stuck}, ""))
         grid = _load_grid(data["map"], Path(base_dir) if base_dir is not None else Path.cwd())
         sx, sy, heading = _numbers(data["start"], "start", 3)
         gx, gy = _numbers(data["goal"], "goal", 2)
@@ -215,7 +254,11 @@ class Scenario:
         if "goal_tolerance" in dwa_map:
             raise ScenarioError("dwa.goal_tolerance: set goal_tolerance at the top level")
         dwa_map["goal_tolerance"] = settings.goal_tolerance
+        for key in _STUCK:
+            dwa_map.pop(key, None)
+        critic_specs = dwa_map.pop("critics", None)
         dwa = _wrap(lambda: from_mapping(DWAParams, dwa_map, "dwa"))
+        controller_spec, critic_specs = _controller(data.get("controller", "dwa"), critic_specs)
         planner_spec = data.get("planner", "hybrid")
         from usvplan.planning.registry import PLANNERS
 
@@ -239,6 +282,8 @@ class Scenario:
             name=str(data.get("name", "")),
             description=str(data.get("description", "")),
             source=source,
+            controller_spec=controller_spec,
+            critic_specs=critic_specs,
         )
 
 
@@ -260,6 +305,40 @@ def _wrap(build: Any) -> Any:
         raise
     except ParameterError as exc:
         raise ScenarioError(str(exc)) from None
+
+
+_STUCK = ("stuck_time", "stuck_progress")
+
+
+def _mapping_or_empty(value: Any) -> Mapping[str, Any]:
+    return value if isinstance(value, Mapping) else {}
+
+
+def _controller(spec: Any, critic_specs: Any) -> tuple[Any, tuple[Any, ...] | None]:
+    """Validate ``controller`` (a name or ``{type: name, ...}``) and ``dwa.critics``."""
+    from usvplan.control.base import CONTROLLERS
+
+    name = spec.get("type") if isinstance(spec, Mapping) else spec
+    try:
+        cls = CONTROLLERS.get(name)
+    except UnknownComponent as exc:
+        raise ScenarioError(f"controller.type: {exc}") from None
+    if isinstance(spec, Mapping) and name == "dwa" and len(spec) > 1:
+        raise ScenarioError("controller: give the DWA's parameters under dwa:")
+    if isinstance(spec, Mapping):
+        rest = {k: v for k, v in spec.items() if k != "type"}
+        _wrap(lambda: from_mapping(cls.Params, rest, "controller"))
+    if critic_specs is None:
+        return spec, None
+    if not isinstance(critic_specs, Sequence) or isinstance(critic_specs, str):
+        raise ScenarioError("dwa.critics: expected a list of {type: name, weight: w, ...}")
+    from usvplan.control.dwa import build_critics
+
+    try:
+        _wrap(lambda: build_critics(critic_specs))
+    except UnknownComponent as exc:
+        raise ScenarioError(f"dwa.critics: {exc}") from None
+    return spec, tuple(critic_specs)
 
 
 def _settings_part(data: Mapping[str, Any]) -> dict[str, Any]:

@@ -18,8 +18,8 @@ Flow of :func:`run`:
    ``braking`` (start of a period with no admissible DWA sample), ``evading``
    (start of a period with no collision-free sample, in which the DWA takes the
    one that keeps out of a closing moving obstacle's way longest), ``stuck`` (no
-   progress of ``dwa.stuck_progress`` along the path or toward the goal for
-   ``dwa.stuck_time``),
+   progress of ``stuck_progress`` along the path or toward the goal for
+   ``stuck_time``, settings of the simulator),
    ``replanned`` / ``replan_failed`` (a new global path from the present pose, with
    the moving obstacles stamped into the grid when ``stamp_obstacles``), ``gave_up``
    (stuck more than ``max_replans`` times; the run ends there), ``no_path`` (no global
@@ -39,7 +39,6 @@ from typing import Any
 
 import numpy as np
 
-from usvplan.control.dwa import DWA
 from usvplan.errors import ScenarioError
 from usvplan.maps.grid import GridMap
 from usvplan.sim.obstacles import ObstacleSet
@@ -278,7 +277,7 @@ def run(scenario: Scenario, seed: int | None = None) -> SimResult:
         record(0.0, state, 0.0, 0.0)
     else:
         paths.append(path)
-        dwa = DWA(sc.dwa, veh, sc.grid, control_period=st.control_dt, current=st.current)
+        dwa = sc.make_controller(control_period=st.control_dt, current=st.current)
         dwa.reset(path)
         cmd_v = cmd_w = 0.0
         episode = ""
@@ -307,14 +306,14 @@ def run(scenario: Scenario, seed: int | None = None) -> SimResult:
                 # Progress: along the path (a detour may lead away from the goal for
                 # a while) or straight toward the goal.
                 if (
-                    d_goal < best_goal_dist - sc.dwa.stuck_progress
-                    or dwa.remaining < best_remaining - sc.dwa.stuck_progress
+                    d_goal < best_goal_dist - st.stuck_progress
+                    or dwa.remaining < best_remaining - st.stuck_progress
                 ):
                     best_goal_dist = min(best_goal_dist, d_goal)
                     best_remaining = min(best_remaining, dwa.remaining)
                     last_progress_t = t
-                if t - last_progress_t >= sc.dwa.stuck_time:
-                    events.append(Event(t, "stuck", f"no progress for {sc.dwa.stuck_time:g} s"))
+                if t - last_progress_t >= st.stuck_time:
+                    events.append(Event(t, "stuck", f"no progress for {st.stuck_time:g} s"))
                     replans += 1
                     if replans > st.max_replans:
                         events.append(Event(t, "gave_up", f"stuck after {st.max_replans} replans"))
@@ -341,7 +340,7 @@ def run(scenario: Scenario, seed: int | None = None) -> SimResult:
                     best_remaining = dwa.remaining
                 snap = obstacles.snapshot(t, rng, st.sensing_noise)
                 cmd = dwa.compute(state, snap, t)
-                cmd_v, cmd_w = cmd.v, cmd.omega
+                cmd_v, cmd_w = cmd.surge, cmd.omega
                 if cmd.status in EPISODES and cmd.status != episode:
                     events.append(Event(t, cmd.status, EPISODES[cmd.status]))
                 episode = cmd.status

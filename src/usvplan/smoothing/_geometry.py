@@ -276,7 +276,7 @@ def bezier_clearance_bound(
     Bezier is at most ``n * max |C_{k+1} - C_k|``); clearance is 1-Lipschitz, so
     the curve keeps at least ``min(sample clearance) - step / 2``. Stops early
     (returning a value below ``need``) at the first sample that proves a violation.
-    ``left``/``right`` are ``GridMap._row_tables``.
+    ``left``/``right`` are ``GridMap.row_tables``.
     """
     n = ctrl.shape[0] - 1
     vmax = 0.0

@@ -137,7 +137,7 @@ def piece_clearance_bound(
         return (
             float(segment_clearance(grid.occupancy, q[0, 0], q[0, 1], q[1, 0], q[1, 1], cap)) * res
         )
-    left, right = grid._row_tables
+    left, right = grid.row_tables
     need_cells = need / res if np.isfinite(need) else -1e300
     return float(bezier_clearance_bound(left, right, q, step / res, need_cells)) * res
 
@@ -164,5 +164,5 @@ def piece_keeps_clearance(grid: GridMap, ctrl: np.ndarray, need: float) -> bool:
     res = grid.resolution
     if len(c) == 2:
         return bool(segment_clear(grid.occupancy, q[0, 0], q[0, 1], q[1, 0], q[1, 1], need / res))
-    left, right = grid._row_tables
+    left, right = grid.row_tables
     return bool(bezier_keeps_clearance(left, right, q, need / res, 1e-3))

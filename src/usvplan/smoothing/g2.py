@@ -249,7 +249,7 @@ class G2Smoother:
         cursor = nodes[0]
         min_d = p.min_blend_cells * g.resolution
         res = g.resolution
-        left, right = g._row_tables
+        left, right = g.row_tables
 
         # pass 1: the largest clear blend within each corner's share of its legs
         def search(i: int, d0: float) -> float:

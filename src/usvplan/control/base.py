@@ -1,0 +1,116 @@
+"""The controller contract: a Protocol, its command, and the registry of controllers.
+
+A local controller follows one global path on one map: :meth:`Controller.reset`
+gives it the path, :meth:`Controller.compute` the present state and the moving
+obstacles' :class:`~usvplan.snapshot.ObstacleSnapshot`, once per control period.
+The simulator builds it by name (``controller: {type: dwa}`` in a scenario) with
+:func:`make_controller`; a second controller (pure pursuit, MPC) is one class with
+this shape plus one line in :data:`CONTROLLERS`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import enum
+from collections.abc import Mapping
+from typing import Any, ClassVar, Protocol, runtime_checkable
+
+import numpy as np
+
+from usvplan.errors import ParameterError
+from usvplan.maps.grid import GridMap
+from usvplan.params import from_mapping
+from usvplan.registry import Registry
+from usvplan.snapshot import ObstacleSnapshot
+from usvplan.vehicle.model import State, VehicleParams
+
+__all__ = ["CONTROLLERS", "Command", "CommandStatus", "Controller", "make_controller"]
+
+
+class CommandStatus(enum.StrEnum):
+    """Why a command was given (compares equal to its string value)."""
+
+    OK = "ok"  # the best admissible sample by the critics
+    EVADING = "evading"  # no collision-free sample: the one that keeps out of the way longest
+    BRAKING = "braking"  # nothing better than braking
+    GOAL = "goal"  # within the goal tolerance: stop
+
+
+@dataclasses.dataclass(frozen=True)
+class Command:
+    """A controller's output: commanded surge speed [m/s] and yaw rate ``omega`` [rad/s].
+
+    (``surge`` is the body-x speed, :attr:`State.u <usvplan.vehicle.model.State>`;
+    not :attr:`State.v`, the sway.) ``status`` is a :class:`CommandStatus`.
+    """
+
+    surge: float
+    omega: float
+    status: CommandStatus
+    info: dict[str, Any] = dataclasses.field(default_factory=dict)
+
+
+@runtime_checkable
+class Controller(Protocol):
+    """What the simulator needs from a local controller."""
+
+    name: ClassVar[str]
+    Params: ClassVar[type]
+
+    def __init__(
+        self,
+        params: Any,
+        vehicle: VehicleParams,
+        grid: GridMap,
+        control_period: float | None = None,
+        current: tuple[float, float] = (0.0, 0.0),
+    ) -> None: ...
+
+    def reset(self, path: np.ndarray) -> None:
+        """Follow a new global path ((N, 2) world metres, start -> goal)."""
+
+    @property
+    def remaining(self) -> float:
+        """Arc length [m] still to go along the path (only shrinks: the stuck detector reads it)."""
+
+    def compute(self, state: State, obstacles: ObstacleSnapshot, t: float = 0.0) -> Command:
+        """The command for the next control period at time ``t`` [s]."""
+
+
+CONTROLLERS = Registry(
+    "controller",
+    {
+        # name: "module:Class" — kept sorted
+        "dwa": "usvplan.control.dwa:DWA",
+    },
+)
+
+
+def make_controller(
+    spec: str | Mapping[str, Any],
+    vehicle: VehicleParams,
+    grid: GridMap,
+    *,
+    control_period: float | None = None,
+    current: tuple[float, float] = (0.0, 0.0),
+    where: str = "controller",
+    **options: Any,
+) -> Controller:
+    """A controller from ``name`` or ``{"type": name, **params}`` (see :data:`CONTROLLERS`).
+
+    ``params`` may also be a ready ``Params`` instance under the key ``"params"``;
+    ``options`` go to the constructor (e.g. the DWA's ``critics``).
+
+    >>> import numpy as np
+    >>> grid = GridMap(np.zeros((5, 5), bool))
+    >>> make_controller({"type": "dwa", "v_samples": 5}, VehicleParams(), grid).params.v_samples
+    5
+    """
+    if isinstance(spec, str):
+        spec = {"type": spec}
+    if not isinstance(spec, Mapping) or "type" not in spec:
+        raise ParameterError(f"{where}: expected a name or a mapping with 'type', got {spec!r}")
+    cls = CONTROLLERS.get(spec["type"])
+    rest = {k: v for k, v in spec.items() if k not in ("type", "params")}
+    params = spec.get("params") or from_mapping(cls.Params, rest, where)
+    return cls(params, vehicle, grid, control_period=control_period, current=current, **options)

@@ -1,0 +1,202 @@
+"""What the DWA does when the critics have nothing good to choose from.
+
+* :func:`prefer_ways_out` — a sample can be collision-free over the horizon and
+  still leave the USV (slow, or stopped) in a closing disc's way just beyond it.
+  Over one more horizon the USV stops or holds course, the triggered discs go on;
+  if one of the two keeps ``robot_radius + safety_margin`` (and holding course
+  stays clear of the map) the end has a way out (:func:`escape_at_end`). When no
+  admissible sample has one, the samples within 5 cm of the largest margin are
+  kept (an early evasion).
+* :func:`evasion` — no collision-free sample: standing still in a closing
+  obstacle's way only waits for the hit, so take the map-safe sample that keeps
+  farthest from the moving obstacles (``status="evading"``).
+* :func:`brake_yaw` — nothing better than braking (``status="braking"``): the yaw
+  rate of the hardest-braking sample whose collision comes latest, or, at rest, a
+  turn in place toward an escape across the nearest closing obstacle's course.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from usvplan.control._escape import escape_margin
+from usvplan.control.trajectories import Rollout
+from usvplan.snapshot import ObstacleSnapshot
+from usvplan.vehicle.model import State, VehicleParams, wrap_angle
+
+__all__ = ["brake_yaw", "escape_at_end", "evasion", "prefer_ways_out"]
+
+
+def escape_at_end(
+    ro: Rollout,
+    wanted: np.ndarray,
+    vehicle: VehicleParams,
+    safety_margin: float,
+    static_margin: float,
+    horizon: float,
+) -> np.ndarray:
+    """Per ``wanted`` sample (else ``-inf``): how far [m] its end stays out of the way.
+
+    "The way" is that of the triggered obstacles. Over one more ``horizon`` [s]
+    after the trajectory's end, the USV either holds its end speed and heading or
+    stops (drifting with the current); the triggered obstacles go on at constant
+    velocity. The result is the better of the two of the smallest hull-rim distance
+    minus ``robot_radius + safety_margin`` (closed-form closest approach of two
+    linear motions); holding course into the map scores ``-inf``. ``>= 0``: the end
+    has a way out (then the value may be that of stopping only;
+    :func:`usvplan.control._escape.escape_margin`).
+    """
+    return escape_margin(
+        ro.samples,
+        ro.result.end_pose,
+        ro.obstacles,
+        ro.result.triggered,
+        float(horizon),
+        ro.setup.drift_x,
+        ro.setup.drift_y,
+        float(vehicle.robot_radius + safety_margin - 1e-9),
+        ro.view,
+        float(vehicle.robot_radius + static_margin),
+        wanted,
+    )
+
+
+def prefer_ways_out(
+    ro: Rollout,
+    admissible: np.ndarray,
+    vehicle: VehicleParams,
+    safety_margin: float,
+    static_margin: float,
+    horizon: float,
+) -> tuple[np.ndarray, int]:
+    """The admissible samples whose end has a way out, and how many are trapped.
+
+    With none, the samples within 5 cm of the largest margin (an early evasion).
+    """
+    margin = escape_at_end(ro, admissible, vehicle, safety_margin, static_margin, horizon)
+    escape = margin >= 0.0
+    trapped = int(np.count_nonzero(admissible & ~escape))
+    if (admissible & escape).any():
+        return admissible & escape, trapped
+    if admissible.any():
+        # no way out anywhere: evade early, among the ends that come least close
+        best = margin[admissible].max()
+        return admissible & (margin >= best - 0.05), trapped
+    return admissible, trapped
+
+
+def evasion(
+    ro: Rollout,
+    state: State,
+    vehicle: VehicleParams,
+    obstacles: ObstacleSnapshot,
+    horizon: float,
+) -> int:
+    """Sample that keeps farthest from the moving obstacles, or -1 to brake.
+
+    With no collision-free sample, standing still (or braking) in a closing
+    obstacle's way only waits for the hit. Candidates are the samples clear of
+    the map over the whole horizon that can still stop within their gap to it
+    (V_a of Eq. 18 on the map alone), so the map stays as safe as when braking;
+    each is rolled out again over the whole horizon (the kernel stops at the
+    first contact) and the one with the largest predicted minimum distance to
+    the moving obstacles wins (ties: the lower index). -1 when there is no
+    candidate or the winner is a braking sample. ``horizon`` [s]: the DWA's.
+    """
+    s, r, setup = ro.samples, ro.result, ro.setup
+    vs, ws, accs, v_top = s.surge, s.yaw_rate, s.accel, s.v_top
+    never = setup.n_steps + 1
+    v_peak = np.where(accs > 0.0, np.minimum(v_top, vs + accs * horizon), vs)
+    static_gap = np.maximum(r.min_static - vehicle.robot_radius, 0.0)
+    clear = (r.static_step == never) & (
+        v_peak <= np.sqrt(2.0 * static_gap * vehicle.a_v_max) + 1e-12
+    )
+    if not clear.any() or len(obstacles) == 0:
+        return -1
+    idx = np.flatnonzero(clear)
+    xy = positions(
+        state.x,
+        state.y,
+        state.psi,
+        vs[idx],
+        ws[idx],
+        accs[idx],
+        v_top,
+        (setup.drift_x, setup.drift_y),
+        setup.dt,
+        setup.n_steps,
+    )  # (n, K, 2), steps 1..K
+    k = np.arange(1, setup.n_steps + 1)[:, None] * setup.dt
+    obs = obstacles.positions[None, :, :] + k[:, :, None] * obstacles.velocities[None, :, :]
+    rel = xy[:, :, None, :] - obs[None, :, :, :]  # (n, K, m, 2)
+    dist = np.hypot(rel[..., 0], rel[..., 1]) - obstacles.radii
+    best = int(idx[np.argmax(dist.min(axis=(1, 2)))])  # first maximum: lowest index
+    return -1 if vs[best] <= vs[1] + 1e-12 else best
+
+
+def brake_yaw(
+    ro: Rollout,
+    state: State,
+    target: np.ndarray,
+    vehicle: VehicleParams,
+    obstacles: ObstacleSnapshot,
+    control_period: float,
+) -> float:
+    """Yaw rate [rad/s] while braking.
+
+    Among the hardest-braking samples, the one whose collision comes latest (a
+    moving obstacle may be dodged). If that does not discriminate and the USV is
+    at rest (turning in place cannot hit anything), it turns toward an escape:
+    across the course of the nearest closing obstacle, on the side away from its
+    track — or, with no such threat, toward the look-ahead point ``target``.
+    """
+    vs, ws = ro.samples.surge, ro.samples.yaw_rate
+    brake = np.flatnonzero(vs <= vs[1] + 1e-12)
+    steps = ro.result.collide_step[brake]
+    if steps.max() > steps.min():
+        best = brake[steps == steps.max()]
+        return float(ws[best[np.argmax(ro.result.min_static[best])]])
+    if state.u > vehicle.v_min + 1e-9 or vehicle.v_min != 0.0:
+        return 0.0
+    heading = math.atan2(target[1] - state.y, target[0] - state.x)
+    if len(obstacles):
+        rel = np.array([state.x, state.y]) - obstacles.positions
+        closing = (rel * obstacles.velocities).sum(axis=1) > 0.0
+        if closing.any():
+            gaps = np.hypot(rel[:, 0], rel[:, 1]) - obstacles.radii
+            j = int(np.flatnonzero(closing)[np.argmin(gaps[closing])])
+            vx, vy = obstacles.velocities[j]
+            side = 1.0 if vx * rel[j, 1] - vy * rel[j, 0] >= 0.0 else -1.0
+            heading = math.atan2(vx, -vy) if side > 0 else math.atan2(-vx, vy)
+    err = wrap_angle(heading - state.psi)
+    return float(np.clip(err / control_period, -vehicle.omega_max, vehicle.omega_max))
+
+
+def positions(
+    x: float,
+    y: float,
+    psi: float,
+    vs: np.ndarray,
+    ws: np.ndarray,
+    accs: np.ndarray,
+    v_top: float,
+    current: tuple[float, float],
+    dt: float,
+    n_steps: int,
+) -> np.ndarray:
+    """Positions (n, n_steps, 2) [m] of the samples at steps 1..n_steps, as the kernel rolls them.
+
+    Exact arcs per step (chord ``v dt sinc(w dt / 2)`` at the mid-step heading); the
+    accelerating samples' speed grows by ``acc dt`` per step up to ``v_top``.
+    """
+    k = np.arange(n_steps)[None, :]
+    speed = np.where(
+        accs[:, None] > 0.0, np.minimum(v_top, vs[:, None] + accs[:, None] * k * dt), vs[:, None]
+    )
+    sinc = dt * np.sinc(ws * dt / (2.0 * np.pi))  # numpy's sinc is sin(pi x) / (pi x)
+    mid = psi + (k + 0.5) * ws[:, None] * dt
+    step_x = speed * sinc[:, None] * np.cos(mid) + current[0] * dt
+    step_y = speed * sinc[:, None] * np.sin(mid) + current[1] * dt
+    return np.stack([x + np.cumsum(step_x, axis=1), y + np.cumsum(step_y, axis=1)], axis=-1)

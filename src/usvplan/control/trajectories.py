@@ -1,0 +1,255 @@
+"""The DWA's trajectory generator: sampler + rollouts, whole trajectories as arrays.
+
+One :meth:`TrajectoryGenerator.generate` call samples the dynamic window V_m ∩ V_d
+(:mod:`usvplan.control.sampler`) over the control period, predicts the moving
+obstacles at constant velocity over the horizon, rolls every sample out at once
+(:func:`usvplan.control._rollout.rollout`) and screens it
+(:func:`~usvplan.control._rollout.screen`: collision-free, V_a of Eq. 18-19). The
+result, :class:`Rollout`, holds the kernel structures; :meth:`Rollout.trajectories`
+is the view the critics score (:class:`Trajectories`).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, NamedTuple
+
+import numba
+import numpy as np
+
+from usvplan.control import sampler
+from usvplan.control._rollout import rollout, screen
+from usvplan.control._structs import (
+    KernelLimits,
+    ObstacleArrays,
+    RolloutResult,
+    RolloutSetup,
+    SampleSet,
+    Screening,
+)
+from usvplan.maps._distance import clearance_at
+from usvplan.maps.grid import GridMap, MapView
+from usvplan.snapshot import ObstacleSnapshot
+from usvplan.vehicle.model import State, VehicleParams
+
+if TYPE_CHECKING:
+    from usvplan.control.dwa import DWAParams
+
+__all__ = ["Rollout", "Trajectories", "TrajectoryGenerator"]
+
+
+class Trajectories(NamedTuple):
+    """Every sample's trajectory as arrays: what a critic scores (``S`` samples).
+
+    The first five are what the paper's critics read; the rest let a critic compute
+    its own per-sample quantities (e.g. distances to the moving obstacles of
+    :attr:`CriticContext.obstacles <usvplan.control.critics.CriticContext>` along
+    the way) without a kernel change. ``xs``/``ys`` are step-major ``(T + 1, S)``
+    [m] at ``times`` ``(T + 1,)`` [s] from now (row 0 is the start); a trajectory
+    ends at ``end_step`` (goal stop or first contact; later rows are where it would
+    have gone). Heading at step ``k``: ``psi0 + omega * times[k]`` (yaw rate held).
+    """
+
+    v: np.ndarray  # (S,) commanded surge speed [m/s] (the sample's start speed)
+    omega: np.ndarray  # (S,) commanded yaw rate [rad/s]
+    end_pose: np.ndarray  # (S, 3) x, y [m], psi [rad] at the end
+    gap: np.ndarray  # (S,) least hull gap to the map or a triggered mover [m], >= 0
+    time_to_caution: np.ndarray  # (S,) first time within the caution distance [s], <= horizon
+    accel: np.ndarray | None = None  # (S,) [m/s^2]; 0 = constant speed
+    xs: np.ndarray | None = None
+    ys: np.ndarray | None = None
+    times: np.ndarray | None = None
+    end_step: np.ndarray | None = None  # (S,) int
+    map_distance: np.ndarray | None = None  # (S,) least hull-centre distance to the map [m]
+    first_contact: np.ndarray | None = None  # (S,) int step of first contact; T + 1 = none
+    psi0: float = 0.0  # heading at the start [rad]
+
+    def headings(self) -> np.ndarray:
+        """Heading [rad] of every sample at every step, ``(T + 1, S)``."""
+        return self.psi0 + self.times[:, None] * self.omega[None, :]
+
+
+class Rollout(NamedTuple):
+    """One control step's samples, what the kernel measured, and the screening."""
+
+    samples: SampleSet
+    setup: RolloutSetup
+    view: MapView
+    limits: KernelLimits
+    obstacles: ObstacleArrays
+    result: RolloutResult
+    screening: Screening
+
+    def trajectories(self) -> Trajectories:
+        """The critics' view (no copies)."""
+        s, r, setup = self.samples, self.result, self.setup
+        times = setup.dt * np.arange(setup.n_steps + 1)
+        return Trajectories(
+            s.surge,
+            s.yaw_rate,
+            r.end_pose,
+            self.screening.gap,
+            self.screening.time_to_caution,
+            s.accel,
+            r.xs,
+            r.ys,
+            times,
+            r.end_step,
+            r.min_static,
+            r.collide_step,
+            setup.psi0,
+        )
+
+
+class TrajectoryGenerator:
+    """Samples the dynamic window and rolls every sample out against map and movers.
+
+    Thresholds (SPEC section 8): ``robot_radius + static_margin`` against the true
+    map, ``robot_radius + safety_margin`` against every moving obstacle within reach;
+    an obstacle is *triggered* when inside ``sensing_range`` or predicted to come
+    within the safety distance of the USV's present motion inside the horizon.
+    """
+
+    def __init__(
+        self,
+        params: DWAParams,
+        vehicle: VehicleParams,
+        grid: GridMap,
+        control_period: float,
+        current: tuple[float, float],
+    ) -> None:
+        self.params = params
+        self.vehicle = vehicle
+        self.grid = grid
+        self.view = grid.kernel_view
+        self.control_period = float(control_period)
+        self.current = (float(current[0]), float(current[1]))
+        self.n_steps = round(params.predict_time / params.dt)
+        # Gaps above this [m, hull centre] change nothing: the clearance critic caps
+        # them and V_a (v <= sqrt(2 gap a)) no longer binds.
+        self.gap_cap = vehicle.robot_radius + max(
+            params.clearance_cap,
+            params.static_margin,
+            vehicle.v_max**2 / (2.0 * vehicle.a_v_max),
+            vehicle.omega_max**2 / (2.0 * vehicle.a_omega_max),
+        )
+
+    def generate(
+        self, state: State, v_cap: float, obstacles: ObstacleSnapshot, goal: np.ndarray
+    ) -> Rollout:
+        """Sample (speeds capped at ``v_cap`` [m/s]), roll out and screen one step."""
+        p, veh = self.params, self.vehicle
+        vs, ws, accs = sampler.sample_window(
+            state.u,
+            state.r,
+            veh,
+            self.control_period,
+            p.v_samples,
+            p.omega_samples,
+            v_cap,
+            p.accelerating_samples,
+        )
+        vs[0], ws[0] = min(max(state.u, veh.v_min), veh.v_max), state.r  # present motion
+        samples = SampleSet(vs, ws, accs, float(min(veh.v_max, v_cap)))
+        return self.roll(state, samples, obstacles, goal)
+
+    def roll(
+        self, state: State, samples: SampleSet, obstacles: ObstacleSnapshot, goal: np.ndarray
+    ) -> Rollout:
+        """Roll given ``samples`` out from ``state`` and screen them."""
+        p, veh, view = self.params, self.vehicle, self.view
+        x, y, psi = float(state.x), float(state.y), float(state.psi)
+        m = len(obstacles)
+        r_d = veh.robot_radius + p.safety_margin
+        res = view.resolution
+        c0 = res * clearance_at(
+            view.left, view.right, (x - view.origin_x) / res, (y - view.origin_y) / res, 1e300
+        )
+        pos = np.ascontiguousarray(obstacles.positions, dtype=np.float64).reshape(m, 2)
+        vel = np.ascontiguousarray(obstacles.velocities, dtype=np.float64).reshape(m, 2)
+        radii = np.ascontiguousarray(obstacles.radii, dtype=np.float64).reshape(m)
+        speed, d0, active, in_range = _prepare_obstacles(
+            x,
+            y,
+            pos,
+            vel,
+            radii,
+            p.dt,
+            self.n_steps,
+            veh.v_max * p.predict_time,
+            r_d + p.caution_margin + veh.v_max * p.dt,
+            veh.robot_radius + p.sensing_range,
+        )
+        obs = ObstacleArrays(
+            pos,
+            vel,
+            radii,
+            speed,
+            np.full(m, r_d),
+            d0 - 1e-9,
+            np.full(m, r_d + p.caution_margin),
+            active,
+            in_range,
+            float(r_d),
+        )
+        setup = RolloutSetup(
+            x,
+            y,
+            psi,
+            self.current[0],
+            self.current[1],
+            float(goal[0]),
+            float(goal[1]),
+            float(p.goal_tolerance),
+            float(p.dt),
+            self.n_steps,
+        )
+        limits = KernelLimits(
+            float(self.gap_cap),
+            float(veh.robot_radius + max(p.clearance_cap, p.static_margin)),
+            not p.va_static_only,
+            float(veh.a_v_max),
+            float(veh.a_omega_max),
+            float(veh.robot_radius + p.static_margin),
+            float(c0 - 1e-9),
+            float(veh.robot_radius),
+        )
+        result = rollout(setup, samples, view, limits, obs)
+        va_gap = result.min_static if p.va_static_only else result.min_gap
+        screening = screen(
+            samples, float(p.predict_time), float(p.dt), self.n_steps, limits, result, va_gap
+        )
+        return Rollout(samples, setup, view, limits, obs, result, screening)
+
+
+@numba.njit(cache=True)
+def _prepare_obstacles(
+    x: float,
+    y: float,
+    pos: np.ndarray,
+    vel: np.ndarray,
+    radii: np.ndarray,
+    dt: float,
+    n_steps: int,
+    reach: float,
+    margin: float,
+    sensing: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Speeds, present gaps to the rims, which obstacles can matter within ``reach``
+    (+ ``margin``) at constant velocity, and which are inside the sensing range."""
+    m = pos.shape[0]
+    speed = np.empty(m)
+    d0 = np.empty(m)
+    active = np.zeros(m, dtype=np.bool_)
+    in_range = np.zeros(m, dtype=np.bool_)
+    for j in range(m):
+        speed[j] = math.hypot(vel[j, 0], vel[j, 1])
+        closest2 = np.inf  # squared, at the rollout steps
+        for k in range(n_steps + 1):
+            ox = pos[j, 0] + k * dt * vel[j, 0] - x
+            oy = pos[j, 1] + k * dt * vel[j, 1] - y
+            closest2 = min(closest2, ox * ox + oy * oy)
+        d0[j] = math.hypot(pos[j, 0] - x, pos[j, 1] - y) - radii[j]
+        active[j] = math.sqrt(closest2) - radii[j] <= reach + margin + speed[j] * dt
+        in_range[j] = d0[j] <= sensing
+    return speed, d0, active, in_range

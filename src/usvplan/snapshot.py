@@ -1,0 +1,44 @@
+"""What a controller is told about the world at one instant (neutral: control and sim use it).
+
+:mod:`usvplan.sim` builds snapshots from its moving obstacles; :mod:`usvplan.control`
+reads them. Keeping the type here means neither package imports the other for it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+__all__ = ["ObstacleSnapshot"]
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class ObstacleSnapshot:
+    """Arrays over the moving obstacles seen at one instant.
+
+    ``positions`` (n, 2) [m], ``velocities`` (n, 2) [m/s], ``radii`` (n,) [m].
+    """
+
+    positions: np.ndarray
+    velocities: np.ndarray
+    radii: np.ndarray
+
+    @classmethod
+    def empty(cls) -> ObstacleSnapshot:
+        """No obstacles."""
+        return cls(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0))
+
+    def __len__(self) -> int:
+        return int(self.radii.shape[0])
+
+    def predict(self, horizon: float, dt: float) -> np.ndarray:
+        """Constant-velocity prediction: ``(K+1, n, 2)`` positions at ``k dt``, ``K dt = horizon``.
+
+        >>> snap = ObstacleSnapshot(np.zeros((1, 2)), np.array([[1.0, 0.0]]), np.ones(1))
+        >>> snap.predict(1.0, 0.5)[:, 0, 0].tolist()
+        [0.0, 0.5, 1.0]
+        """
+        n = round(horizon / dt)
+        k = dt * np.arange(n + 1)
+        return self.positions[None, :, :] + k[:, None, None] * self.velocities[None, :, :]
