@@ -26,6 +26,7 @@ class KeepLeftCritic(Critic):
     that end below ``y_veto``."""
 
     name = "keep_left"
+    may_veto = True
 
     @dataclasses.dataclass(frozen=True)
     class Params(Params):

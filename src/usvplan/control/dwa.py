@@ -369,8 +369,8 @@ class DWA:
                 continue
             critic.prepare(ctx)
             raw = np.asarray(critic.score(ctx, traj), dtype=np.float64)
-            if np.isneginf(raw).any():  # a veto
-                keep = keep & ~np.isneginf(raw)
+            if critic.may_veto:
+                keep = keep & (raw > -np.inf)
             scores.append((raw, critic.weight))
         total = np.zeros(traj.v.size)
         for raw, weight in scores:
