@@ -14,7 +14,7 @@ from pathlib import Path
 
 import usvplan
 from usvplan.experiments._paths import scenario_path
-from usvplan.sim.report import write_outputs
+from usvplan.viz.report import write_outputs
 from usvplan.traffic.scenario import traffic_scenario
 
 DEFAULT_AIS = Path("../shared/data/ais/marinecadastre_2022-01-03/san_francisco_bay.csv")

@@ -29,7 +29,7 @@ def run(args: argparse.Namespace) -> int:
     """Simulate, write the files, print a one-line result and the file list."""
     from usvplan._atomic import ensure_dir
     from usvplan.sim.api import simulate
-    from usvplan.sim.report import write_outputs
+    from usvplan.viz.report import write_outputs
     from usvplan.sim.scenario import load_scenario
 
     if args.seed is not None and args.seed < 0:

@@ -7,10 +7,11 @@ A critic is one class: a frozen ``Params`` (with its ``weight``) and a
 :class:`CriticContext` (own state, look-ahead point, goal, path, the moving
 obstacles' snapshot with velocities) — and returns an ``(S,)`` raw score, *higher
 is better* and ``>= 0``, or ``-inf`` where the sample is inadmissible for this
-critic (a veto; a critic that vetoes sets ``may_veto = True``). A critic that needs another per-sample quantity computes it from
-``traj.xs``/``traj.ys``/``traj.times`` and ``ctx.obstacles`` itself: no kernel
-change. Register it with one line in :data:`CRITICS` (or ``CRITICS.add`` from
-outside the package) and list it in a scenario: ``dwa: {critics: [{type: heading,
+critic (a veto; a critic that vetoes sets ``may_veto = True``). A critic that
+needs another per-sample quantity computes it from ``traj.xs``/``traj.ys``/
+``traj.times`` and ``ctx.obstacles`` itself: no kernel change. Register it with
+one line in :data:`CRITICS` (or ``CRITICS.register`` from outside the package) and
+list it in a scenario: ``dwa: {critics: [{type: heading,
 weight: 1.0}, ...]}``.
 
 The controller drops vetoed samples, divides every critic's scores by their sum

@@ -1,7 +1,8 @@
 """Files of a run: ``trace.csv``, ``summary.json``, ``fig14.png``, ``fig15.png``, ``run.gif``.
 
 All written atomically; the CLI (``usvplan simulate``) and ``usvplan reproduce
-dynamic`` share this module.
+dynamic`` share this module. It lives in ``viz`` because it draws the figures
+(matplotlib is imported inside :func:`write_outputs` only).
 """
 
 from __future__ import annotations
@@ -53,7 +54,7 @@ def write_outputs(
     extra: dict[str, Any] | None = None,
 ) -> list[Path]:
     """Write the run's files into folder ``out``; return their paths."""
-    from usvplan.viz import sim_plots
+    from usvplan.viz import sim_plots  # matplotlib: only when the files are written
 
     folder = ensure_dir(out)
     written = []
