@@ -31,6 +31,7 @@ returns, so the caller can check a wall-time budget between chunks.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numba
 import numpy as np
@@ -65,6 +66,36 @@ HEURISTIC_CODES = {
     "octile": H_OCTILE,
 }
 SQRT2_M1 = math.sqrt(2.0) - 1.0
+
+
+class SearchNodes(NamedTuple):
+    """The per-query arrays of a best-first kernel (see ``GridSearch``): the padded
+    ``state`` bits, cost so far ``g`` [cells] and ``parent`` per padded node, the
+    padded width ``wp`` and the padded ``start``/``goal`` indices."""
+
+    state: np.ndarray
+    g: np.ndarray
+    parent: np.ndarray
+    wp: int
+    start: int
+    goal: int
+
+
+class HeapArrays(NamedTuple):
+    """The open list's keys and nodes (its size travels separately: kernels return it)."""
+
+    key: np.ndarray
+    node: np.ndarray
+
+
+class SearchRules(NamedTuple):
+    """Successor masks (``(256,)``, :mod:`usvplan.planning._rules`) and the heuristic."""
+
+    table: np.ndarray
+    start_table: np.ndarray
+    goal_table: np.ndarray
+    hkind: int
+    weight: float
 
 
 class OpenList:
@@ -179,22 +210,12 @@ def neighbour_mask(state, p: int, wp: int) -> int:  # noqa: ANN001
 
 @numba.njit(cache=True)
 def search(
-    state,  # noqa: ANN001
-    g,  # noqa: ANN001
-    parent,  # noqa: ANN001
-    hk,  # noqa: ANN001
-    hn,  # noqa: ANN001
+    nodes: SearchNodes,
+    heap: HeapArrays,
     size: int,
-    wp: int,
-    start: int,
-    goal: int,
-    table,  # noqa: ANN001
-    start_table,  # noqa: ANN001
-    goal_table,  # noqa: ANN001
-    hkind: int,
-    weight: float,
+    rules: SearchRules,
     quota: int,
-):
+) -> tuple[int, int, int]:
     """Best-first search on the padded grid for at most ``quota`` expansions.
 
     ``table``/``start_table``/``goal_table`` are ``(256,)`` successor masks (see
@@ -207,6 +228,9 @@ def search(
     list empty), MORE (quota used up) or GROW (the heap arrays need more room:
     enlarge them and call again).
     """
+    state, g, parent, wp, start, goal = nodes
+    hk, hn = heap
+    table, start_table, goal_table, hkind, weight = rules
     sqrt2 = math.sqrt(2.0)
     offs = np.array([wp - 1, wp, wp + 1, -1, 1, -wp - 1, -wp, -wp + 1], dtype=np.int64)
     ddx = np.array([-1, 0, 1, -1, 1, -1, 0, 1], dtype=np.int64)

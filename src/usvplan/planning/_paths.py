@@ -11,7 +11,7 @@ import numpy as np
 
 from usvplan.maps.grid import GridMap
 from usvplan.metrics import polyline_length, turning_points
-from usvplan.planning._kernels import GROW, SEEN, OpenList
+from usvplan.planning._kernels import GROW, SEEN, HeapArrays, OpenList, SearchNodes
 from usvplan.planning.base import Budget, PlanResult, PlanStatus
 
 __all__ = [
@@ -75,21 +75,27 @@ class GridSearch:
         self.heap = OpenList(capacity)
         self.heap.push(first_key, 0.0, self.start)
 
+    @property
+    def nodes(self) -> SearchNodes:
+        """The arrays and indices a kernel reads, as one structure."""
+        return SearchNodes(self.state, self.g, self.parent, self.wp, self.start, self.goal)
+
     def stepper(
-        self, kernel: Callable[[np.ndarray, np.ndarray, int, int], tuple[int, int, int]]
+        self, kernel: Callable[[HeapArrays, int, int], tuple[int, int, int]]
     ) -> Callable[[int], tuple[int, int]]:
         """``step(quota) -> (code, expansions)`` for :func:`run_chunks`.
 
-        ``kernel(heap_keys, heap_nodes, heap_size, quota)`` runs a search kernel and
-        returns ``(code, heap_size, expansions)``; a ``GROW`` code enlarges the heap
-        and calls it again with the quota left.
+        ``kernel(heap, heap_size, quota)`` runs a search kernel and returns ``(code,
+        heap_size, expansions)``; a ``GROW`` code enlarges the heap and calls it
+        again with the quota left.
         """
         heap = self.heap
 
         def step(quota: int) -> tuple[int, int]:
             done = 0
             while True:
-                code, heap.size, part = kernel(heap.key, heap.node, heap.size, quota - done)
+                arrays = HeapArrays(heap.key, heap.node)
+                code, heap.size, part = kernel(arrays, heap.size, quota - done)
                 done += part
                 if code != GROW:
                     return code, done

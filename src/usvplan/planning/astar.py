@@ -98,25 +98,9 @@ def grid_search(
     start_table = _TABLES[rule if start_rule is None else start_rule]
     goal_table = _TABLES[rule if goal_rule is None else goal_rule]
     clock = BudgetClock(budget, time.perf_counter())
-    step = run.stepper(
-        lambda hk, hn, size, quota: _kernels.search(
-            run.state,
-            run.g,
-            run.parent,
-            hk,
-            hn,
-            size,
-            run.wp,
-            run.start,
-            run.goal,
-            table,
-            start_table,
-            goal_table,
-            hkind,
-            float(weight),
-            quota,
-        )
-    )
+    nodes = run.nodes
+    rules = _kernels.SearchRules(table, start_table, goal_table, hkind, float(weight))
+    step = run.stepper(lambda heap, size, quota: _kernels.search(nodes, heap, size, rules, quota))
     code = run_chunks(clock, step, _kernels.MORE)
     if code == _kernels.FOUND:
         return PlanStatus.FOUND, _kernels.trace_path(run.parent, run.wp, run.goal), clock.used

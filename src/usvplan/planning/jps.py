@@ -152,22 +152,18 @@ def _sign(v: int) -> int:
 
 @numba.njit(cache=True)
 def jps_search(
-    state,  # noqa: ANN001
-    g,  # noqa: ANN001
-    parent,  # noqa: ANN001
-    hk,  # noqa: ANN001
-    hn,  # noqa: ANN001
+    nodes: _kernels.SearchNodes,
+    heap: _kernels.HeapArrays,
     size: int,
-    table,  # noqa: ANN001
-    wp: int,
-    start: int,
-    goal: int,
+    table: np.ndarray,
     quota: int,
-):
+) -> tuple[int, int, int]:
     """A* over jump points for at most ``quota`` expansions; see :func:`_kernels.search`.
 
     Returns ``(code, size, expansions)``.
     """
+    state, g, parent, wp, start, goal = nodes
+    hk, hn = heap
     sqrt2 = math.sqrt(2.0)
     gy = goal // wp
     gx = goal - gy * wp
@@ -317,21 +313,8 @@ class JPS:
         run = GridSearch(grid, s_cell, t_cell, capacity=1024)
         table = _cached_tables(grid, run.state, run.wp)
         clock = BudgetClock(budget, started, chunk=TIME_CHUNK)
-        step = run.stepper(
-            lambda hk, hn, size, quota: jps_search(
-                run.state,
-                run.g,
-                run.parent,
-                hk,
-                hn,
-                size,
-                table,
-                run.wp,
-                run.start,
-                run.goal,
-                quota,
-            )
-        )
+        nodes = run.nodes
+        step = run.stepper(lambda heap, size, quota: jps_search(nodes, heap, size, table, quota))
         code = run_chunks(clock, step, MORE)
         if code == FOUND:
             jumps = _kernels.trace_path(run.parent, run.wp, run.goal)

@@ -122,19 +122,16 @@ def line_of_sight(
 
 @numba.njit(cache=True)
 def theta_search(
-    state,  # noqa: ANN001
-    g,  # noqa: ANN001
-    parent,  # noqa: ANN001
-    hk,  # noqa: ANN001
-    hn,  # noqa: ANN001
+    nodes: _kernels.SearchNodes,
+    heap: _kernels.HeapArrays,
     size: int,
-    wp: int,
-    goal: int,
-    table,  # noqa: ANN001
+    table: np.ndarray,
     no_cut: bool,
     quota: int,
-):
+) -> tuple[int, int, int]:
     """Theta* for at most ``quota`` expansions; returns ``(code, size, expansions)``."""
+    state, g, parent, wp, _, goal = nodes
+    hk, hn = heap
     sqrt2 = math.sqrt(2.0)
     offs = np.array([wp - 1, wp, wp + 1, -1, 1, -wp - 1, -wp, -wp + 1], dtype=np.int64)
     cost = np.array([sqrt2, 1.0, sqrt2, 1.0, 1.0, sqrt2, 1.0, sqrt2])
@@ -226,20 +223,9 @@ class ThetaStar:
         table = _TABLES[_rules.RULE_CODES[self.params.corner]]
         no_cut = self.params.corner == "no-cut"
         clock = BudgetClock(budget, started)
+        nodes = run.nodes
         step = run.stepper(
-            lambda hk, hn, size, quota: theta_search(
-                run.state,
-                run.g,
-                run.parent,
-                hk,
-                hn,
-                size,
-                run.wp,
-                run.goal,
-                table,
-                no_cut,
-                quota,
-            )
+            lambda heap, size, quota: theta_search(nodes, heap, size, table, no_cut, quota)
         )
         code = run_chunks(clock, step, MORE)
         if code == FOUND:
