@@ -188,3 +188,23 @@ def test_time_budget_spent_before_smoothing_returns_the_stages_done(monkeypatch)
     ample = planner.plan(occ, (0, 0), (29, 29), budget=Budget(max_seconds=6.0))
     assert ample.status is PlanStatus.FOUND and ample.info["continuity"] == "G2"
     np.testing.assert_array_equal(ample.info["pruned"], late.info["pruned"])
+
+
+def test_the_pipeline_composes_registered_parts_by_name():
+    grid = usvplan.load_map(MAPS / "paper_20x20.txt")
+    paper = PLANNERS.make({"type": "hybrid", "smoothing": "paper"}).plan(grid, (1, 1), (18, 18))
+    same = PLANNERS.make({"type": "hybrid", "smoothing": "bezier_paper"}).plan(
+        grid, (1, 1), (18, 18)
+    )
+    np.testing.assert_array_equal(paper.path, same.path)
+    # another registered grid planner as the search stage; no pruner: its raw path
+    theta = PLANNERS.make("theta_star").plan(grid, (1, 1), (18, 18))
+    r = PLANNERS.make(
+        {"type": "hybrid", "search": "theta_star", "pruner": "none", "smoothing": "none"}
+    ).plan(grid, (1, 1), (18, 18))
+    np.testing.assert_array_equal(r.path, theta.path)
+    np.testing.assert_array_equal(r.info["pruned"], theta.path)
+    with pytest.raises(ParameterError, match="search"):
+        PLANNERS.make({"type": "hybrid", "search": "hybrid"})
+    with pytest.raises(usvplan.errors.UnknownComponent):
+        PLANNERS.make({"type": "hybrid", "search": "nope"})

@@ -24,6 +24,15 @@ curves), ``clearance_certified`` (every piece proven to keep ``robot_radius +
 margin``: exact for segments, sphere tracing for curves), ``continuity``
 (C0/G1/G2), ``smoother`` (its diagnostics) and ``stage_times_s``.
 
+The pipeline is a composition of registered parts, as OMPL's SimpleSetup
+composes a planner with a PathSimplifier: ``search`` names a grid planner of
+:data:`~usvplan.planning.registry.PLANNERS` (improved A* by default), ``pruner``
+and ``smoothing`` name smoothers of :data:`~usvplan.smoothing.registry.SMOOTHERS`
+(``prune``; ``g2`` or ``bezier_paper``, ``paper`` being the older name of the
+latter) or ``none``. Each part gets the hybrid's shared parameters that its own
+``Params`` declares (``robot_radius``, ``margin``, ``r_min``, ``sample_step``,
+``safe_radius``, ``heuristic``, ``endpoints``).
+
 Units: ``safe_radius``, ``robot_radius``, ``margin``, ``r_min`` and
 ``sample_step`` are metres; the paper's values (0.4 and 0.1 cells) are the
 defaults on its 1 m grids.
@@ -38,20 +47,20 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from usvplan.errors import ParameterError
 from usvplan.maps.grid import GridMap
 from usvplan.metrics import polyline_clearance, polyline_length, turning_points
 from usvplan.params import Params, param
 from usvplan.planning._paths import failed_result
 from usvplan.planning.base import Budget, PlanResult, PlanStatus, check_query
 from usvplan.planning.registry import PLANNERS
-from usvplan.smoothing.bezier_paper import BezierPaper, BezierPaperParams
 from usvplan.smoothing.curve import PiecewiseBezier
-from usvplan.smoothing.g2 import G2Params, G2Smoother
-from usvplan.smoothing.prune import prune_cells
+from usvplan.smoothing.registry import SMOOTHERS
 
 __all__ = ["Hybrid", "HybridPaper", "HybridParams", "ImprovedAStarPrune"]
 
-_SMOOTHING = ("g2", "paper", "none")
+_SMOOTHING = ("g2", "bezier_paper", "paper", "none")
+_OLD_NAMES = {"paper": "bezier_paper"}  # smoothing names before they were the registry's
 _now = time.perf_counter  # the stages' clock (a test replaces it)
 
 
@@ -59,7 +68,11 @@ _now = time.perf_counter  # the stages' clock (a test replaces it)
 class HybridParams(Params):
     """Parameters of the hybrid global pipeline."""
 
-    smoothing: str = param("g2", choices=_SMOOTHING, doc="g2 (ours), paper (Eq. 10-12) or none")
+    smoothing: str = param(
+        "g2", choices=_SMOOTHING, doc="smoother: g2 (ours), bezier_paper (= paper, Eq. 10-12), none"
+    )
+    search: str = param("improved_astar", doc="grid planner of PLANNERS whose cells are pruned")
+    pruner: str = param("prune", choices=("prune", "none"), doc="node optimisation (SMOOTHERS)")
     heuristic: str = param(
         "octile",
         choices=("octile", "euclidean", "chebyshev", "manhattan"),
@@ -117,26 +130,13 @@ class Hybrid:
     def __init__(self, params: HybridParams | None = None) -> None:
         self.params = params or self.Params()
         p = self.params
-        self._astar = PLANNERS.make(
-            {"type": "improved_astar", "heuristic": p.heuristic, "endpoints": p.endpoints}
-        )
-        if p.smoothing == "g2":
-            self._smoother: Any = G2Smoother(
-                G2Params(
-                    r_min=p.r_min,
-                    robot_radius=p.robot_radius,
-                    margin=p.margin,
-                    sample_step=p.sample_step,
-                )
-            )
-        elif p.smoothing == "paper":
-            self._smoother = BezierPaper(
-                BezierPaperParams(
-                    robot_radius=p.robot_radius, margin=p.margin, sample_step=p.sample_step
-                )
-            )
-        else:
-            self._smoother = None
+        shared = dataclasses.asdict(p)
+        if p.search.startswith(("hybrid", "improved_astar+")):
+            raise ParameterError(f"search: a grid planner, not a pipeline, got {p.search!r}")
+        self._search = _part(PLANNERS, p.search, shared, "search")
+        self._pruner = None if p.pruner == "none" else _part(SMOOTHERS, p.pruner, shared, "pruner")
+        name = _OLD_NAMES.get(p.smoothing, p.smoothing)
+        self._smoother = None if name == "none" else _part(SMOOTHERS, name, shared, "smoothing")
 
     def plan(
         self,
@@ -161,7 +161,7 @@ class Hybrid:
         """
         started = _now()
         grid, s, t = check_query(grid, start, goal)
-        raw = self._astar.plan(grid, s, t, budget=budget)
+        raw = self._search.plan(grid, s, t, budget=budget)
         t_search = _now()
         if raw.status is not PlanStatus.FOUND:
             return dataclasses.replace(
@@ -170,8 +170,7 @@ class Hybrid:
                 planning_time_s=_now() - started,
                 info={**raw.info, "stage": "improved_astar"},
             )
-        kept = prune_cells(raw.cells, grid, self.params.safe_radius)
-        pruned = grid.cell_to_world(kept)
+        pruned = raw.path if self._pruner is None else self._pruner.smooth(raw.path, grid).points
         t_prune = _now()
         info: dict[str, Any] = {
             "raw_path": raw.path,
@@ -225,6 +224,12 @@ class Hybrid:
             planning_time_s=_now() - started,
             info=info,
         )
+
+
+def _part(registry: Any, name: str, shared: dict[str, Any], where: str) -> Any:
+    """``registry.make(name)`` with the shared parameters its ``Params`` declares."""
+    fields = {f.name for f in dataclasses.fields(registry.get(name).Params)}
+    return registry.make({"type": name, **{k: v for k, v in shared.items() if k in fields}}, where)
 
 
 class ImprovedAStarPrune(Hybrid):
