@@ -52,6 +52,7 @@ from usvplan.control.dwa import DWAParams
 from usvplan.errors import ParameterError, ScenarioError, UnknownComponent
 from usvplan.maps.grid import GridMap
 from usvplan.params import Params, from_mapping, param
+from usvplan.sim._checks import _numbers, _positive
 from usvplan.sim.obstacles import MovingObstacle
 from usvplan.vehicle.model import VehicleParams
 
@@ -356,43 +357,10 @@ def _load_grid(spec: Any, base_dir: Path) -> GridMap:
     return map_from_spec(spec, base_dir, where="map")
 
 
-def _is_number(v: Any) -> bool:
-    return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
-
-
-def _numbers(value: Any, where: str, n: int) -> tuple[float, ...]:
-    if not isinstance(value, Sequence) or isinstance(value, str) or len(value) != n:
-        raise ScenarioError(f"{where}: expected a list of {n} numbers, got {value!r}")
-    for i, v in enumerate(value):
-        if not _is_number(v):
-            raise ScenarioError(f"{where}[{i}]: expected a finite number, got {v!r}")
-    return tuple(float(v) for v in value)
-
-
-def _positive(item: Mapping[str, Any], key: str, where: str, unit: str) -> float:
-    v = item[key]
-    if not _is_number(v):
-        raise ScenarioError(f"{where}.{key}: expected a finite number, got {v!r}")
-    if v <= 0:
-        raise ScenarioError(f"{where}.{key}: must be > 0 [{unit}], got {v!r}")
-    return float(v)
-
-
-def _points(value: Any, where: str, width: int, min_len: int) -> np.ndarray:
-    if not isinstance(value, Sequence) or isinstance(value, str) or len(value) < min_len:
-        raise ScenarioError(f"{where}: expected a list of at least {min_len} points")
-    return np.array([_numbers(p, f"{where}[{i}]", width) for i, p in enumerate(value)])
-
-
-_MOTION = ("velocity", "waypoints", "trajectory")
-_OBSTACLE_KEYS = {
-    "velocity": {"radius", "name", "velocity", "start", "start_time"},
-    "waypoints": {"radius", "name", "waypoints", "speed", "loop", "start_time"},
-    "trajectory": {"radius", "name", "trajectory", "loop"},
-}
-
-
 def _obstacles(items: Any) -> tuple[MovingObstacle, ...]:
+    """The ``obstacles`` list: each item's motion model is the one whose key it has."""
+    from usvplan.sim.motion import MOTION_MODELS
+
     if not isinstance(items, Sequence) or isinstance(items, str):
         raise ScenarioError("obstacles: expected a list")
     out = []
@@ -400,43 +368,19 @@ def _obstacles(items: Any) -> tuple[MovingObstacle, ...]:
         where = f"obstacles[{i}]"
         if not isinstance(item, Mapping):
             raise ScenarioError(f"{where}: expected a mapping")
-        kinds = [k for k in _MOTION if k in item]
+        kinds = [k for k in MOTION_MODELS.names() if k in item]
         if len(kinds) != 1:
-            raise ScenarioError(f"{where}: give exactly one of velocity, waypoints, trajectory")
-        kind = kinds[0]
+            raise ScenarioError(f"{where}: give exactly one of {', '.join(MOTION_MODELS.names())}")
+        model = MOTION_MODELS.get(kinds[0])
+        known = {"radius", "name", *model.keys}
         for key in item:
-            if key not in _OBSTACLE_KEYS[kind]:
-                known = ", ".join(sorted(_OBSTACLE_KEYS[kind]))
-                raise ScenarioError(f"{where}.{key}: unknown key for a {kind} obstacle ({known})")
+            if key not in known:
+                raise ScenarioError(
+                    f"{where}.{key}: unknown key for a {kinds[0]} obstacle "
+                    f"({', '.join(sorted(known))})"
+                )
         if "radius" not in item:
             raise ScenarioError(f"{where}.radius: missing")
         radius = _positive(item, "radius", where, "m")
-        start_time = item.get("start_time", 0.0)
-        if not _is_number(start_time) or start_time < 0:
-            raise ScenarioError(f"{where}.start_time: must be a number >= 0 [s]")
-        loop = item.get("loop", False)
-        if not isinstance(loop, bool):
-            raise ScenarioError(f"{where}.loop: expected true or false, got {loop!r}")
-        if kind == "velocity":
-            if "start" not in item:
-                raise ScenarioError(f"{where}.start: missing (a velocity obstacle needs it)")
-            vel = _numbers(item["velocity"], f"{where}.velocity", 2)
-            start = _numbers(item["start"], f"{where}.start", 2)
-            ob = MovingObstacle.constant_velocity(
-                start, vel, radius=radius, start_time=float(start_time)
-            )
-        elif kind == "waypoints":
-            if "speed" not in item:
-                raise ScenarioError(f"{where}.speed: missing (waypoints need a speed)")
-            speed = _positive(item, "speed", where, "m/s")
-            pts = _points(item["waypoints"], f"{where}.waypoints", 2, 1)
-            ob = MovingObstacle.along_waypoints(
-                pts, speed=speed, radius=radius, loop=loop, start_time=float(start_time)
-            )
-        else:
-            samples = _points(item["trajectory"], f"{where}.trajectory", 3, 1)
-            if np.any(np.diff(samples[:, 0]) <= 0):
-                raise ScenarioError(f"{where}.trajectory: times must be strictly increasing")
-            ob = MovingObstacle.from_samples(samples, radius=radius, loop=loop)
-        out.append(ob)
+        out.append(model(model.parse(item, where)).obstacle(radius))
     return tuple(out)
