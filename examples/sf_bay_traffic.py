@@ -14,8 +14,8 @@ from pathlib import Path
 
 import usvplan
 from usvplan.experiments._paths import scenario_path
-from usvplan.viz.report import write_outputs
 from usvplan.traffic.scenario import traffic_scenario
+from usvplan.viz.report import write_outputs
 
 DEFAULT_AIS = Path("../shared/data/ais/marinecadastre_2022-01-03/san_francisco_bay.csv")
 

@@ -82,9 +82,9 @@ def test_plan_parameters_flow_and_are_checked(files, capsys):
     assert err.count("\n") == 1 and "weight" in err and "unknown parameter" in err
     code, _, err = run(
         capsys, "plan", m, "--start", "0,3", "--goal", "4,1", "--planner", "rrt",
-        "--param", "step_size=-1",
+        "--param", "step_cells=-1",
     )  # fmt: skip
-    assert code == 2 and "step_size" in err and err.count("\n") == 1
+    assert code == 2 and "step_cells" in err and err.count("\n") == 1
 
 
 @pytest.mark.parametrize(

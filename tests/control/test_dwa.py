@@ -7,7 +7,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from usvplan.control._structs import ObstacleArrays, SampleSet
@@ -81,8 +81,7 @@ def random_scene(seed):
 @settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 def test_never_chooses_a_colliding_sample(seed):
     scene = random_scene(seed)
-    if scene is None:
-        return
+    assume(scene is not None)
     grid, state, snap, goal = scene
     static0 = float(grid.clearance([state.x, state.y]))
     d0 = np.hypot(snap.positions[:, 0] - state.x, snap.positions[:, 1] - state.y) - snap.radii

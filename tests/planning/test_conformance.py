@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 from _plan_geometry import legal_step, path_clear
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from scipy import ndimage
 
@@ -167,8 +167,7 @@ def test_optimal_planners_match_dijkstra(seed, density, diagonal_gaps):
         yy, xx = np.mgrid[:18, :18]
         occ = occ & ((xx + yy) % 2 == 0)
     pair = connected_pair(occ, seed)
-    if pair is None:
-        return
+    assume(pair is not None)
     start, goal = pair
     for corner in ("no-cut", "cut"):
         reference = PLANNERS.make("dijkstra", corner=corner).plan(occ, start, goal)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 import usvplan
@@ -84,8 +84,7 @@ def test_random_maps_collision_free_and_deterministic(seed, density, name):
     rng = np.random.default_rng(seed)
     occ = rng.random((20, 20)) < density
     free = np.argwhere(~occ)
-    if len(free) < 2:
-        return
+    assume(len(free) >= 2)
     (sy, sx), (gy, gx) = free[rng.choice(len(free), 2, replace=False)]
     planner = PLANNERS.make(name)
     grid = GridMap(occ)

@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 from _plan_geometry import OFFSETS, blocked, improved_excluded, legal_step
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from usvplan.planning import PLANNERS, PlanStatus
@@ -53,8 +53,7 @@ def test_never_takes_an_excluded_edge(seed, density, heuristic):
     rng = np.random.default_rng(seed)
     occ = rng.random((16, 16)) < density
     free = np.argwhere(~occ)
-    if len(free) < 2:
-        return
+    assume(len(free) >= 2)
     i, j = rng.choice(len(free), size=2, replace=False)
     start, goal = (int(free[i][1]), int(free[i][0])), (int(free[j][1]), int(free[j][0]))
     result = PLANNERS.make("improved_astar", heuristic=heuristic).plan(occ, start, goal)
@@ -78,8 +77,7 @@ def test_relaxed_endpoints_only_relax_the_end_edges(seed, density):
     rng = np.random.default_rng(seed)
     occ = rng.random((14, 14)) < density
     free = np.argwhere(~occ)
-    if len(free) < 2:
-        return
+    assume(len(free) >= 2)
     i, j = rng.choice(len(free), size=2, replace=False)
     start, goal = (int(free[i][1]), int(free[i][0])), (int(free[j][1]), int(free[j][0]))
     result = PLANNERS.make("improved_astar", endpoints="relaxed").plan(occ, start, goal)

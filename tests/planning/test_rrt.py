@@ -41,7 +41,7 @@ def test_same_seed_same_path_other_seed_other_path():
 @pytest.mark.parametrize("seed", range(5))
 def test_paths_collision_free_and_steps_bounded(seed):
     occ = _maze()
-    p = PLANNERS.make("rrt", seed=seed, step_size=1.5, goal_tolerance=3.0)
+    p = PLANNERS.make("rrt", seed=seed, step_cells=1.5, goal_tolerance_cells=3.0)
     r = p.plan(GridMap(occ, resolution=0.25, origin=(1.0, 2.0)), (2, 2), (27, 27))
     assert r.found and r.cells is None
     pts = (r.path - np.array([1.0, 2.0])) / 0.25
@@ -78,13 +78,13 @@ def test_iteration_limit_is_no_path_and_budget_is_budget_spent():
 
 def test_direct_connection_within_tolerance():
     occ = np.zeros((5, 5), dtype=bool)
-    r = PLANNERS.make("rrt", goal_tolerance=3.0).plan(occ, (1, 1), (3, 3))
+    r = PLANNERS.make("rrt", goal_tolerance_cells=3.0).plan(occ, (1, 1), (3, 3))
     assert r.path.tolist() == [[1.5, 1.5], [3.5, 3.5]] and r.expansions == 0
     assert math.isclose(r.length, 2 * math.sqrt(2))
 
 
 @pytest.mark.parametrize(
-    "bad", [{"step_size": 0.0}, {"goal_bias": 1.5}, {"max_iterations": 0}, {"seed": -1}]
+    "bad", [{"step_cells": 0.0}, {"goal_bias": 1.5}, {"max_iterations": 0}, {"seed": -1}]
 )
 def test_parameter_ranges(bad):
     with pytest.raises(ParameterError):

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 from _plan_geometry import path_clear, segment_clear
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from usvplan.planning import PLANNERS, PlanStatus
@@ -31,8 +31,7 @@ def _free_pair(rng, occ):
 def test_line_of_sight_matches_exact_geometry(seed, density, corner):
     rng = np.random.default_rng(seed)
     occ = rng.random((12, 12)) < density
-    if (~occ).sum() < 2:
-        return
+    assume((~occ).sum() >= 2)
     for _ in range(20):
         a, b = _free_pair(rng, occ)
         centres = (np.add(a, 0.5), np.add(b, 0.5))
@@ -58,8 +57,7 @@ def test_line_of_sight_vertex_rules():
 def test_never_longer_than_astar_and_clear(seed, density, corner):
     rng = np.random.default_rng(seed)
     occ = rng.random((20, 20)) < density
-    if (~occ).sum() < 2:
-        return
+    assume((~occ).sum() >= 2)
     start, goal = _free_pair(rng, occ)
     astar = PLANNERS.make("astar", corner=corner).plan(occ, start, goal)
     theta = PLANNERS.make("theta_star", corner=corner).plan(occ, start, goal)

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy import ndimage
 
@@ -65,8 +65,7 @@ def test_water_pairs_without_water_is_an_error():
 def test_discs_cross_the_route_when_the_usv_gets_there(seed):
     rng = np.random.default_rng(seed)
     a, b = rng.uniform(0, 100, 2), rng.uniform(0, 100, 2)
-    if math.dist(a, b) < 1.0:
-        return
+    assume(math.dist(a, b) >= 1.0)
     v_max, hull = 2.0, 0.5
     base = {"vehicle": {"v_max": v_max, "robot_radius": hull}}
     sc = crossing_scenario(base, "map.yaml", a, b, rng, max_discs=4)

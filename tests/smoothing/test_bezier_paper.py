@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 from _smoothing_cases import improved_path
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from usvplan.maps.grid import GridMap
@@ -100,8 +100,7 @@ def test_paper_curve_never_enters_obstacles(seed, density):
     rng = np.random.default_rng(seed)
     grid = GridMap(rng.random((22, 22)) < density, resolution=0.5)
     cells = improved_path(grid, seed)
-    if cells is None:
-        return
+    assume(cells is not None)
     nodes = grid.cell_to_world(prune_cells(cells, grid, 0.2))
     for margin in (0.0, 0.1):
         res = BezierPaper(BezierPaper.Params(robot_radius=0.05, margin=margin)).smooth(nodes, grid)

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 from _smoothing_cases import improved_path
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from usvplan.maps.grid import GridMap
@@ -92,8 +92,7 @@ def test_g2_on_random_maps(seed, density, r_min):
     rng = np.random.default_rng(seed)
     grid = GridMap(rng.random((22, 22)) < density, resolution=1.0, origin=(2.0, -1.0))
     cells = improved_path(grid, seed)
-    if cells is None:
-        return
+    assume(cells is not None)
     nodes = grid.cell_to_world(prune_cells(cells, grid, 0.4))
     res = SMOOTHERS.make({"type": "g2", "r_min": r_min}).smooth(nodes, grid)
     np.testing.assert_allclose(res.points[0], nodes[0])

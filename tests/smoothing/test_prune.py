@@ -7,7 +7,7 @@ import itertools
 import numpy as np
 import pytest
 from _smoothing_cases import convex_clearance, improved_path, random_grid
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from usvplan.maps.grid import GridMap
@@ -74,8 +74,7 @@ def test_pruned_polyline_properties(seed, density, radius):
     rng = np.random.default_rng(seed)
     grid = GridMap(rng.random((22, 22)) < density)
     cells = improved_path(grid, seed)
-    if cells is None:
-        return
+    assume(cells is not None)
     raw = grid.cell_to_world(cells)
     kept = prune_cells(cells, grid, radius)
     pruned = grid.cell_to_world(kept)

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 from usvplan.smoothing._geometry import (
     nearest_obstacle_point,
-    polyline_clearance,
+    polyline_clearance_cells,
     segment_clear,
     segment_clearance,
     segment_square_distance,
@@ -71,7 +71,7 @@ def test_map_border_is_an_obstacle():
     assert segment_clearance(occ, 0.5, 0.3, 9.5, 0.3, 10.0) == pytest.approx(0.3)
     assert not segment_clear(occ, 0.5, 0.3, 9.5, 0.3, 0.4)
     pts = np.array([[1.0, 2.0], [5.0, 2.0], [5.0, 3.5]])
-    assert polyline_clearance(occ, pts, 10.0) == pytest.approx(0.5)
+    assert polyline_clearance_cells(occ, pts, 10.0) == pytest.approx(0.5)
 
 
 @settings(max_examples=60, deadline=None)

@@ -62,7 +62,7 @@ def add_planner_options(p: argparse.ArgumentParser) -> None:
         action="append",
         default=[],
         metavar="KEY=VALUE",
-        help="any other planner parameter, e.g. --param step_size=3 (repeatable)",
+        help="any other planner parameter, e.g. --param step_cells=3 (repeatable)",
     )
 
 

@@ -29,8 +29,8 @@ def run(args: argparse.Namespace) -> int:
     """Simulate, write the files, print a one-line result and the file list."""
     from usvplan._atomic import ensure_dir
     from usvplan.sim.api import simulate
-    from usvplan.viz.report import write_outputs
     from usvplan.sim.scenario import load_scenario
+    from usvplan.viz.report import write_outputs
 
     if args.seed is not None and args.seed < 0:
         raise ValueError(f"--seed: must be >= 0, got {args.seed}")

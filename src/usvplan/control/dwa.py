@@ -397,7 +397,10 @@ class DWA:
     def _command(ro: Rollout, k: int, status: CommandStatus, info: dict[str, Any]) -> Command:
         s = ro.samples
         if status is CommandStatus.OK:
-            info.update(gap=float(ro.screening.gap[k]), ttc=float(ro.screening.time_to_caution[k]))
+            info.update(
+                gap=float(ro.screening.gap[k]),
+                time_to_caution=float(ro.screening.time_to_caution[k]),
+            )
         else:
             info.update(sample=k)
         info.update(acc=float(s.accel[k]), v_top=s.v_top)

@@ -110,9 +110,9 @@ def run(out: Path, *, quick: bool = False, progress: bool = True) -> list[Path]:
     ``quick`` changes nothing (the run takes a few seconds); ``progress`` prints
     one status line to stderr.
     """
-    from usvplan.viz.report import write_outputs
     from usvplan.sim.scenario import Scenario
     from usvplan.sim.simulator import run as simulate
+    from usvplan.viz.report import write_outputs
 
     scenario = Scenario.from_yaml(scenario_path(SCENARIO))
     if progress:

@@ -4,9 +4,9 @@ Each iteration draws, from ``numpy.random.Generator(PCG64(seed))``, one number f
 the goal bias and two for a point uniform over the map (in continuous cell
 coordinates ``[0, W] x [0, H]``); with probability ``goal_bias`` the sample is the
 goal. The nearest tree node (exact Euclidean, brute force in numba, ties to the
-older node) is steered towards the sample by at most ``step_size`` cells; the new
+older node) is steered towards the sample by at most ``step_cells`` cells; the new
 node is kept when the segment to it is collision-free. As soon as a node lies
-within ``goal_tolerance`` of the goal centre and sees it, the goal is joined and
+within ``goal_tolerance_cells`` of the goal centre and sees it, the goal is joined and
 the tree path start -> goal is returned. Same map, query and seed -> same path.
 
 Collision checks are exact against the obstacle squares and conservative at
@@ -156,10 +156,10 @@ class RRTParams(Params):
     """Parameters of :class:`RRT`."""
 
     seed: int = param(0, low=0, doc="seed of the random generator (PCG64)")
-    step_size: float = param(2.0, unit="cells", low=0.0, low_open=True, high=1e6, doc="steer step")
+    step_cells: float = param(2.0, unit="cells", low=0.0, low_open=True, high=1e6, doc="steer step")
     goal_bias: float = param(0.05, low=0.0, high=1.0, doc="probability of sampling the goal")
     max_iterations: int = param(20000, low=1, high=10_000_000, doc="iterations before NO_PATH")
-    goal_tolerance: float = param(
+    goal_tolerance_cells: float = param(
         2.0, unit="cells", low=0.0, high=1e6, doc="join the goal from a node this close to it"
     )
 
@@ -210,7 +210,7 @@ class RRT:
         parents = np.empty(limit + 1, dtype=np.int64)
         xs[0], ys[0], parents[0] = sx, sy, -1
         count, used, joined = 1, 0, -1
-        if math.hypot(gx - sx, gy - sy) <= p.goal_tolerance and segment_free(
+        if math.hypot(gx - sx, gy - sy) <= p.goal_tolerance_cells and segment_free(
             state, wp, sx, sy, gx, gy
         ):
             joined = 0
@@ -228,7 +228,7 @@ class RRT:
             chunk = min(2 * chunk, CHUNK)
             joined, count, done = _grow(
                 state, wp, xs, ys, parents, count, draws, float(grid.width),
-                float(grid.height), gx, gy, p.step_size, p.goal_bias, p.goal_tolerance,
+                float(grid.height), gx, gy, p.step_cells, p.goal_bias, p.goal_tolerance_cells,
             )  # fmt: skip
             used += done
         info = {"tree_size": count}

@@ -27,7 +27,7 @@ __all__ = [
     "bezier_keeps_clearance",
     "nearest_obstacle_point",
     "path_segments_clear",
-    "polyline_clearance",
+    "polyline_clearance_cells",
     "segment_clear",
     "segment_clearance",
     "segment_square_distance",
@@ -203,7 +203,7 @@ def segment_clearance(
 
 
 @numba.njit(cache=True)
-def polyline_clearance(occ: np.ndarray, pts: np.ndarray, cap: float) -> float:
+def polyline_clearance_cells(occ: np.ndarray, pts: np.ndarray, cap: float) -> float:
     """Exact minimum distance [cells] from an ``(N, 2)`` polyline to the obstacles (capped)."""
     best = cap
     n = pts.shape[0]
