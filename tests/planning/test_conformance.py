@@ -153,6 +153,22 @@ def test_tiny_budget_is_spent(name):
 
 
 OPTIMAL = [n for n in NAMES if PLANNERS.get(n).optimal]
+MIN_SUCCESS = 0.9  # of connected queries in open water with scattered rocks
+
+
+@pytest.mark.parametrize("name", [n for n in NAMES if not PLANNERS.get(n).optimal])
+def test_non_optimal_planners_find_most_connected_queries(name):
+    """A planner that may miss a path (safety rules, sampling) still finds at least 90 %
+    of 40 connected queries on 24 x 24 maps with 10 % rocks (improved A*'s rules
+    miss 1 of them, the others none)."""
+    found = total = 0
+    for seed in range(40):
+        occ = random_map(seed, density=0.1)
+        pair = connected_pair(occ, seed)
+        assert pair is not None
+        total += 1
+        found += make(name).plan(occ, *pair).found
+    assert found >= MIN_SUCCESS * total, f"{name}: {found}/{total}"
 
 
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])

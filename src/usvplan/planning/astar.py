@@ -46,7 +46,6 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from collections.abc import Sequence
 from typing import Any, ClassVar
 
 import numpy as np
@@ -55,7 +54,8 @@ from usvplan.maps.grid import GridMap
 from usvplan.params import Params, param
 from usvplan.planning import _kernels, _rules
 from usvplan.planning._paths import BudgetClock, GridSearch, cells_result, failed_result, run_chunks
-from usvplan.planning.base import Budget, PlanResult, PlanStatus, check_query
+from usvplan.planning._planner import GridPlanner
+from usvplan.planning.base import Budget, PlanResult, PlanStatus
 
 __all__ = ["AStar", "Dijkstra", "ImprovedAStar", "WeightedAStar", "grid_search"]
 
@@ -108,16 +108,13 @@ def grid_search(
     return status, None, clock.used
 
 
-class _AStarFamily:
+class _AStarFamily(GridPlanner):
     """Shared ``plan`` of the kernel-based planners."""
 
     name: ClassVar[str]
     Params: ClassVar[type]
     optimal: ClassVar[bool]
     any_angle: ClassVar[bool] = False
-
-    def __init__(self, params: Any) -> None:
-        self.params = params
 
     def _setup(self) -> dict[str, Any]:
         p = self.params
@@ -130,25 +127,19 @@ class _AStarFamily:
     def _explain(self, grid: GridMap, start: tuple, goal: tuple) -> dict[str, Any]:
         return {}
 
-    def plan(
+    def _plan(
         self,
-        grid: GridMap | np.ndarray,
-        start: Sequence[int],
-        goal: Sequence[int],
-        *,
-        budget: Budget | None = None,
+        grid: GridMap,
+        s: tuple[int, int],
+        t: tuple[int, int],
+        budget: Budget | None,
+        started: float,
     ) -> PlanResult:
         """Plan from cell ``start`` to cell ``goal`` (``(x, y)``, y up).
 
         Returns a :class:`~usvplan.planning.base.PlanResult` whose path runs
         through the centres of ``cells`` (world coordinates [m]).
-
-        Raises
-        ------
-        StartOutOfBounds, GoalOutOfBounds, StartOccupied, GoalOccupied
         """
-        started = time.perf_counter()
-        grid, s, t = check_query(grid, start, goal)
         status, cells, expansions = grid_search(grid, s, t, budget, **self._setup())
         if cells is not None:
             return cells_result(self.name, grid, cells, expansions, started)

@@ -105,9 +105,16 @@ class PlanResult:
 
 @runtime_checkable
 class Planner(Protocol):
-    """Protocol every registered planner follows."""
+    """Protocol every registered planner follows.
+
+    ``optimal``: returns a shortest path of its graph whenever one exists (the
+    conformance suite compares its length with Dijkstra's); ``any_angle``: paths
+    are not restricted to grid steps (the suite checks sight lines, not steps).
+    """
 
     name: ClassVar[str]
+    optimal: ClassVar[bool]
+    any_angle: ClassVar[bool]
     params: Params
 
     def plan(

@@ -42,17 +42,15 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from collections.abc import Sequence
 from typing import Any, ClassVar
-
-import numpy as np
 
 from usvplan.errors import ParameterError
 from usvplan.maps.grid import GridMap
 from usvplan.metrics import polyline_clearance, polyline_length, turning_points
 from usvplan.params import Params, param
 from usvplan.planning._paths import failed_result
-from usvplan.planning.base import Budget, PlanResult, PlanStatus, check_query
+from usvplan.planning._planner import GridPlanner
+from usvplan.planning.base import Budget, PlanResult, PlanStatus
 from usvplan.planning.registry import PLANNERS
 from usvplan.smoothing.curve import PiecewiseBezier
 from usvplan.smoothing.registry import SMOOTHERS
@@ -108,7 +106,7 @@ class PaperParams(HybridParams):
     smoothing: str = param("paper", choices=("paper",), doc="the paper's Bezier (stage 3)")
 
 
-class Hybrid:
+class Hybrid(GridPlanner):
     """The hybrid global planner ``hybrid`` (improved A* -> prune -> G2 by default).
 
     Examples
@@ -138,13 +136,16 @@ class Hybrid:
         name = _OLD_NAMES.get(p.smoothing, p.smoothing)
         self._smoother = None if name == "none" else _part(SMOOTHERS, name, shared, "smoothing")
 
-    def plan(
+    def _clock(self) -> float:
+        return _now()
+
+    def _plan(
         self,
-        grid: GridMap | np.ndarray,
-        start: Sequence[int],
-        goal: Sequence[int],
-        *,
-        budget: Budget | None = None,
+        grid: GridMap,
+        s: tuple[int, int],
+        t: tuple[int, int],
+        budget: Budget | None,
+        started: float,
     ) -> PlanResult:
         """Plan from cell ``start`` to cell ``goal`` (``(x, y)``, y up); see the module doc.
 
@@ -154,13 +155,7 @@ class Hybrid:
         stages done in ``info`` (``raw_path``, ``pruned``: a drivable polyline for a
         caller in a hurry). A stage that has started runs to its end (smoothing is
         linear in the path's size: ~30 ms for 190 nodes on a 1024 x 1024 map).
-
-        Raises
-        ------
-        StartOutOfBounds, GoalOutOfBounds, StartOccupied, GoalOccupied
         """
-        started = _now()
-        grid, s, t = check_query(grid, start, goal)
         raw = self._search.plan(grid, s, t, budget=budget)
         t_search = _now()
         if raw.status is not PlanStatus.FOUND:

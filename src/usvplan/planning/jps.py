@@ -39,8 +39,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import time
-from collections.abc import Sequence
 from typing import ClassVar
 
 import numba
@@ -51,7 +49,8 @@ from usvplan.params import Params
 from usvplan.planning import _kernels
 from usvplan.planning._kernels import CLOSED, FOUND, GROW, MORE, NO_PATH, SEEN
 from usvplan.planning._paths import BudgetClock, GridSearch, cells_result, failed_result, run_chunks
-from usvplan.planning.base import Budget, PlanResult, PlanStatus, check_query
+from usvplan.planning._planner import GridPlanner
+from usvplan.planning.base import Budget, PlanResult, PlanStatus
 
 __all__ = ["JPS"]
 
@@ -280,7 +279,7 @@ class JPSParams(Params):
     """JPS has no parameters: octile heuristic, no corner cutting."""
 
 
-class JPS:
+class JPS(GridPlanner):
     """Jump Point Search, no corner cutting; returns A*'s optimal octile length."""
 
     name: ClassVar[str] = "jps"
@@ -288,28 +287,19 @@ class JPS:
     optimal: ClassVar[bool] = True
     any_angle: ClassVar[bool] = False
 
-    def __init__(self, params: JPSParams) -> None:
-        self.params = params
-
-    def plan(
+    def _plan(
         self,
-        grid: GridMap | np.ndarray,
-        start: Sequence[int],
-        goal: Sequence[int],
-        *,
-        budget: Budget | None = None,
+        grid: GridMap,
+        s_cell: tuple[int, int],
+        t_cell: tuple[int, int],
+        budget: Budget | None,
+        started: float,
     ) -> PlanResult:
         """Plan from cell ``start`` to cell ``goal`` (``(x, y)``, y up).
 
         ``max_seconds`` is checked between kernel calls of at most :data:`TIME_CHUNK`
         jump-point expansions (see :class:`~usvplan.planning._paths.BudgetClock`).
-
-        Raises
-        ------
-        StartOutOfBounds, GoalOutOfBounds, StartOccupied, GoalOccupied
         """
-        started = time.perf_counter()
-        grid, s_cell, t_cell = check_query(grid, start, goal)
         run = GridSearch(grid, s_cell, t_cell, capacity=1024)
         table = _cached_tables(grid, run.state, run.wp)
         clock = BudgetClock(budget, started, chunk=TIME_CHUNK)

@@ -34,7 +34,6 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from collections.abc import Sequence
 from typing import ClassVar
 
 import numba
@@ -43,7 +42,8 @@ import numpy as np
 from usvplan.maps.grid import GridMap
 from usvplan.params import Params, param
 from usvplan.planning._paths import failed_result, padded_state, points_result
-from usvplan.planning.base import Budget, PlanResult, PlanStatus, check_query
+from usvplan.planning._planner import GridPlanner
+from usvplan.planning.base import Budget, PlanResult, PlanStatus
 
 __all__ = ["CONTACT", "RRT", "segment_free"]
 
@@ -164,7 +164,7 @@ class RRTParams(Params):
     )
 
 
-class RRT:
+class RRT(GridPlanner):
     """Seeded RRT with exact segment-vs-square collision checks."""
 
     name: ClassVar[str] = "rrt"
@@ -172,28 +172,19 @@ class RRT:
     optimal: ClassVar[bool] = False
     any_angle: ClassVar[bool] = True
 
-    def __init__(self, params: RRTParams) -> None:
-        self.params = params
-
-    def plan(
+    def _plan(
         self,
-        grid: GridMap | np.ndarray,
-        start: Sequence[int],
-        goal: Sequence[int],
-        *,
-        budget: Budget | None = None,
+        grid: GridMap,
+        s: tuple[int, int],
+        t: tuple[int, int],
+        budget: Budget | None,
+        started: float,
     ) -> PlanResult:
         """Plan from cell ``start`` to cell ``goal`` (``(x, y)``, y up).
 
         ``budget.max_expansions`` caps iterations; ``max_seconds`` is checked between
         chunks of iterations (:data:`FIRST_CHUNK`, doubling up to :data:`CHUNK`).
-
-        Raises
-        ------
-        StartOutOfBounds, GoalOutOfBounds, StartOccupied, GoalOccupied
         """
-        started = time.perf_counter()
-        grid, s, t = check_query(grid, start, goal)
         p = self.params
         state, wp = padded_state(grid)
         sx, sy = s[0] + 0.5, s[1] + 0.5

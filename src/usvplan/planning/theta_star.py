@@ -34,7 +34,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import time
 from collections.abc import Sequence
 from typing import ClassVar
 
@@ -54,7 +53,8 @@ from usvplan.planning._paths import (
     padded_state,
     run_chunks,
 )
-from usvplan.planning.base import Budget, PlanResult, PlanStatus, check_query
+from usvplan.planning._planner import GridPlanner
+from usvplan.planning.base import Budget, PlanResult, PlanStatus
 
 __all__ = ["ThetaStar", "line_of_sight"]
 
@@ -192,7 +192,7 @@ class ThetaStarParams(Params):
     )
 
 
-class ThetaStar:
+class ThetaStar(GridPlanner):
     """Any-angle Theta* with exact line of sight; never longer than A* (same corner rule)."""
 
     name: ClassVar[str] = "theta_star"
@@ -200,25 +200,15 @@ class ThetaStar:
     optimal: ClassVar[bool] = False
     any_angle: ClassVar[bool] = True
 
-    def __init__(self, params: ThetaStarParams) -> None:
-        self.params = params
-
-    def plan(
+    def _plan(
         self,
-        grid: GridMap | np.ndarray,
-        start: Sequence[int],
-        goal: Sequence[int],
-        *,
-        budget: Budget | None = None,
+        grid: GridMap,
+        s_cell: tuple[int, int],
+        t_cell: tuple[int, int],
+        budget: Budget | None,
+        started: float,
     ) -> PlanResult:
-        """Plan from cell ``start`` to cell ``goal`` (``(x, y)``, y up).
-
-        Raises
-        ------
-        StartOutOfBounds, GoalOutOfBounds, StartOccupied, GoalOccupied
-        """
-        started = time.perf_counter()
-        grid, s_cell, t_cell = check_query(grid, start, goal)
+        """Plan from cell ``start`` to cell ``goal`` (``(x, y)``, y up)."""
         run = GridSearch(grid, s_cell, t_cell, capacity=1024)
         table = _TABLES[_rules.RULE_CODES[self.params.corner]]
         no_cut = self.params.corner == "no-cut"
