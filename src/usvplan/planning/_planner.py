@@ -9,14 +9,24 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from typing import Any, ClassVar
+from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 
 from usvplan.maps.grid import GridMap
 from usvplan.planning.base import Budget, PlanResult, check_query
 
-__all__ = ["GridPlanner"]
+__all__ = ["GridPlanner", "Query"]
+
+
+class Query(NamedTuple):
+    """A validated query: the map, start and goal cells, the budget, the clock start [s]."""
+
+    grid: GridMap
+    start: tuple[int, int]
+    goal: tuple[int, int]
+    budget: Budget | None
+    started: float
 
 
 class GridPlanner:
@@ -59,15 +69,8 @@ class GridPlanner:
         """
         started = self._clock()
         checked, s, t = check_query(grid, start, goal)
-        return self._plan(checked, s, t, budget, started)
+        return self._plan(Query(checked, s, t, budget, started))
 
-    def _plan(
-        self,
-        grid: GridMap,
-        start: tuple[int, int],
-        goal: tuple[int, int],
-        budget: Budget | None,
-        started: float,
-    ) -> PlanResult:
-        """The search on a validated query (``started``: the query's clock start)."""
+    def _plan(self, query: Query) -> PlanResult:
+        """The search on a validated query."""
         raise NotImplementedError

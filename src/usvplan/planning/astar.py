@@ -54,7 +54,7 @@ from usvplan.maps.grid import GridMap
 from usvplan.params import Params, param
 from usvplan.planning import _kernels, _rules
 from usvplan.planning._paths import BudgetClock, GridSearch, cells_result, failed_result, run_chunks
-from usvplan.planning._planner import GridPlanner
+from usvplan.planning._planner import GridPlanner, Query
 from usvplan.planning.base import Budget, PlanResult, PlanStatus
 
 __all__ = ["AStar", "Dijkstra", "ImprovedAStar", "WeightedAStar", "grid_search"]
@@ -127,19 +127,13 @@ class _AStarFamily(GridPlanner):
     def _explain(self, grid: GridMap, start: tuple, goal: tuple) -> dict[str, Any]:
         return {}
 
-    def _plan(
-        self,
-        grid: GridMap,
-        s: tuple[int, int],
-        t: tuple[int, int],
-        budget: Budget | None,
-        started: float,
-    ) -> PlanResult:
+    def _plan(self, query: Query) -> PlanResult:
         """Plan from cell ``start`` to cell ``goal`` (``(x, y)``, y up).
 
         Returns a :class:`~usvplan.planning.base.PlanResult` whose path runs
         through the centres of ``cells`` (world coordinates [m]).
         """
+        grid, s, t, budget, started = query
         status, cells, expansions = grid_search(grid, s, t, budget, **self._setup())
         if cells is not None:
             return cells_result(self.name, grid, cells, expansions, started)

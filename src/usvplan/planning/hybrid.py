@@ -45,12 +45,11 @@ import time
 from typing import Any, ClassVar
 
 from usvplan.errors import ParameterError
-from usvplan.maps.grid import GridMap
 from usvplan.metrics import polyline_clearance, polyline_length, turning_points
 from usvplan.params import Params, param
 from usvplan.planning._paths import failed_result
-from usvplan.planning._planner import GridPlanner
-from usvplan.planning.base import Budget, PlanResult, PlanStatus
+from usvplan.planning._planner import GridPlanner, Query
+from usvplan.planning.base import PlanResult, PlanStatus
 from usvplan.planning.registry import PLANNERS
 from usvplan.smoothing.curve import PiecewiseBezier
 from usvplan.smoothing.registry import SMOOTHERS
@@ -139,14 +138,7 @@ class Hybrid(GridPlanner):
     def _clock(self) -> float:
         return _now()
 
-    def _plan(
-        self,
-        grid: GridMap,
-        s: tuple[int, int],
-        t: tuple[int, int],
-        budget: Budget | None,
-        started: float,
-    ) -> PlanResult:
+    def _plan(self, query: Query) -> PlanResult:
         """Plan from cell ``start`` to cell ``goal`` (``(x, y)``, y up); see the module doc.
 
         ``budget`` limits the improved A* search. Its ``max_seconds`` counts for
@@ -156,6 +148,7 @@ class Hybrid(GridPlanner):
         caller in a hurry). A stage that has started runs to its end (smoothing is
         linear in the path's size: ~30 ms for 190 nodes on a 1024 x 1024 map).
         """
+        grid, s, t, budget, started = query
         raw = self._search.plan(grid, s, t, budget=budget)
         t_search = _now()
         if raw.status is not PlanStatus.FOUND:

@@ -49,8 +49,8 @@ from usvplan.params import Params
 from usvplan.planning import _kernels
 from usvplan.planning._kernels import CLOSED, FOUND, GROW, MORE, NO_PATH, SEEN
 from usvplan.planning._paths import BudgetClock, GridSearch, cells_result, failed_result, run_chunks
-from usvplan.planning._planner import GridPlanner
-from usvplan.planning.base import Budget, PlanResult, PlanStatus
+from usvplan.planning._planner import GridPlanner, Query
+from usvplan.planning.base import PlanResult, PlanStatus
 
 __all__ = ["JPS"]
 
@@ -287,19 +287,13 @@ class JPS(GridPlanner):
     optimal: ClassVar[bool] = True
     any_angle: ClassVar[bool] = False
 
-    def _plan(
-        self,
-        grid: GridMap,
-        s_cell: tuple[int, int],
-        t_cell: tuple[int, int],
-        budget: Budget | None,
-        started: float,
-    ) -> PlanResult:
+    def _plan(self, query: Query) -> PlanResult:
         """Plan from cell ``start`` to cell ``goal`` (``(x, y)``, y up).
 
         ``max_seconds`` is checked between kernel calls of at most :data:`TIME_CHUNK`
         jump-point expansions (see :class:`~usvplan.planning._paths.BudgetClock`).
         """
+        grid, s_cell, t_cell, budget, started = query
         run = GridSearch(grid, s_cell, t_cell, capacity=1024)
         table = _cached_tables(grid, run.state, run.wp)
         clock = BudgetClock(budget, started, chunk=TIME_CHUNK)

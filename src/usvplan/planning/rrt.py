@@ -39,10 +39,9 @@ from typing import ClassVar
 import numba
 import numpy as np
 
-from usvplan.maps.grid import GridMap
 from usvplan.params import Params, param
 from usvplan.planning._paths import failed_result, padded_state, points_result
-from usvplan.planning._planner import GridPlanner
+from usvplan.planning._planner import GridPlanner, Query
 from usvplan.planning.base import Budget, PlanResult, PlanStatus
 
 __all__ = ["CONTACT", "RRT", "segment_free"]
@@ -172,19 +171,13 @@ class RRT(GridPlanner):
     optimal: ClassVar[bool] = False
     any_angle: ClassVar[bool] = True
 
-    def _plan(
-        self,
-        grid: GridMap,
-        s: tuple[int, int],
-        t: tuple[int, int],
-        budget: Budget | None,
-        started: float,
-    ) -> PlanResult:
+    def _plan(self, query: Query) -> PlanResult:
         """Plan from cell ``start`` to cell ``goal`` (``(x, y)``, y up).
 
         ``budget.max_expansions`` caps iterations; ``max_seconds`` is checked between
         chunks of iterations (:data:`FIRST_CHUNK`, doubling up to :data:`CHUNK`).
         """
+        grid, s, t, budget, started = query
         p = self.params
         state, wp = padded_state(grid)
         sx, sy = s[0] + 0.5, s[1] + 0.5

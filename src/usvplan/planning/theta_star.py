@@ -53,8 +53,8 @@ from usvplan.planning._paths import (
     padded_state,
     run_chunks,
 )
-from usvplan.planning._planner import GridPlanner
-from usvplan.planning.base import Budget, PlanResult, PlanStatus
+from usvplan.planning._planner import GridPlanner, Query
+from usvplan.planning.base import PlanResult, PlanStatus
 
 __all__ = ["ThetaStar", "line_of_sight"]
 
@@ -200,15 +200,9 @@ class ThetaStar(GridPlanner):
     optimal: ClassVar[bool] = False
     any_angle: ClassVar[bool] = True
 
-    def _plan(
-        self,
-        grid: GridMap,
-        s_cell: tuple[int, int],
-        t_cell: tuple[int, int],
-        budget: Budget | None,
-        started: float,
-    ) -> PlanResult:
+    def _plan(self, query: Query) -> PlanResult:
         """Plan from cell ``start`` to cell ``goal`` (``(x, y)``, y up)."""
+        grid, s_cell, t_cell, budget, started = query
         run = GridSearch(grid, s_cell, t_cell, capacity=1024)
         table = _TABLES[_rules.RULE_CODES[self.params.corner]]
         no_cut = self.params.corner == "no-cut"
