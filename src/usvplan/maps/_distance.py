@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import numba
 import numpy as np
-from scipy import ndimage
 
 __all__ = [
     "centre_clearance_field",
@@ -62,6 +61,8 @@ def centre_clearance_field_edt(occupancy: np.ndarray) -> np.ndarray:
     centres = np.zeros((2 * h + 1, 2 * w + 1), dtype=bool)
     centres[1::2, 1::2] = padded
     # Every lattice point of a closed obstacle square (centre, edge midpoints, corners).
+    from scipy import ndimage  # the reference only (tests): not on the start-up path
+
     features = ndimage.binary_dilation(centres, structure=np.ones((3, 3), dtype=bool))
     lattice = ndimage.distance_transform_edt(~features)
     field = 0.5 * lattice[3:-3:2, 3:-3:2]

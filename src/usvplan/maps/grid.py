@@ -16,7 +16,6 @@ from collections.abc import Callable, Sequence
 from typing import Any, NamedTuple, TypeVar
 
 import numpy as np
-from scipy import ndimage
 
 from usvplan.errors import MapFormatError, OutOfBounds, ParameterError
 from usvplan.maps import _distance
@@ -351,6 +350,8 @@ class GridMap:
 
         Returns ``(labels, count)``; ``labels`` is ``(H, W)`` int, 0 on obstacles.
         """
+        from scipy import ndimage  # here: importing it costs a CLI run ~0.1 s
+
         labels, count = ndimage.label(~self._occ)
         return labels, int(count)
 
