@@ -86,7 +86,7 @@ def run_kernel(s: dict) -> dict:
     r_d = VEH.robot_radius + SAFETY
     setup = RolloutSetup(
         s["x"], s["y"], s["psi"], float(s["drift"][0]), float(s["drift"][1]),
-        float(s["goal"][0]), float(s["goal"][1]), GOAL_TOL, DT, N_STEPS,
+        float(s["goal"][0]), float(s["goal"][1]), GOAL_TOL, DT, N_STEPS, DT * N_STEPS,
     )  # fmt: skip
     samples = SampleSet(s["vs"], s["ws"], s["accs"], float(s["v_top"]))
     limits = KernelLimits(

@@ -51,12 +51,11 @@ from usvplan.control._structs import (
     RolloutResult,
     RolloutSetup,
     SampleSet,
-    Screening,
 )
 from usvplan.maps.grid import MapView
 from usvplan.vehicle._kinematics import sinc_half
 
-__all__ = ["rollout", "screen"]
+__all__ = ["rollout"]
 
 
 @numba.njit(cache=True, inline="always")
@@ -328,6 +327,28 @@ def rollout(
         end_pose[i, 0] = traj_x[k_end, i]
         end_pose[i, 1] = traj_y[k_end, i]
         end_pose[i, 2] = psi0 + ws[i] * dt * k_end
+
+    # -- screening: hull gap, collision-free, V_a (Eq. 18-19), time to caution --------
+    # V_a needs the peak speed <= sqrt(2 g a_v_max) and |omega| <= sqrt(2 g a_omega_max)
+    # with g the hull gap to the map (va_moving: also to the triggered obstacles).
+    horizon = setup.horizon
+    gap = np.empty(n)
+    feasible = np.empty(n, dtype=np.bool_)
+    admissible = np.empty(n, dtype=np.bool_)
+    time_to_caution = np.empty(n)
+    for i in range(n):
+        gap[i] = max(min_gap[i] - hull, 0.0)
+        feasible[i] = collide_step[i] > n_steps
+        v_peak = vs[i]
+        if accs[i] > 0.0:
+            v_peak = min(v_top, vs[i] + accs[i] * horizon)
+        ga = max((min_gap[i] if va_moving else min_static[i]) - hull, 0.0)
+        admissible[i] = (
+            feasible[i]
+            and v_peak <= math.sqrt(2.0 * ga * a_v_max) + 1e-12
+            and abs(ws[i]) <= math.sqrt(2.0 * ga * a_omega_max) + 1e-12
+        )
+        time_to_caution[i] = min(caution_step[i] * dt, horizon)
     return RolloutResult(
         triggered,
         min_dyn0,
@@ -340,48 +361,8 @@ def rollout(
         end_step,
         traj_x,
         traj_y,
+        gap,
+        feasible,
+        admissible,
+        time_to_caution,
     )
-
-
-@numba.njit(cache=True)
-def screen(
-    samples: SampleSet,
-    horizon: float,
-    dt: float,
-    n_steps: int,
-    limits: KernelLimits,
-    result: RolloutResult,
-    va_gap: np.ndarray,
-) -> Screening:
-    """Per sample: hull gap, feasibility, V_a admissibility (Eq. 18-19), time to caution.
-
-    ``gap`` is the smallest distance between the hull and the map or a triggered
-    moving obstacle along the trajectory (>= 0); ``admissible`` needs the peak speed
-    ``<= sqrt(2 g a_v_max)`` and ``|omega| <= sqrt(2 g a_omega_max)`` with ``g`` the
-    hull gap from ``va_gap`` (centre distances, like ``result.min_gap``);
-    ``time_to_caution`` [s] is the first time within the caution distance of a
-    triggered obstacle, capped at the horizon.
-    """
-    vs, ws, accs, v_top = samples.surge, samples.yaw_rate, samples.accel, samples.v_top
-    robot_radius, a_v_max, a_omega_max = limits.hull, limits.a_v_max, limits.a_omega_max
-    min_gap, collide_step, caution_step = result.min_gap, result.collide_step, result.caution_step
-    n = vs.shape[0]
-    gap = np.empty(n)
-    feasible = np.empty(n, dtype=np.bool_)
-    admissible = np.empty(n, dtype=np.bool_)
-    ttc = np.empty(n)
-    for i in range(n):
-        g = max(min_gap[i] - robot_radius, 0.0)
-        gap[i] = g
-        feasible[i] = collide_step[i] > n_steps
-        v_peak = vs[i]
-        if accs[i] > 0.0:
-            v_peak = min(v_top, vs[i] + accs[i] * horizon)
-        ga = max(va_gap[i] - robot_radius, 0.0)
-        admissible[i] = (
-            feasible[i]
-            and v_peak <= math.sqrt(2.0 * ga * a_v_max) + 1e-12
-            and abs(ws[i]) <= math.sqrt(2.0 * ga * a_omega_max) + 1e-12
-        )
-        ttc[i] = min(caution_step[i] * dt, horizon)
-    return Screening(gap, feasible, admissible, ttc)

@@ -49,6 +49,7 @@ class RolloutSetup(NamedTuple):
     goal_tolerance: float  # [m]; <= 0: no goal stop
     dt: float  # [s]
     n_steps: int
+    horizon: float  # [s], n_steps * dt as the parameters give it
 
 
 class KernelLimits(NamedTuple):
@@ -105,10 +106,15 @@ class RolloutResult(NamedTuple):
     end_step: np.ndarray  # (S,)
     xs: np.ndarray
     ys: np.ndarray
+    gap: np.ndarray  # (S,) least hull gap to the map or a triggered obstacle [m], >= 0
+    feasible: np.ndarray  # (S,) bool: no contact over the horizon
+    admissible: np.ndarray  # (S,) bool: feasible and within V_a (Eq. 18-19)
+    time_to_caution: np.ndarray  # (S,) first time within a caution distance [s], <= horizon
 
 
 class Screening(NamedTuple):
-    """Per sample: hull gap [m], feasibility, V_a admissibility, time to caution [s]."""
+    """Per sample: hull gap [m], feasibility, V_a admissibility, time to caution [s]
+    (the last four of a :class:`RolloutResult`, measured in the same kernel call)."""
 
     gap: np.ndarray
     feasible: np.ndarray

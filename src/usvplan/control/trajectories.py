@@ -3,14 +3,15 @@
 One :meth:`TrajectoryGenerator.generate` call samples the dynamic window V_m ∩ V_d
 (:mod:`usvplan.control.sampler`) over the control period, predicts the moving
 obstacles at constant velocity over the horizon, rolls every sample out at once
-(:func:`usvplan.control._rollout.rollout`) and screens it
-(:func:`~usvplan.control._rollout.screen`: collision-free, V_a of Eq. 18-19). The
+(:func:`usvplan.control._rollout.rollout`), which also screens it (collision-free,
+V_a of Eq. 18-19). The
 result, :class:`Rollout`, holds the kernel structures; :meth:`Rollout.trajectories`
 is the view the critics score (:class:`Trajectories`).
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import TYPE_CHECKING, NamedTuple
 
@@ -18,7 +19,7 @@ import numba
 import numpy as np
 
 from usvplan.control import sampler
-from usvplan.control._rollout import rollout, screen
+from usvplan.control._rollout import rollout
 from usvplan.control._structs import (
     KernelLimits,
     ObstacleArrays,
@@ -83,7 +84,7 @@ class Rollout(NamedTuple):
     def trajectories(self) -> Trajectories:
         """The critics' view (no copies)."""
         s, r, setup = self.samples, self.result, self.setup
-        times = setup.dt * np.arange(setup.n_steps + 1)
+        times = _times(setup.dt, setup.n_steps)
         return Trajectories(
             s.surge,
             s.yaw_rate,
@@ -99,6 +100,14 @@ class Rollout(NamedTuple):
             r.collide_step,
             setup.psi0,
         )
+
+
+@functools.lru_cache(maxsize=8)
+def _times(dt: float, n_steps: int) -> np.ndarray:
+    """``k dt`` for k = 0..n_steps [s] (read-only: shared by every control step)."""
+    times = dt * np.arange(n_steps + 1)
+    times.setflags(write=False)
+    return times
 
 
 class TrajectoryGenerator:
@@ -203,6 +212,7 @@ class TrajectoryGenerator:
             float(p.goal_tolerance),
             float(p.dt),
             self.n_steps,
+            float(p.predict_time),
         )
         limits = KernelLimits(
             float(self.gap_cap),
@@ -215,9 +225,8 @@ class TrajectoryGenerator:
             float(veh.robot_radius),
         )
         result = rollout(setup, samples, view, limits, obs)
-        va_gap = result.min_static if p.va_static_only else result.min_gap
-        screening = screen(
-            samples, float(p.predict_time), float(p.dt), self.n_steps, limits, result, va_gap
+        screening = Screening(
+            result.gap, result.feasible, result.admissible, result.time_to_caution
         )
         return Rollout(samples, setup, view, limits, obs, result, screening)
 
