@@ -29,7 +29,8 @@ composes a planner with a PathSimplifier: ``search`` names a grid planner of
 :data:`~usvplan.planning.registry.PLANNERS` (improved A* by default), ``pruner``
 and ``smoothing`` name smoothers of :data:`~usvplan.smoothing.registry.SMOOTHERS`
 (``prune``; ``g2`` or ``bezier_paper``, ``paper`` being the older name of the
-latter) or ``none``. Each part gets the hybrid's shared parameters that its own
+latter) or ``none``; a pruner prunes a grid path's cells (``prune_cells``), a
+planner's points otherwise (``smooth``). Each part gets the hybrid's shared parameters that its own
 ``Params`` declares (``robot_radius``, ``margin``, ``r_min``, ``sample_step``,
 ``safe_radius``, ``heuristic``, ``endpoints``).
 
@@ -158,7 +159,12 @@ class Hybrid(GridPlanner):
                 planning_time_s=_now() - started,
                 info={**raw.info, "stage": "improved_astar"},
             )
-        pruned = raw.path if self._pruner is None else self._pruner.smooth(raw.path, grid).points
+        if self._pruner is None:
+            pruned = raw.path
+        elif raw.cells is not None:  # a grid path: the pruner's exact cell test, no curve
+            pruned = grid.cell_to_world(self._pruner.prune_cells(raw.cells, grid))
+        else:
+            pruned = self._pruner.smooth(raw.path, grid).points
         t_prune = _now()
         info: dict[str, Any] = {
             "raw_path": raw.path,

@@ -207,6 +207,10 @@ class Prune:
     def __init__(self, params: PruneParams | None = None) -> None:
         self.params = params or PruneParams()
 
+    def prune_cells(self, cells: np.ndarray, grid: GridMap | np.ndarray) -> np.ndarray:
+        """The kept cells of a path of cells (:func:`prune_cells`: exact integer test, no curve)."""
+        return prune_cells(cells, grid, self.params.safe_radius)
+
     def smooth(self, polyline: np.ndarray, grid: GridMap | np.ndarray) -> SmoothResult:
         """Prune ``polyline`` (world [m]) on ``grid``."""
         g = as_gridmap(grid)
