@@ -12,7 +12,7 @@ import math
 import numba
 import numpy as np
 
-from usvplan.control._motion import static_clearance
+from usvplan.control._motion import map_distance
 from usvplan.control._structs import ObstacleArrays, SampleSet
 from usvplan.maps.grid import MapView
 
@@ -114,8 +114,7 @@ def escape_margin(
     """
     vs, accs, v_top = samples.surge, samples.accel, samples.v_top
     obs_pos, obs_vel, obs_radius = obs.pos, obs.vel, obs.radius
-    left, right, field = view.left, view.right, view.field
-    origin_x, origin_y, resolution = view.origin_x, view.origin_y, view.resolution
+    resolution = view.resolution
     out = np.empty(vs.shape[0])
     inv_res = 1.0 / resolution
     cap = hull * inv_res + 1.0
@@ -152,14 +151,7 @@ def escape_margin(
                 blocked = False
                 for q in range(1, 5):
                     s = 0.25 * q * horizon
-                    d = resolution * static_clearance(
-                        left,
-                        right,
-                        field,
-                        (ex + s * ux - origin_x) * inv_res,
-                        (ey + s * uy - origin_y) * inv_res,
-                        cap,
-                    )
+                    d = map_distance(view, ex + s * ux, ey + s * uy, cap)
                     if d < hull:
                         blocked = True
                         break

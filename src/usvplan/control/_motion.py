@@ -18,9 +18,10 @@ import numba
 import numpy as np
 
 from usvplan.maps._distance import clearance_at
+from usvplan.maps.grid import MapView
 from usvplan.vehicle._kinematics import sinc_half
 
-__all__ = ["roll_all", "static_clearance", "yaw_groups"]
+__all__ = ["map_distance", "roll_all", "static_clearance", "yaw_groups"]
 
 _HALF_DIAGONAL = 0.7072  # cells; > sqrt(2) / 2
 
@@ -48,6 +49,16 @@ def static_clearance(
     if bound >= cap:
         return bound
     return clearance_at(left, right, gx, gy, cap)
+
+
+@numba.njit(cache=True, inline="always")
+def map_distance(view: MapView, x: float, y: float, cap_cells: float) -> float:
+    """Distance [m] from world point ``(x, y)`` to the map's obstacle squares: exact below
+    ``cap_cells`` cells, else a lower bound at least that (:func:`static_clearance`)."""
+    inv_res = 1.0 / view.resolution
+    gx = (x - view.origin_x) * inv_res
+    gy = (y - view.origin_y) * inv_res
+    return view.resolution * static_clearance(view.left, view.right, view.field, gx, gy, cap_cells)
 
 
 @numba.njit(cache=True)

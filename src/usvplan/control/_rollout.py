@@ -42,6 +42,7 @@ from usvplan.control._motion import (
     _square_or_off,
     _sweep_disc,
     _swept_box,
+    map_distance,
     roll_all,
     static_clearance,
 )
@@ -202,14 +203,7 @@ def rollout(
             # the rollout (which may head on into a wall behind the goal) is replaced
             # by a stop — allowed when the stopping distance fits in the free disc
             # around the arrival point. Else the rollout goes on as usual.
-            d_g = resolution * static_clearance(
-                left,
-                right,
-                field,
-                (px[k_goal] - origin_x) * inv_res,
-                (py[k_goal] - origin_y) * inv_res,
-                cap_cells,
-            )
+            d_g = map_distance(view, px[k_goal], py[k_goal], cap_cells)
             if d_g - ts >= v_goal * v_goal / (2.0 * a_v_max):
                 lim = k_goal
         k_stop[i] = lim
@@ -226,6 +220,7 @@ def rollout(
         for k in range(lim + 1):
             if k < next_k:
                 continue
+            # (written out, not map_distance: the hot loop keeps 1 / resolution hoisted)
             d = resolution * static_clearance(
                 left,
                 right,
