@@ -11,10 +11,34 @@ import pytest
 import yaml
 from hypothesis import settings
 
-# CI runs a fixed set of examples (reproducible failures); local runs explore anew.
-settings.register_profile("ci", derandomize=True, print_blob=True)
-if os.environ.get("CI"):
-    settings.load_profile("ci")
+# CI (CI=true) runs a fixed set of examples: the same cases on every run, so a
+# failure reproduces. HYPOTHESIS_PROFILE=long is the separate randomized search
+# (docs/testing.md): 20x the examples, new random cases on every run, still no
+# deadline. HYPOTHESIS_PROFILE wins over CI; a plain local run explores anew at the
+# tests' own example counts.
+settings.register_profile("ci", derandomize=True, print_blob=True, database=None)
+settings.register_profile("long", derandomize=False, print_blob=True, deadline=None)
+PROFILE = os.environ.get("HYPOTHESIS_PROFILE") or (
+    "ci" if os.environ.get("CI", "").lower() not in ("", "0", "false") else "default"
+)
+settings.load_profile(PROFILE)
+#: Under the long profile every property test runs this many times its own
+#: ``max_examples`` (a test's ``@settings`` overrides a profile's count, so the
+#: count is scaled per test below). HYPOTHESIS_LONG_FACTOR changes it.
+LONG_FACTOR = int(os.environ.get("HYPOTHESIS_LONG_FACTOR", "20"))
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    if PROFILE != "long":
+        return
+    for item in items:
+        test = getattr(item, "obj", None)
+        own = getattr(test, "_hypothesis_internal_use_settings", None)
+        if own is not None:  # hypothesis keeps a test's settings on this attribute
+            test._hypothesis_internal_use_settings = settings(
+                own, max_examples=own.max_examples * LONG_FACTOR, derandomize=False
+            )
+
 
 SHARED_DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data"
 

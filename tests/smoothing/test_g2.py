@@ -59,7 +59,7 @@ def test_r_min_is_respected(r_min):
     nodes = np.array([[5.5, 5.5], [30.5, 5.5], [50.5, 25.5], [50.5, 55.5]])  # two 45 deg turns
     res = G2Smoother(G2Smoother.Params(r_min=r_min, margin=0.0)).smooth(nodes, grid)
     assert res.info["r_min_violations"] == 0
-    assert res.curve.max_curvature(2049) <= 1.0 / r_min * (1 + 1e-9)
+    assert res.curve.max_curvature() <= 1.0 / r_min * (1 + 1e-9)
     assert res.curve.continuity() == "G2"
 
 

@@ -14,6 +14,7 @@ import numpy as np
 
 from usvplan.errors import ParameterError
 from usvplan.smoothing import _bezier as _bz
+from usvplan.smoothing import _curvature_bound as _cb
 
 __all__ = ["PiecewiseBezier", "bezier_curvature", "bezier_derivatives", "bezier_points"]
 
@@ -214,12 +215,25 @@ class PiecewiseBezier:
                 return level
         return "G2"
 
-    def max_curvature(self, samples_per_piece: int = 257) -> float:
-        """Largest |curvature| [1/units] over ``samples_per_piece`` samples per piece.
+    def max_curvature(self, rtol: float = _cb.RTOL) -> float:
+        """Certified largest |curvature| [1/units] over the whole curve.
 
-        ``inf`` if any joint is a corner (tangent discontinuity).
+        Not a sample maximum: a bound ``K`` with ``max |kappa| <= K <= max |kappa|
+        (1 + rtol)``, proven per piece (the polynomial ``K^2 |B'|^6 - (B' x B'')^2``
+        has non-negative Bernstein coefficients on every interval of a subdivision
+        of [0, 1]; see :mod:`usvplan.smoothing._curvature_bound`). So it is never
+        below the curvature :meth:`sample` reports at any step. ``inf`` if any joint
+        is a corner (tangent discontinuity) or a piece's curvature is unbounded
+        (its speed vanishes where it turns: coincident control points, a cusp).
+
+        Examples
+        --------
+        >>> arc = PiecewiseBezier([np.array([[0., 0.], [1., 1.], [2., 0.]])])
+        >>> round(arc.max_curvature(), 9)  # y = x - x^2/2: largest at the apex
+        1.0
         """
+        if not 0.0 < rtol <= 0.1:
+            raise ParameterError(f"rtol must be in (0, 0.1], got {rtol!r}")
         if not self._g1_flags().all():
             return math.inf
-        t = np.linspace(0.0, 1.0, max(3, int(samples_per_piece)))
-        return float(_bz.max_abs_curvature(*self._chain(), t))
+        return float(_cb.chain_bound(*self._chain(), float(rtol)))
