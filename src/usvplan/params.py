@@ -35,6 +35,8 @@ import typing
 from collections.abc import Mapping
 from typing import Any
 
+import numpy as np
+
 from usvplan.errors import ParameterError
 
 __all__ = ["Params", "describe", "from_mapping", "param", "validate"]
@@ -115,8 +117,30 @@ def _allowed_types(annotation: Any) -> tuple[tuple[type, ...], bool]:
     return (annotation,), False
 
 
+def _short(value: Any) -> str:
+    """``repr`` of a value, a 400-digit integer shown by its size."""
+    text = repr(value)
+    return text if len(text) <= 40 else f"{text[:12]}...({len(text)} characters)"
+
+
+def _from_text(name: str, value: str) -> Any:
+    """A float field's number written as text: YAML 1.1 reads ``1e1`` (no dot) as a
+    string, so ``--param step_size=1e1`` arrives as ``'1e1'``. Integer fields take
+    no text (a count is written as digits, which YAML reads as an int)."""
+    try:
+        return float(value.strip())
+    except ValueError:
+        raise ParameterError(f"{name}: expected float, got {value!r}") from None
+
+
 def _coerce(name: str, value: Any, annotation: Any) -> Any:
     kinds, allows_none = _allowed_types(annotation)
+    if isinstance(value, np.generic):  # np.float32(2.0), np.int64(3), np.bool_(True)
+        value = value.item()
+    elif isinstance(value, np.ndarray) and value.ndim == 1 and tuple in kinds:
+        value = value.tolist()  # a pair given as an array
+    if isinstance(value, str) and str not in kinds and float in kinds:
+        value = _from_text(name, value)
     if value is None:
         if allows_none:
             return None
@@ -130,7 +154,7 @@ def _coerce(name: str, value: Any, annotation: Any) -> Any:
         try:
             value = float(value)
         except OverflowError:  # an int beyond float range, e.g. 10**400 from YAML
-            raise ParameterError(f"{name}: number too large, got {value!r}") from None
+            raise ParameterError(f"{name}: number too large, got {_short(value)}") from None
         if math.isnan(value):
             raise ParameterError(f"{name}: must be a number, got NaN")
         return value
@@ -139,7 +163,9 @@ def _coerce(name: str, value: Any, annotation: Any) -> Any:
             value = int(value)
         if isinstance(value, int):
             if not _INT64_MIN <= value <= _INT64_MAX:  # numpy and numba kernels use int64
-                raise ParameterError(f"{name}: outside the 64-bit integer range, got {value!r}")
+                raise ParameterError(
+                    f"{name}: outside the 64-bit integer range, got {_short(value)}"
+                )
             return int(value)
     if str in kinds and isinstance(value, str):
         return value

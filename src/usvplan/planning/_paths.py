@@ -118,6 +118,7 @@ class BudgetClock:
 
     def __init__(self, budget: Budget | None, started: float, chunk: int = TIME_CHUNK) -> None:
         self.chunk = max(1, int(chunk))
+        budget = Budget.coerce(budget)
         limit = None if budget is None else budget.max_expansions
         seconds = None if budget is None else budget.max_seconds
         self.remaining = UNLIMITED if limit is None else limit

@@ -34,8 +34,9 @@ def plan(
     planner : str or Mapping
         A registered name (see ``usvplan.planning.PLANNERS.names()``) or
         ``{"type": name, **params}``.
-    budget : Budget, optional
-        Expansion or time limit of the query.
+    budget : Budget or Mapping, optional
+        Expansion or time limit of the query; a mapping gives its fields
+        (``{"max_seconds": 2}``). A plain number is refused (``ParameterError``).
     **params
         Planner parameters, e.g. ``heuristic="octile"``, ``weight=1.5``.
 
@@ -50,4 +51,4 @@ def plan(
     ParameterError
         Unknown planner or parameter, or a value out of range.
     """
-    return PLANNERS.make(planner, **params).plan(grid, start, goal, budget=budget)
+    return PLANNERS.make(planner, **params).plan(grid, start, goal, budget=Budget.coerce(budget))

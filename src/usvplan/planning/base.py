@@ -21,11 +21,12 @@ from usvplan.errors import (
     GoalOutOfBounds,
     InvalidGoal,
     InvalidStart,
+    ParameterError,
     StartOccupied,
     StartOutOfBounds,
 )
 from usvplan.maps.grid import GridMap, as_gridmap
-from usvplan.params import Params, param
+from usvplan.params import Params, from_mapping, param
 
 __all__ = ["Budget", "PlanResult", "PlanStatus", "Planner", "check_query", "parse_cell"]
 
@@ -46,6 +47,29 @@ class Budget(Params):
         None, low=1, doc="node expansions (grid planners) or iterations (RRT)"
     )
     max_seconds: float | None = param(None, low=0.0, low_open=True, unit="s", doc="wall time")
+
+    @classmethod
+    def coerce(cls, value: Any, where: str = "budget") -> Budget | None:
+        """A :class:`Budget` from itself, ``None`` (unlimited) or a mapping of its fields.
+
+        A plain number is refused: it could mean expansions or seconds.
+
+        Examples
+        --------
+        >>> Budget.coerce({"max_seconds": 2})
+        Budget(max_expansions=None, max_seconds=2.0)
+        >>> Budget.coerce(5)
+        Traceback (most recent call last):
+        ...
+        usvplan.errors.ParameterError: budget: expected a Budget or a mapping of its fields, got 5
+        """
+        if value is None or isinstance(value, Budget):
+            return value
+        if isinstance(value, Mapping):
+            return from_mapping(cls, value, where)
+        raise ParameterError(
+            f"{where}: expected a Budget or a mapping of its fields, got {value!r}"
+        )
 
 
 @dataclasses.dataclass(frozen=True, eq=False)

@@ -161,6 +161,7 @@ class Hybrid:
         """
         started = _now()
         grid, s, t = check_query(grid, start, goal)
+        budget = Budget.coerce(budget)
         raw = self._astar.plan(grid, s, t, budget=budget)
         t_search = _now()
         if raw.status is not PlanStatus.FOUND:

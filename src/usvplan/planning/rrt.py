@@ -200,7 +200,7 @@ class RRT:
         gx, gy = t[0] + 0.5, t[1] + 0.5
         if s == t:
             return points_result(self.name, grid, np.array([[sx, sy]]), 0, started)
-        budget = budget or Budget()
+        budget = Budget.coerce(budget) or Budget()
         limit = p.max_iterations
         if budget.max_expansions is not None:
             limit = min(limit, budget.max_expansions)

@@ -6,7 +6,8 @@ import os
 from collections.abc import Mapping
 from typing import Any
 
-from usvplan.sim.scenario import Scenario, load_scenario
+from usvplan.params import from_mapping
+from usvplan.sim.scenario import Scenario, SimSettings, load_scenario
 from usvplan.sim.simulator import SimResult, run
 
 __all__ = ["simulate"]
@@ -35,7 +36,7 @@ def simulate(
     Raises
     ------
     ScenarioError, ParameterError
-        Invalid scenario; the message names the key.
+        Invalid scenario or ``seed``; the message names the key.
 
     Examples
     --------
@@ -47,4 +48,6 @@ def simulate(
     >>> res.outcome, res.summary()["collision"]
     ('reached', False)
     """
+    if seed is not None:  # the scenario's own rule: an int in [0, 2^63)
+        seed = from_mapping(SimSettings, {"seed": seed}).seed
     return run(load_scenario(scenario), seed=seed)

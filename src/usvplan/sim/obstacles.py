@@ -93,10 +93,11 @@ class MovingObstacle:
     def from_samples(
         cls, samples: Sequence[Sequence[float]], *, radius: float, loop: bool = False
     ) -> MovingObstacle:
-        """From ``[[t, x, y], ...]`` samples (times strictly increasing)."""
-        arr = np.asarray(samples, dtype=float)
-        if len(arr) == 1:
-            arr = np.vstack([arr, [*arr, 1.0, 0.0, 0.0]])
+        """From ``[[t, x, y], ...]`` samples (times strictly increasing); one sample
+        is an obstacle standing at that point (before and after its time)."""
+        arr = np.asarray(samples, dtype=float).reshape(-1, 3)
+        if len(arr) == 1:  # a second sample 1 s later at the same place: stationary
+            arr = np.vstack([arr, arr + np.array([1.0, 0.0, 0.0])])
         return cls(float(radius), arr[:, 0].copy(), arr[:, 1:3].copy(), bool(loop), False)
 
     def _wrapped(self, t: np.ndarray) -> np.ndarray:

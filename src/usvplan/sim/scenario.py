@@ -43,6 +43,19 @@ import numpy as np
 
 from usvplan.control.dwa import DWAParams
 from usvplan.errors import ParameterError, ScenarioError, UnknownComponent
+from usvplan.limits import (
+    MAX_COORDINATE,
+    MAX_HEADING_DEG,
+    MAX_MAP_CELLS,
+    MAX_OBSTACLE_POINTS,
+    MAX_OBSTACLES,
+    MAX_PHYSICS_STEPS,
+    MAX_ROLLOUT_POINTS,
+    MAX_SPEED,
+    MAX_TIME,
+    MAX_TRACK_VALUES,
+    check_count,
+)
 from usvplan.maps.grid import GridMap
 from usvplan.params import Params, from_mapping, param
 from usvplan.sim.obstacles import MovingObstacle
@@ -55,20 +68,32 @@ __all__ = ["Scenario", "SimSettings", "VehicleSpec", "load_scenario"]
 class SimSettings(Params):
     """Scalar top-level keys of a scenario."""
 
-    goal_tolerance: float = param(0.3, unit="m", low=0.0, low_open=True, doc="goal reached")
+    goal_tolerance: float = param(
+        0.3, unit="m", low=0.0, low_open=True, high=MAX_COORDINATE, doc="goal reached"
+    )
     time_limit: float = param(
         600.0, unit="s", low=0.0, low_open=True, high=1e6, doc="simulated time (at most ~11 days)"
     )
     physics_dt: float = param(0.05, unit="s", low=0.0, low_open=True, high=10.0, doc="physics")
     control_dt: float = param(0.1, unit="s", low=0.0, low_open=True, high=60.0, doc="control")
     inflation_margin: float = param(
-        0.1, unit="m", low=0.0, doc="global plan on the map inflated by robot_radius + this"
+        0.1,
+        unit="m",
+        low=0.0,
+        high=MAX_COORDINATE,
+        doc="global plan on the map inflated by robot_radius + this",
     )
     seed: int = param(0, low=0, doc="seed of the sensing noise")
-    sensing_noise: float = param(0.0, unit="m", low=0.0, doc="std of obstacle position noise")
-    max_replans: int = param(5, low=0, doc="replans after being stuck before giving up")
+    sensing_noise: float = param(
+        0.0, unit="m", low=0.0, high=MAX_COORDINATE, doc="std of obstacle position noise"
+    )
+    max_replans: int = param(
+        5, low=0, high=10_000, doc="replans after being stuck before giving up"
+    )
     stamp_obstacles: bool = param(True, doc="block moving obstacles' cells when replanning")
-    current: tuple[float, float] = param((0.0, 0.0), unit="m/s", doc="uniform water current")
+    current: tuple[float, float] = param(
+        (0.0, 0.0), unit="m/s", low=-MAX_SPEED, high=MAX_SPEED, doc="uniform water current"
+    )
 
     def _check(self) -> None:
         ratio = self.control_dt / self.physics_dt
@@ -79,6 +104,13 @@ class SimSettings(Params):
             )
         if len(self.current) != 2:
             raise ParameterError(f"current: expected [cx, cy], got {list(self.current)}")
+        steps = self.time_limit / self.physics_dt
+        if not steps <= MAX_PHYSICS_STEPS:
+            raise ParameterError(
+                f"time_limit: {self.time_limit} s at physics_dt {self.physics_dt} s is "
+                f"{steps:.6g} physics steps, at most {MAX_PHYSICS_STEPS} (memory of the trace; "
+                "see docs/limits.md)"
+            )
 
 
 @dataclasses.dataclass(frozen=True)
@@ -204,8 +236,11 @@ class Scenario:
                 raise ScenarioError(f"{key}: missing")
         settings = _wrap(lambda: from_mapping(SimSettings, _settings_part(data), ""))
         grid = _load_grid(data["map"], Path(base_dir) if base_dir is not None else Path.cwd())
+        check_count("map", grid.width * grid.height, MAX_MAP_CELLS, "cells")
         sx, sy, heading = _numbers(data["start"], "start", 3)
-        gx, gy = _numbers(data["goal"], "goal", 2)
+        _numbers([sx, sy], "start", 2, MAX_COORDINATE)
+        check_count("start[2]", abs(heading), MAX_HEADING_DEG, "degrees of heading")
+        gx, gy = _numbers(data["goal"], "goal", 2, MAX_COORDINATE)
         vehicle_spec = _wrap(lambda: from_mapping(VehicleSpec, data.get("vehicle"), "vehicle"))
         vehicle = _wrap(lambda: vehicle_spec.to_params())
         dwa_map = dict(data.get("dwa") or {}) if isinstance(data.get("dwa"), Mapping) else None
@@ -215,6 +250,11 @@ class Scenario:
         if "goal_tolerance" in dwa_map:
             raise ScenarioError("dwa.goal_tolerance: set goal_tolerance at the top level")
         dwa_map["goal_tolerance"] = settings.goal_tolerance
+        for key in ("dt", "predict_time"):  # DWAParams divides them before its range check
+            if _is_number_like(dwa_map.get(key)) and not _is_number(dwa_map[key]):
+                raise ScenarioError(
+                    f"dwa.{key}: expected a finite number, got {_shown(dwa_map[key])}"
+                )
         dwa = _wrap(lambda: from_mapping(DWAParams, dwa_map, "dwa"))
         planner_spec = data.get("planner", "hybrid")
         from usvplan.planning.registry import PLANNERS
@@ -224,6 +264,7 @@ class Scenario:
         except UnknownComponent as exc:
             raise ScenarioError(f"planner.type: {exc}") from None
         obstacles = _obstacles(data.get("obstacles") or [])
+        _check_work(settings, dwa, len(obstacles))
         for name in ("name", "description"):
             if not isinstance(data.get(name, ""), str):
                 raise ScenarioError(f"{name}: expected text")
@@ -277,32 +318,109 @@ def _load_grid(spec: Any, base_dir: Path) -> GridMap:
     return map_from_spec(spec, base_dir, where="map")
 
 
+def _check_work(settings: SimSettings, dwa: DWAParams, n_obstacles: int) -> None:
+    """Refuse a run whose memory would exceed :mod:`usvplan.limits` before it starts."""
+    ratio = dwa.predict_time / dwa.dt
+    if not math.isfinite(ratio):
+        raise ScenarioError(
+            f"dwa.predict_time: {dwa.predict_time} s over dt {dwa.dt} s is not a finite "
+            f"number of rollout steps (at most {MAX_ROLLOUT_POINTS} poses; see docs/limits.md)"
+        )
+    steps = math.ceil(ratio)
+    rollout = dwa.v_samples * (dwa.omega_samples + 2) * steps  # + 0 and the present rate
+    check_count(
+        "dwa",
+        rollout,
+        MAX_ROLLOUT_POINTS,
+        f"rollout poses per control step (v_samples x (omega_samples + 2) x "
+        f"ceil(predict_time / dt) = {dwa.v_samples} x {dwa.omega_samples + 2} x {steps})",
+    )
+    physics = math.ceil(settings.time_limit / settings.physics_dt)
+    check_count(
+        "obstacles",
+        physics * n_obstacles,
+        MAX_TRACK_VALUES,
+        f"obstacle positions in the trace ({n_obstacles} obstacles x {physics} physics steps)",
+    )
+
+
 def _is_number(v: Any) -> bool:
-    return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+    if isinstance(v, np.generic) and not isinstance(v, np.bool_):
+        v = v.item()
+    if not isinstance(v, int | float) or isinstance(v, bool):
+        return False
+    try:
+        return math.isfinite(v)
+    except OverflowError:  # a 400-digit integer: finite, but not a float
+        return False
 
 
-def _numbers(value: Any, where: str, n: int) -> tuple[float, ...]:
+def _is_number_like(v: Any) -> bool:
+    return isinstance(v, int | float | np.number) and not isinstance(v, bool)
+
+
+def _shown(v: Any) -> str:
+    text = repr(v)
+    return text if len(text) <= 40 else f"{text[:12]}...({len(text)} characters)"
+
+
+def _numbers(
+    value: Any, where: str, n: int, limit: float = math.inf, unit: str = "m"
+) -> tuple[float, ...]:
+    if isinstance(value, np.ndarray) and value.ndim == 1:
+        value = value.tolist()
     if not isinstance(value, Sequence) or isinstance(value, str) or len(value) != n:
-        raise ScenarioError(f"{where}: expected a list of {n} numbers, got {value!r}")
+        raise ScenarioError(f"{where}: expected a list of {n} numbers, got {_shown(value)}")
     for i, v in enumerate(value):
         if not _is_number(v):
-            raise ScenarioError(f"{where}[{i}]: expected a finite number, got {v!r}")
+            raise ScenarioError(f"{where}[{i}]: expected a finite number, got {_shown(v)}")
+        if abs(float(v)) > limit:
+            raise ScenarioError(
+                f"{where}[{i}]: |{float(v):.6g}| is above {limit:g} [{unit}] (see docs/limits.md)"
+            )
     return tuple(float(v) for v in value)
 
 
-def _positive(item: Mapping[str, Any], key: str, where: str, unit: str) -> float:
+def _positive(
+    item: Mapping[str, Any], key: str, where: str, unit: str, limit: float = math.inf
+) -> float:
     v = item[key]
     if not _is_number(v):
-        raise ScenarioError(f"{where}.{key}: expected a finite number, got {v!r}")
+        raise ScenarioError(f"{where}.{key}: expected a finite number, got {_shown(v)}")
     if v <= 0:
         raise ScenarioError(f"{where}.{key}: must be > 0 [{unit}], got {v!r}")
+    if v > limit:
+        raise ScenarioError(
+            f"{where}.{key}: must be <= {limit:g} [{unit}], got {v!r} (see docs/limits.md)"
+        )
     return float(v)
 
 
-def _points(value: Any, where: str, width: int, min_len: int) -> np.ndarray:
+def _points(value: Any, where: str, width: int, min_len: int, budget: list[int]) -> np.ndarray:
+    """``(N, width)`` points; ``budget[0]`` counts the points left of
+    :data:`~usvplan.limits.MAX_OBSTACLE_POINTS` over all obstacles."""
+    if isinstance(value, np.ndarray) and value.ndim == 2:
+        value = value.tolist()
     if not isinstance(value, Sequence) or isinstance(value, str) or len(value) < min_len:
         raise ScenarioError(f"{where}: expected a list of at least {min_len} points")
-    return np.array([_numbers(p, f"{where}[{i}]", width) for i, p in enumerate(value)])
+    budget[0] -= len(value)
+    if budget[0] < 0:
+        check_count(
+            where,
+            MAX_OBSTACLE_POINTS - budget[0],
+            MAX_OBSTACLE_POINTS,
+            "points over all obstacles so far",
+        )
+    limits = (MAX_TIME, MAX_COORDINATE, MAX_COORDINATE) if width == 3 else (MAX_COORDINATE,) * 2
+    out = np.array([_numbers(p, f"{where}[{i}]", width) for i, p in enumerate(value)])
+    for k, limit in enumerate(limits):
+        bad = np.flatnonzero(np.abs(out[:, k]) > limit)
+        if bad.size:
+            i = int(bad[0])
+            raise ScenarioError(
+                f"{where}[{i}][{k}]: |{out[i, k]:.6g}| is above {limit:g} (see docs/limits.md)"
+            )
+    return out
 
 
 _MOTION = ("velocity", "waypoints", "trajectory")
@@ -316,6 +434,8 @@ _OBSTACLE_KEYS = {
 def _obstacles(items: Any) -> tuple[MovingObstacle, ...]:
     if not isinstance(items, Sequence) or isinstance(items, str):
         raise ScenarioError("obstacles: expected a list")
+    check_count("obstacles", len(items), MAX_OBSTACLES, "moving obstacles")
+    points_left = [MAX_OBSTACLE_POINTS]
     out = []
     for i, item in enumerate(items):
         where = f"obstacles[{i}]"
@@ -331,33 +451,43 @@ def _obstacles(items: Any) -> tuple[MovingObstacle, ...]:
                 raise ScenarioError(f"{where}.{key}: unknown key for a {kind} obstacle ({known})")
         if "radius" not in item:
             raise ScenarioError(f"{where}.radius: missing")
-        radius = _positive(item, "radius", where, "m")
+        radius = _positive(item, "radius", where, "m", MAX_COORDINATE)
         start_time = item.get("start_time", 0.0)
-        if not _is_number(start_time) or start_time < 0:
-            raise ScenarioError(f"{where}.start_time: must be a number >= 0 [s]")
+        if not _is_number(start_time) or not 0 <= start_time <= MAX_TIME:
+            raise ScenarioError(
+                f"{where}.start_time: must be a number in [0, {MAX_TIME:g}] [s], "
+                f"got {_shown(start_time)}"
+            )
         loop = item.get("loop", False)
         if not isinstance(loop, bool):
             raise ScenarioError(f"{where}.loop: expected true or false, got {loop!r}")
         if kind == "velocity":
             if "start" not in item:
                 raise ScenarioError(f"{where}.start: missing (a velocity obstacle needs it)")
-            vel = _numbers(item["velocity"], f"{where}.velocity", 2)
-            start = _numbers(item["start"], f"{where}.start", 2)
+            vel = _numbers(item["velocity"], f"{where}.velocity", 2, MAX_SPEED, "m/s")
+            start = _numbers(item["start"], f"{where}.start", 2, MAX_COORDINATE)
             ob = MovingObstacle.constant_velocity(
                 start, vel, radius=radius, start_time=float(start_time)
             )
         elif kind == "waypoints":
             if "speed" not in item:
                 raise ScenarioError(f"{where}.speed: missing (waypoints need a speed)")
-            speed = _positive(item, "speed", where, "m/s")
-            pts = _points(item["waypoints"], f"{where}.waypoints", 2, 1)
+            speed = _positive(item, "speed", where, "m/s", MAX_SPEED)
+            pts = _points(item["waypoints"], f"{where}.waypoints", 2, 1, points_left)
             ob = MovingObstacle.along_waypoints(
                 pts, speed=speed, radius=radius, loop=loop, start_time=float(start_time)
             )
         else:
-            samples = _points(item["trajectory"], f"{where}.trajectory", 3, 1)
+            samples = _points(item["trajectory"], f"{where}.trajectory", 3, 1, points_left)
             if np.any(np.diff(samples[:, 0]) <= 0):
                 raise ScenarioError(f"{where}.trajectory: times must be strictly increasing")
+            step = np.hypot(*np.diff(samples[:, 1:], axis=0).T) / np.diff(samples[:, 0])
+            if step.size and not step.max() <= MAX_SPEED:
+                i = int(np.argmax(step))
+                raise ScenarioError(
+                    f"{where}.trajectory[{i + 1}]: moves at {step[i]:.6g} m/s from the sample "
+                    f"before, above {MAX_SPEED:g} m/s (see docs/limits.md)"
+                )
             ob = MovingObstacle.from_samples(samples, radius=radius, loop=loop)
         out.append(ob)
     return tuple(out)

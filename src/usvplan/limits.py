@@ -1,0 +1,110 @@
+"""Every size and range limit of a scenario and a closed-loop run, with its reason.
+
+Work and memory are bounded before they start: a scenario whose run would exceed
+one of these is refused when it is loaded, by a :class:`~usvplan.errors.ScenarioError`
+naming the key, the value, the limit and why (``docs/limits.md`` lists them all).
+The limits are far above every shipped scenario and the paper's (a few obstacles,
+12 000 physics steps, 600 rollout samples of 30 steps).
+
+Examples
+--------
+>>> check_count("obstacles", 12, MAX_OBSTACLES, "moving obstacles")
+>>> try:
+...     check_count("obstacles", 800_000, MAX_OBSTACLES, "moving obstacles")
+... except ValueError as exc:
+...     print(exc)
+obstacles: 800000 moving obstacles, at most 10000 (DWA work per control step;
+see docs/limits.md)
+"""
+
+from __future__ import annotations
+
+import math
+
+from usvplan.errors import ScenarioError
+
+__all__ = [
+    "MAX_COORDINATE",
+    "MAX_HEADING_DEG",
+    "MAX_MAP_CELLS",
+    "MAX_OBSTACLES",
+    "MAX_OBSTACLE_POINTS",
+    "MAX_PHYSICS_STEPS",
+    "MAX_ROLLOUT_POINTS",
+    "MAX_SPEED",
+    "MAX_TIME",
+    "MAX_TRACK_VALUES",
+    "REASONS",
+    "check_count",
+]
+
+#: Largest |coordinate| [m] of a start, goal, obstacle or waypoint: 2.5x the Earth's
+#: circumference (any projected map fits); beyond it squares and products of
+#: coordinates lose all precision in float64 and can overflow.
+MAX_COORDINATE = 1e8
+#: Largest |speed| [m/s] of a moving obstacle or the water current: 1000 m/s is 20x
+#: the fastest vessel; above it a control step of 0.1 s moves an obstacle across
+#: whole maps and the closed loop means nothing.
+MAX_SPEED = 1e3
+#: Largest time [s] in a scenario (``start_time``, trajectory times): ``time_limit``'s
+#: own limit (about 11.6 days); a later time is never reached by the run.
+MAX_TIME = 1e6
+#: Largest |start heading| [deg]: ten turns. The controller wraps angles by adding
+#: whole turns (cheap for a few), so 1e300 degrees would loop practically for ever.
+MAX_HEADING_DEG = 3600.0
+#: Most cells of a scenario's map: the planners keep about 40 bytes per cell (costs,
+#: parents, the distance field), 2 GB at the limit (an 8000 x 6000 map).
+MAX_MAP_CELLS = 50_000_000
+#: Most moving obstacles: every control step scores every rollout against every
+#: obstacle in range, so the work grows with their number (10 000 discs already
+#: take seconds per control step).
+MAX_OBSTACLES = 10_000
+#: Most waypoints + trajectory samples over all obstacles: 24 bytes each, 240 MB.
+MAX_OBSTACLE_POINTS = 10_000_000
+#: Most physics steps (``time_limit / physics_dt``): the trace keeps 11 numbers per
+#: step (about 1 kB per step with Python's lists: 2 GB at the limit).
+MAX_PHYSICS_STEPS = 2_000_000
+#: Most obstacle positions the trace keeps (physics steps x obstacles, 16 bytes each:
+#: 320 MB at the limit).
+MAX_TRACK_VALUES = 20_000_000
+#: Most rollout poses one DWA control step computes (velocity samples x yaw-rate
+#: samples x ``ceil(predict_time / dt)`` steps, about 64 bytes each with the critics'
+#: arrays: 320 MB). ``dt: 1e-6`` would need 14 GB, ``predict_time: 1e6`` a MemoryError.
+MAX_ROLLOUT_POINTS = 5_000_000
+
+#: Name -> (value, unit, reason): the table of ``docs/limits.md``.
+REASONS: dict[str, tuple[float, str, str]] = {
+    "MAX_COORDINATE": (MAX_COORDINATE, "m", "float64 precision of squared distances"),
+    "MAX_SPEED": (MAX_SPEED, "m/s", "20x the fastest vessel"),
+    "MAX_TIME": (MAX_TIME, "s", "time_limit's own limit"),
+    "MAX_HEADING_DEG": (MAX_HEADING_DEG, "deg", "angle wrap by whole turns"),
+    "MAX_MAP_CELLS": (MAX_MAP_CELLS, "", "planner memory per cell"),
+    "MAX_OBSTACLES": (MAX_OBSTACLES, "", "DWA work per control step"),
+    "MAX_OBSTACLE_POINTS": (MAX_OBSTACLE_POINTS, "", "memory of the obstacle tables"),
+    "MAX_PHYSICS_STEPS": (MAX_PHYSICS_STEPS, "", "memory of the trace"),
+    "MAX_TRACK_VALUES": (MAX_TRACK_VALUES, "", "memory of the obstacle tracks"),
+    "MAX_ROLLOUT_POINTS": (MAX_ROLLOUT_POINTS, "", "memory of one DWA step's rollouts"),
+}
+
+
+def check_count(where: str, count: float, limit: float, what: str, reason: str = "") -> None:
+    """Refuse ``count`` above ``limit``, naming the key, the limit and its reason.
+
+    Raises
+    ------
+    ScenarioError
+        ``"{where}: {count} {what}, at most {limit} ({reason}; see docs/limits.md)"``.
+    """
+    if not count <= limit:  # also refuses nan
+        shown = f"{count:.6g}" if isinstance(count, float) and math.isfinite(count) else count
+        why = reason or _default_reason(limit)
+        raise ScenarioError(
+            f"{where}: {shown} {what}, at most {limit:g} ({why}; see docs/limits.md)"
+        )
+
+
+def _default_reason(limit: float) -> str:
+    for value, _, reason in REASONS.values():
+        if value == limit:
+            return reason
+    return "a bound on work and memory"
