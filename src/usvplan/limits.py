@@ -24,6 +24,7 @@ import math
 from usvplan.errors import ScenarioError
 
 __all__ = [
+    "MAX_ACCELERATION",
     "MAX_COORDINATE",
     "MAX_HEADING_DEG",
     "MAX_MAP_CELLS",
@@ -46,6 +47,9 @@ MAX_COORDINATE = 1e8
 #: the fastest vessel; above it a control step of 0.1 s moves an obstacle across
 #: whole maps and the closed loop means nothing.
 MAX_SPEED = 1e3
+#: Largest surge acceleration [m/s^2] of the vehicle: 1000 g. Above it a control
+#: step's speed change overflows nothing but means nothing either.
+MAX_ACCELERATION = 1e4
 #: Largest time [s] in a scenario (``start_time``, trajectory times): ``time_limit``'s
 #: own limit (about 11.6 days); a later time is never reached by the run.
 MAX_TIME = 1e6
@@ -76,6 +80,7 @@ MAX_ROLLOUT_POINTS = 5_000_000
 REASONS: dict[str, tuple[float, str, str]] = {
     "MAX_COORDINATE": (MAX_COORDINATE, "m", "float64 precision of squared distances"),
     "MAX_SPEED": (MAX_SPEED, "m/s", "20x the fastest vessel"),
+    "MAX_ACCELERATION": (MAX_ACCELERATION, "m/s^2", "1000 g"),
     "MAX_TIME": (MAX_TIME, "s", "time_limit's own limit"),
     "MAX_HEADING_DEG": (MAX_HEADING_DEG, "deg", "angle wrap by whole turns"),
     "MAX_MAP_CELLS": (MAX_MAP_CELLS, "", "planner memory per cell"),

@@ -20,6 +20,7 @@ from usvplan.errors import ParameterError, ScenarioError
 from usvplan.planning.base import Budget
 from usvplan.planning.registry import PLANNERS
 from usvplan.sim.scenario import Scenario
+from usvplan.sim.simulator import FINAL_EVENTS
 
 BASE = {
     "map": {"rows": ["......", "......", "......"]},
@@ -58,7 +59,7 @@ HOSTILE = [
     (("seed",), -1, "seed: must be >= 0"),
     (("seed",), HUGE, "seed: outside the 64-bit integer range"),
     (("max_replans",), 10**12, "max_replans: must be <="),
-    (("physics_dt",), 1e-9, "time_limit: 60.0 s at physics_dt 1e-09 s"),
+    (("physics_dt",), 1e-9, "time_limit / physics_dt: 60.0 s at 1e-09 s is 6e+10"),
     (("start",), [0.5, 1.5, 1e300], "start[2]: 1e+300 degrees of heading, at most 3600"),
     (("start",), [HUGE, 1.5, 0], "start[0]: expected a finite number"),
     (("start",), [1e300, 1.5, 0], "start[0]: |1e+300| is above 1e+08"),
@@ -127,7 +128,7 @@ def test_one_sample_trajectory_is_a_stationary_obstacle():
     looped = _with(("obstacles",), [{"radius": 0.3, "trajectory": [[0, 3, 2.5]], "loop": True}])
     np.testing.assert_array_equal(Scenario.from_dict(looped).obstacles[0].position(7.5), [3, 2.5])
     res = usvplan.simulate(data)
-    assert res.outcome in ("reached", "collision", "timeout", "stuck")
+    assert res.outcome in FINAL_EVENTS
     assert np.isfinite(res.trace["dist_moving"]).all()
 
 
@@ -208,8 +209,8 @@ def test_random_mutations_are_refused_by_key_or_stay_bounded(mutations):
         sc = Scenario.from_dict(data)
     except ValueError as exc:
         assert isinstance(exc, ScenarioError | ParameterError), repr(exc)
-        head = str(exc).split(":")[0]
-        assert head.split("[")[0].split(".")[0] in {p[0] for p, _ in mutations} | {"dwa"}
+        # the key path, or for a cross-field rule the other key, names a mutated key
+        assert any(path[0] in str(exc) for path, _ in mutations), str(exc)
         return
     # accepted: the run's size is within the limits, every number finite
     st_ = sc.settings
@@ -219,6 +220,31 @@ def test_random_mutations_are_refused_by_key_or_stay_bounded(mutations):
     assert all(math.isfinite(v) for v in sc.start) and abs(sc.start[2]) <= math.radians(3600)
     for ob in sc.obstacles:
         assert np.isfinite(ob.position([0.0, st_.time_limit])).all()
+
+
+@given(mutations=st.lists(st.tuples(st.sampled_from(_PATHS), _VALUES), min_size=1, max_size=2))
+@settings(max_examples=30, deadline=None)
+def test_accepted_mutations_run_to_a_final_event(mutations):
+    # what the loader accepts runs: a final event, a finite trace (short runs only:
+    # time_limit and the step counts are already bounded by the loader)
+    data = copy.deepcopy(BASE)
+    data["current"] = [0.0, 0.0]
+    for path, value in mutations:
+        _set(data, path, value)
+    try:
+        sc = Scenario.from_dict(data)
+    except ValueError:
+        return
+    if sc.settings.time_limit / sc.settings.physics_dt > 4_000 or sc.settings.time_limit > 120:
+        return
+    try:
+        res = usvplan.simulate(sc)
+    except ScenarioError as exc:  # start / goal outside the map or blocked: named
+        assert str(exc).split(":")[0] in ("start", "goal"), str(exc)
+        return
+    assert res.outcome in FINAL_EVENTS
+    for column in ("t", "x", "y", "psi", "u", "r"):
+        assert np.isfinite(res.trace[column]).all(), column
 
 
 def test_refusals_need_no_memory():

@@ -44,6 +44,7 @@ import numpy as np
 from usvplan.control.dwa import DWAParams
 from usvplan.errors import ParameterError, ScenarioError, UnknownComponent
 from usvplan.limits import (
+    MAX_ACCELERATION,
     MAX_COORDINATE,
     MAX_HEADING_DEG,
     MAX_MAP_CELLS,
@@ -107,7 +108,7 @@ class SimSettings(Params):
         steps = self.time_limit / self.physics_dt
         if not steps <= MAX_PHYSICS_STEPS:
             raise ParameterError(
-                f"time_limit: {self.time_limit} s at physics_dt {self.physics_dt} s is "
+                f"time_limit / physics_dt: {self.time_limit} s at {self.physics_dt} s is "
                 f"{steps:.6g} physics steps, at most {MAX_PHYSICS_STEPS} (memory of the trace; "
                 "see docs/limits.md)"
             )
@@ -117,13 +118,19 @@ class SimSettings(Params):
 class VehicleSpec(Params):
     """The ``vehicle:`` key: limits as written in files (yaw limits in degrees)."""
 
-    robot_radius: float = param(0.1, unit="m", low=0.0, low_open=True, doc="hull disc radius")
-    v_min: float = param(0.0, unit="m/s", low=0.0, doc="minimum surge speed")
-    v_max: float = param(1.0, unit="m/s", low=0.0, low_open=True, doc="cruise / max speed")
+    robot_radius: float = param(
+        0.1, unit="m", low=0.0, low_open=True, high=MAX_COORDINATE, doc="hull disc radius"
+    )
+    v_min: float = param(0.0, unit="m/s", low=0.0, high=MAX_SPEED, doc="minimum surge speed")
+    v_max: float = param(
+        1.0, unit="m/s", low=0.0, low_open=True, high=MAX_SPEED, doc="cruise / max speed"
+    )
     max_yaw_rate_deg: float = param(
         20.0, unit="deg/s", low=0.0, low_open=True, high=720.0, doc="maximum yaw rate"
     )
-    a_v_max: float = param(0.5, unit="m/s^2", low=0.0, low_open=True, doc="max surge accel.")
+    a_v_max: float = param(
+        0.5, unit="m/s^2", low=0.0, low_open=True, high=MAX_ACCELERATION, doc="max surge accel."
+    )
     max_yaw_accel_deg: float = param(
         50.0, unit="deg/s^2", low=0.0, low_open=True, high=3600.0, doc="max yaw acceleration"
     )

@@ -27,6 +27,7 @@ import dataclasses
 import math
 from typing import NamedTuple
 
+from usvplan.limits import MAX_ACCELERATION, MAX_COORDINATE, MAX_SPEED
 from usvplan.params import Params, param
 from usvplan.vehicle._kinematics import arc_advance
 
@@ -37,13 +38,21 @@ __all__ = ["State", "VehicleParams", "step", "track_command", "wrap_angle"]
 class VehicleParams(Params):
     """Physical limits of the USV, SI units (the scenario loader converts degrees)."""
 
-    robot_radius: float = param(0.1, unit="m", low=0.0, low_open=True, doc="hull disc radius")
-    v_min: float = param(0.0, unit="m/s", low=0.0, doc="minimum surge speed (no reversing)")
-    v_max: float = param(1.0, unit="m/s", low=0.0, low_open=True, doc="maximum surge speed")
+    robot_radius: float = param(
+        0.1, unit="m", low=0.0, low_open=True, high=MAX_COORDINATE, doc="hull disc radius"
+    )
+    v_min: float = param(
+        0.0, unit="m/s", low=0.0, high=MAX_SPEED, doc="minimum surge speed (no reversing)"
+    )
+    v_max: float = param(
+        1.0, unit="m/s", low=0.0, low_open=True, high=MAX_SPEED, doc="maximum surge speed"
+    )
     omega_max: float = param(
         math.radians(20.0), unit="rad/s", low=0.0, low_open=True, doc="maximum yaw rate"
     )
-    a_v_max: float = param(0.5, unit="m/s^2", low=0.0, low_open=True, doc="max surge accel.")
+    a_v_max: float = param(
+        0.5, unit="m/s^2", low=0.0, low_open=True, high=MAX_ACCELERATION, doc="max surge accel."
+    )
     a_omega_max: float = param(
         math.radians(50.0), unit="rad/s^2", low=0.0, low_open=True, doc="max yaw acceleration"
     )
