@@ -184,3 +184,58 @@ def test_registry_errors():
         REG.make({"type": "w", "colour": "red"})
     with pytest.raises(ModuleNotFoundError):  # a wrong table entry is a bug, not user input
         REG.get("broken")
+
+
+# -- values from the command line, numpy and YAML's edges ---------------------------
+def test_float_written_as_text_is_parsed():
+    # `--param step_size=1e1`: YAML 1.1 reads 1e1 (no dot) as the string '1e1'
+    d = from_mapping(Demo, {"speed": "1e1", "share": " 0.25 ", "limit": "2.5E-1"})
+    assert (d.speed, d.share, d.limit) == (10.0, 0.25, 0.25)
+    assert from_mapping(Demo, {"speed": "inf"}).speed == math.inf  # open-ended above
+    for value, message in (
+        ("abc", "speed: expected float, got 'abc'"),
+        ("nan", "speed: must be a number, got NaN"),
+        ("-1", "speed: must be >= 0.0 [m/s], got -1.0"),
+    ):
+        with pytest.raises(ParameterError) as info:
+            from_mapping(Demo, {"speed": value})
+        assert str(info.value) == message
+    with pytest.raises(ParameterError, match=r"^share: must be <= 1.0, got inf"):
+        from_mapping(Demo, {"share": "inf"})
+    with pytest.raises(ParameterError, match=r"^count: expected int, got '3'"):
+        from_mapping(Demo, {"count": "3"})  # integer fields take no text
+
+
+def test_numpy_scalars_and_arrays_are_plain_values():
+    import numpy as np
+
+    d = from_mapping(
+        Demo,
+        {
+            "speed": np.float32(2.5),
+            "count": np.int64(7),
+            "flag": np.bool_(True),
+            "pair": np.array([0.5, -0.5]),
+            "many": np.array([1, 2, 3]),
+        },
+    )
+    assert (type(d.speed), type(d.count), type(d.flag)) == (float, int, bool)
+    assert (d.speed, d.count, d.flag, d.pair, d.many) == (2.5, 7, True, (0.5, -0.5), (1, 2, 3))
+    assert type(d.pair[0]) is float and type(d.many[0]) is int
+    for field, value, message in (
+        ("count", np.bool_(True), "count: expected int, got True"),
+        ("flag", np.int64(1), "flag: expected true or false, got 1"),
+        ("speed", np.float64("nan"), "speed: must be a number, got NaN"),
+        ("pair", np.array([0.5, 2.0]), "pair: must be <= 1.0, got 2.0"),
+        ("pair", np.array([0.5]), "pair: expected 2 items, got 1"),
+    ):
+        with pytest.raises(ParameterError) as info:
+            from_mapping(Demo, {field: value})
+        assert str(info.value) == message
+
+
+def test_huge_integers_are_named_not_echoed():
+    for field in ("speed", "count"):
+        with pytest.raises(ParameterError) as info:
+            from_mapping(Demo, {field: 10**400})
+        assert str(info.value).startswith(f"{field}: ") and len(str(info.value)) < 120

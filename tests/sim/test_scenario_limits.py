@@ -270,3 +270,25 @@ def test_refusals_need_no_memory():
         [sys.executable, "-c", code], capture_output=True, text=True, timeout=600, check=True
     )
     assert out.stdout.split() == ["obstacles", "dwa", "dwa"], out.stderr
+
+
+def test_traffic_template_numbers_are_checked_before_any_file_is_read():
+    from usvplan.traffic.scenario import traffic_scenario
+
+    template = {
+        "coast": {"bounds_deg": [1.0, 103.0, 1.5, 104.0], "resolution": 500},
+        "ais": {"file": "absent.csv"},
+        "start_latlon": [1.2, 103.5, 0],
+        "goal_latlon": [1.3, 103.6],
+    }
+    for key, value, message in (
+        ("start_latlon", [HUGE, 103.5, 0], "start_latlon[0]: expected a finite number"),
+        ("start_latlon", [1.2, math.nan, 0], "start_latlon[1]: expected a finite number"),
+        ("goal_latlon", [95.0, 103.6], "goal_latlon[0]: latitude must be in [-90, 90]"),
+        ("goal_latlon", [1.0, 400.0], "goal_latlon[1]: longitude must be in [-180, 180]"),
+        ("coast", {"bounds_deg": [1, 103, 1.5, 104], "resolution": HUGE}, "coast.resolution:"),
+    ):
+        bad = {**template, key: value}
+        with pytest.raises(ScenarioError) as info:
+            traffic_scenario(bad)
+        assert str(info.value).startswith(message) and len(str(info.value)) < 200

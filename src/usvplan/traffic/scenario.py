@@ -43,10 +43,34 @@ def _latlon(template: Mapping[str, Any], key: str, size: int) -> list[float]:
     value = template.get(key)
     if not isinstance(value, list | tuple) or len(value) != size:
         raise ScenarioError(f"{key}: expected {size} numbers, got {value!r}")
+    out = []
+    for i, v in enumerate(value):
+        if not _finite(v):
+            raise ScenarioError(f"{key}[{i}]: expected a finite number, got {_shown(v)}")
+        out.append(float(v))
+    for i, (name, limit) in enumerate((("latitude", 90.0), ("longitude", 180.0))):
+        if abs(out[i]) > limit:
+            raise ScenarioError(
+                f"{key}[{i}]: {name} must be in [-{limit:g}, {limit:g}], got {out[i]}"
+            )
+    return out
+
+
+def _finite(value: Any) -> bool:
+    """A real number (not bool) that is finite as a float (a 400-digit int is not)."""
+    if isinstance(value, np.generic) and not isinstance(value, np.bool_):
+        value = value.item()
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return False
     try:
-        return [float(v) for v in value]
-    except (TypeError, ValueError):
-        raise ScenarioError(f"{key}: expected {size} numbers, got {value!r}") from None
+        return math.isfinite(value)
+    except OverflowError:
+        return False
+
+
+def _shown(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else f"{text[:12]}...({len(text)} characters)"
 
 
 def _number(
@@ -56,8 +80,8 @@ def _number(
     value = section.get(key, default)
     if value is None:
         raise ScenarioError(f"{where}.{key}: missing")
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise ScenarioError(f"{where}.{key}: expected a finite number, got {value!r}")
+    if not _finite(value):
+        raise ScenarioError(f"{where}.{key}: expected a finite number, got {_shown(value)}")
     if value < 0:
         raise ScenarioError(f"{where}.{key}: must be >= 0, got {value!r}")
     return float(value)
