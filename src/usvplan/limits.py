@@ -32,6 +32,7 @@ __all__ = [
     "MAX_OBSTACLE_POINTS",
     "MAX_PHYSICS_STEPS",
     "MAX_ROLLOUT_POINTS",
+    "MAX_RUNS",
     "MAX_SPEED",
     "MAX_TIME",
     "MAX_TRACK_VALUES",
@@ -63,6 +64,9 @@ MAX_MAP_CELLS = 50_000_000
 #: obstacle in range, so the work grows with their number (10 000 discs already
 #: take seconds per control step).
 MAX_OBSTACLES = 10_000
+#: Most runs of one Monte Carlo batch (``usvplan montecarlo --runs``): one result row
+#: of about 1 kB each is kept, 1 GB at the limit.
+MAX_RUNS = 1_000_000
 #: Most waypoints + trajectory samples over all obstacles: 24 bytes each, 240 MB.
 MAX_OBSTACLE_POINTS = 10_000_000
 #: Most physics steps (``time_limit / physics_dt``): the trace keeps 11 numbers per
@@ -86,6 +90,7 @@ REASONS: dict[str, tuple[float, str, str]] = {
     "MAX_MAP_CELLS": (MAX_MAP_CELLS, "", "planner memory per cell"),
     "MAX_OBSTACLES": (MAX_OBSTACLES, "", "DWA work per control step"),
     "MAX_OBSTACLE_POINTS": (MAX_OBSTACLE_POINTS, "", "memory of the obstacle tables"),
+    "MAX_RUNS": (MAX_RUNS, "", "memory of the result rows"),
     "MAX_PHYSICS_STEPS": (MAX_PHYSICS_STEPS, "", "memory of the trace"),
     "MAX_TRACK_VALUES": (MAX_TRACK_VALUES, "", "memory of the obstacle tracks"),
     "MAX_ROLLOUT_POINTS": (MAX_ROLLOUT_POINTS, "", "memory of one DWA step's rollouts"),

@@ -64,8 +64,12 @@ HOSTILE = [
     (("start",), [HUGE, 1.5, 0], "start[0]: expected a finite number"),
     (("start",), [1e300, 1.5, 0], "start[0]: |1e+300| is above 1e+08"),
     (("goal",), [math.nan, 1.5], "goal[0]: expected a finite number"),
-    (("dwa",), {"dt": 1e-6}, "dwa: 1200000000 rollout poses"),
-    (("dwa",), {"predict_time": 1e6}, "dwa: 4000000000 rollout poses"),
+    (("dwa",), {"dt": 1e-6}, "dwa: 1269000000 rollout poses per control step (423 samples"),
+    (
+        ("dwa",),
+        {"predict_time": 1e6},
+        "dwa: 4230000000 rollout poses per control step (423 samples",
+    ),
     (("dwa",), {"predict_time": math.inf}, "dwa.predict_time: expected a finite number, got inf"),
     (("vehicle",), {"v_max": HUGE}, "vehicle.v_max: number too large"),
     (("obstacles", 0, "radius"), HUGE, "obstacles[0].radius: expected a finite number"),
@@ -292,3 +296,20 @@ def test_traffic_template_numbers_are_checked_before_any_file_is_read():
         with pytest.raises(ScenarioError) as info:
             traffic_scenario(bad)
         assert str(info.value).startswith(message) and len(str(info.value)) < 200
+
+
+def test_montecarlo_disc_count_is_bounded_before_any_run():
+    from usvplan.maps.grid import GridMap
+    from usvplan.sim.montecarlo import crossing_scenario, run_batch
+
+    grid = GridMap(np.zeros((20, 20), bool))
+    rng = np.random.default_rng(0)
+    a, b = np.array([2.0, 2.0]), np.array([18.0, 18.0])
+    with pytest.raises(ScenarioError, match=r"^max_discs: 100000000 discs per run, at most 10000"):
+        crossing_scenario({}, grid, a, b, rng, max_discs=100_000_000)
+    with pytest.raises(ScenarioError, match=r"^max_discs: 100000000 discs per run"):
+        run_batch(grid, {}, 1, rng, max_discs=100_000_000)
+    with pytest.raises(ScenarioError, match=r"^count: 2000000 runs, at most 1e\+06"):
+        run_batch(grid, {}, 2_000_000, rng)
+    sc = crossing_scenario({}, grid, a, b, rng, max_discs=10_000)  # the limit itself is fine
+    assert len(sc["obstacles"]) <= 10_000

@@ -334,13 +334,13 @@ def _check_work(settings: SimSettings, dwa: DWAParams, n_obstacles: int) -> None
             f"number of rollout steps (at most {MAX_ROLLOUT_POINTS} poses; see docs/limits.md)"
         )
     steps = math.ceil(ratio)
-    rollout = dwa.v_samples * (dwa.omega_samples + 2) * steps  # + 0 and the present rate
+    samples = 3 + (dwa.v_samples + 1) * (dwa.omega_samples + 2)  # docs/simulation.md, dwa
     check_count(
         "dwa",
-        rollout,
+        samples * steps,
         MAX_ROLLOUT_POINTS,
-        f"rollout poses per control step (v_samples x (omega_samples + 2) x "
-        f"ceil(predict_time / dt) = {dwa.v_samples} x {dwa.omega_samples + 2} x {steps})",
+        f"rollout poses per control step ({samples} samples = 3 + (v_samples + 1) x "
+        f"(omega_samples + 2), x {steps} steps = ceil(predict_time / dt))",
     )
     physics = math.ceil(settings.time_limit / settings.physics_dt)
     check_count(
