@@ -130,7 +130,7 @@ def _from_text(name: str, value: str) -> Any:
     try:
         return float(value.strip())
     except ValueError:
-        raise ParameterError(f"{name}: expected float, got {value!r}") from None
+        raise ParameterError(f"{name}: expected float, got {_short(value)}") from None
 
 
 def _coerce(name: str, value: Any, annotation: Any) -> Any:
@@ -149,7 +149,7 @@ def _coerce(name: str, value: Any, annotation: Any) -> Any:
         if isinstance(value, bool):
             return value
         if kinds == (bool,):
-            raise ParameterError(f"{name}: expected true or false, got {value!r}")
+            raise ParameterError(f"{name}: expected true or false, got {_short(value)}")
     if float in kinds and isinstance(value, int | float) and not isinstance(value, bool):
         try:
             value = float(value)
@@ -185,7 +185,7 @@ def _coerce(name: str, value: Any, annotation: Any) -> Any:
             for i, (v, item) in enumerate(zip(value, items, strict=True))
         )
     expected = " or ".join(k.__name__ for k in kinds) + (" or null" if allows_none else "")
-    raise ParameterError(f"{name}: expected {expected}, got {value!r}")
+    raise ParameterError(f"{name}: expected {expected}, got {_short(value)}")
 
 
 def _flatten(annotation: Any) -> list[Any]:
@@ -214,7 +214,7 @@ def validate(obj: Any, where: str = "") -> None:
         choices = meta.get("choices")
         if choices is not None and value not in choices:
             allowed = ", ".join(map(str, choices))
-            raise ParameterError(f"{name}: expected one of {allowed}, got {value!r}")
+            raise ParameterError(f"{name}: expected one of {allowed}, got {_short(value)}")
         unit = f" [{meta['unit']}]" if meta.get("unit") else ""
         values = value if isinstance(value, tuple) else (value,)
         for v in values:
@@ -248,7 +248,7 @@ def from_mapping(cls: type, mapping: Mapping[str, Any] | None, where: str = "") 
         mapping = {}
     prefix = f"{where}." if where else ""
     if not isinstance(mapping, Mapping):
-        raise ParameterError(f"{where or 'parameters'}: expected a mapping, got {mapping!r}")
+        raise ParameterError(f"{where or 'parameters'}: expected a mapping, got {_short(mapping)}")
     known = {f.name for f in dataclasses.fields(cls)}
     for key in mapping:
         if key not in known:

@@ -252,7 +252,7 @@ class Scenario:
         vehicle = _wrap(lambda: vehicle_spec.to_params())
         dwa_map = dict(data.get("dwa") or {}) if isinstance(data.get("dwa"), Mapping) else None
         if dwa_map is None and data.get("dwa") is not None:
-            raise ScenarioError(f"dwa: expected a mapping, got {data['dwa']!r}")
+            raise ScenarioError(f"dwa: expected a mapping, got {_shown(data['dwa'])}")
         dwa_map = dwa_map or {}
         if "goal_tolerance" in dwa_map:
             raise ScenarioError("dwa.goal_tolerance: set goal_tolerance at the top level")
@@ -322,7 +322,10 @@ def _load_grid(spec: Any, base_dir: Path) -> GridMap:
         return GridMap(spec)
     from usvplan.maps.io import map_from_spec
 
-    return map_from_spec(spec, base_dir, where="map")
+    try:
+        return map_from_spec(spec, base_dir, where="map")
+    except OverflowError:  # e.g. a 400-digit resolution converted by float()
+        raise ScenarioError("map: a number of the map spec is too large for a float") from None
 
 
 def _check_work(settings: SimSettings, dwa: DWAParams, n_obstacles: int) -> None:
@@ -467,7 +470,7 @@ def _obstacles(items: Any) -> tuple[MovingObstacle, ...]:
             )
         loop = item.get("loop", False)
         if not isinstance(loop, bool):
-            raise ScenarioError(f"{where}.loop: expected true or false, got {loop!r}")
+            raise ScenarioError(f"{where}.loop: expected true or false, got {_shown(loop)}")
         if kind == "velocity":
             if "start" not in item:
                 raise ScenarioError(f"{where}.start: missing (a velocity obstacle needs it)")
