@@ -8,9 +8,9 @@ The limits are far above every shipped scenario and the paper's (a few obstacles
 
 Examples
 --------
->>> check_count("obstacles", 12, MAX_OBSTACLES, "moving obstacles")
+>>> check_count("obstacles", 12, "MAX_OBSTACLES", "moving obstacles")
 >>> try:
-...     check_count("obstacles", 800_000, MAX_OBSTACLES, "moving obstacles")
+...     check_count("obstacles", 800_000, "MAX_OBSTACLES", "moving obstacles")
 ... except ValueError as exc:
 ...     print(exc)
 obstacles: 800000 moving obstacles, at most 10000 (DWA work per control step;
@@ -97,24 +97,18 @@ REASONS: dict[str, tuple[float, str, str]] = {
 }
 
 
-def check_count(where: str, count: float, limit: float, what: str, reason: str = "") -> None:
-    """Refuse ``count`` above ``limit``, naming the key, the limit and its reason.
+def check_count(where: str, count: float, limit: str, what: str) -> None:
+    """Refuse ``count`` above the limit named ``limit`` (a key of :data:`REASONS`),
+    naming the key, the limit and its reason.
 
     Raises
     ------
     ScenarioError
-        ``"{where}: {count} {what}, at most {limit} ({reason}; see docs/limits.md)"``.
+        ``"{where}: {count} {what}, at most {value} ({reason}; see docs/limits.md)"``.
     """
-    if not count <= limit:  # also refuses nan
+    value, _, reason = REASONS[limit]
+    if not count <= value:  # also refuses nan
         shown = f"{count:.6g}" if isinstance(count, float) and math.isfinite(count) else count
-        why = reason or _default_reason(limit)
         raise ScenarioError(
-            f"{where}: {shown} {what}, at most {limit:g} ({why}; see docs/limits.md)"
+            f"{where}: {shown} {what}, at most {value:g} ({reason}; see docs/limits.md)"
         )
-
-
-def _default_reason(limit: float) -> str:
-    for value, _, reason in REASONS.values():
-        if value == limit:
-            return reason
-    return "a bound on work and memory"

@@ -32,7 +32,7 @@ import numpy as np
 from scipy import ndimage
 
 from usvplan.errors import ScenarioError
-from usvplan.limits import MAX_OBSTACLES, MAX_RUNS, check_count
+from usvplan.limits import check_count
 from usvplan.maps.grid import GridMap
 
 __all__ = [
@@ -163,7 +163,7 @@ def crossing_scenario(
     :class:`GridMap` (the scenario's distance field is then shared across runs) or
     anything the scenario's ``map`` key takes.
     """
-    check_count("max_discs", max_discs, MAX_OBSTACLES, "discs per run")
+    check_count("max_discs", max_discs, "MAX_OBSTACLES", "discs per run")
     vehicle = base.get("vehicle", {})
     v_max = float(vehicle.get("v_max", 1.0))
     hull = float(vehicle.get("robot_radius", 0.1))
@@ -266,8 +266,8 @@ def run_batch(
 
     from usvplan.sim.api import simulate
 
-    check_count("max_discs", max_discs, MAX_OBSTACLES, "discs per run")
-    check_count("count", count, MAX_RUNS, "runs")
+    check_count("max_discs", max_discs, "MAX_OBSTACLES", "discs per run")
+    check_count("count", count, "MAX_RUNS", "runs")
     if pairs is None:
         pairs = water_pairs(grid, pair_clearance(grid, base), count, rng)
     rows = []

@@ -46,15 +46,11 @@ from usvplan.errors import ParameterError, ScenarioError, UnknownComponent
 from usvplan.limits import (
     MAX_ACCELERATION,
     MAX_COORDINATE,
-    MAX_HEADING_DEG,
-    MAX_MAP_CELLS,
     MAX_OBSTACLE_POINTS,
-    MAX_OBSTACLES,
     MAX_PHYSICS_STEPS,
     MAX_ROLLOUT_POINTS,
     MAX_SPEED,
     MAX_TIME,
-    MAX_TRACK_VALUES,
     check_count,
 )
 from usvplan.maps.grid import GridMap
@@ -243,10 +239,10 @@ class Scenario:
                 raise ScenarioError(f"{key}: missing")
         settings = _wrap(lambda: from_mapping(SimSettings, _settings_part(data), ""))
         grid = _load_grid(data["map"], Path(base_dir) if base_dir is not None else Path.cwd())
-        check_count("map", grid.width * grid.height, MAX_MAP_CELLS, "cells")
+        check_count("map", grid.width * grid.height, "MAX_MAP_CELLS", "cells")
         sx, sy, heading = _numbers(data["start"], "start", 3)
         _numbers([sx, sy], "start", 2, MAX_COORDINATE)
-        check_count("start[2]", abs(heading), MAX_HEADING_DEG, "degrees of heading")
+        check_count("start[2]", abs(heading), "MAX_HEADING_DEG", "degrees of heading")
         gx, gy = _numbers(data["goal"], "goal", 2, MAX_COORDINATE)
         vehicle_spec = _wrap(lambda: from_mapping(VehicleSpec, data.get("vehicle"), "vehicle"))
         vehicle = _wrap(lambda: vehicle_spec.to_params())
@@ -341,7 +337,7 @@ def _check_work(settings: SimSettings, dwa: DWAParams, n_obstacles: int) -> None
     check_count(
         "dwa",
         samples * steps,
-        MAX_ROLLOUT_POINTS,
+        "MAX_ROLLOUT_POINTS",
         f"rollout poses per control step ({samples} samples = 3 + (v_samples + 1) x "
         f"(omega_samples + 2), x {steps} steps = ceil(predict_time / dt))",
     )
@@ -349,7 +345,7 @@ def _check_work(settings: SimSettings, dwa: DWAParams, n_obstacles: int) -> None
     check_count(
         "obstacles",
         physics * n_obstacles,
-        MAX_TRACK_VALUES,
+        "MAX_TRACK_VALUES",
         f"obstacle positions in the trace ({n_obstacles} obstacles x {physics} physics steps)",
     )
 
@@ -418,7 +414,7 @@ def _points(value: Any, where: str, width: int, min_len: int, budget: list[int])
         check_count(
             where,
             MAX_OBSTACLE_POINTS - budget[0],
-            MAX_OBSTACLE_POINTS,
+            "MAX_OBSTACLE_POINTS",
             "points over all obstacles so far",
         )
     limits = (MAX_TIME, MAX_COORDINATE, MAX_COORDINATE) if width == 3 else (MAX_COORDINATE,) * 2
@@ -444,7 +440,7 @@ _OBSTACLE_KEYS = {
 def _obstacles(items: Any) -> tuple[MovingObstacle, ...]:
     if not isinstance(items, Sequence) or isinstance(items, str):
         raise ScenarioError("obstacles: expected a list")
-    check_count("obstacles", len(items), MAX_OBSTACLES, "moving obstacles")
+    check_count("obstacles", len(items), "MAX_OBSTACLES", "moving obstacles")
     points_left = [MAX_OBSTACLE_POINTS]
     out = []
     for i, item in enumerate(items):
