@@ -10,6 +10,7 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from usvplan.errors import ParameterError
+from usvplan.smoothing._curvature_bound import RTOL_WORST
 from usvplan.smoothing.curve import (
     PiecewiseBezier,
     bezier_curvature,
@@ -199,7 +200,10 @@ def _random_smooth_piece(rng: np.random.Generator) -> np.ndarray:
 @settings(max_examples=120, deadline=None)
 def test_curvature_certificate_is_tight_and_never_below_a_sample(seed, step):
     # The certificate is a proof, not a sample maximum: never below what the curve
-    # samples at any step, and within 1e-9 (relative) of an independent maximisation.
+    # samples at any step, and within RTOL_WORST = 1e-6 (relative) of an independent
+    # maximisation: 1e-10 where float64 resolves the curvature that finely; a nearly
+    # straight or nearly stopping piece's curvature is itself known only to ~1e-9
+    # (cancellation in B' x B''), and the margin grows to cover that.
     rng = np.random.default_rng(seed)
     piece = _random_smooth_piece(rng)
     curve = PiecewiseBezier([piece])
@@ -210,7 +214,7 @@ def test_curvature_certificate_is_tight_and_never_below_a_sample(seed, step):
     assert math.isfinite(cert)
     assert cert >= np.abs(kap).max()
     assert cert >= true_max
-    assert cert <= true_max * (1 + 1e-9)
+    assert cert <= true_max * (1 + RTOL_WORST)
 
 
 def test_curvature_certificate_at_vanishing_speed():

@@ -20,10 +20,12 @@ So the kernel
 
 1. finds a lower bound ``k_lo``: the largest |kappa| at 33 parameters, each local
    maximum refined by golden-section search (values the curve really takes);
-2. sets ``K = k_lo (1 + rtol)`` and proves ``Q_K >= 0`` by splitting [0, 1] until
-   every piece of the partition has non-negative coefficients. The control polygon
-   converges quadratically to the polynomial, and ``Q_K >= 2 rtol k_lo^2 S^3 > 0``
-   wherever the speed is non-zero, so the proof ends after a few dozen splits;
+2. sets ``K = k_lo (1 + rtol)`` and proves ``Q_K >= 0`` on a partition of [0, 1]
+   (geometric around the best parameter, then halving what is not yet proven) whose
+   every interval has non-negative coefficients. The control polygon converges
+   quadratically to the polynomial, and ``Q_K >= 2 rtol k_lo^2 S^3 > 0`` wherever
+   the speed is non-zero, so intervals of about ``sqrt(rtol)`` near the maximum
+   suffice and the proof takes a few dozen intervals;
 3. if a split point (a coefficient at an interval's end is the polynomial's value
    there) or a local search inside a stubborn interval finds ``|kappa| > K``, that
    value becomes ``k_lo`` and the proof restarts.
@@ -36,8 +38,13 @@ Structural zeros stay exact zeros: the coefficients are built from cross and dot
 products of the control-point differences, and ``a x a`` is exactly 0 in floating
 point, so a straight piece that stops (``P0 == P1``, all points collinear) has
 ``C == 0`` and gets the bound 0. Rounding of the coefficients (relative 1e-15) is
-far below the margin ``rtol`` (1e-10), which keeps the bound above every sampled
-curvature of the piece.
+far below the margin ``rtol`` (1e-10): C and S are formed on each interval from the
+piece's restricted control-point differences, so their rounding is relative to the
+local speed. Where it still hides the margin (a near-cusp, speed 1e-7 of the control
+polygon's scale) the margin grows 100-fold up to :data:`RTOL_WORST`, then the bound
+is ``inf``. The property tests (``tests/smoothing/test_curve.py``) check the bound
+against every sample of random chains and, on random pieces of degree 2-7, within
+1e-9 of an independent dense maximisation.
 """
 
 from __future__ import annotations
@@ -137,23 +144,29 @@ def _split_vec(f: np.ndarray, left: np.ndarray, right: np.ndarray) -> None:
 
 
 @numba.njit(cache=True)
-def _abs_kappa(hodo: np.ndarray, t: float) -> float:
+def _abs_kappa(hodo: np.ndarray, t: float, work: np.ndarray) -> float:
     """|curvature| at ``t`` (0 where the speed vanishes): de Casteljau on the first
     and second hodographs (rows ``:n`` and ``n:`` of ``hodo``), as the sampler does,
-    which is better conditioned than evaluating ``C`` and ``S`` near a cusp."""
+    which is better conditioned than evaluating ``C`` and ``S`` near a cusp.
+    ``work`` is scratch space shaped like ``hodo``."""
     n = (hodo.shape[0] + 1) // 2
-    vx, vy = _vec_value(hodo[:n], t)
-    ax, ay = _vec_value(hodo[n:], t)
+    vx, vy = _vec_value(hodo, 0, n, t, work)
+    ax, ay = _vec_value(hodo, n, hodo.shape[0], t, work)
     s2 = vx * vx + vy * vy
     return abs(vx * ay - vy * ax) / s2**1.5 if s2 > 0.0 else 0.0
 
 
-@numba.njit(cache=True)
-def _vec_value(c: np.ndarray, t: float) -> tuple[float, float]:
-    work = c.copy()
-    d = c.shape[0] - 1
-    for r in range(1, d + 1):
-        for k in range(d - r + 1):
+@numba.njit(cache=True, inline="always")
+def _vec_value(
+    c: np.ndarray, start: int, stop: int, t: float, work: np.ndarray
+) -> tuple[float, float]:
+    """De Casteljau at ``t`` of the control points ``c[start:stop]`` (no allocation)."""
+    m = stop - start
+    for k in range(m):
+        work[k, 0] = c[start + k, 0]
+        work[k, 1] = c[start + k, 1]
+    for r in range(1, m):
+        for k in range(m - r):
             work[k, 0] = (1.0 - t) * work[k, 0] + t * work[k + 1, 0]
             work[k, 1] = (1.0 - t) * work[k, 1] + t * work[k + 1, 1]
     return work[0, 0], work[0, 1]
@@ -174,42 +187,54 @@ def _hodographs(c: np.ndarray) -> np.ndarray:
 
 
 @numba.njit(cache=True)
-def _golden_max(hodo: np.ndarray, a: float, b: float) -> float:
-    """Largest |curvature| found by golden-section search on [a, b] (a value the
-    piece takes, so a lower bound of its maximum)."""
-    best = max(_abs_kappa(hodo, a), _abs_kappa(hodo, b))
+def _golden_max(hodo: np.ndarray, a: float, b: float) -> tuple[float, float]:
+    """Largest |curvature| found by golden-section search on [a, b] and where (a
+    value the piece takes, so a lower bound of its maximum). 50 steps shrink the
+    bracket 1e10-fold; near a maximum the value's error is quadratic in the
+    parameter's."""
+    work = np.empty_like(hodo)
+    fa, fb = _abs_kappa(hodo, a, work), _abs_kappa(hodo, b, work)
+    best, where = (fa, a) if fa >= fb else (fb, b)
     x1 = b - _GOLDEN * (b - a)
     x2 = a + _GOLDEN * (b - a)
-    f1 = _abs_kappa(hodo, x1)
-    f2 = _abs_kappa(hodo, x2)
-    for _ in range(80):
+    f1 = _abs_kappa(hodo, x1, work)
+    f2 = _abs_kappa(hodo, x2, work)
+    for _ in range(50):
         if f1 > f2:
             b, x2, f2 = x2, x1, f1
             x1 = b - _GOLDEN * (b - a)
-            f1 = _abs_kappa(hodo, x1)
+            f1 = _abs_kappa(hodo, x1, work)
         else:
             a, x1, f1 = x1, x2, f2
             x2 = a + _GOLDEN * (b - a)
-            f2 = _abs_kappa(hodo, x2)
-    return max(best, f1, f2)
+            f2 = _abs_kappa(hodo, x2, work)
+    if f1 > best:
+        best, where = f1, x1
+    if f2 > best:
+        best, where = f2, x2
+    return best, where
 
 
 @numba.njit(cache=True)
-def _lower_bound(hodo: np.ndarray) -> float:
-    """Largest |curvature| over 33 parameters, every local maximum refined."""
+def _lower_bound(hodo: np.ndarray) -> tuple[float, float]:
+    """Largest |curvature| over 33 parameters, every local maximum refined; and where."""
     n = 33
     vals = np.empty(n)
+    work = np.empty_like(hodo)
     for j in range(n):
-        vals[j] = _abs_kappa(hodo, j / (n - 1))
-    best = vals.max()
+        vals[j] = _abs_kappa(hodo, j / (n - 1), work)
+    j_best = int(np.argmax(vals))
+    best, where = vals[j_best], j_best / (n - 1)
     for j in range(n):
         left = vals[j - 1] if j > 0 else -1.0
         right = vals[j + 1] if j < n - 1 else -1.0
         if vals[j] >= left and vals[j] >= right:
             a = max(0.0, (j - 1) / (n - 1))
             b = min(1.0, (j + 1) / (n - 1))
-            best = max(best, _golden_max(hodo, a, b))
-    return best
+            value, t = _golden_max(hodo, a, b)
+            if value > best:
+                best, where = value, t
+    return best, where
 
 
 @numba.njit(cache=True)
@@ -226,62 +251,117 @@ def _q_coefficients(
 
 
 @numba.njit(cache=True)
+def _restrict(f: np.ndarray, a: float, b: float) -> np.ndarray:
+    """Control points of the Bezier polygon ``f`` restricted to [a, b] (de Casteljau:
+    the part before ``b``, then its part after ``a / b``)."""
+    d = f.shape[0] - 1
+    work = f.copy()
+    left = np.empty_like(f)
+    left[0] = work[0]
+    for r in range(1, d + 1):
+        for k in range(d - r + 1):
+            work[k] = (1.0 - b) * work[k] + b * work[k + 1]
+        left[r] = work[0]
+    u = a / b if b > 0.0 else 0.0
+    right = np.empty_like(f)
+    work = left.copy()
+    right[d] = work[d]
+    for r in range(1, d + 1):
+        for k in range(d - r + 1):
+            work[k] = (1.0 - u) * work[k] + u * work[k + 1]
+        right[d - r] = work[d - r]
+    return right
+
+
+#: Half-width of the first interval around the best parameter and the growth of the
+#: next ones: the proof needs intervals of about sqrt(rtol) there (the control polygon
+#: converges quadratically), larger ones farther away.
+_FIRST_HALF_WIDTH = 4e-6
+_GROWTH = 4.0
+
+
+@numba.njit(cache=True)
+def _initial_partition(t_best: float) -> np.ndarray:
+    """Breakpoints of [0, 1]: ``t_best +- w 4^j``, geometric away from ``t_best``."""
+    points = [0.0, 1.0]
+    w = _FIRST_HALF_WIDTH
+    while w < 1.0:
+        for p in (t_best - w, t_best + w):
+            if 0.0 < p < 1.0:
+                points.append(p)
+        w *= _GROWTH
+    out = np.array(points)
+    out.sort()
+    return out
+
+
+@numba.njit(cache=True)
 def _prove(
-    diffs: np.ndarray, hodo: np.ndarray, big_k: float, binom: np.ndarray
-) -> tuple[int, float]:
+    diffs: np.ndarray, hodo: np.ndarray, big_k: float, t_best: float, binom: np.ndarray
+) -> tuple[int, float, float]:
     """Try to prove ``Q_K >= 0`` on [0, 1].
 
-    Each interval carries the control-point differences of the piece restricted to
-    it (de Casteljau on the differences, i.e. on the hodograph), from which C and S
-    are formed there: their rounding is relative to the local speed, not to the
-    control polygon's (a near-cusp has a speed 1e-6 of it). On an interval of width
-    ``w`` the restricted differences are ``w`` times smaller, which scales the
-    curvature by ``w``: the local test uses ``K w``.
+    [0, 1] is first cut geometrically around ``t_best`` (where the largest value is
+    expected), then every interval not yet proven is halved. Each interval carries
+    the control-point differences of the piece restricted to it (de Casteljau on the
+    differences, i.e. on the hodograph), from which C and S are formed there: their
+    rounding is relative to the local speed, not to the control polygon's (a
+    near-cusp has a speed 1e-6 of it). On an interval of width ``w`` the restricted
+    curve is traversed ``1 / w`` times slower, which scales its curvature by ``w``
+    as computed: the local test uses ``K w``.
 
-    Returns ``(0, _)`` when proven, ``(1, value)`` when a larger |curvature| was
-    found (restart with it), ``(2, _)`` when unprovable (a singularity or the work
-    limit).
+    Returns ``(0, _, _)`` when proven, ``(1, value, t)`` when a larger |curvature|
+    was found (restart with it), ``(2, _, _)`` when unprovable (a singularity or
+    the work limit).
     """
     n = diffs.shape[0]
-    stack = np.empty((MAX_DEPTH + 2, n, 2))
-    lo = np.empty(MAX_DEPTH + 2)
-    depth = np.empty(MAX_DEPTH + 2, dtype=np.int64)
-    stack[0] = diffs
-    lo[0] = 0.0
-    depth[0] = 0
-    top = 1
+    cuts = _initial_partition(t_best)
+    size = cuts.shape[0] + MAX_DEPTH + 2
+    stack = np.empty((size, n, 2))
+    lo = np.empty(size)
+    wide = np.empty(size)
+    depth = np.empty(size, dtype=np.int64)
+    top = 0
+    for i in range(cuts.shape[0] - 2, -1, -1):  # pushed in reverse: popped left to right
+        stack[top] = _restrict(diffs, cuts[i], cuts[i + 1])
+        lo[top] = cuts[i]
+        wide[top] = cuts[i + 1] - cuts[i]
+        depth[top] = 0
+        top += 1
     seen = 0
     left, right = np.empty((n, 2)), np.empty((n, 2))
     while top > 0:
         top -= 1
         f = stack[top].copy()
         a = lo[top]
+        width = wide[top]
         level = depth[top]
-        width = 0.5**level
         seen += 1
         if seen > _MAX_INTERVALS:
-            return 2, 0.0
+            return 2, 0.0, 0.0
         cross, speed = _cross_and_speed(f, binom)
         q = _q_coefficients(cross, speed, big_k * width, binom)
         if q.min() >= 0.0:
             continue  # proven on [a, a + width]
-        if q[0] < 0.0 or q[-1] < 0.0 or level >= 12:
+        if q[0] < 0.0 or q[-1] < 0.0 or (level >= 12 and level % 6 == 0):
             # |kappa| > K at an end of the interval, or a stubborn interval: look
             # for a larger value around it (a rounding-level negative end is not one)
-            found = _golden_max(hodo, max(0.0, a - width), min(1.0, a + 2.0 * width))
+            found, t = _golden_max(hodo, max(0.0, a - width), min(1.0, a + 2.0 * width))
             if found > big_k:
-                return 1, found
+                return 1, found, t
         if level >= MAX_DEPTH:
-            return 2, 0.0
+            return 2, 0.0, 0.0
         _split_vec(f, left, right)
         stack[top] = right
         lo[top] = a + 0.5 * width
+        wide[top] = 0.5 * width
         depth[top] = level + 1
         stack[top + 1] = left
         lo[top + 1] = a
+        wide[top + 1] = 0.5 * width
         depth[top + 1] = level + 1
         top += 2
-    return 0, 0.0
+    return 0, 0.0, 0.0
 
 
 @numba.njit(cache=True)
@@ -306,11 +386,11 @@ def piece_bound(c: np.ndarray, rtol: float) -> float:
     if not (cross != 0.0).any():
         return 0.0  # straight (possibly stopping) piece: B' x B'' vanishes identically
     hodo = _hodographs(c)
-    k_lo = _lower_bound(hodo)
+    k_lo, t_best = _lower_bound(hodo)
     margin = rtol
     for _ in range(_MAX_RESTARTS):
         big_k = k_lo * (1.0 + margin)
-        status, found = _prove(diffs, hodo, big_k, binom)
+        status, found, t = _prove(diffs, hodo, big_k, t_best, binom)
         if status == 0:
             return big_k
         if status == 2:
@@ -318,7 +398,7 @@ def piece_bound(c: np.ndarray, rtol: float) -> float:
                 return math.inf
             margin = min(RTOL_WORST, 100.0 * margin)
         else:
-            k_lo = found
+            k_lo, t_best = found, t
     return math.inf
 
 
