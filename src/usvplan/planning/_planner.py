@@ -69,7 +69,7 @@ class GridPlanner:
         """
         started = self._clock()
         checked, s, t = check_query(grid, start, goal)
-        return self._plan(Query(checked, s, t, budget, started))
+        return self._plan(Query(checked, s, t, Budget.coerce(budget), started))
 
     def _plan(self, query: Query) -> PlanResult:
         """The search on a validated query."""

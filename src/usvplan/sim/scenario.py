@@ -50,9 +50,19 @@ import numpy as np
 
 from usvplan.control.dwa import DWAParams
 from usvplan.errors import ParameterError, ScenarioError, UnknownComponent
+from usvplan.limits import (
+    MAX_ACCELERATION,
+    MAX_COORDINATE,
+    MAX_OBSTACLE_POINTS,
+    MAX_PHYSICS_STEPS,
+    MAX_ROLLOUT_POINTS,
+    MAX_SPEED,
+    MAX_TIME,
+    check_count,
+)
 from usvplan.maps.grid import GridMap
 from usvplan.params import Params, from_mapping, param
-from usvplan.sim._checks import _numbers, _positive
+from usvplan.sim._checks import _is_number, _is_number_like, _numbers, _positive, _shown
 from usvplan.sim.obstacles import MovingObstacle
 from usvplan.vehicle.model import VehicleParams
 
@@ -63,28 +73,46 @@ __all__ = ["Scenario", "SimSettings", "VehicleSpec", "load_scenario"]
 class SimSettings(Params):
     """Scalar top-level keys of a scenario."""
 
-    goal_tolerance: float = param(0.3, unit="m", low=0.0, low_open=True, doc="goal reached")
+    goal_tolerance: float = param(
+        0.3, unit="m", low=0.0, low_open=True, high=MAX_COORDINATE, doc="goal reached"
+    )
     time_limit: float = param(
         600.0, unit="s", low=0.0, low_open=True, high=1e6, doc="simulated time (at most ~11 days)"
     )
     physics_dt: float = param(0.05, unit="s", low=0.0, low_open=True, high=10.0, doc="physics")
     control_dt: float = param(0.1, unit="s", low=0.0, low_open=True, high=60.0, doc="control")
     inflation_margin: float = param(
-        0.1, unit="m", low=0.0, doc="global plan on the map inflated by robot_radius + this"
+        0.1,
+        unit="m",
+        low=0.0,
+        high=MAX_COORDINATE,
+        doc="global plan on the map inflated by robot_radius + this",
     )
     seed: int = param(0, low=0, doc="seed of the sensing noise")
-    sensing_noise: float = param(0.0, unit="m", low=0.0, doc="std of obstacle position noise")
-    max_replans: int = param(5, low=0, doc="replans after being stuck before giving up")
+    sensing_noise: float = param(
+        0.0, unit="m", low=0.0, high=MAX_COORDINATE, doc="std of obstacle position noise"
+    )
+    max_replans: int = param(
+        5, low=0, high=10_000, doc="replans after being stuck before giving up"
+    )
     stamp_obstacles: bool = param(True, doc="block moving obstacles' cells when replanning")
-    current: tuple[float, float] = param((0.0, 0.0), unit="m/s", doc="uniform water current")
+    current: tuple[float, float] = param(
+        (0.0, 0.0), unit="m/s", low=-MAX_SPEED, high=MAX_SPEED, doc="uniform water current"
+    )
     stuck_time: float = param(
-        30.0, unit="s", low=0.0, low_open=True, doc="no progress for this long = stuck"
+        30.0,
+        unit="s",
+        low=0.0,
+        low_open=True,
+        high=MAX_TIME,
+        doc="no progress for this long = stuck",
     )
     stuck_progress: float = param(
         0.1,
         unit="m",
         low=0.0,
         low_open=True,
+        high=MAX_COORDINATE,
         doc="progress along the path, or approach to the goal, that resets the stuck timer",
     )
 
@@ -97,19 +125,32 @@ class SimSettings(Params):
             )
         if len(self.current) != 2:
             raise ParameterError(f"current: expected [cx, cy], got {list(self.current)}")
+        steps = self.time_limit / self.physics_dt
+        if not steps <= MAX_PHYSICS_STEPS:
+            raise ParameterError(
+                f"time_limit / physics_dt: {self.time_limit} s at {self.physics_dt} s is "
+                f"{steps:.6g} physics steps, at most {MAX_PHYSICS_STEPS} (memory of the trace; "
+                "see docs/limits.md)"
+            )
 
 
 @dataclasses.dataclass(frozen=True)
 class VehicleSpec(Params):
     """The ``vehicle:`` key: limits as written in files (yaw limits in degrees)."""
 
-    robot_radius: float = param(0.1, unit="m", low=0.0, low_open=True, doc="hull disc radius")
-    v_min: float = param(0.0, unit="m/s", low=0.0, doc="minimum surge speed")
-    v_max: float = param(1.0, unit="m/s", low=0.0, low_open=True, doc="cruise / max speed")
+    robot_radius: float = param(
+        0.1, unit="m", low=0.0, low_open=True, high=MAX_COORDINATE, doc="hull disc radius"
+    )
+    v_min: float = param(0.0, unit="m/s", low=0.0, high=MAX_SPEED, doc="minimum surge speed")
+    v_max: float = param(
+        1.0, unit="m/s", low=0.0, low_open=True, high=MAX_SPEED, doc="cruise / max speed"
+    )
     max_yaw_rate_deg: float = param(
         20.0, unit="deg/s", low=0.0, low_open=True, high=720.0, doc="maximum yaw rate"
     )
-    a_v_max: float = param(0.5, unit="m/s^2", low=0.0, low_open=True, doc="max surge accel.")
+    a_v_max: float = param(
+        0.5, unit="m/s^2", low=0.0, low_open=True, high=MAX_ACCELERATION, doc="max surge accel."
+    )
     max_yaw_accel_deg: float = param(
         50.0, unit="deg/s^2", low=0.0, low_open=True, high=3600.0, doc="max yaw acceleration"
     )
@@ -244,13 +285,16 @@ class Scenario:
             )
         settings = _wrap(lambda: from_mapping(SimSettings, {**_settings_part(data), **stuck}, ""))
         grid = _load_grid(data["map"], Path(base_dir) if base_dir is not None else Path.cwd())
+        check_count("map", grid.width * grid.height, "MAX_MAP_CELLS", "cells")
         sx, sy, heading = _numbers(data["start"], "start", 3)
-        gx, gy = _numbers(data["goal"], "goal", 2)
+        _numbers([sx, sy], "start", 2, MAX_COORDINATE)
+        check_count("start[2]", abs(heading), "MAX_HEADING_DEG", "degrees of heading")
+        gx, gy = _numbers(data["goal"], "goal", 2, MAX_COORDINATE)
         vehicle_spec = _wrap(lambda: from_mapping(VehicleSpec, data.get("vehicle"), "vehicle"))
         vehicle = _wrap(lambda: vehicle_spec.to_params())
         dwa_map = dict(data.get("dwa") or {}) if isinstance(data.get("dwa"), Mapping) else None
         if dwa_map is None and data.get("dwa") is not None:
-            raise ScenarioError(f"dwa: expected a mapping, got {data['dwa']!r}")
+            raise ScenarioError(f"dwa: expected a mapping, got {_shown(data['dwa'])}")
         dwa_map = dwa_map or {}
         if "goal_tolerance" in dwa_map:
             raise ScenarioError("dwa.goal_tolerance: set goal_tolerance at the top level")
@@ -258,6 +302,11 @@ class Scenario:
         for key in _STUCK:
             dwa_map.pop(key, None)
         critic_specs = dwa_map.pop("critics", None)
+        for key in ("dt", "predict_time"):  # DWAParams divides them before its range check
+            if _is_number_like(dwa_map.get(key)) and not _is_number(dwa_map[key]):
+                raise ScenarioError(
+                    f"dwa.{key}: expected a finite number, got {_shown(dwa_map[key])}"
+                )
         dwa = _wrap(lambda: from_mapping(DWAParams, dwa_map, "dwa"))
         controller_spec, critic_specs = _controller(data.get("controller", "dwa"), critic_specs)
         planner_spec = data.get("planner", "hybrid")
@@ -268,6 +317,7 @@ class Scenario:
         except UnknownComponent as exc:
             raise ScenarioError(f"planner.type: {exc}") from None
         obstacles = _obstacles(data.get("obstacles") or [])
+        _check_work(settings, dwa, len(obstacles))
         for name in ("name", "description"):
             if not isinstance(data.get(name, ""), str):
                 raise ScenarioError(f"{name}: expected text")
@@ -354,7 +404,36 @@ def _load_grid(spec: Any, base_dir: Path) -> GridMap:
         return GridMap(spec)
     from usvplan.maps.io import map_from_spec
 
-    return map_from_spec(spec, base_dir, where="map")
+    try:
+        return map_from_spec(spec, base_dir, where="map")
+    except OverflowError:  # e.g. a 400-digit resolution converted by float()
+        raise ScenarioError("map: a number of the map spec is too large for a float") from None
+
+
+def _check_work(settings: SimSettings, dwa: DWAParams, n_obstacles: int) -> None:
+    """Refuse a run whose memory would exceed :mod:`usvplan.limits` before it starts."""
+    ratio = dwa.predict_time / dwa.dt
+    if not math.isfinite(ratio):
+        raise ScenarioError(
+            f"dwa.predict_time: {dwa.predict_time} s over dt {dwa.dt} s is not a finite "
+            f"number of rollout steps (at most {MAX_ROLLOUT_POINTS} poses; see docs/limits.md)"
+        )
+    steps = math.ceil(ratio)
+    samples = 3 + (dwa.v_samples + 1) * (dwa.omega_samples + 2)  # docs/simulation.md, dwa
+    check_count(
+        "dwa",
+        samples * steps,
+        "MAX_ROLLOUT_POINTS",
+        f"rollout poses per control step ({samples} samples = 3 + (v_samples + 1) x "
+        f"(omega_samples + 2), x {steps} steps = ceil(predict_time / dt))",
+    )
+    physics = math.ceil(settings.time_limit / settings.physics_dt)
+    check_count(
+        "obstacles",
+        physics * n_obstacles,
+        "MAX_TRACK_VALUES",
+        f"obstacle positions in the trace ({n_obstacles} obstacles x {physics} physics steps)",
+    )
 
 
 def _obstacles(items: Any) -> tuple[MovingObstacle, ...]:
@@ -363,6 +442,8 @@ def _obstacles(items: Any) -> tuple[MovingObstacle, ...]:
 
     if not isinstance(items, Sequence) or isinstance(items, str):
         raise ScenarioError("obstacles: expected a list")
+    check_count("obstacles", len(items), "MAX_OBSTACLES", "moving obstacles")
+    points_left = MAX_OBSTACLE_POINTS
     out = []
     for i, item in enumerate(items):
         where = f"obstacles[{i}]"
@@ -381,6 +462,19 @@ def _obstacles(items: Any) -> tuple[MovingObstacle, ...]:
                 )
         if "radius" not in item:
             raise ScenarioError(f"{where}.radius: missing")
-        radius = _positive(item, "radius", where, "m")
+        radius = _positive(item, "radius", where, "m", MAX_COORDINATE)
+        points = sum(len(item[k]) for k in ("waypoints", "trajectory") if _is_sized(item.get(k)))
+        points_left -= points
+        if points_left < 0:
+            check_count(
+                where,
+                MAX_OBSTACLE_POINTS - points_left,
+                "MAX_OBSTACLE_POINTS",
+                "points over all obstacles so far",
+            )
         out.append(model(model.parse(item, where)).obstacle(radius))
     return tuple(out)
+
+
+def _is_sized(value: Any) -> bool:
+    return isinstance(value, Sequence | np.ndarray) and not isinstance(value, str)
