@@ -267,6 +267,6 @@ def test_convert_never_overwrites_its_input(capsys, tmp_path, source, out):
     Image.fromarray(np.array([[0, 120, 255]], dtype=np.uint8)).save(original)
     before = original.read_bytes()
     status, _, err = run_cli(capsys, "convert", original, tmp_path / out)
-    assert status == 2 and "would overwrite the input map" in err and err.count("\n") == 1
+    assert status == 2 and "would overwrite the input" in err and err.count("\n") == 1
     assert original.read_bytes() == before
     assert sorted(p.name for p in tmp_path.iterdir()) == [source]

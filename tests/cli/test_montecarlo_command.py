@@ -65,7 +65,9 @@ def test_same_seed_same_runs(files, capsys):
     ("extra", "message"),
     [
         (["--runs", "0"], "--runs: must be in [1, 100000], got 0"),
-        (["--max-discs", "-2"], "--max-discs: must be >= 0"),
+        (["--max-discs", "-2"], "--max-discs: must be in [0, 1000], got -2"),
+        (["--max-discs", "100000000"], "--max-discs: must be in [0, 1000], got 100000000"),
+        (["--runs", "9" * 30], f"--runs: must be in [1, 100000], got {'9' * 30}"),
         (["--disc-speed", "2,1"], "--disc-speed: need finite LO <= HI"),
         (["--disc-radius", "0,1"], "--disc-radius: need finite LO <= HI with LO > 0"),
         (["--disc-radius", "nan,1"], "--disc-radius: need finite LO <= HI"),

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import math
+from collections.abc import Callable
 
-__all__ = ["number_pair"]
+__all__ = ["bounded_float", "bounded_int", "number_pair"]
 
 
 def number_pair(text: str) -> tuple[float, float]:
@@ -18,3 +20,57 @@ def number_pair(text: str) -> tuple[float, float]:
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected two numbers 'A,B', got {text!r}") from None
     return a, b
+
+
+def bounded_float(low: float, high: float, *, open_low: bool = False) -> Callable[[str], float]:
+    """An argparse type: a finite float in ``[low, high]`` (``(low, high]`` with ``open_low``).
+
+    ``inf``, ``nan`` and ``1e400`` (which Python reads as ``inf``) are refused in
+    one line naming the range.
+
+    >>> bounded_float(0.0, 1e6, open_low=True)("2.5")
+    2.5
+    >>> bounded_float(0.0, 1e6, open_low=True)("inf")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: expected a finite number in (0, 1e+06], got 'inf'
+    """
+    bracket = "(" if open_low else "["
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            value = math.nan
+        above = value > low if open_low else value >= low
+        if not (math.isfinite(value) and above and value <= high):
+            raise argparse.ArgumentTypeError(
+                f"expected a finite number in {bracket}{low:g}, {high:g}], got {text!r}"
+            )
+        return value
+
+    return parse
+
+
+def bounded_int(low: int, high: int, why: str = "") -> Callable[[str], int]:
+    """An argparse type: an integer in ``[low, high]``; the refusal names the limit and ``why``.
+
+    >>> bounded_int(0, 1000, "the limit's reason")("1001")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: expected an integer in [0, 1000] (the limit's reason), got '1001'
+    """
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = None
+        if value is None or not low <= value <= high:
+            reason = f" ({why})" if why else ""
+            raise argparse.ArgumentTypeError(
+                f"expected an integer in [{low}, {high}]{reason}, got {text[:40]!r}"
+            )
+        return value
+
+    return parse

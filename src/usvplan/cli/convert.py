@@ -26,22 +26,19 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def _refuse_overwriting_the_input(source: Path, out: Path, out_format: str) -> None:
-    """A ROS output also writes ``OUT.pgm``: never over the map being converted.
+def _check_outputs(source: Path, out: Path, out_format: str) -> None:
+    """Every file ``convert`` writes must be a regular file and not the map being read.
 
-    ``convert harbour.pgm harbour.yaml`` would otherwise replace the original
-    (greyscale) image with its thresholded copy. Converting a file onto itself is
-    refused for the same reason.
+    A ROS output also writes ``OUT.pgm``: ``convert harbour.pgm harbour.yaml`` would
+    otherwise replace the original (greyscale) image with its thresholded copy.
+    Devices (``/dev/full``), FIFOs and the input itself (also via a link) are refused.
     """
-    from usvplan.errors import ParameterError
+    from usvplan._atomic import check_source, check_target
 
+    check_source(source)
     written = [out, out.with_suffix(".pgm")] if out_format == "ros" else [out]
     for target in written:
-        if target.exists() and source.exists() and target.samefile(source):
-            raise ParameterError(
-                f"{target}: converting would overwrite the input map {source}; "
-                "choose another output name"
-            )
+        check_target(target, inputs=[source])
 
 
 def run(args: argparse.Namespace) -> int:
@@ -49,7 +46,7 @@ def run(args: argparse.Namespace) -> int:
     from usvplan.maps.io import detect_format, load_map, save_map
 
     out_format = detect_format(args.out, args.out_format)
-    _refuse_overwriting_the_input(Path(args.map), Path(args.out), out_format.name)
+    _check_outputs(Path(args.map), Path(args.out), out_format.name)  # before any work
     grid = load_map(args.map, **load_options(args))
     save_map(grid, args.out, format=out_format.name)
     note = ""

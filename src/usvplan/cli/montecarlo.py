@@ -10,12 +10,17 @@ from __future__ import annotations
 import argparse
 import math
 from pathlib import Path
+from typing import Any
 
 from usvplan.cli._args import number_pair
 
 __all__ = ["register", "run"]
 
 PRESETS = ("harbour", "small")
+MAX_RUNS = 100_000
+"""Most runs in one batch (one CSV row each; at ~1 s a run, more than a day of work)."""
+MAX_DISCS = 1000
+"""Most moving discs per run: each is checked along every DWA rollout at every step."""
 # disc speed [m/s] and radius [m] ranges that go with each preset
 DISCS = {"harbour": ((2.0, 4.0), (20.0, 60.0)), "small": ((0.2, 0.5), (0.2, 0.4))}
 
@@ -27,8 +32,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="random closed-loop runs on a map (start/goal in open water, crossing discs)",
         description="Draw --runs start/goal pairs far apart in the largest stretch of water "
         "of MAP, add 0..--max-discs moving discs aimed at each route, simulate each run (global "
-        "plan + DWA + USV model) and write runs.csv and summary.json into --out. The vehicle, "
-        "DWA and rates come from --preset (harbour: a 6 m USV at 5 m/s for 10-500 m cells; "
+        "plan + DWA + USV model) and write runs.csv and summary.json into --out (both or "
+        "neither; files of other names in --out stay). The vehicle, DWA and rates come from "
+        "--preset (harbour: a 6 m USV at 5 m/s for 10-500 m cells; "
         "small: 0.25 m at 0.8 m/s for ROS maps of 3-5 cm cells) or from --base, a scenario "
         "YAML without map, start, goal and obstacles.",
     )
@@ -72,22 +78,20 @@ def _base(args: argparse.Namespace) -> dict:
 
 def run(args: argparse.Namespace) -> int:
     """Run the batch, write the files, print a one-line summary and the file paths."""
-    import collections
-    import csv
-    import io
-    import json
-
     import numpy as np
 
-    from usvplan._atomic import atomic_write_text, ensure_dir
+    from usvplan._atomic import atomic_write_text, check_source, output_folder
     from usvplan.errors import ParameterError, ScenarioError
     from usvplan.maps.io import load_map
-    from usvplan.sim.montecarlo import RUN_COLUMNS, pair_clearance, run_batch, water_pairs
+    from usvplan.sim.montecarlo import pair_clearance, run_batch, water_pairs
 
-    if not 1 <= args.runs <= 100_000:
-        raise ParameterError(f"--runs: must be in [1, 100000], got {args.runs}")
-    if args.max_discs < 0:
-        raise ParameterError(f"--max-discs: must be >= 0, got {args.max_discs}")
+    if not 1 <= args.runs <= MAX_RUNS:
+        raise ParameterError(f"--runs: must be in [1, {MAX_RUNS}], got {args.runs}")
+    if not 0 <= args.max_discs <= MAX_DISCS:
+        raise ParameterError(
+            f"--max-discs: must be in [0, {MAX_DISCS}], got {args.max_discs} (every disc is "
+            "checked along every DWA rollout at every step: work grows with the count)"
+        )
     if args.seed < 0:
         raise ParameterError(f"--seed: must be >= 0, got {args.seed}")
     # discs: the preset's ranges; with --base, crossing_scenario's (scaled to the hull)
@@ -99,6 +103,7 @@ def run(args: argparse.Namespace) -> int:
     if radii is not None:
         _check_range("--disc-radius", radii, positive=True)
     base = _base(args)
+    check_source(args.map)
     grid = load_map(args.map)
     try:
         clearance = pair_clearance(grid, base)  # a bad base fails here, before any output
@@ -106,18 +111,46 @@ def run(args: argparse.Namespace) -> int:
         raise ScenarioError(f"{args.base or '--preset'}: {exc}") from None
     rng = np.random.default_rng(args.seed)
     pairs = water_pairs(grid, clearance, args.runs, rng)  # no such water: fails here too
-    folder = ensure_dir(args.out)  # an unusable folder fails before the runs, not after
-    rows = run_batch(
-        grid,
-        base,
-        args.runs,
-        rng,
-        max_discs=args.max_discs,
-        disc_speed=speeds,
-        disc_radius=radii,
-        progress=not args.no_progress,
-        pairs=pairs,
+    # runs.csv and summary.json move into --out together or not at all; an unusable
+    # folder fails here, before the runs
+    with output_folder(args.out, inputs=[args.map, *([args.base] if args.base else [])]) as tmp:
+        rows = run_batch(
+            grid,
+            base,
+            args.runs,
+            rng,
+            max_discs=args.max_discs,
+            disc_speed=speeds,
+            disc_radius=radii,
+            progress=not args.no_progress,
+            pairs=pairs,
+        )
+        summary, counts = _write(args, rows, tmp, atomic_write_text)
+    written = [args.out / "runs.csv", args.out / "summary.json"]
+    gap_moving = summary["min_dist_moving_m"]
+    print(
+        f"{len(rows)} runs: "
+        + ", ".join(f"{k} {v}" for k, v in counts.most_common())
+        + f"; least gap to the map {summary['min_dist_static_m']:.3f} m"
+        + (f", to a disc {gap_moving:.3f} m" if gap_moving is not None else "")
+        + f"; wall {summary['wall_time_s']:.1f} s"
     )
+    for path in written:
+        print(path)
+    return 0
+
+
+def _write(
+    args: argparse.Namespace, rows: list[dict], folder: Path, write_text: Any
+) -> tuple[dict, Any]:
+    """Write runs.csv and summary.json into ``folder``; return the summary and outcome counts."""
+    import collections
+    import csv
+    import io
+    import json
+
+    from usvplan.sim.montecarlo import RUN_COLUMNS
+
     buf = io.StringIO()
     writer = csv.DictWriter(buf, fieldnames=RUN_COLUMNS, lineterminator="\n")
     writer.writeheader()
@@ -133,17 +166,6 @@ def run(args: argparse.Namespace) -> int:
         "min_dist_moving_m": min(moving) if moving else None,
         "wall_time_s": sum(r["wall_time_s"] for r in rows),
     }
-    written = [folder / "runs.csv", folder / "summary.json"]
-    atomic_write_text(written[0], buf.getvalue())
-    atomic_write_text(written[1], json.dumps(summary, indent=2) + "\n")
-    gap_moving = summary["min_dist_moving_m"]
-    print(
-        f"{len(rows)} runs: "
-        + ", ".join(f"{k} {v}" for k, v in counts.most_common())
-        + f"; least gap to the map {summary['min_dist_static_m']:.3f} m"
-        + (f", to a disc {gap_moving:.3f} m" if gap_moving is not None else "")
-        + f"; wall {summary['wall_time_s']:.1f} s"
-    )
-    for path in written:
-        print(path)
-    return 0
+    write_text(folder / "runs.csv", buf.getvalue())
+    write_text(folder / "summary.json", json.dumps(summary, indent=2) + "\n")
+    return summary, counts

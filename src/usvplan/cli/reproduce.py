@@ -21,7 +21,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         "reproduce",
         help="reproduce the paper's tables and figures",
         description="Reproduce the paper's experiments: Tables 1, 3, 4 and Figs. 2, 5, 8, 12, "
-        "13 (global), Figs. 14-15 (dynamic). With no experiment named, runs all.",
+        "13 (global), Figs. 14-15 (dynamic). With no experiment named, runs all. The files "
+        "are written as a set: all of them replace their namesakes under --out (other files "
+        "stay), or, if one fails, none is written.",
     )
     p.add_argument("experiment", nargs="?", choices=[*EXPERIMENTS, "all"], default="all")
     p.add_argument("--out", type=Path, default=Path("results"), help="output folder")
@@ -34,14 +36,18 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the chosen experiments and list the files written."""
-    from usvplan._atomic import ensure_dir
+    from usvplan._atomic import output_folder
 
     names = list(EXPERIMENTS) if args.experiment == "all" else [args.experiment]
-    for name in names:  # an unusable --out fails now, in one line, not after minutes of work
-        ensure_dir(args.out / name)
-    for name in names:
-        module = importlib.import_module(EXPERIMENTS[name])
-        written = module.run(args.out / name, quick=args.quick, progress=not args.no_progress)
-        for path in written:
-            print(path)
+    written = []
+    # every file is written into a temporary folder beside --out and moves in only when
+    # all experiments are done (an unusable --out fails now, not after minutes of work)
+    with output_folder(args.out) as staging:
+        for name in names:
+            module = importlib.import_module(EXPERIMENTS[name])
+            out = staging / name
+            files = module.run(out, quick=args.quick, progress=not args.no_progress)
+            written += [args.out / path.relative_to(staging) for path in files]
+    for path in written:
+        print(path)
     return 0

@@ -15,8 +15,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="simulate a scenario (global plan + DWA + USV model)",
         description="Run a scenario YAML in closed loop and write trace.csv, summary.json, "
         "fig14.png (map and tracks), fig15.png (attitude, velocities, distance to the moving "
-        "obstacle) and, with --animate, run.gif. Exit status 0 when the goal is reached, "
-        "1 otherwise (collision, timeout, stuck, no path), 2 on bad input.",
+        "obstacle) and, with --animate, run.gif, as a set: all of them replace their namesakes "
+        "in --out (other files there stay), or none is written. Exit status 0 when the goal "
+        "is reached, 1 otherwise (collision, timeout, stuck, no path), 2 on bad input.",
     )
     p.add_argument("scenario", type=Path, help="scenario YAML file")
     p.add_argument("--out", type=Path, required=True, help="output folder")
@@ -27,17 +28,21 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Simulate, write the files, print a one-line result and the file list."""
-    from usvplan._atomic import ensure_dir
+    from usvplan._atomic import check_source, output_folder
     from usvplan.sim.api import simulate
     from usvplan.sim.report import write_outputs
     from usvplan.sim.scenario import load_scenario
 
     if args.seed is not None and args.seed < 0:
         raise ValueError(f"--seed: must be >= 0, got {args.seed}")
+    check_source(args.scenario)  # a FIFO or device would block or never end
     scenario = load_scenario(args.scenario)  # bad input fails here, leaving nothing behind
-    ensure_dir(args.out)  # an unusable output folder fails before a long run, not after it
-    result = simulate(scenario, seed=args.seed)
-    written = write_outputs(result, args.out, animate=args.animate)
+    # the files are written as a set: all of them move into --out, or none (an unusable
+    # folder fails here, before the run)
+    with output_folder(args.out, inputs=[args.scenario]) as staging:
+        result = simulate(scenario, seed=args.seed)
+        written = write_outputs(result, staging, animate=args.animate)
+    written = [args.out / path.relative_to(staging) for path in written]
     s = result.summary()
     moving = s["min_dist_moving_m"]
     final = result.events[-1].detail if result.events else ""

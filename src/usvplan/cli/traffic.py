@@ -37,7 +37,7 @@ def run(args: argparse.Namespace) -> int:
     """Convert and write the obstacle list; print a one-line summary."""
     import yaml
 
-    from usvplan._atomic import atomic_write_text, check_target
+    from usvplan._atomic import atomic_write_text, check_source, check_target
     from usvplan.errors import ParameterError, TrafficFormatError
     from usvplan.geo import LocalFrame
     from usvplan.traffic.ais import KNOT, read_marinecadastre, tracks_to_obstacles
@@ -53,7 +53,8 @@ def run(args: argparse.Namespace) -> int:
         if not (math.isfinite(value) and value >= 0):
             raise ParameterError(f"{option} must be a finite number >= 0, got {value}")
     frame = LocalFrame(*args.origin)
-    check_target(args.out)  # say so before the conversion, not after
+    check_source(args.ais)  # a FIFO or device would block or never end
+    check_target(args.out, inputs=[args.ais])  # say so before the conversion, not after
     tracks = read_marinecadastre(args.ais)
     obstacles = tracks_to_obstacles(
         tracks, frame, t0=t0, min_speed=args.min_speed * KNOT, margin=args.margin
