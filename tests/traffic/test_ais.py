@@ -61,12 +61,34 @@ def test_duplicates_dropped_and_order_by_time(tmp_path):
         ("1,2022-01-03T00:00:00,40,-74,fast,0,0,A,1,1\n", ":2: SOG"),
         ("1,2022-01-03T00:00:00,40,-74\n", ":2: wrong number"),
         ("1,2022-01-03T00:00:00,nan,-74,1,0,0,A,1,1\n", ":2: position"),
-        ("1,2022-01-03T00:00:00,40,inf,1,0,0,A,1,1\n", ":2: position"),
+        ("1,2022-01-03T00:00:00,40,inf,1,0,0,A,1,1\n", ":2: LON must be finite"),
+        ("1,2022-01-03T00:00:00,40,-74,inf,0,0,A,1,1\n", ":2: SOG must be finite"),
+        ("1,2022-01-03T00:00:00,40,-74,1,-inf,0,A,1,1\n", ":2: COG must be finite"),
+        ("0,2022-01-03T00:00:00,40,-74,1,0,0,A,1,1\n", r":2: MMSI must be in \[1, 999999999\]"),
+        (f"{'9' * 400},2022-01-03T00:00:00,40,-74,1,0,0,A,1,1\n", ":2: MMSI must be in"),
+        ("1,2022-01-03T00:00:00,40,-74,1,0,0,A,-5,1\n", r":2: Length must be in \(0, 1022\]"),
+        ("1,2022-01-03T00:00:00,40,-74,1,0,0,A,1,1e400\n", ":2: Width must be finite"),
+        ("1,2022-01-03T00:00:00,40,-74,1,0,0,A,1,2000\n", r":2: Width must be in \(0, 1022\]"),
     ],
 )
 def test_malformed_rows_name_the_line(tmp_path, body, needle):
     with pytest.raises(TrafficFormatError, match=needle):
         read_marinecadastre(write(tmp_path, body))
+
+
+@pytest.mark.parametrize("column", ["LAT", "MMSI", "VesselName"])
+def test_a_column_given_twice_is_refused_by_name(tmp_path, column):
+    """csv.DictReader would keep the last of two same-named columns without a word."""
+    path = tmp_path / "a.csv"
+    header = "MMSI,BaseDateTime,LAT,LON,SOG,COG,VesselName"
+    path.write_text(f"{header},{column}\n1,2022-01-03T00:00:00,40,-74,1,0,A,41\n")
+    with pytest.raises(TrafficFormatError, match=f"a.csv:1: column\\(s\\) '{column}' given more"):
+        read_marinecadastre(path)
+
+
+def test_zero_hull_size_means_not_reported(tmp_path):
+    (track,) = read_marinecadastre(write(tmp_path, "1,2022-01-03T00:00:00,40,-74,1,0,0,A,0,0\n"))
+    assert np.isnan(track.length) and np.isnan(track.width)
 
 
 def test_missing_column(tmp_path):

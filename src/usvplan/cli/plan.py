@@ -18,7 +18,12 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from usvplan.cli._args import bounded_float
+
 __all__ = ["cell_arg", "param_arg", "register", "run"]
+
+MAX_SECONDS = 1e6
+"""Largest --max-seconds [s] (11.6 days): a finite deadline; no option means no limit."""
 
 
 def cell_arg(text: str) -> tuple[int, int]:
@@ -91,7 +96,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--goal", type=cell_arg, required=True, metavar="X,Y", help="goal cell")
     add_planner_options(p)
     p.add_argument("--max-expansions", type=int, metavar="N", help="expansion/iteration budget")
-    p.add_argument("--max-seconds", type=float, metavar="S", help="wall-time budget [s]")
+    p.add_argument("--max-seconds", type=bounded_float(0.0, MAX_SECONDS, open_low=True),
+                   metavar="S", help=f"wall-time budget [s], at most {MAX_SECONDS:g} "
+                   "(omit for no limit)")  # fmt: skip
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--plot", metavar="OUT.png", help="write a figure of the result")
     p.set_defaults(func=run)
@@ -108,7 +115,7 @@ def run(args: argparse.Namespace) -> int:
     if args.plot:
         if Path(args.plot).suffix.lower() != ".png":
             raise ParameterError(f"--plot: the figure is a PNG; name a .png file, got {args.plot}")
-        check_target(args.plot)
+        check_target(args.plot, inputs=[args.map])
     grid = load_map(args.map)
     planner = PLANNERS.make(args.planner, **planner_params(args))
     budget = Budget(max_expansions=args.max_expansions, max_seconds=args.max_seconds)

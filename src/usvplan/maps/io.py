@@ -21,6 +21,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from usvplan._atomic import check_source
 from usvplan.errors import MapFormatError, ParameterError, ScenarioError
 from usvplan.maps.formats import image, movingai, npy, rosmap, text
 from usvplan.maps.formats._common import check_origin, check_resolution
@@ -167,9 +168,12 @@ def load_map(
     Raises
     ------
     MapFormatError
-        The file is malformed (the message names the file and line or pixel).
+        The file is malformed (the message names the file and line or pixel), or
+        larger than :data:`~usvplan.maps.formats._common.MAX_CELLS` cells (refused
+        from its header, before the pixels are read).
     ParameterError
-        An option unknown to the format, or a bad resolution/origin option.
+        An option unknown to the format, a bad resolution/origin option, or a
+        path that is not a regular file (a device, FIFO or socket).
     OSError
         The file cannot be read.
 
@@ -183,6 +187,7 @@ def load_map(
     """
     fmt = detect_format(path, format)
     _check_options(fmt, options, fmt.read_options())
+    check_source(path)  # a FIFO would block, /dev/zero never ends: regular files only
     grid = fmt.read(path, **options)
     return _with_geometry(grid, resolution, origin)
 

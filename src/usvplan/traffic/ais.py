@@ -22,6 +22,7 @@ from datetime import UTC, datetime
 
 import numpy as np
 
+from usvplan._atomic import check_source
 from usvplan.errors import TrafficFormatError
 from usvplan.geo import LocalFrame
 
@@ -31,6 +32,10 @@ KNOT = 1852.0 / 3600.0
 """One knot [m/s]."""
 
 _REQUIRED = ("MMSI", "BaseDateTime", "LAT", "LON", "SOG", "COG")
+MAX_MMSI = 999_999_999
+"""An MMSI has nine digits."""
+MAX_HULL_M = 1022.0
+"""Largest AIS hull dimension [m]: bow + stern (or port + starboard) fields of 511 m each."""
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -71,10 +76,28 @@ class VesselTrack:
 
 
 def _number(text: str, path: object, line: int, column: str) -> float:
+    """The field as a float; empty or ``nan`` = not available (NaN); ``inf`` is refused."""
     try:
         value = float(text) if text.strip() != "" else math.nan
     except ValueError:
-        raise TrafficFormatError(f"{path}:{line}: {column} is not a number: {text!r}") from None
+        raise TrafficFormatError(
+            f"{path}:{line}: {column} is not a number: {text[:40]!r}"
+        ) from None
+    if math.isinf(value):
+        raise TrafficFormatError(f"{path}:{line}: {column} must be finite, got {text[:40]!r}")
+    return value
+
+
+def _hull(text: str, path: object, line: int, column: str) -> float:
+    """A hull dimension [m]: NaN when not reported (empty or 0), else in (0, MAX_HULL_M]."""
+    value = _number(text, path, line, column)
+    if value == 0.0:  # AIS: 0 = not available
+        return math.nan
+    if not (math.isnan(value) or 0.0 < value <= MAX_HULL_M):
+        raise TrafficFormatError(
+            f"{path}:{line}: {column} must be in (0, {MAX_HULL_M:g}] m (MAX_HULL_M: two AIS "
+            f"fields of 511 m), got {text[:40]!r}"
+        )
     return value
 
 
@@ -97,9 +120,13 @@ def read_marinecadastre(path: str | os.PathLike[str]) -> list[VesselTrack]:
     Raises
     ------
     TrafficFormatError
-        Missing columns, unparsable numbers or times, positions out of range; the
-        message names the file and the line.
+        Missing or repeated columns, unparsable or infinite numbers or times,
+        positions, MMSI or hull dimensions out of range; the message names the
+        file and the line.
+    ParameterError
+        ``path`` is not a regular file (a FIFO or device would block or never end).
     """
+    check_source(path)
     try:
         rows, names = _read_rows(path)
     except UnicodeDecodeError as exc:
@@ -130,7 +157,13 @@ def _read_rows(
     names: dict[int, tuple[str, float, float]] = {}
     with open(path, newline="", encoding="utf-8") as handle:
         reader = csv.DictReader(handle)
-        missing = [c for c in _REQUIRED if c not in (reader.fieldnames or [])]
+        header = list(reader.fieldnames or [])
+        twice = sorted({c for c in header if header.count(c) > 1})
+        if twice:  # DictReader would silently keep the last of them
+            raise TrafficFormatError(
+                f"{path}:1: column(s) {', '.join(map(repr, twice))} given more than once"
+            )
+        missing = [c for c in _REQUIRED if c not in header]
         if missing:
             raise TrafficFormatError(f"{path}:1: missing column(s) {', '.join(missing)}")
         for line, row in enumerate(reader, start=2):
@@ -140,19 +173,27 @@ def _read_rows(
                 mmsi = int(row["MMSI"])
             except ValueError:
                 raise TrafficFormatError(f"{path}:{line}: MMSI is not an integer") from None
+            if not 0 < mmsi <= MAX_MMSI:
+                raise TrafficFormatError(
+                    f"{path}:{line}: MMSI must be in [1, {MAX_MMSI}] (nine digits), "
+                    f"got {row['MMSI'][:40]!r}"
+                )
             t = _utc_seconds(row["BaseDateTime"], path, line)
             lat = _number(row["LAT"], path, line, "LAT")
             lon = _number(row["LON"], path, line, "LON")
             if not (-90.0 <= lat <= 90.0 and -180.0 <= lon <= 180.0):
-                raise TrafficFormatError(f"{path}:{line}: position ({lat}, {lon}) out of range")
+                raise TrafficFormatError(
+                    f"{path}:{line}: position ({lat}, {lon}) out of range "
+                    "(LAT in [-90, 90], LON in [-180, 180] degrees)"
+                )
             sog = _number(row["SOG"], path, line, "SOG")
             cog = _number(row["COG"], path, line, "COG")
             speed = math.nan if not (0.0 <= sog < 102.2) else sog * KNOT
             course = math.nan if not (0.0 <= cog < 360.0) else math.pi / 2 - math.radians(cog)
             rows.setdefault(mmsi, []).append((t, lat, lon, speed, course))
             if mmsi not in names:
-                length = _number(row.get("Length", ""), path, line, "Length")
-                width = _number(row.get("Width", ""), path, line, "Width")
+                length = _hull(row.get("Length") or "", path, line, "Length")
+                width = _hull(row.get("Width") or "", path, line, "Width")
                 names[mmsi] = ((row.get("VesselName") or "").strip(), length, width)
     return rows, names
 

@@ -20,7 +20,7 @@ import numpy as np
 
 from usvplan._atomic import atomic_write_bytes
 from usvplan.errors import MapFormatError, ParameterError
-from usvplan.maps.formats._common import check_unit_interval
+from usvplan.maps.formats._common import MAX_CELLS, check_cells, check_unit_interval
 from usvplan.maps.grid import GridMap
 
 __all__ = [
@@ -69,18 +69,21 @@ def load_pixels(path: str | os.PathLike[str]) -> tuple[np.ndarray, np.ndarray]:
 
     try:
         with warnings.catch_warnings():
-            # maps of 90-180 Mpixel are legitimate (coastlines): no warning on stderr;
-            # larger ones still raise DecompressionBombError, reported below
+            # maps up to MAX_CELLS pixels are legitimate (coastlines): no warning on
+            # stderr; larger ones are refused by check_cells before Pillow decodes them
             warnings.simplefilter("ignore", Image.DecompressionBombWarning)
             # verify() walks the chunks and their CRCs: a PNG cut after its pixel data
             # still decodes, but it is a damaged file and is refused as one
-            with Image.open(path) as im:
+            with Image.open(path) as im:  # reads the header only: bound the size first
+                check_cells(im.width, im.height, path)
                 im.verify()
             with Image.open(path) as im:
                 im.load()
                 return _pixels_of(im, path)
     except Image.DecompressionBombError as exc:
-        raise MapFormatError(f"image too large to read safely: {exc}", path) from None
+        raise MapFormatError(
+            f"image too large: more than MAX_CELLS = {MAX_CELLS} pixels ({exc})", path
+        ) from None
     except UnidentifiedImageError:
         raise MapFormatError("not an image file that Pillow can read", path) from None
     except (FileNotFoundError, IsADirectoryError, PermissionError):

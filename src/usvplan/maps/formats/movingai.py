@@ -27,7 +27,7 @@ import numpy as np
 
 from usvplan._atomic import atomic_write_text
 from usvplan.errors import MapFormatError
-from usvplan.maps.formats._common import read_lines
+from usvplan.maps.formats._common import check_cells, read_lines
 from usvplan.maps.grid import GridMap
 
 __all__ = [
@@ -56,7 +56,9 @@ def _parse_header(lines: list[str], path: object) -> tuple[int, int, int]:
                 raise MapFormatError(
                     f"header lacks {', '.join(missing)} before 'map'", path, line=number
                 )
-            return int(values["height"]), int(values["width"]), number
+            height, width = int(values["height"]), int(values["width"])
+            check_cells(width, height, path, line=number)  # before any row array is made
+            return height, width, number
         parts = text.split()
         if len(parts) != 2 or parts[0] not in _HEADER_KEYS:
             raise MapFormatError(

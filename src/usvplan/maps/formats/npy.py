@@ -15,9 +15,30 @@ import numpy as np
 
 from usvplan._atomic import atomic_write_bytes
 from usvplan.errors import MapFormatError
+from usvplan.maps.formats._common import MAX_CELLS
 from usvplan.maps.grid import GridMap
 
 __all__ = ["read_npy", "write_npy"]
+
+
+def _check_header_size(path: str | os.PathLike[str]) -> None:
+    """Refuse an array of more than :data:`MAX_CELLS` elements from its header, unread."""
+    readers = {
+        (1, 0): np.lib.format.read_array_header_1_0,
+        (2, 0): np.lib.format.read_array_header_2_0,
+    }
+    with open(path, "rb") as handle:
+        reader = readers.get(np.lib.format.read_magic(handle))
+        if reader is None:  # a newer version: np.load reports what it makes of it
+            return
+        shape = reader(handle)[0]
+    cells = int(np.prod(shape, dtype=object))
+    if cells > MAX_CELLS:
+        raise MapFormatError(
+            f"array of shape {shape} has {cells} elements, above the limit of {MAX_CELLS} "
+            "cells (MAX_CELLS: the clearance field alone takes 8 bytes a cell)",
+            path,
+        )
 
 
 def read_npy(path: str | os.PathLike[str]) -> GridMap:
@@ -38,8 +59,9 @@ def read_npy(path: str | os.PathLike[str]) -> GridMap:
     (False, True)
     """
     try:
+        _check_header_size(path)
         array = np.load(path, allow_pickle=False)
-    except (FileNotFoundError, IsADirectoryError, PermissionError):
+    except (FileNotFoundError, IsADirectoryError, PermissionError, MapFormatError):
         raise
     except Exception as exc:
         # np.load parses the header with tokenize/ast: a damaged one raises

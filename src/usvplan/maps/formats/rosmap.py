@@ -20,7 +20,6 @@ occupancy in percent: occupied if ``v > 100 * occupied_thresh``, free if
 
 from __future__ import annotations
 
-import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,7 +30,7 @@ import yaml
 from usvplan._atomic import atomic_write_bytes, atomic_write_text, check_target
 from usvplan._yaml import load_yaml
 from usvplan.errors import MapFormatError
-from usvplan.maps.formats._common import check_resolution, check_unit_interval
+from usvplan.maps.formats._common import check_resolution, check_unit_interval, finite_number
 from usvplan.maps.formats.image import check_unknown, encode_image, load_pixels
 from usvplan.maps.grid import GridMap
 
@@ -181,11 +180,11 @@ def _yaml_float(value: object) -> object:
 def _origin(value: object, path: Path, line: int | None) -> tuple[float, float]:
     if not isinstance(value, list) or len(value) not in (2, 3):
         raise MapFormatError(f"origin must be [x, y, yaw], got {value!r}", path, line=line)
-    numbers = []
-    for item in value:
-        if isinstance(item, bool) or not isinstance(item, int | float) or not math.isfinite(item):
-            raise MapFormatError(f"origin must hold finite numbers, got {value!r}", path, line=line)
-        numbers.append(float(item))
+    numbers = [finite_number(item) for item in value]
+    if None in numbers:
+        shown = repr(value)
+        shown = shown if len(shown) <= 60 else f"{shown[:40]}...({len(shown)} characters)"
+        raise MapFormatError(f"origin must hold finite numbers, got {shown}", path, line=line)
     if len(numbers) == 3 and numbers[2] != 0.0:
         raise MapFormatError(
             f"origin yaw {numbers[2]} rad is not supported: usvplan grids are axis-aligned "
