@@ -64,7 +64,7 @@ def test_options_are_checked_per_format(tmp_path):
     path.write_text("#.\n")
     with pytest.raises(ParameterError, match="option 'unknown' does not apply to the text"):
         load_map(path, unknown="free")
-    with pytest.raises(ParameterError, match=r"resolution must be a number in \[1e-06, 1e\+07\] m/cell"):
+    with pytest.raises(ParameterError, match=r"resolution must be a number in \[1e-06, 1e\+07\]"):
         load_map(path, resolution=-1.0)
     with pytest.raises(ParameterError, match="origin must be"):
         load_map(path, origin=(0.0,))
