@@ -4,7 +4,9 @@ Scene: 400 (v, omega) samples over a 3 s horizon at dt = 0.1 s, 20 point obstacl
 (PythonRobotics' 15 of ``main()`` plus 5), robot disc of radius 1 m at (2.5, 3.0)
 heading 45 deg at 0.6 m/s, goal (10, 10), PythonRobotics' limits (1 m/s,
 40 deg/s, 0.2 m/s^2, 40 deg/s^2). PythonRobotics samples its window with
-``v_reso`` / ``yawrate_reso`` chosen here to give 20 x 20 = 400 samples;
+``v_resolution`` / ``yaw_rate_resolution`` (``v_reso`` / ``yawrate_reso`` in older
+versions; every attribute is set under the name the file has, and the names set
+are printed) chosen here to give 20 x 20 = 400 samples;
 usvplan's sampler gives 3 + 20 x (18 + 2) = 403. usvplan sees the obstacles as
 discs of radius 0 on an empty 30 m x 30 m map (so the exact static clearance is
 computed too) with safety margin 0, i.e. the same collision rule.
@@ -16,7 +18,7 @@ without it only usvplan is timed.
 
 Run::
 
-    python benchmarks/dwa.py --pythonrobotics /tmp/pr_dwa.py
+    python benchmarks/dwa.py --pythonrobotics PATH/dynamic_window_approach.py
 
 Timings are interleaved (usvplan, PythonRobotics, usvplan, ...) in one process;
 medians and bests over the rounds are printed (on a shared machine the best is the
@@ -58,6 +60,53 @@ def load_pythonrobotics(path: Path):
     spec.loader.exec_module(module)
     module.show_animation = False
     return module
+
+
+# Config attributes by role: the current name first, then older ones (PythonRobotics
+# renamed them; an attribute set under a name the code no longer reads is ignored
+# silently and changes the peer's work, so a role with none of its names is an error).
+LIMITS = {
+    "max_speed": (("max_speed",), 1.0),
+    "max_yaw_rate": (("max_yaw_rate", "max_yawrate"), math.radians(40)),
+    "max_accel": (("max_accel",), 0.2),
+    "max_delta_yaw_rate": (("max_delta_yaw_rate", "max_dyawrate"), math.radians(40)),
+    "dt": (("dt",), 0.1),
+    "predict_time": (("predict_time",), 3.0),
+    "robot_radius": (("robot_radius",), 1.0),
+}
+RESOLUTIONS = {
+    "v_resolution": ("v_resolution", "v_reso"),
+    "yaw_rate_resolution": ("yaw_rate_resolution", "yawrate_reso"),
+}
+PEER_SAMPLES = 20 * 20
+"""PythonRobotics' samples: 20 speeds x 20 yaw rates (usvplan's sampler gives 403)."""
+
+
+def _attribute(config, role: str) -> str:
+    names = LIMITS[role][0] if role in LIMITS else RESOLUTIONS[role]
+    found = [name for name in names if hasattr(config, name)]
+    if not found:
+        raise SystemExit(
+            f"PythonRobotics Config has no attribute for {role} (looked for {', '.join(names)}): "
+            "this version of dynamic_window_approach.py is not supported"
+        )
+    return found[0]
+
+
+def configure_pythonrobotics(config):
+    """Set the peer's limits and resolutions by their existing names; print what was set."""
+    settings = {_attribute(config, role): value for role, (_, value) in LIMITS.items()}
+    a_name = _attribute(config, "max_accel")
+    w_name = _attribute(config, "max_delta_yaw_rate")
+    # a hair over width / 20 so that np.arange yields exactly 20 values per axis
+    v_step = 2 * settings[a_name] * settings["dt"] / 20 * (1 + 1e-9)
+    w_step = 2 * settings[w_name] * settings["dt"] / 20 * (1 + 1e-9)
+    settings[_attribute(config, "v_resolution")] = v_step
+    settings[_attribute(config, "yaw_rate_resolution")] = w_step
+    for name, value in settings.items():
+        setattr(config, name, value)
+    print("PythonRobotics Config set: " + ", ".join(f"{k}={v:.6g}" for k, v in settings.items()))
+    return config
 
 
 def make_usvplan(moving: bool):
@@ -158,15 +207,13 @@ def main() -> None:
     pr = None
     if args.pythonrobotics:
         pr = load_pythonrobotics(args.pythonrobotics)
-        config = pr.Config()
-        # a hair over width / 20 so that np.arange yields exactly 20 values per axis
-        config.v_reso = 2 * config.max_accel * config.dt / 20 * (1 + 1e-9)
-        config.yawrate_reso = 2 * config.max_dyawrate * config.dt / 20 * (1 + 1e-9)
+        config = configure_pythonrobotics(pr.Config())
         x_pr = np.array(START, dtype=float)
         dw = pr.calc_dynamic_window(x_pr, config)
-        n_pr = len(np.arange(dw[0], dw[1], config.v_reso)) * len(
-            np.arange(dw[2], dw[3], config.yawrate_reso)
-        )
+        v_step, w_step = (getattr(config, _attribute(config, role)) for role in RESOLUTIONS)
+        n_pr = len(np.arange(dw[0], dw[1], v_step)) * len(np.arange(dw[2], dw[3], w_step))
+        if n_pr != PEER_SAMPLES:
+            raise SystemExit(f"PythonRobotics would sample {n_pr} pairs, not {PEER_SAMPLES}")
         u_pr, _ = pr.dwa_control(x_pr.copy(), config, GOAL, OBSTACLES)
         print(
             f"PythonRobotics: {n_pr} samples; chose v={u_pr[0]:.3f} m/s, "
