@@ -1,0 +1,118 @@
+"""The CLI's promises, checked on every fuzz case, and the count of cases run.
+
+A case is one command line against one set of input files. Whatever the input,
+``usvplan`` must exit 0, 1 or 2; on 2 print exactly one ``usvplan...: error:``
+line on stderr; never print a traceback; leave its inputs byte for byte as they
+were; and leave no file behind (no output, no hidden temporary) unless it
+succeeded, and then only the files it names. Subprocess cases also run under a
+memory limit (``RLIMIT_AS``) and a timeout that only guards against a hang.
+"""
+
+from __future__ import annotations
+
+import collections
+import hashlib
+import os
+import resource
+import subprocess
+import sys
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+
+from usvplan.cli.main import main
+
+CASES: collections.Counter[str] = collections.Counter()
+"""Cases run in this session, by kind (read by ``test_zz_case_count.py``)."""
+
+MIN_CASES = 1000
+"""Generated cases one full run of ``tests/fuzz`` must reach."""
+
+HANG_GUARD_S = 180.0
+"""Subprocess timeout: a guard against a hang, not a timing assertion."""
+
+MEMORY_LIMIT_BYTES = 3 * 2**30
+"""Address space of a child process: numba and LLVM need ~1 GiB of it to start."""
+
+
+def snapshot(folder: Path) -> dict[str, str]:
+    """Every entry under ``folder``: a file's SHA-256, ``dir``, a link's target or ``special``."""
+    entries = {}
+    for path in sorted(folder.rglob("*")):
+        name = str(path.relative_to(folder))
+        if path.is_symlink():
+            entries[name] = f"link -> {os.readlink(path)}"
+        elif path.is_file():
+            entries[name] = hashlib.sha256(path.read_bytes()).hexdigest()
+        elif path.is_dir():
+            entries[name] = "dir"
+        else:
+            entries[name] = "special"
+    return entries
+
+
+def check_streams(status: object, out: str, err: str) -> None:
+    """Exit status in {0, 1, 2}; one error line for 2; no traceback anywhere."""
+    assert status in (0, 1, 2), (status, err[-2000:])
+    assert "Traceback" not in out and "Traceback" not in err, err[-2000:]
+    if status == 2:
+        lines = err.splitlines()
+        assert len(lines) == 1, err[-2000:]
+        assert lines[0].startswith("usvplan") and ": error: " in lines[0], lines[0]
+
+
+def check_files(
+    before: dict[str, str], after: dict[str, str], status: object, outputs: Iterable[str] = ()
+) -> None:
+    """Inputs unchanged; nothing new unless status 0, and then only ``outputs`` (and below)."""
+    for name, digest in before.items():
+        assert after.get(name) == digest, f"input {name} was changed, replaced or removed"
+    new = sorted(set(after) - set(before))
+    hidden = [n for n in new if any(part.startswith(".") for part in Path(n).parts)]
+    assert not hidden, f"temporary files left behind: {hidden}"
+    if status != 0:
+        assert not new, f"status {status} but files were left behind: {new}"
+        return
+    allowed = tuple(outputs)
+    stray = [n for n in new if not any(n == o or n.startswith(f"{o}/") for o in allowed)]
+    assert not stray, f"files written that the command does not name: {stray}"
+
+
+def run_in_process(
+    argv: Sequence[str], capsys, folder: Path, outputs: Iterable[str] = (), kind: str = "cli"
+) -> tuple[int, str, str]:
+    """Run ``usvplan ARGV`` in this process; check every promise; return (status, out, err)."""
+    before = snapshot(folder)
+    try:
+        status = main([str(a) for a in argv])
+    except SystemExit as exc:  # argparse exits from inside parse_args
+        status = exc.code
+    out, err = capsys.readouterr()
+    check_streams(status, out, err)
+    check_files(before, snapshot(folder), status, outputs)
+    CASES[kind] += 1
+    return status, out, err
+
+
+def _limits() -> None:  # runs in the child, before exec
+    resource.setrlimit(resource.RLIMIT_AS, (MEMORY_LIMIT_BYTES, MEMORY_LIMIT_BYTES))
+
+
+def run_subprocess(
+    argv: Sequence[str], folder: Path, outputs: Iterable[str] = (), kind: str = "subprocess"
+) -> subprocess.CompletedProcess:
+    """Run ``python -m usvplan.cli.main ARGV`` with a memory limit and a hang guard."""
+    before = snapshot(folder)
+    proc = subprocess.run(
+        [sys.executable, "-m", "usvplan.cli.main", *map(str, argv)],
+        cwd=folder,
+        capture_output=True,
+        text=True,
+        timeout=HANG_GUARD_S,
+        preexec_fn=_limits,
+        env={**os.environ, "PYTHONFAULTHANDLER": "1"},
+        check=False,
+    )
+    check_streams(proc.returncode, proc.stdout, proc.stderr)
+    check_files(before, snapshot(folder), proc.returncode, outputs)
+    CASES[kind] += 1
+    return proc
