@@ -91,12 +91,23 @@ def _kind(mode: int) -> str:
 
 
 def _same_file(a: Path, b: Path) -> bool:
-    """Whether ``a`` and ``b`` name one file: same inode, or the same resolved path."""
+    """Whether writing ``a`` would land on file ``b`` (same inode, also via links).
+
+    A path whose folders do not exist yet (``nosuch/../in.csv``) is judged by its
+    resolution (existing part physically, the rest as spelled), which is where the
+    write lands once the missing folders are created.
+    """
     try:
-        sa, sb = os.stat(a), os.stat(b)
-    except OSError:  # one does not exist (yet): compare the spelled-out paths
+        sb = os.stat(b)
+    except OSError:  # b does not exist: compare the spelled-out paths
         return os.path.normcase(a.resolve()) == os.path.normcase(b.resolve())
-    return (sa.st_dev, sa.st_ino) == (sb.st_dev, sb.st_ino)
+    for candidate in (a, a.resolve()):
+        try:
+            sa = os.stat(candidate)
+        except OSError:
+            continue
+        return (sa.st_dev, sa.st_ino) == (sb.st_dev, sb.st_ino)
+    return False
 
 
 def check_not_input(path: PathLike, inputs: Iterable[PathLike]) -> None:
@@ -204,6 +215,20 @@ def check_target(path: PathLike, *, inputs: Iterable[PathLike] = ()) -> Path:
     return target
 
 
+def _make_parents(folder: Path) -> list[Path]:
+    """:func:`ensure_dir` ``folder``; return the folders it created, deepest first."""
+    missing = [p for p in (folder, *folder.parents) if not p.exists()]
+    ensure_dir(folder)
+    return missing
+
+
+def _remove_empty(folders: list[Path]) -> None:
+    """Remove folders made for a write that failed (deepest first; only if still empty)."""
+    for folder in folders:
+        with contextlib.suppress(OSError):
+            folder.rmdir()
+
+
 def _new_file_mode(target: Path) -> int:
     """Permissions for the new file: those of the file it replaces, else 0o666 - umask."""
     with contextlib.suppress(OSError):
@@ -252,10 +277,11 @@ def atomic_write(path: str | os.PathLike[str], mode: str = "w", **kwargs: Any) -
     ['a.txt']
     """
     target = check_target(path)
-    ensure_dir(target.parent)
+    made = _make_parents(target.parent)
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
     except OSError as exc:
+        _remove_empty(made)
         raise OSError(exc.errno, exc.strerror, str(target)) from None
     try:
         os.fchmod(fd, _new_file_mode(target))
@@ -267,6 +293,7 @@ def atomic_write(path: str | os.PathLike[str], mode: str = "w", **kwargs: Any) -
     except BaseException as exc:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
+        _remove_empty(made)
         if isinstance(exc, OSError) and exc.filename in (None, tmp):
             # a failed write (ENOSPC, EFBIG, EIO) carries no file name, or the hidden one
             raise type(exc)(exc.errno, exc.strerror or str(exc), str(target)) from None
@@ -372,18 +399,24 @@ def output_folder(path: PathLike, *, inputs: Iterable[PathLike] = ()) -> Iterato
     inputs = tuple(inputs)
     _check_folder_target(folder)
     check_not_input(folder, inputs)
-    ensure_dir(folder.parent)
+    made = _make_parents(folder.parent)
     try:
-        made = tempfile.mkdtemp(prefix=f".{folder.name}.", suffix=".tmp", dir=folder.parent)
-        staging = Path(made)
+        staging = Path(
+            tempfile.mkdtemp(prefix=f".{folder.name}.", suffix=".tmp", dir=folder.parent)
+        )
     except OSError as exc:
+        _remove_empty(made)
         raise OSError(exc.errno, exc.strerror, str(folder)) from None
+    done = False
     try:
         os.chmod(staging, 0o777 & ~_umask())  # the folder it becomes gets ordinary permissions
         try:
             yield staging
             _commit(staging, folder, inputs)
+            done = True
         except OSError as exc:
             raise _renamed(exc, staging, folder) from None
     finally:
         shutil.rmtree(staging, ignore_errors=True)
+        if not done:
+            _remove_empty(made)
