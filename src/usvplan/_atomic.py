@@ -357,7 +357,9 @@ def _commit(staging: Path, folder: Path, inputs: tuple[PathLike, ...]) -> None:
 
 
 @contextlib.contextmanager
-def output_folder(path: PathLike, *, inputs: Iterable[PathLike] = ()) -> Iterator[Path]:
+def output_folder(
+    path: PathLike, *, inputs: Iterable[PathLike] = (), names: Iterable[str] = ()
+) -> Iterator[Path]:
     """Stage a command's output set: yield a temporary folder, move its files to ``path``.
 
     The body writes every file into the yielded folder (created beside ``path``,
@@ -375,7 +377,9 @@ def output_folder(path: PathLike, *, inputs: Iterable[PathLike] = ()) -> Iterato
     ParameterError
         ``path`` is one of ``inputs``; or a file of the set would land on a
         folder, device, other non-regular file or one of ``inputs`` in ``path``
-        (then nothing is moved).
+        (then nothing is moved). The files the caller knows it will write can be
+        given as ``names`` (relative to ``path``): they are checked before the
+        body runs, so such a refusal comes before any work.
 
     Examples
     --------
@@ -399,6 +403,8 @@ def output_folder(path: PathLike, *, inputs: Iterable[PathLike] = ()) -> Iterato
     inputs = tuple(inputs)
     _check_folder_target(folder)
     check_not_input(folder, inputs)
+    for name in names:
+        check_target(folder / name, inputs=inputs)
     made = _make_parents(folder.parent)
     try:
         staging = Path(

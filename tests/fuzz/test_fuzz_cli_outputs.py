@@ -180,16 +180,33 @@ def test_simulate_leaves_nothing_when_one_file_cannot_be_written(inputs, capsys,
     assert not (inputs / "simfail").exists()  # nor the parent folder it made
 
 
-def test_simulate_into_a_folder_with_a_blocked_name_moves_nothing(inputs, capsys):
-    """run/fig15.png is a folder: the set is refused naming it; run/ keeps what it had."""
-    out = inputs / "blocked"
-    (out / "fig15.png").mkdir(parents=True, exist_ok=True)
+@pytest.mark.parametrize("name", ["fig15.png", "run.gif", "trace.csv"])
+def test_simulate_into_a_folder_with_a_blocked_name_moves_nothing(inputs, capsys, name):
+    """run/run.gif is a folder: refused before the run, naming it (not a temporary)."""
+    out = inputs / f"blocked-{name}"
+    (out / name).mkdir(parents=True, exist_ok=True)
     (out / "keep.txt").write_text("mine")
-    status, _, err = run_in_process(
-        ["simulate", inputs / "good.yaml", "--out", out], capsys, inputs, kind="output sets"
-    )
-    assert status == 2 and err == f"usvplan: error: {out / 'fig15.png'}: Is a directory\n"
-    assert sorted(p.name for p in out.iterdir()) == ["fig15.png", "keep.txt"]
+    argv = ["simulate", inputs / "good.yaml", "--out", out, "--animate"]
+    status, _, err = run_in_process(argv, capsys, inputs, kind="output sets")
+    assert status == 2 and err == f"usvplan: error: {out / name}: Is a directory\n"
+    assert sorted(p.name for p in out.iterdir()) == sorted([name, "keep.txt"])
+
+
+def test_a_blocked_name_found_only_at_the_end_moves_nothing(tmp_path):
+    """A destination that turns bad during the work: the whole set stays out."""
+    from usvplan._atomic import atomic_write_text, output_folder
+
+    out = tmp_path / "run"
+    out.mkdir()
+    (out / "keep.txt").write_text("mine")
+    with pytest.raises(IsADirectoryError, match=r"late\.txt"):
+        with output_folder(out) as staging:
+            atomic_write_text(staging / "early.txt", "1")
+            atomic_write_text(staging / "late.txt", "2")
+            (out / "late.txt").mkdir()  # made meanwhile
+    assert sorted(p.name for p in out.iterdir()) == ["keep.txt", "late.txt"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]  # no staging folder left
+    CASES["output sets"] += 1
 
 
 def test_simulate_replaces_its_files_and_leaves_others(inputs, capsys):
@@ -203,14 +220,14 @@ def test_simulate_replaces_its_files_and_leaves_others(inputs, capsys):
     source.mkdir(exist_ok=True)
     (source / "good.yaml").write_bytes((inputs / "good.yaml").read_bytes())
     status, stdout, _ = run_in_process(
-        ["simulate", source / "good.yaml", "--out", out, "--animate"],
+        ["simulate", source / "good.yaml", "--out", out],
         capsys,
         source,
         kind="output sets",
     )
     assert status in (0, 1)
     names = sorted(p.name for p in out.iterdir())
-    assert names == ["fig14.png", "fig15.png", "notes.md", "run.gif", "summary.json", "trace.csv"]
+    assert names == ["fig14.png", "fig15.png", "notes.md", "summary.json", "trace.csv"]
     assert (out / "notes.md").read_text() == "mine"
     assert (out / "trace.csv").read_text().startswith("t,")
     assert stat.S_IMODE(os.stat(out / "trace.csv").st_mode) == 0o640

@@ -113,7 +113,8 @@ def run(args: argparse.Namespace) -> int:
     pairs = water_pairs(grid, clearance, args.runs, rng)  # no such water: fails here too
     # runs.csv and summary.json move into --out together or not at all; an unusable
     # folder fails here, before the runs
-    with output_folder(args.out, inputs=[args.map, *([args.base] if args.base else [])]) as tmp:
+    inputs = [args.map, *([args.base] if args.base else [])]
+    with output_folder(args.out, inputs=inputs, names=["runs.csv", "summary.json"]) as tmp:
         rows = run_batch(
             grid,
             base,

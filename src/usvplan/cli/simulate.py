@@ -39,7 +39,8 @@ def run(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)  # bad input fails here, leaving nothing behind
     # the files are written as a set: all of them move into --out, or none (an unusable
     # folder fails here, before the run)
-    with output_folder(args.out, inputs=[args.scenario]) as staging:
+    names = ["trace.csv", "summary.json", "fig14.png", "fig15.png"] + ["run.gif"] * args.animate
+    with output_folder(args.out, inputs=[args.scenario], names=names) as staging:
         result = simulate(scenario, seed=args.seed)
         written = write_outputs(result, staging, animate=args.animate)
     written = [args.out / path.relative_to(staging) for path in written]
