@@ -97,22 +97,47 @@ def _limits() -> None:  # runs in the child, before exec
     resource.setrlimit(resource.RLIMIT_AS, (MEMORY_LIMIT_BYTES, MEMORY_LIMIT_BYTES))
 
 
+def launch(
+    argv: Sequence[str], folder: Path, timeout: float = HANG_GUARD_S
+) -> tuple[subprocess.CompletedProcess | subprocess.TimeoutExpired, dict, dict]:
+    """Run ``python -m usvplan.cli.main ARGV`` in ``folder`` under the memory limit.
+
+    Returns the finished process (or the :class:`subprocess.TimeoutExpired` of a
+    hang) and the snapshots of ``folder`` before and after; checks nothing, so
+    that cases can run side by side and be checked one by one.
+    """
+    before = snapshot(folder)
+    try:
+        proc = subprocess.run(
+            [sys.executable, "-m", "usvplan.cli.main", *map(str, argv)],
+            cwd=folder,
+            capture_output=True,
+            text=True,
+            timeout=timeout,
+            preexec_fn=_limits,
+            env={**os.environ, "PYTHONFAULTHANDLER": "1"},
+            check=False,
+        )
+    except subprocess.TimeoutExpired as exc:
+        return exc, before, snapshot(folder)
+    return proc, before, snapshot(folder)
+
+
+def check_launch(
+    launched: tuple, outputs: Iterable[str] = (), kind: str = "subprocess"
+) -> subprocess.CompletedProcess:
+    """Check every promise on the result of :func:`launch`; count the case."""
+    proc, before, after = launched
+    CASES[kind] += 1
+    if isinstance(proc, subprocess.TimeoutExpired):
+        raise AssertionError(f"no answer within the hang guard of {proc.timeout} s: {proc.cmd}")
+    check_streams(proc.returncode, proc.stdout, proc.stderr)
+    check_files(before, after, proc.returncode, outputs)
+    return proc
+
+
 def run_subprocess(
     argv: Sequence[str], folder: Path, outputs: Iterable[str] = (), kind: str = "subprocess"
 ) -> subprocess.CompletedProcess:
-    """Run ``python -m usvplan.cli.main ARGV`` with a memory limit and a hang guard."""
-    before = snapshot(folder)
-    proc = subprocess.run(
-        [sys.executable, "-m", "usvplan.cli.main", *map(str, argv)],
-        cwd=folder,
-        capture_output=True,
-        text=True,
-        timeout=HANG_GUARD_S,
-        preexec_fn=_limits,
-        env={**os.environ, "PYTHONFAULTHANDLER": "1"},
-        check=False,
-    )
-    check_streams(proc.returncode, proc.stdout, proc.stderr)
-    check_files(before, snapshot(folder), proc.returncode, outputs)
-    CASES[kind] += 1
-    return proc
+    """:func:`launch` and :func:`check_launch` one case."""
+    return check_launch(launch(argv, folder), outputs, kind)
