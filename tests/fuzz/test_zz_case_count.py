@@ -9,7 +9,7 @@ KINDS = (
     "ros yaml values", "movingai header", "image header", "npy header", "map load options",
     "plan numbers", "bench scen", "ais csv", "traffic options", "scenario yaml values",
     "output is the input", "output not a regular file", "output folder refused", "output sets",
-    "issue kinds (subprocess)", "python api edges",
+    "issue kinds (subprocess)", "python api edges", "input not a regular file",
 )  # fmt: skip
 
 

@@ -64,12 +64,14 @@ def _check_range(option: str, value: tuple[float, float], positive: bool) -> Non
 
 
 def _base(args: argparse.Namespace) -> dict:
+    from usvplan._atomic import check_source
     from usvplan._yaml import read_yaml_file
     from usvplan.errors import ScenarioError
     from usvplan.sim.montecarlo import HARBOUR_USV, SMALL_ROBOT
 
     if args.base is None:
         return {"harbour": HARBOUR_USV, "small": SMALL_ROBOT}[args.preset]
+    check_source(args.base)  # a FIFO would block, /dev/zero never ends
     data = read_yaml_file(args.base)
     if not isinstance(data, dict):
         raise ScenarioError(f"{args.base}: a base scenario must be a mapping of keys")
