@@ -353,3 +353,16 @@ def test_the_subprocess_harness_sees_refusals(inputs):
     """The same promises through a real process (memory limit, hang guard)."""
     folder = _folder(inputs, "proc")
     run_subprocess(["convert", "in.txt", "./sub/../in.txt"], folder, kind="output is the input")
+
+
+@pytest.mark.parametrize("out", ["m.yaml", "./m.pgm", "sub/../m.yaml"])
+def test_converting_a_ros_map_never_overwrites_its_image(inputs, capsys, out):
+    """``convert ros.yaml m.yaml`` would write m.pgm, the image ros.yaml reads: refused."""
+    folder = inputs / "rosimage"
+    folder.mkdir(exist_ok=True)
+    (folder / "sub").mkdir(exist_ok=True)
+    (folder / "m.pgm").write_bytes((inputs / "m.pgm").read_bytes())
+    (folder / "ros.yaml").write_bytes((inputs / "ros.yaml").read_bytes())
+    argv = ["convert", folder / "ros.yaml", folder / out]
+    status, _, err = run_in_process(argv, capsys, folder, kind="output is the input")
+    assert status == 2 and "m.pgm: is an input of this command" in err, err

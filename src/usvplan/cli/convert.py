@@ -26,7 +26,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def _check_outputs(source: Path, out: Path, out_format: str) -> None:
+def _check_outputs(source: Path, in_format: str, out: Path, out_format: str) -> None:
     """Every file ``convert`` writes must be a regular file and not the map being read.
 
     A ROS output also writes ``OUT.pgm``: ``convert harbour.pgm harbour.yaml`` would
@@ -36,9 +36,14 @@ def _check_outputs(source: Path, out: Path, out_format: str) -> None:
     from usvplan._atomic import check_source, check_target
 
     check_source(source)
+    inputs = [source]
+    if in_format == "ros":  # its image is an input too: `convert a.yaml b.yaml` with image b.pgm
+        from usvplan.maps.formats.rosmap import image_of
+
+        inputs.append(image_of(source))
     written = [out, out.with_suffix(".pgm")] if out_format == "ros" else [out]
     for target in written:
-        check_target(target, inputs=[source])
+        check_target(target, inputs=inputs)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -46,7 +51,8 @@ def run(args: argparse.Namespace) -> int:
     from usvplan.maps.io import detect_format, load_map, save_map
 
     out_format = detect_format(args.out, args.out_format)
-    _check_outputs(Path(args.map), Path(args.out), out_format.name)  # before any work
+    in_format = detect_format(args.map, args.in_format).name
+    _check_outputs(Path(args.map), in_format, Path(args.out), out_format.name)  # before any work
     grid = load_map(args.map, **load_options(args))
     save_map(grid, args.out, format=out_format.name)
     note = ""

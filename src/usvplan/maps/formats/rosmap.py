@@ -34,7 +34,7 @@ from usvplan.maps.formats._common import check_resolution, check_unit_interval, 
 from usvplan.maps.formats.image import check_unknown, encode_image, load_pixels
 from usvplan.maps.grid import GridMap
 
-__all__ = ["MODES", "read_ros_map", "write_ros_map"]
+__all__ = ["MODES", "image_of", "read_ros_map", "write_ros_map"]
 
 MODES = ("trinary", "scale", "raw")
 """map_server image modes."""
@@ -72,6 +72,14 @@ def _parse_yaml(path: Path) -> tuple[dict, dict[str, int]]:
         if isinstance(key, yaml.ScalarNode)
     }
     return data, lines
+
+
+def image_of(path: str | os.PathLike[str]) -> Path:
+    """The image file a map_server YAML file names (checked as :func:`read_ros_map` does).
+
+    Writers use it to refuse overwriting the image of a map they read.
+    """
+    return _read_settings(Path(path)).image
 
 
 def read_ros_map(path: str | os.PathLike[str], *, unknown: str = "blocked") -> GridMap:
