@@ -178,6 +178,16 @@ CASES = [
     ([*TRAFFIC_OK, "--min-speed", "nan"], "o.yaml"),
     ([*TRAFFIC_OK, "--margin", "-1"], "o.yaml"),
     ([*TRAFFIC_OK, "--start", "soon"], "o.yaml"),
+    (["traffic", "{d}/ok.csv", "--origin", "40,-74", "--out", "{d}/ok.csv"], None),
+    (["traffic", "{d}/ok.csv", "--origin", "40,-74", "--out", "{d}/x/../ok.csv"], "x"),
+    (["convert", "{d}/ok.txt", "{d}/x/../ok.txt"], "x"),
+    (["convert", "{d}/ok.txt", "/dev/null", "--to", "text"], None),
+    (["plan", "{d}/ok.map", "--start", "0,0", "--goal", "1,0", "--max-seconds", "inf"], None),
+    (["plan", "{d}/ok.map", "--start", "0,0", "--goal", "1,0", "--max-seconds", "1e400"], None),
+    (["montecarlo", "{d}/water.txt", "--out", "{d}/mc", "--max-discs", "100000000"], "mc"),
+    (["montecarlo", "{d}/water.txt", "--out", "{d}/mc", "--base", "/dev/zero"], "mc"),
+    (["simulate", "/dev/zero", "--out", "{d}/run"], "run"),
+    (["info", "/dev/zero", "--format", "text"], None),
     *(
         (["simulate", f"{{d}}/{s}", "--out", "{d}/run"], "run")
         for s in (
