@@ -20,7 +20,6 @@ occupancy in percent: occupied if ``v > 100 * occupied_thresh``, free if
 
 from __future__ import annotations
 
-import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,11 +30,11 @@ import yaml
 from usvplan._atomic import atomic_write_bytes, atomic_write_text, check_target
 from usvplan._yaml import load_yaml
 from usvplan.errors import MapFormatError
-from usvplan.maps.formats._common import check_resolution, check_unit_interval
+from usvplan.maps.formats._common import check_resolution, check_unit_interval, finite_number
 from usvplan.maps.formats.image import check_unknown, encode_image, load_pixels
 from usvplan.maps.grid import GridMap
 
-__all__ = ["MODES", "read_ros_map", "write_ros_map"]
+__all__ = ["MODES", "image_of", "read_ros_map", "write_ros_map"]
 
 MODES = ("trinary", "scale", "raw")
 """map_server image modes."""
@@ -73,6 +72,14 @@ def _parse_yaml(path: Path) -> tuple[dict, dict[str, int]]:
         if isinstance(key, yaml.ScalarNode)
     }
     return data, lines
+
+
+def image_of(path: str | os.PathLike[str]) -> Path:
+    """The image file a map_server YAML file names (checked as :func:`read_ros_map` does).
+
+    Writers use it to refuse overwriting the image of a map they read.
+    """
+    return _read_settings(Path(path)).image
 
 
 def read_ros_map(path: str | os.PathLike[str], *, unknown: str = "blocked") -> GridMap:
@@ -181,11 +188,11 @@ def _yaml_float(value: object) -> object:
 def _origin(value: object, path: Path, line: int | None) -> tuple[float, float]:
     if not isinstance(value, list) or len(value) not in (2, 3):
         raise MapFormatError(f"origin must be [x, y, yaw], got {value!r}", path, line=line)
-    numbers = []
-    for item in value:
-        if isinstance(item, bool) or not isinstance(item, int | float) or not math.isfinite(item):
-            raise MapFormatError(f"origin must hold finite numbers, got {value!r}", path, line=line)
-        numbers.append(float(item))
+    numbers = [finite_number(item) for item in value]
+    if None in numbers:
+        shown = repr(value)
+        shown = shown if len(shown) <= 60 else f"{shown[:40]}...({len(shown)} characters)"
+        raise MapFormatError(f"origin must hold finite numbers, got {shown}", path, line=line)
     if len(numbers) == 3 and numbers[2] != 0.0:
         raise MapFormatError(
             f"origin yaw {numbers[2]} rad is not supported: usvplan grids are axis-aligned "
