@@ -1,0 +1,273 @@
+"""COLREGs cost of DWA candidate trajectories: one pure, vectorised function.
+
+:func:`colregs_cost` scores ``S`` candidate trajectories against ``K`` vessels whose
+encounters (type, own role, own course when it started) come from
+:class:`~usvplan.colregs.encounter.EncounterTracker`. Lower is better; ``inf``
+marks an inadmissible candidate. The terms, per target, are:
+
+``domain`` (every vessel, whatever the encounter)
+    Own hull (:func:`~usvplan.colregs.domain.hull_points`) entering the target's ship
+    domain at any rollout time, the target predicted at constant velocity, is
+    **inadmissible**; if own hull is already inside, its centre going deeper is. A
+    soft term ``w_domain * max(0, 1 - d / domain_buffer)`` of the least radial gap
+    ``d`` keeps distance.
+``cpa`` (give way; stand-on when acting)
+    ``w_cpa * max(0, 1 - DCPA_end / safe_dcpa)``: the DCPA if own ship went on from
+    the trajectory's end with its end velocity. This is "keep out of the way"
+    (rules 8(d), 13, 14, 15, 16): the CPA must open to a safe distance.
+``apparent`` (give way, head-on and crossing, before the CPA)
+    ``w_apparent * max(0, 1 - alteration / min_alteration)``, alteration = the end
+    heading's turn to **starboard** from own course when the encounter started: an
+    alteration "large enough to be readily apparent" (rule 8(b)), made as soon as
+    the encounter starts (the tracker's start thresholds are the "ample time" of
+    rule 8(a)), and held until the CPA is past.
+``port`` (give way in head-on and crossing; stand-on in a crossing)
+    A turn to port of the course at the start, beyond ``port_tolerance`` and further
+    to port than the present heading, is **inadmissible** (rule 14(a): each alters
+    to starboard; rule 15 with 16; rule 17(c): the stand-on vessel "shall not alter
+    course to port for a vessel on her own port side"). "Further than now" keeps
+    some candidate admissible whatever the present heading.
+``astern`` (give way, crossing)
+    ``w_astern * clip(0.5 + s / (2 safe_dcpa), 0, 1)``, ``s`` = own ship's position
+    at the end-state CPA along the target's course from the target: crossing ahead
+    (``s > 0``) costs, passing astern (``s < 0``) does not (rule 15: "avoid crossing
+    ahead of the other vessel").
+``side`` (head-on)
+    ``w_side * clip(0.5 + q / (2 safe_dcpa), 0, 1)``, ``q`` = the target's offset to
+    own **starboard** at the end-state CPA: port-to-port passing costs nothing.
+``keep`` (stand-on, not yet acting)
+    ``w_keep * (min(1, |dpsi| / keep_tolerance) + min(1, |du| / u)) / 2``: keep course
+    and speed (rule 17(a)(i)), ``dpsi`` the end heading from the course at the start.
+    The stand-on vessel **acts** (rule 17(a)(ii), (b)) when the present DCPA is below
+    ``act_dcpa`` and the CPA is less than ``act_tcpa`` ahead: the give-way vessel is
+    not keeping out of the way. Acting, ``keep`` is replaced by ``cpa`` (+ ``port`` in a
+    crossing).
+
+Being overtaken (``Encounter.OVERTAKEN``) is stand-on without a side rule; overtaking
+(``OVERTAKING``) is give-way with ``cpa`` and ``domain`` only (rule 13: keep out of the
+way, either side).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from usvplan.colregs.domain import DomainParams, domain_axes, domain_distance, hull_points
+from usvplan.colregs.encounter import Encounter, Role
+from usvplan.colregs.geometry import cpa_tcpa, velocity, wrap_pi
+from usvplan.errors import ParameterError
+from usvplan.params import Params, param
+
+__all__ = ["CostParams", "Encounters", "Targets", "colregs_cost"]
+
+_DEG = math.pi / 180.0
+
+
+class Targets(NamedTuple):
+    """The vessels around own ship, now; every field an array of shape ``(K,)``."""
+
+    x: np.ndarray  #: position east [m]
+    y: np.ndarray  #: position north [m]
+    course: np.ndarray  #: course over ground [rad, CCW from east] (also the heading)
+    speed: np.ndarray  #: speed [m/s]
+    length: np.ndarray  #: hull length [m]
+    beam: np.ndarray  #: hull beam [m]
+
+
+class Encounters(NamedTuple):
+    """Per target (``(K,)`` arrays): the tracker's kept classification."""
+
+    kind: np.ndarray  #: :class:`~usvplan.colregs.encounter.Encounter` codes
+    role: np.ndarray  #: :class:`~usvplan.colregs.encounter.Role` codes
+    course_start: np.ndarray  #: own course when the encounter started [rad]
+
+
+@dataclasses.dataclass(frozen=True)
+class CostParams(Params):
+    """Own hull, thresholds and weights of :func:`colregs_cost` (SI, radians)."""
+
+    own_length: float = param(4.0, unit="m", low=0.0, low_open=True, doc="own hull length")
+    own_beam: float = param(1.5, unit="m", low=0.0, low_open=True, doc="own hull beam")
+    domain_model: str = param("kijima", choices=("kijima", "fujii"), doc="target ship domain")
+    domain_scale: float = param(1.0, low=0.0, low_open=True, doc="multiplies the domain")
+    domain_buffer: float = param(20.0, unit="m", low=0.0, low_open=True, doc="soft gap kept")
+    safe_dcpa: float = param(50.0, unit="m", low=0.0, low_open=True, doc="CPA to open")
+    min_alteration: float = param(
+        30 * _DEG, unit="rad", low=0.0, low_open=True, high=math.pi, doc="readily apparent turn"
+    )
+    port_tolerance: float = param(
+        5 * _DEG, unit="rad", low=0.0, high=math.pi, doc="port turn counted from this"
+    )
+    keep_tolerance: float = param(
+        10 * _DEG, unit="rad", low=0.0, low_open=True, high=math.pi, doc="stand-on course scale"
+    )
+    act_dcpa: float = param(40.0, unit="m", low=0.0, doc="stand-on acts if present DCPA below")
+    act_tcpa: float = param(60.0, unit="s", low=0.0, doc="... and CPA within this")
+    w_domain: float = param(1.0, low=0.0, doc="weight of the domain gap")
+    w_cpa: float = param(2.0, low=0.0, doc="weight of the DCPA to open")
+    w_apparent: float = param(1.0, low=0.0, doc="weight of the readily apparent alteration")
+    w_astern: float = param(1.0, low=0.0, doc="weight of crossing ahead")
+    w_side: float = param(1.0, low=0.0, doc="weight of starboard-to-starboard head-on")
+    w_keep: float = param(1.0, low=0.0, doc="weight of the stand-on course and speed")
+
+
+def _check_shapes(traj_xy: np.ndarray, traj_heading: np.ndarray, times: np.ndarray) -> None:
+    if traj_xy.ndim != 3 or traj_xy.shape[2] != 2:
+        raise ParameterError(f"traj_xy: expected shape (S, T, 2), got {traj_xy.shape}")
+    if traj_heading.shape != traj_xy.shape[:2]:
+        raise ParameterError(f"traj_heading: expected shape {traj_xy.shape[:2]}, got "
+                             f"{traj_heading.shape}")  # fmt: skip
+    if times.shape != (traj_xy.shape[1],) or len(times) < 2 or np.any(np.diff(times) <= 0):
+        raise ParameterError(f"times: expected {traj_xy.shape[1]} >= 2 increasing values")
+
+
+def colregs_cost(
+    traj_xy: np.ndarray,
+    traj_heading: np.ndarray,
+    times: np.ndarray,
+    own: tuple[float, float, float, float],
+    targets: Targets,
+    encounters: Encounters,
+    params: CostParams | None = None,
+    *,
+    terms: bool = False,
+) -> np.ndarray | tuple[np.ndarray, dict[str, np.ndarray]]:
+    """COLREGs cost of each candidate trajectory (lower is better, ``inf`` inadmissible).
+
+    Parameters
+    ----------
+    traj_xy : numpy.ndarray, shape (S, T, 2)
+        Own hull centre along each candidate [m] at ``times``.
+    traj_heading : numpy.ndarray, shape (S, T)
+        Own heading along each candidate [rad, CCW from east].
+    times : numpy.ndarray, shape (T,)
+        Times of the samples from now [s], increasing (the first may be 0 or one step).
+    own : (x, y, psi, u)
+        Own ship now [m, m, rad, m/s].
+    targets : Targets
+        The vessels now (predicted at constant velocity).
+    encounters : Encounters
+        Kept classification per target (``Role.NONE``: only the domain counts).
+    params : CostParams, optional
+    terms : bool
+        Also return the ``(S,)`` array of every term (module docs), summed over targets.
+
+    Returns
+    -------
+    numpy.ndarray, shape (S,)
+        The cost; ``inf`` where a candidate enters a ship domain or turns to port
+        where the rules forbid it. (With ``terms``, ``(cost, {name: (S,)})``.)
+
+    Examples
+    --------
+    Head-on at 300 m: of three straight candidates the one turned 30 deg to starboard
+    costs least, the port one is inadmissible:
+
+    >>> t = np.linspace(0.5, 10.0, 20)
+    >>> heads = np.pi / 2 + np.radians([0.0, -30.0, 30.0])
+    >>> xy = np.stack([2 * t[None] * np.cos(heads)[:, None],
+    ...                2 * t[None] * np.sin(heads)[:, None]], axis=-1)
+    >>> tg = Targets(*(np.array([v]) for v in (0.0, 300.0, -np.pi / 2, 2.0, 10.0, 3.0)))
+    >>> enc = Encounters(np.array([Encounter.HEAD_ON]), np.array([Role.GIVE_WAY]),
+    ...                  np.array([np.pi / 2]))
+    >>> c = colregs_cost(xy, np.repeat(heads[:, None], 20, 1), t, (0, 0, np.pi / 2, 2.0),
+    ...                  tg, enc)
+    >>> int(np.argmin(c)), bool(np.isinf(c[2]))
+    (1, True)
+    """
+    ps = params or CostParams()
+    traj_xy = np.asarray(traj_xy, dtype=float)
+    traj_heading = np.asarray(traj_heading, dtype=float)
+    times = np.asarray(times, dtype=float)
+    _check_shapes(traj_xy, traj_heading, times)
+    n = traj_xy.shape[0]
+    tg_xy = np.stack([np.asarray(targets.x, float), np.asarray(targets.y, float)], axis=-1)
+    course = np.asarray(targets.course, dtype=float)
+    speed = np.asarray(targets.speed, dtype=float)
+    out: dict[str, np.ndarray] = {
+        k: np.zeros(n) for k in ("domain", "cpa", "apparent", "port", "astern", "side", "keep")
+    }
+    if len(course) == 0:
+        return (np.zeros(n), out) if terms else np.zeros(n)
+    tg_v = velocity(course, speed)  # (K, 2)
+    x0, y0, psi0, u0 = (float(v) for v in own)
+
+    # Domain: own hull points at every time against each target's domain then.
+    axes = domain_axes(targets.length, speed, DomainParams(ps.domain_model, ps.domain_scale))
+    centres = tg_xy[None] + times[:, None, None] * tg_v[None]  # (T, K, 2)
+    hull = hull_points(traj_xy, traj_heading, ps.own_length, ps.own_beam)  # (S, T, 7, 2)
+    gaps = domain_distance(hull[:, :, :, None, :], centres[None, :, None], course, axes)
+    least = gaps.min(axis=(1, 2))  # (S, K)
+    hull_now = hull_points(np.array([x0, y0]), psi0, ps.own_length, ps.own_beam)
+    now = domain_distance(hull_now[:, None, :], tg_xy[None], course, axes)  # (7, K)
+    # Outside a domain, no hull point may enter it. Already inside, the hull centre
+    # (the last of the points) may not go deeper: a turning hull swings its corners,
+    # so "no point deeper than now" would leave only straight on, even to get out.
+    inside = now.min(axis=0) < 0.0
+    centre_least = gaps[:, :, -1].min(axis=1)
+    enters = np.where(inside[None], centre_least < now[-1][None] - 1e-9, least < 0.0)
+    out["domain"] = ps.w_domain * np.clip(1.0 - least / ps.domain_buffer, 0.0, 1.0).sum(axis=1)
+
+    # End state of each candidate, continued at its end velocity.
+    end_xy = traj_xy[:, -1]
+    end_v = (traj_xy[:, -1] - traj_xy[:, -2]) / (times[-1] - times[-2])
+    tg_end = tg_xy + times[-1] * tg_v  # (K, 2)
+    dcpa, tcpa = cpa_tcpa(end_xy[:, None], end_v[:, None], tg_end[None], tg_v[None])  # (S, K)
+    rel_end = tg_end[None] - end_xy[:, None]
+    dcpa = np.where(tcpa > 0.0, dcpa, np.hypot(rel_end[..., 0], rel_end[..., 1]))
+    tc = np.maximum(tcpa, 0.0)[..., None]
+    own_at_cpa = end_xy[:, None] + tc * end_v[:, None]
+    tgt_at_cpa = tg_end[None] + tc * tg_v[None]
+    unit_tgt = np.stack([np.cos(course), np.sin(course)], axis=-1)
+    s_along = np.einsum("skc,kc->sk", own_at_cpa - tgt_at_cpa, unit_tgt)
+    speed_end = np.hypot(end_v[:, 0], end_v[:, 1])
+    dir_end = np.where(
+        speed_end[:, None] > 1e-9,
+        end_v / np.maximum(speed_end, 1e-9)[:, None],
+        np.stack([np.cos(traj_heading[:, -1]), np.sin(traj_heading[:, -1])], -1),
+    )
+    off = tgt_at_cpa - own_at_cpa
+    q_starboard = off[..., 0] * dir_end[:, None, 1] - off[..., 1] * dir_end[:, None, 0]
+
+    # Present geometry: CPA past or not, stand-on acting or not.
+    dcpa_now, tcpa_now = cpa_tcpa(np.array([x0, y0]), velocity(psi0, u0), tg_xy, tg_v)
+    kind = np.asarray(encounters.kind, dtype=np.int64)
+    role = np.asarray(encounters.role, dtype=np.int64)
+    start = np.asarray(encounters.course_start, dtype=float)
+    dpsi = wrap_pi(traj_heading[:, -1:] - start[None])  # (S, K), > 0 = to port
+    dpsi_now = wrap_pi(psi0 - start)  # (K,)
+    before_cpa = tcpa_now > 0.0
+    acting = (dcpa_now < ps.act_dcpa) & before_cpa & (tcpa_now < ps.act_tcpa)
+    give = role == Role.GIVE_WAY
+    stand = role == Role.STAND_ON
+    rules_side = (kind == Encounter.HEAD_ON) | (kind == Encounter.CROSSING)
+
+    cpa_on = give | (stand & acting)
+    cpa_term = ps.w_cpa * np.clip(1.0 - dcpa / ps.safe_dcpa, 0.0, 1.0)
+    out["cpa"] = (cpa_term * cpa_on).sum(axis=1)
+    apparent_on = give & rules_side & before_cpa
+    apparent = ps.w_apparent * np.clip(1.0 + dpsi / ps.min_alteration, 0.0, 1.0)
+    out["apparent"] = (apparent * apparent_on).sum(axis=1)
+    port_on = (give & rules_side) | (stand & (kind == Encounter.CROSSING))
+    to_port = (dpsi > ps.port_tolerance) & (dpsi > dpsi_now[None] + 1e-9)
+    forbidden = (to_port & (port_on & before_cpa)[None]).any(axis=1)
+    out["port"] = np.where(forbidden, np.inf, 0.0)
+    astern_on = give & (kind == Encounter.CROSSING) & before_cpa
+    ahead = ps.w_astern * np.clip(0.5 + s_along / (2 * ps.safe_dcpa), 0.0, 1.0)
+    out["astern"] = (ahead * astern_on).sum(axis=1)
+    side_on = give & (kind == Encounter.HEAD_ON) & before_cpa
+    side = ps.w_side * np.clip(0.5 + q_starboard / (2 * ps.safe_dcpa), 0.0, 1.0)
+    out["side"] = (side * side_on).sum(axis=1)
+    keep_on = stand & ~acting & before_cpa
+    du = np.abs(speed_end - u0) / max(u0, 1e-6)
+    keep = 0.5 * ps.w_keep * (np.minimum(1.0, np.abs(dpsi) / ps.keep_tolerance)
+                              + np.minimum(1.0, du)[:, None])  # fmt: skip
+    out["keep"] = (keep * keep_on).sum(axis=1)
+
+    cost = sum(out.values())
+    cost = np.where(enters.any(axis=1), np.inf, cost)
+    return (cost, out) if terms else cost

@@ -1,0 +1,142 @@
+"""colregs_cost on a fan of arcs: the rules pick the manoeuvre."""
+
+import math
+
+import numpy as np
+import pytest
+
+from usvplan.colregs import (
+    CostParams,
+    Encounter,
+    Encounters,
+    Role,
+    Targets,
+    classify,
+    colregs_cost,
+)
+from usvplan.errors import ParameterError
+
+NORTH, SOUTH, EAST, WEST = math.pi / 2, -math.pi / 2, 0.0, math.pi
+OMEGAS = np.radians(np.linspace(-12, 12, 25))  # rad/s; index 12 is straight on
+TIMES = np.linspace(0.5, 10.0, 20)
+
+
+def fan(x=0.0, y=0.0, psi=NORTH, u=2.0, speeds=(2.0,)):
+    """Exact constant-(u, omega) arcs from (x, y, psi): (S, T, 2), (S, T), per-sample (u, w)."""
+    u_s, w_s = np.meshgrid(np.asarray(speeds), OMEGAS, indexing="ij")
+    u_s, w_s = u_s.ravel(), w_s.ravel()
+    head = psi + w_s[:, None] * TIMES[None]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        r = np.where(np.abs(w_s) > 1e-12, u_s / np.where(w_s == 0, 1, w_s), np.inf)[:, None]
+        dx = np.where(
+            np.isfinite(r), r * (np.sin(head) - math.sin(psi)), u_s[:, None] * TIMES * math.cos(psi)
+        )
+        dy = np.where(np.isfinite(r), -r * (np.cos(head) - math.cos(psi)),
+                      u_s[:, None] * TIMES * math.sin(psi))  # fmt: skip
+    return np.stack([x + dx, y + dy], axis=-1), head, u_s, w_s
+
+
+def targets(*rows):
+    """rows of (x, y, course, speed); length 10 m, beam 3 m."""
+    arr = np.array(rows, dtype=float).reshape(-1, 4)
+    k = len(arr)
+    return Targets(arr[:, 0], arr[:, 1], arr[:, 2], arr[:, 3], np.full(k, 10.0), np.full(k, 3.0))
+
+
+def encounters_for(own, tg):
+    kind, role = classify(own, np.c_[tg.x, tg.y], tg.course, tg.speed)
+    return Encounters(kind, role, np.full(len(kind), own[2]))
+
+
+def best(own, tg, enc=None, speeds=(2.0,), params=None):
+    xy, head, u_s, w_s = fan(*own[:3], speeds=speeds)
+    enc = enc if enc is not None else encounters_for(own, tg)
+    cost, terms = colregs_cost(xy, head, TIMES, own, tg, enc, params, terms=True)
+    return cost, terms, u_s, w_s
+
+
+def test_head_on_turns_to_starboard_and_port_is_inadmissible():
+    own = (0.0, 0.0, NORTH, 2.0)
+    tg = targets((5.0, 250.0, SOUTH, 2.0))  # nearly dead ahead, reciprocal
+    enc = encounters_for(own, tg)
+    assert enc.kind[0] == Encounter.HEAD_ON and enc.role[0] == Role.GIVE_WAY
+    cost, terms, _, w = best(own, tg, enc)
+    i = int(np.argmin(cost))
+    assert w[i] < 0  # clockwise = starboard
+    port_turns = w > math.radians(1)  # more than 5 deg to port at the end
+    assert np.all(np.isinf(cost[port_turns]))
+    assert np.all(np.isfinite(cost[w <= 0]))
+    # the more to starboard, the less the alteration term (until it is readily apparent)
+    app = terms["apparent"][w <= 0][::-1]
+    assert np.all(np.diff(app) <= 1e-12)
+
+
+def test_crossing_give_way_turns_to_starboard_and_passes_astern():
+    # target from the starboard side heading west, collision at the origin in 100 s
+    own = (0.0, -200.0, NORTH, 2.0)
+    tg = targets((200.0, 0.0, WEST, 2.0))
+    enc = encounters_for(own, tg)
+    assert (enc.kind[0], enc.role[0]) == (Encounter.CROSSING, Role.GIVE_WAY)
+    cost, terms, _, w = best(own, tg, enc)
+    i = int(np.argmin(cost))
+    assert w[i] < -math.radians(2)  # a real turn to starboard
+    straight = 12
+    assert terms["astern"][i] < terms["astern"][straight]
+    # the chosen trajectory, continued, passes astern: at its CPA own ship is behind
+    # the target's stern (west of it is ahead, the target heads west)
+    assert np.isfinite(cost[i])
+
+
+def test_stand_on_keeps_course_until_the_give_way_vessel_fails_to_act():
+    # target from the port side heading east: own ship stands on
+    own = (0.0, -300.0, NORTH, 2.0)
+    tg = targets((-300.0, 0.0, EAST, 2.0))  # collision in 150 s > act_tcpa
+    enc = encounters_for(own, tg)
+    assert (enc.kind[0], enc.role[0]) == (Encounter.CROSSING, Role.STAND_ON)
+    cost, terms, _, w = best(own, tg, enc)
+    assert int(np.argmin(cost)) == 12  # straight on
+    # later, the target has not given way: 40 s to collision, own ship acts
+    own = (0.0, -80.0, NORTH, 2.0)
+    tg = targets((-80.0, 0.0, EAST, 2.0))
+    cost, terms, _, w = best(own, tg, enc)
+    i = int(np.argmin(cost))
+    assert w[i] < 0  # to starboard, never to port for a vessel on the port side
+    assert np.all(np.isinf(cost[w > math.radians(1)]))
+    assert terms["keep"].max() == 0.0 and terms["cpa"][i] < terms["cpa"][12]
+
+
+def test_overtaking_keeps_clear_and_never_enters_the_domain():
+    own = (0.0, 0.0, NORTH, 3.0)
+    tg = targets((0.0, 40.0, NORTH, 0.5))  # slow vessel ahead
+    enc = encounters_for(own, tg)
+    assert (enc.kind[0], enc.role[0]) == (Encounter.OVERTAKING, Role.GIVE_WAY)
+    cost, _terms, _, w = best(own, tg, enc, speeds=(3.0,))
+    assert np.isinf(cost[12])  # straight on runs into its domain
+    i = int(np.argmin(cost))
+    assert abs(w[i]) > math.radians(4) and np.isfinite(cost[i])
+    # overtaking may pass either side: the port-side turns are admissible too
+    assert np.isfinite(cost[w > math.radians(6)]).any()
+
+
+def test_inside_a_domain_only_deeper_is_inadmissible():
+    own = (0.0, 0.0, NORTH, 2.0)
+    tg = targets((12.0, 0.0, NORTH, 2.0))  # beside us, same course, inside its domain
+    enc = Encounters(np.array([0]), np.array([0]), np.array([NORTH]))
+    cost, _terms, _, w = best(own, tg, enc)
+    assert np.isinf(cost[w < -math.radians(2)]).all()  # toward it (it is on starboard)
+    assert np.isfinite(cost[12])  # alongside at the same gap: no deeper
+    # away from it: the sharp turns (a gentle one swings the stern toward it first)
+    assert np.isfinite(cost[w >= math.radians(10)]).all()
+
+
+def test_no_targets_costs_nothing_and_bad_shapes_raise():
+    xy, head, _, _ = fan()
+    empty = targets()
+    enc = Encounters(np.zeros(0, int), np.zeros(0, int), np.zeros(0))
+    assert np.all(colregs_cost(xy, head, TIMES, (0, 0, NORTH, 2.0), empty, enc) == 0)
+    with pytest.raises(ParameterError, match="traj_heading"):
+        colregs_cost(xy, head[:, :3], TIMES, (0, 0, NORTH, 2.0), empty, enc)
+    with pytest.raises(ParameterError, match="times"):
+        colregs_cost(xy, head, TIMES[::-1], (0, 0, NORTH, 2.0), empty, enc)
+    with pytest.raises(ParameterError):
+        CostParams(safe_dcpa=-1.0)
