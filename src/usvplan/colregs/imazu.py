@@ -1,0 +1,230 @@
+"""The 22 Imazu encounters (Imazu 1987) as data, and scenario files made from them.
+
+Imazu's problem set (H. Imazu, "Research on collision avoidance manoeuvre", PhD
+thesis, University of Tokyo, 1987; used by Sawada, Sato & Majima 2021, "Automatic
+ship collision avoidance using deep reinforcement learning with LSTM in continuous
+action spaces", J. Marine Science and Technology 26, 509-524, and many others) is
+22 encounters of own ship with one (cases 1-4), two (5-11) or three (12-22) target
+ships. We could not read the original figure; the courses below are those of the
+public TUD-RL implementation of Sawada's set (MarWaltz/TUD_RL, ``MMG_Imazu``): every
+target is on an exact collision course — it reaches the same point as own ship at
+the same time ``tcpa`` — and the target ahead in the overtaking cases (3, 7, 15, 17,
+20, 22) is slower (speed ratio ``slow``). In that reading cases 5 and 8, and 15 and
+22, coincide (the original differs by the targets' CPA offsets, which it does not
+give). Courses are marine (degrees clockwise from north) here, as in the source;
+the scenarios convert them to the library's ``psi``.
+
+The scale is a small USV's (``ImazuScale``): own ship 4 m x 1.5 m at 2 m/s, targets
+10 m x 3 m at 2 m/s (0.8 m/s when slow), collision 150 s (300 m) ahead, open water.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from usvplan._atomic import atomic_write_text
+
+__all__ = ["IMAZU_CASES", "ImazuScale", "imazu_scenario", "imazu_targets", "write_imazu"]
+
+#: case -> target courses [deg clockwise from north]; "s" marks the slow target ahead.
+IMAZU_CASES: dict[int, tuple[tuple[float, bool], ...]] = {
+    1: ((180, False),),
+    2: ((270, False),),
+    3: ((0, True),),
+    4: ((45, False),),
+    5: ((180, False), (270, False)),
+    6: ((350, False), (315, False)),
+    7: ((0, True), (315, False)),
+    8: ((180, False), (270, False)),
+    9: ((330, False), (270, False)),
+    10: ((270, False), (15, False)),
+    11: ((90, False), (330, False)),
+    12: ((180, False), (315, False), (350, False)),
+    13: ((180, False), (10, False), (45, False)),
+    14: ((350, False), (315, False), (270, False)),
+    15: ((0, True), (315, False), (270, False)),
+    16: ((45, False), (90, False), (270, False)),
+    17: ((0, True), (10, False), (315, False)),
+    18: ((225, False), (345, False), (330, False)),
+    19: ((15, False), (345, False), (225, False)),
+    20: ((0, True), (345, False), (270, False)),
+    21: ((345, False), (15, False), (270, False)),
+    22: ((0, True), (315, False), (270, False)),
+}
+
+
+@dataclasses.dataclass(frozen=True)
+class ImazuScale:
+    """Sizes and speeds of the generated scenarios (SI)."""
+
+    own_speed: float = 2.0  #: [m/s]
+    own_length: float = 4.0  #: [m]
+    own_beam: float = 1.5  #: [m]
+    target_speed: float = 2.0  #: [m/s]
+    slow: float = 0.4  #: speed ratio of the overtaken target
+    target_length: float = 10.0  #: [m]
+    target_beam: float = 3.0  #: [m]
+    tcpa: float = 150.0  #: time to the collision point [s]
+    map_size: float = 800.0  #: open-water square [m]
+    resolution: float = 10.0  #: [m]
+
+
+def _marine_to_psi(course_deg: float) -> float:
+    return math.pi / 2 - math.radians(course_deg)
+
+
+def imazu_targets(case: int, scale: ImazuScale | None = None) -> list[dict[str, Any]]:
+    """The targets of one case: name, start [m], course [rad], speed [m/s], length, beam.
+
+    Positions are in the scenario's frame: the collision point is the map's centre,
+    own ship starts ``own_speed * tcpa`` south of it heading north.
+
+    >>> [t["name"] for t in imazu_targets(13)]
+    ['TS1', 'TS2', 'TS3']
+    >>> np.round(imazu_targets(1)[0]["start"], 6).tolist()  # head-on: 300 m north of the point
+    [400.0, 700.0]
+    """
+    sc = scale or ImazuScale()
+    if case not in IMAZU_CASES:
+        from usvplan.errors import ParameterError
+
+        raise ParameterError(f"imazu case: expected 1..22, got {case!r}")
+    centre = np.array([sc.map_size / 2, sc.map_size / 2])
+    out = []
+    for i, (course_deg, slow) in enumerate(IMAZU_CASES[case], start=1):
+        psi = _marine_to_psi(course_deg)
+        speed = sc.target_speed * (sc.slow if slow else 1.0)
+        v = speed * np.array([math.cos(psi), math.sin(psi)])
+        out.append({
+            "name": f"TS{i}", "start": centre - v * sc.tcpa, "course": psi, "speed": speed,
+            "velocity": v, "length": sc.target_length, "beam": sc.target_beam,
+        })  # fmt: skip
+    return out
+
+
+def imazu_scenario(
+    case: int, scale: ImazuScale | None = None, *, map_file: str | None = None
+) -> dict[str, Any]:
+    """A scenario dict (the current schema of ``usvplan.simulate``) for one Imazu case.
+
+    The map is open water, inline, or the text grid ``map_file`` (relative to the
+    scenario file, as :func:`write_imazu` writes it).
+
+    The vessels are discs of radius half their length (the schema has no vessel
+    kind yet); their lengths and beams are in :func:`imazu_targets` and in the
+    ``vessels.yaml`` that :func:`write_imazu` writes beside the scenarios.
+    """
+    sc = scale or ImazuScale()
+    half = sc.map_size / 2
+    cells = round(sc.map_size / sc.resolution)
+    run = sc.own_speed * sc.tcpa
+    grid = {"resolution": sc.resolution, "origin": [0.0, 0.0]}
+    obstacles = [
+        {"name": t["name"], "radius": round(0.5 * t["length"], 3),
+         "velocity": (np.round(t["velocity"], 6) + 0.0).tolist(),
+         "start": np.round(t["start"], 6).tolist()}
+        for t in imazu_targets(case, sc)
+    ]  # fmt: skip
+    scenario = {
+        "name": f"imazu_{case:02d}",
+        "description": f"Imazu (1987) encounter {case}: own ship north at {sc.own_speed} m/s, "
+        f"targets on collision courses {[c for c, _ in IMAZU_CASES[case]]} deg (marine), "
+        f"collision point {run:g} m ahead at t = {sc.tcpa:g} s.",
+        "map": {"rows": ["." * cells] * cells} if map_file is None else {"file": map_file},
+        "start": [half, half - run, 90.0],
+        "goal": [half, half + run],
+        "goal_tolerance": 5.0,
+        "time_limit": 4 * sc.tcpa,
+        "physics_dt": 0.1,
+        "control_dt": 0.5,
+        "planner": "astar",
+        "vehicle": {"robot_radius": 0.5 * sc.own_length, "v_max": sc.own_speed,
+                    "max_yaw_rate_deg": 15.0, "a_v_max": 0.5, "max_yaw_accel_deg": 15.0},
+        "dwa": {"dt": 0.5, "predict_time": 10.0, "sensing_range": 100.0, "safety_margin": 5.0,
+                "caution_margin": 10.0, "clearance_cap": 30.0, "lookahead": 40.0},
+        "obstacles": obstacles,
+    }  # fmt: skip
+    scenario["map"].update(grid)
+    return scenario
+
+
+def write_imazu(out_dir: str | os.PathLike[str], scale: ImazuScale | None = None) -> list[Path]:
+    """Write ``imazu_01.yaml`` .. ``imazu_22.yaml``, ``vessels.yaml`` and the map to ``out_dir``."""
+    import yaml
+
+    sc = scale or ImazuScale()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    vessels: dict[str, Any] = {
+        "own": {"length": sc.own_length, "beam": sc.own_beam},
+        "note": "hull sizes [m] of the vessels of each case (the scenario schema has discs)",
+    }
+    cells = round(sc.map_size / sc.resolution)
+    atomic_write_text(out / "open_water.txt", ("." * cells + "\n") * cells)
+    for case in IMAZU_CASES:
+        sc_dict = imazu_scenario(case, sc, map_file="open_water.txt")
+        path = out / f"imazu_{case:02d}.yaml"
+        atomic_write_text(path, yaml.safe_dump(sc_dict, sort_keys=False, default_flow_style=None,
+                                               width=10_000))  # fmt: skip
+        written.append(path)
+        vessels[sc_dict["name"]] = [
+            {"name": t["name"], "length": t["length"], "beam": t["beam"]}
+            for t in imazu_targets(case, sc)
+        ]
+    atomic_write_text(out / "vessels.yaml", yaml.safe_dump(vessels, sort_keys=False))
+    return [*written, out / "vessels.yaml", out / "open_water.txt"]
+
+
+def judge_case(case: int, result: Any, scale: ImazuScale | None = None) -> list[Any]:
+    """Judge a simulated Imazu run (a :class:`~usvplan.sim.simulator.SimResult`).
+
+    The targets' tracks are sampled at the trace's times from their constant
+    velocities; the judge (:func:`usvplan.colregs.judge.judge`) gets the own hull of
+    ``scale``.
+    """
+    from usvplan.colregs.judge import JudgeParams, TargetTrack, judge
+
+    sc = scale or ImazuScale()
+    tr = result.trace
+    t = np.asarray(tr["t"], dtype=float)
+    tracks = []
+    for target in imazu_targets(case, sc):
+        xy = target["start"][None] + t[:, None] * target["velocity"][None]
+        tracks.append(TargetTrack(target["name"], t, xy[:, 0], xy[:, 1], target["length"],
+                                  target["beam"]))  # fmt: skip
+    params = JudgeParams(own_length=sc.own_length, own_beam=sc.own_beam)
+    return judge(t, tr["x"], tr["y"], tr["psi"], tracks, params)
+
+
+def run_case(case: int, scale: ImazuScale | None = None, **overrides: Any) -> dict[str, Any]:
+    """Simulate one case (scenario keys in ``overrides`` replace the generated ones) and judge it.
+
+    Returns a table row: case, outcome, least distance, time, the largest course change
+    and, per target, the judge's rule and verdict.
+    """
+    import usvplan
+
+    sc = scale or ImazuScale()
+    scenario = {**imazu_scenario(case, sc), **overrides}
+    result = usvplan.simulate(scenario)
+    verdicts = judge_case(case, result, sc)
+    summary = result.summary()
+    straight = 2 * sc.own_speed * sc.tcpa / sc.own_speed  # time on the straight line [s]
+    return {
+        "case": case,
+        "outcome": result.outcome,
+        "min_distance_m": min(v.min_distance for v in verdicts),
+        "domain_intrusion_m": max(v.domain_intrusion for v in verdicts),
+        "time_s": summary["time_s"],
+        "time_lost_s": summary["time_s"] - straight,
+        "course_change_deg": max((v.course_change_deg for v in verdicts), key=abs),
+        "verdicts": verdicts,
+        "compliant": all(v.compliant for v in verdicts),
+    }
