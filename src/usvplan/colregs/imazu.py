@@ -30,7 +30,17 @@ import numpy as np
 
 from usvplan._atomic import atomic_write_text
 
-__all__ = ["IMAZU_CASES", "ImazuScale", "imazu_scenario", "imazu_targets", "write_imazu"]
+__all__ = [
+    "IMAZU_CASES",
+    "ImazuScale",
+    "encounter_scenario",
+    "imazu_scenario",
+    "imazu_targets",
+    "judge_case",
+    "judge_run",
+    "run_case",
+    "write_imazu",
+]
 
 #: case -> target courses [deg clockwise from north]; "s" marks the slow target ahead.
 IMAZU_CASES: dict[int, tuple[tuple[float, bool], ...]] = {
@@ -114,29 +124,51 @@ def imazu_scenario(
     """A scenario dict (the current schema of ``usvplan.simulate``) for one Imazu case.
 
     The map is open water, inline, or the text grid ``map_file`` (relative to the
-    scenario file, as :func:`write_imazu` writes it).
-
-    The vessels are discs of radius half their length (the schema has no vessel
-    kind yet); their lengths and beams are in :func:`imazu_targets` and in the
-    ``vessels.yaml`` that :func:`write_imazu` writes beside the scenarios.
+    scenario file, as :func:`write_imazu` writes it). The vessels are discs of radius
+    half their length (the schema has no vessel kind yet); their lengths and beams
+    are in :func:`imazu_targets` and in the ``vessels.yaml`` that :func:`write_imazu`
+    writes beside the scenarios.
     """
+    sc = scale or ImazuScale()
+    courses = [c for c, _ in IMAZU_CASES[case]] if case in IMAZU_CASES else []
+    description = (
+        f"Imazu (1987) encounter {case}: own ship north at {sc.own_speed} m/s, targets on "
+        f"collision courses {courses} deg (marine), collision point "
+        f"{sc.own_speed * sc.tcpa:g} m ahead at t = {sc.tcpa:g} s."
+    )
+    return encounter_scenario(
+        f"imazu_{case:02d}", description, imazu_targets(case, sc), sc, map_file=map_file
+    )
+
+
+def encounter_scenario(
+    name: str,
+    description: str,
+    targets: list[dict[str, Any]],
+    scale: ImazuScale | None = None,
+    *,
+    map_file: str | None = None,
+) -> dict[str, Any]:
+    """Own ship of ``scale`` north across open water among ``targets`` (dicts as
+    :func:`imazu_targets` gives: ``name``, ``start``, ``velocity``, ``length``)."""
     sc = scale or ImazuScale()
     half = sc.map_size / 2
     cells = round(sc.map_size / sc.resolution)
     run = sc.own_speed * sc.tcpa
-    grid = {"resolution": sc.resolution, "origin": [0.0, 0.0]}
     obstacles = [
-        {"name": t["name"], "radius": round(0.5 * t["length"], 3),
+        {"name": t["name"], "radius": round(0.5 * float(t["length"]), 3),
          "velocity": (np.round(t["velocity"], 6) + 0.0).tolist(),
-         "start": np.round(t["start"], 6).tolist()}
-        for t in imazu_targets(case, sc)
+         "start": (np.round(t["start"], 6) + 0.0).tolist()}
+        for t in targets
     ]  # fmt: skip
-    scenario = {
-        "name": f"imazu_{case:02d}",
-        "description": f"Imazu (1987) encounter {case}: own ship north at {sc.own_speed} m/s, "
-        f"targets on collision courses {[c for c, _ in IMAZU_CASES[case]]} deg (marine), "
-        f"collision point {run:g} m ahead at t = {sc.tcpa:g} s.",
-        "map": {"rows": ["." * cells] * cells} if map_file is None else {"file": map_file},
+    grid: dict[str, Any] = (
+        {"rows": ["." * cells] * cells} if map_file is None else {"file": map_file}
+    )
+    grid.update(resolution=sc.resolution, origin=[0.0, 0.0])
+    return {
+        "name": name,
+        "description": description,
+        "map": grid,
         "start": [half, half - run, 90.0],
         "goal": [half, half + run],
         "goal_tolerance": 5.0,
@@ -150,8 +182,6 @@ def imazu_scenario(
                 "caution_margin": 10.0, "clearance_cap": 30.0, "lookahead": 40.0},
         "obstacles": obstacles,
     }  # fmt: skip
-    scenario["map"].update(grid)
-    return scenario
 
 
 def write_imazu(out_dir: str | os.PathLike[str], scale: ImazuScale | None = None) -> list[Path]:
@@ -183,7 +213,14 @@ def write_imazu(out_dir: str | os.PathLike[str], scale: ImazuScale | None = None
 
 
 def judge_case(case: int, result: Any, scale: ImazuScale | None = None) -> list[Any]:
-    """Judge a simulated Imazu run (a :class:`~usvplan.sim.simulator.SimResult`).
+    """Judge a simulated Imazu run (a :class:`~usvplan.sim.simulator.SimResult`)."""
+    return judge_run(result, imazu_targets(case, scale), scale)
+
+
+def judge_run(
+    result: Any, targets: list[dict[str, Any]], scale: ImazuScale | None = None
+) -> list[Any]:
+    """Judge a run among constant-velocity ``targets`` (dicts as :func:`imazu_targets`).
 
     The targets' tracks are sampled at the trace's times from their constant
     velocities; the judge (:func:`usvplan.colregs.judge.judge`) gets the own hull of
@@ -195,7 +232,7 @@ def judge_case(case: int, result: Any, scale: ImazuScale | None = None) -> list[
     tr = result.trace
     t = np.asarray(tr["t"], dtype=float)
     tracks = []
-    for target in imazu_targets(case, sc):
+    for target in targets:
         xy = target["start"][None] + t[:, None] * target["velocity"][None]
         tracks.append(TargetTrack(target["name"], t, xy[:, 0], xy[:, 1], target["length"],
                                   target["beam"]))  # fmt: skip
