@@ -17,11 +17,15 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "traffic",
         help="convert AIS vessel reports into scenario moving obstacles",
-        description="Read a MarineCadastre AIS CSV, project it on a local frame at --origin and "
+        description="Read a MarineCadastre AIS CSV or a raw AIVDM/AIVDO NMEA log (decoded by "
+        "pyais; times from NMEA 4 tag blocks or a time column; by suffix or --format), "
+        "project it on a local frame at --origin and "
         "write a YAML file with `frame` and `obstacles` (trajectory obstacles, times in s from "
         "--start, positions in m east/north of the origin) to paste into a scenario.",
     )
-    p.add_argument("ais", type=Path, help="MarineCadastre CSV file")
+    p.add_argument("ais", type=Path, help="MarineCadastre CSV file or NMEA log")
+    p.add_argument("--format", choices=("csv", "nmea"), default=None,
+                   help="input format (default: csv for .csv, nmea otherwise)")  # fmt: skip
     p.add_argument("--origin", type=number_pair, required=True, metavar="LAT,LON",
                    help="geodetic reference [deg] of the scenario's world (0, 0)")  # fmt: skip
     p.add_argument("--out", type=Path, required=True, help="YAML file to write")
@@ -54,7 +58,13 @@ def run(args: argparse.Namespace) -> int:
             raise ParameterError(f"{option} must be a finite number >= 0, got {value}")
     frame = LocalFrame(*args.origin)
     check_target(args.out)  # say so before the conversion, not after
-    tracks = read_marinecadastre(args.ais)
+    fmt = args.format or ("csv" if args.ais.suffix.lower() == ".csv" else "nmea")
+    if fmt == "nmea":
+        from usvplan.traffic.nmea import read_nmea
+
+        tracks = read_nmea(args.ais)
+    else:
+        tracks = read_marinecadastre(args.ais)
     obstacles = tracks_to_obstacles(
         tracks, frame, t0=t0, min_speed=args.min_speed * KNOT, margin=args.margin
     )
