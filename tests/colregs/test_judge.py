@@ -103,3 +103,15 @@ def test_no_risk_and_bad_traces():
     assert v.rule == "none" and v.compliant
     with pytest.raises(ParameterError):
         judge(T[::-1], x, y, psi, [far])
+
+
+def test_giving_way_to_one_vessel_supersedes_standing_on_for_another():
+    from_port = straight_target("P", (-300.0, 0.0), 0.0, 2.0)  # own ship stands on for it
+    x, y, psi = drive((0.0, -300.0), NORTH, 2.0, [(20, 26, -math.radians(60)),
+                                                   (120, 126, math.radians(60))])  # fmt: skip
+    (alone,) = judge(T, x, y, psi, [from_port])
+    assert alone.rule == "crossing-stand-on" and not alone.compliant
+    assert any(r.startswith("did not stand on") for r in alone.reasons)
+    both = judge(T, x, y, psi, [crossing_target(), from_port])
+    assert [v.rule for v in both] == ["crossing-give-way", "crossing-stand-on"]
+    assert all(v.compliant for v in both), [v.reasons for v in both]

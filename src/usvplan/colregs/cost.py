@@ -8,7 +8,9 @@ marks an inadmissible candidate. The terms, per target, are:
 ``domain`` (every vessel, whatever the encounter)
     Own hull (:func:`~usvplan.colregs.domain.hull_points`) entering the target's ship
     domain at any rollout time, the target predicted at constant velocity, is
-    **inadmissible**; if own hull is already inside, its centre going deeper is. A
+    **inadmissible** (closer than ``domain_margin`` to it: the rollout is checked at
+    its sample times only); if own hull is already that close or inside, its centre
+    going deeper is. A
     soft term ``w_domain * max(0, 1 - d / domain_buffer)`` of the least radial gap
     ``d`` keeps distance.
 ``cpa`` (give way; stand-on when acting)
@@ -26,7 +28,10 @@ marks an inadmissible candidate. The terms, per target, are:
     to port than the present heading, is **inadmissible** (rule 14(a): each alters
     to starboard; rule 15 with 16; rule 17(c): the stand-on vessel "shall not alter
     course to port for a vessel on her own port side"). "Further than now" keeps
-    some candidate admissible whatever the present heading.
+    some candidate admissible whatever the present heading. It holds before the
+    CPA of the present motion and, after it, while the target is still forward of
+    own beam: a vessel on the port bow that closes in again on the way back to the
+    route is still one "on her own port side"; one abaft the beam and opening is not.
 ``astern`` (give way, crossing)
     ``w_astern * clip(0.5 + s / (2 safe_dcpa), 0, 1)``, ``s`` = own ship's position
     at the end-state CPA along the target's course from the target: crossing ahead
@@ -94,19 +99,22 @@ class CostParams(Params):
     own_beam: float = param(1.5, unit="m", low=0.0, low_open=True, doc="own hull beam")
     domain_model: str = param("kijima", choices=("kijima", "fujii"), doc="target ship domain")
     domain_scale: float = param(1.0, low=0.0, low_open=True, doc="multiplies the domain")
+    domain_margin: float = param(
+        1.0, unit="m", low=0.0, doc="kept outside a domain (between the checked times)"
+    )
     domain_buffer: float = param(20.0, unit="m", low=0.0, low_open=True, doc="soft gap kept")
     safe_dcpa: float = param(50.0, unit="m", low=0.0, low_open=True, doc="CPA to open")
     min_alteration: float = param(
         30 * _DEG, unit="rad", low=0.0, low_open=True, high=math.pi, doc="readily apparent turn"
     )
     port_tolerance: float = param(
-        5 * _DEG, unit="rad", low=0.0, high=math.pi, doc="port turn counted from this"
+        2 * _DEG, unit="rad", low=0.0, high=math.pi, doc="port turn counted from this"
     )
     keep_tolerance: float = param(
         10 * _DEG, unit="rad", low=0.0, low_open=True, high=math.pi, doc="stand-on course scale"
     )
     act_dcpa: float = param(40.0, unit="m", low=0.0, doc="stand-on acts if present DCPA below")
-    act_tcpa: float = param(60.0, unit="s", low=0.0, doc="... and CPA within this")
+    act_tcpa: float = param(75.0, unit="s", low=0.0, doc="... and CPA within this")
     w_domain: float = param(1.0, low=0.0, doc="weight of the domain gap")
     w_cpa: float = param(2.0, low=0.0, doc="weight of the DCPA to open")
     w_apparent: float = param(1.0, low=0.0, doc="weight of the readily apparent alteration")
@@ -207,9 +215,9 @@ def colregs_cost(
     # Outside a domain, no hull point may enter it. Already inside, the hull centre
     # (the last of the points) may not go deeper: a turning hull swings its corners,
     # so "no point deeper than now" would leave only straight on, even to get out.
-    inside = now.min(axis=0) < 0.0
+    inside = now.min(axis=0) < ps.domain_margin
     centre_least = gaps[:, :, -1].min(axis=1)
-    enters = np.where(inside[None], centre_least < now[-1][None] - 1e-9, least < 0.0)
+    enters = np.where(inside[None], centre_least < now[-1][None] - 1e-9, least < ps.domain_margin)
     out["domain"] = ps.w_domain * np.clip(1.0 - least / ps.domain_buffer, 0.0, 1.0).sum(axis=1)
 
     # End state of each candidate, continued at its end velocity.
@@ -254,7 +262,9 @@ def colregs_cost(
     out["apparent"] = (apparent * apparent_on).sum(axis=1)
     port_on = (give & rules_side) | (stand & (kind == Encounter.CROSSING))
     to_port = (dpsi > ps.port_tolerance) & (dpsi > dpsi_now[None] + 1e-9)
-    forbidden = (to_port & (port_on & before_cpa)[None]).any(axis=1)
+    bearing = wrap_pi(psi0 - np.arctan2(tg_xy[:, 1] - y0, tg_xy[:, 0] - x0))  # + = starboard
+    forward = np.abs(bearing) < np.pi / 2
+    forbidden = (to_port & (port_on & (before_cpa | forward))[None]).any(axis=1)
     out["port"] = np.where(forbidden, np.inf, 0.0)
     astern_on = give & (kind == Encounter.CROSSING) & before_cpa
     ahead = ps.w_astern * np.clip(0.5 + s_along / (2 * ps.safe_dcpa), 0.0, 1.0)

@@ -14,15 +14,20 @@ Rule tests, per target, with the rules' thresholds (COLREG 1972 rules 8, 13-17):
 * no risk (straight-line DCPA at the start of the window >= ``risk_dcpa``, or opening
   range): compliant unless the domain is entered;
 * **head-on (14)**: a starboard alteration of at least ``apparent_turn`` (rule 8(b)),
-  made at least ``min_lead`` before the CPA (rule 8(a), 16), never to port beyond
+  made at least ``min_lead`` before the CPA that the straight courses at the window's
+  start would have had (rule 8(a), 16), never to port beyond
   ``port_tolerance``, the target passed on own **port** side;
 * **crossing, give-way (15, 16)**: the same alteration, and own ship crossed the
   target's track **astern** of it (or not at all);
 * **crossing, stand-on (17)**: course kept within ``keep_tolerance`` until ``act_time``
-  before the CPA, and never a turn to port beyond ``port_tolerance`` for the vessel on
-  the port side (17(c));
+  before the CPA the straight courses would have had, and never a turn to port beyond
+  ``port_tolerance`` for the vessel on the port side (17(c));
 * **overtaking (13)**: kept clear (no domain intrusion, ``min_distance``);
   **being overtaken**: stand on as in a crossing (no side rule).
+
+With several targets, a duty to give way to one of them supersedes the duty to
+stand on for another (rule 17 is written for two vessels): the stand-on verdicts
+then keep only the port-turn test of 17(c).
 
 Every verdict also fails on a domain intrusion (own hull point inside the target's
 domain, :mod:`usvplan.colregs.domain`) or a distance below ``min_distance``.
@@ -72,7 +77,7 @@ class JudgeParams(Params):
     min_lead: float = param(30.0, unit="s", low=0.0, doc="give-way action this long before CPA")
     port_tolerance: float = param(5 * _DEG, unit="rad", low=0.0, high=math.pi, doc="port turn")
     keep_tolerance: float = param(10 * _DEG, unit="rad", low=0.0, high=math.pi, doc="stand on")
-    act_time: float = param(60.0, unit="s", low=0.0, doc="stand-on may act this long before CPA")
+    act_time: float = param(90.0, unit="s", low=0.0, doc="stand-on may act this long before CPA")
     min_distance: float = param(0.0, unit="m", low=0.0, doc="least centre distance allowed")
     own_length: float = param(4.0, unit="m", low=0.0, low_open=True, doc="own hull length")
     own_beam: float = param(1.5, unit="m", low=0.0, low_open=True, doc="own hull beam")
@@ -115,23 +120,24 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
 
 
-def _situation(p_own, v_own, p_tgt, v_tgt, ps: JudgeParams) -> str:  # noqa: ANN001
-    """The rule that applies, from velocity vectors at the window's start."""
+def _situation(p_own, v_own, p_tgt, v_tgt, ps: JudgeParams) -> tuple[str, float]:  # noqa: ANN001
+    """The rule that applies, from velocity vectors at the window's start, and the TCPA then."""
     rel, w = p_tgt - p_own, v_tgt - v_own
     ww = float(w @ w)
     t_star = -float(rel @ w) / ww if ww > 1e-12 else 0.0
     if t_star <= 0.0 or np.linalg.norm(rel + t_star * w) >= ps.risk_dcpa:
-        return "none"
+        return "none", t_star
     u_own, u_tgt, los = _unit(v_own), _unit(v_tgt), _unit(rel)
     near = math.cos(ps.head_on_sector)
     if float(los @ u_own) >= near and float(u_own @ u_tgt) <= -near:
-        return "head-on"
+        return "head-on", t_star
     abaft = -math.sin(ps.abaft_beam)  # cos(90 deg + abaft_beam)
     if float(-los @ u_tgt) < abaft:  # own ship abaft the target's beam by more than 22.5
-        return "overtaking"
+        return "overtaking", t_star
     if float(los @ u_own) < abaft:
-        return "overtaken"
-    return "crossing-give-way" if _cross(u_own, los) < 0.0 else "crossing-stand-on"
+        return "overtaken", t_star
+    side = "crossing-give-way" if _cross(u_own, los) < 0.0 else "crossing-stand-on"
+    return side, t_star
 
 
 def _first_track_crossing(
@@ -186,7 +192,23 @@ def judge(
         raise ParameterError("trace: t must be strictly increasing")
     own = np.c_[x, y]
     heading = np.unwrap(psi)
-    return [_judge_one(t, own, heading, tr, ps) for tr in targets]
+    verdicts = [_judge_one(t, own, heading, tr, ps) for tr in targets]
+    if any(v.rule in _GIVE_WAY for v in verdicts):
+        # Among several vessels, a duty to give way to one supersedes standing on for
+        # another (rule 17 applies "where one of two vessels is to keep out of the
+        # way"): only the port-turn rule 17(c) is kept for the stand-on targets.
+        verdicts = [_superseded(v) if v.rule in _STAND_ON else v for v in verdicts]
+    return verdicts
+
+
+_GIVE_WAY = ("head-on", "crossing-give-way", "overtaking")
+_STAND_ON = ("crossing-stand-on", "overtaken")
+_NOT_STOOD_ON = "did not stand on"
+
+
+def _superseded(v: Verdict) -> Verdict:
+    reasons = tuple(r for r in v.reasons if not r.startswith(_NOT_STOOD_ON))
+    return dataclasses.replace(v, reasons=reasons, compliant=not reasons)
 
 
 def _judge_one(t, own, heading, tr: TargetTrack, ps: JudgeParams) -> Verdict:  # noqa: ANN001
@@ -197,12 +219,14 @@ def _judge_one(t, own, heading, tr: TargetTrack, ps: JudgeParams) -> Verdict:  #
     rng = np.linalg.norm(tgt - own, axis=1)
     inside = np.flatnonzero(rng <= ps.detect_range)
     k0 = int(inside[0]) if len(inside) else 0
-    # Own velocity at the window's start along the heading, at the speed of the next
-    # 20 s (a run that starts from rest still has a course to judge).
+    # Own velocity at the window's start along the heading, at the top speed of the
+    # next 20 s: a run that starts from rest still has a course to judge, and a ship
+    # that slows down to give way is judged on the speed it had.
     soon = (t >= t[k0]) & (t <= t[k0] + 20.0)
-    u0 = max(float(np.linalg.norm(v_own[k0])), float(np.linalg.norm(v_own[soon], axis=1).mean()))
+    u0 = float(np.linalg.norm(v_own[soon], axis=1).max())
     v0 = u0 * np.array([math.cos(heading[k0]), math.sin(heading[k0])])
-    rule = _situation(own[k0], v0, tgt[k0], v_tgt[k0], ps)
+    rule, t_star = _situation(own[k0], v0, tgt[k0], v_tgt[k0], ps)
+    t_cpa0 = float(t[k0]) + t_star  # when the CPA would have been without a manoeuvre
     k_cpa = k0 + int(np.argmin(rng[k0:]))
     t_cpa = float(t[k_cpa])
     side = "port" if _cross(v_own[k_cpa], tgt[k_cpa] - own[k_cpa]) > 0 else "starboard"
@@ -233,16 +257,16 @@ def _judge_one(t, own, heading, tr: TargetTrack, ps: JudgeParams) -> Verdict:  #
             reasons.append(f"turned {math.degrees(port_turn):.0f} deg to port")
         if not (change >= ps.apparent_turn):
             reasons.append(f"no starboard alteration of {math.degrees(ps.apparent_turn):.0f} deg")
-        elif t_change is not None and t_cpa - t_change < ps.min_lead:
-            reasons.append(f"late: altered {t_cpa - t_change:.0f} s before CPA")
+        elif t_change is not None and t_cpa0 - t_change < ps.min_lead:
+            reasons.append(f"late: altered {t_cpa0 - t_change:.0f} s before the CPA")
     if rule == "head-on" and side != "port":
         reasons.append("passed starboard to starboard")
     if rule == "crossing-give-way" and crossed_ahead:
         reasons.append("crossed ahead of the stand-on vessel")
     if rule in ("crossing-stand-on", "overtaken"):
-        early = t[k0 : k_cpa + 1] < t_cpa - ps.act_time
+        early = t[k0 : k_cpa + 1] < t_cpa0 - ps.act_time
         if np.any(np.abs(dev[early]) > ps.keep_tolerance):
-            reasons.append("did not stand on (course changed before the give-way vessel's time)")
+            reasons.append(_NOT_STOOD_ON + " (course changed before the give-way vessel's time)")
         if rule == "crossing-stand-on" and port_turn > ps.port_tolerance:
             reasons.append(f"turned {math.degrees(port_turn):.0f} deg to port for a vessel on "
                            "the port side")  # fmt: skip
