@@ -1,8 +1,8 @@
 """Closed loop with ``colregs_cost`` alone, on the Imazu cases, judged independently.
 
 Not the DWA: a minimal stand-in (constant-command arcs of a unicycle, the speed
-within a window of +-0.1 m/s per 0.5 s step, 1-2 m/s, yaw rate within +-15 deg/s, a 10 s horizon, a new command every 0.5 s, the goal
-bearing as the only other cost) so that the COLREGs cost can be checked in closed
+within a window of +-0.1 m/s per 0.5 s step, 1-2 m/s, yaw rate within +-15 deg/s,
+a 10 s horizon, a new command every 0.5 s, the goal bearing as the only other cost) so that the COLREGs cost can be checked in closed
 loop before it becomes a critic of the DWA registry. Every step the
 ``EncounterTracker`` is updated with the targets' true states.
 
@@ -66,10 +66,11 @@ def run(case):
             speed = np.array([g["speed"] for g in tg])
             kind, role = tracker.update(t, (x, y, psi, u), [g["name"] for g in tg], pos, course,
                                         speed)  # fmt: skip
-            start = np.array([(tracker.active(g["name"]) or SimpleNamespace(own_course_start=psi))
-                              .own_course_start for g in tg])  # fmt: skip
-            targets = Targets(pos[:, 0], pos[:, 1], course, speed, np.array([g["length"] for g in tg]),
-                              np.array([g["beam"] for g in tg]))  # fmt: skip
+            none = SimpleNamespace(own_course_start=psi)
+            start = np.array([(tracker.active(g["name"]) or none).own_course_start for g in tg])
+            length = np.array([g["length"] for g in tg])
+            beam = np.array([g["beam"] for g in tg])
+            targets = Targets(pos[:, 0], pos[:, 1], course, speed, length, beam)
             xy, head, us, ws = arcs(x, y, psi, u)
             cost = colregs_cost(xy, head, TIMES, (x, y, psi, u), targets,
                                 Encounters(kind, role, start), cp)  # fmt: skip
@@ -101,8 +102,11 @@ def main() -> None:
     for case in range(lo, hi):
         verdicts, t_end = run(case)
         ok += all(v.compliant for v in verdicts)
-        text = "; ".join(f"{v.target} {v.rule} {v.course_change_deg:+.0f} deg: "
-                         f"{'ok' if v.compliant else ', '.join(v.reasons)}" for v in verdicts)  # fmt: skip
+        text = "; ".join(
+            f"{v.target} {v.rule} {v.course_change_deg:+.0f} deg: "
+            f"{'ok' if v.compliant else ', '.join(v.reasons)}"
+            for v in verdicts
+        )
         print(f"| {case} | {t_end:.0f} | {min(v.min_distance for v in verdicts):.1f} "
               f"| {max(v.domain_intrusion for v in verdicts):.1f} | {text} |")  # fmt: skip
     print(f"\n{ok} of {hi - lo} cases compliant for every target "
