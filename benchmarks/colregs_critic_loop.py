@@ -2,8 +2,9 @@
 
 Not the DWA: a minimal stand-in (constant-command arcs of a unicycle, the speed
 within a window of +-0.1 m/s per 0.5 s step, 1-2 m/s, yaw rate within +-15 deg/s,
-a 10 s horizon, a new command every 0.5 s, the goal bearing as the only other cost) so that the COLREGs cost can be checked in closed
-loop before it becomes a critic of the DWA registry. Every step the
+a 10 s horizon, a new command every 0.5 s, the goal bearing as the only other cost)
+so that the COLREGs cost can be checked in closed loop before it becomes a critic of
+the DWA registry. Every step the
 ``EncounterTracker`` is updated with the targets' true states.
 
     python benchmarks/colregs_critic_loop.py [--cases 1:23]
