@@ -147,9 +147,9 @@ def hull_points(
     """Seven points of a rectangular hull: bow, stern, the four corners and the centre.
 
     ``xy`` ``(..., 2)`` [m] is the hull's centre, ``heading`` ``(...)`` [rad];
-    returns ``(..., 7, 2)``. A domain that none of these enters is not entered by the
-    hull's outline except where the domain's boundary is concave between two of them
-    (never: each quarter-ellipse is convex and the hull is far smaller than a domain).
+    returns ``(..., 7, 2)``. Checking these seven points, not the whole outline, can
+    miss an intrusion only where the domain's boundary reaches between two of them
+    (by less than the hull's half-beam); the cost's ``domain_margin`` covers that.
 
     >>> hull_points(np.zeros(2), 0.0, 4.0, 2.0).round(6).tolist()
     [[2.0, 0.0], [-2.0, 0.0], [2.0, 1.0], [2.0, -1.0], [-2.0, 1.0], [-2.0, -1.0], [0.0, 0.0]]

@@ -10,8 +10,8 @@ The rules (COLREG 1972, IMO; the text as amended):
   reciprocal courses": each alters course to starboard. "Nearly" is not quantified by
   the rules; the literature uses sectors of +-6 deg (the width of a masthead light
   pair seen in line, Tam & Bucknall 2010, J. Navigation 63(2)) to +-10 deg and more
-  (Woerner 2016, MIT thesis; Woerner, Benjamin, Novitzky & Leonard 2019, J. Field
-  Robotics 36(6)). We take 10 deg for both the target's bearing off the bow and the
+  (Woerner 2016, MIT thesis; Woerner, Benjamin, Novitzky & Leonard 2019, Autonomous
+  Robots 43). We take 10 deg for both the target's bearing off the bow and the
   course difference from reciprocal, as parameters.
 * **Rule 15 (crossing).** "The vessel which has the other on her own starboard side
   shall keep out of the way" (give way); the other stands on (rule 17).

@@ -1,7 +1,7 @@
 """Random head-on, crossing and overtaking encounters within the rules' definitions.
 
 Like the structured encounter sets used to verify collision-avoidance systems (e.g.
-Woerner et al. 2019, J. Field Robotics 36(6): random geometry in each rule's sector),
+Woerner et al. 2019, Autonomous Robots 43: random geometry in each rule's sector),
 each scenario has own ship on the Imazu set-up (:class:`~usvplan.colregs.imazu.ImazuScale`:
 north across open water, the goal 600 m ahead) and one target whose course, speed,
 size and CPA offset are drawn at random, then **accepted only if**
