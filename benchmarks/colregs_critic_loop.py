@@ -27,7 +27,7 @@ from usvplan.colregs import (
     Targets,
     colregs_cost,
 )
-from usvplan.colregs.imazu import ImazuScale, imazu_targets, judge_case
+from usvplan.colregs.imazu import ImazuScale, imazu_targets, judge_run
 
 SC = ImazuScale()
 DT, HORIZON, STEP = 0.5, 10.0, 0.1
@@ -52,10 +52,15 @@ def arcs(x, y, psi, u_now):
 
 
 def run(case):
+    """Drive Imazu ``case``; return the judge's verdicts and the end time [s]."""
+    return run_targets(imazu_targets(case, SC))
+
+
+def run_targets(tg):
+    """Drive own ship of the Imazu set-up among constant-velocity targets (dicts)."""
     half = SC.map_size / 2
     x, y, psi = half, half - SC.own_speed * SC.tcpa, math.pi / 2
     goal = np.array([half, half + SC.own_speed * SC.tcpa])
-    tg = imazu_targets(case, SC)
     tracker = EncounterTracker(ColregsParams())
     cp = CostParams(own_length=SC.own_length, own_beam=SC.own_beam)
     trace = {k: [] for k in ("t", "x", "y", "psi")}
@@ -88,7 +93,7 @@ def run(case):
         psi += w * STEP
         t = round(t + STEP, 9)
     result = SimpleNamespace(trace={k: np.array(v) for k, v in trace.items()})
-    return judge_case(case, result, SC), t
+    return judge_run(result, tg, SC), t
 
 
 def main() -> None:
