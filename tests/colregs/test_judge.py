@@ -115,3 +115,20 @@ def test_giving_way_to_one_vessel_supersedes_standing_on_for_another():
     both = judge(T, x, y, psi, [crossing_target(), from_port])
     assert [v.rule for v in both] == ["crossing-give-way", "crossing-stand-on"]
     assert all(v.compliant for v in both), [v.reasons for v in both]
+
+
+def test_turning_back_after_crossing_astern_is_free():
+    # a slow target heading west; own ship turns 45 deg to starboard, back to north,
+    # crosses the target's track astern of it, then turns 70 deg to port toward its
+    # route: the least range comes after that turn, which the judge does not count
+    slow = straight_target("S", (75.0, 0.0), math.pi, 0.5)
+    turns = [(10, 16, -math.radians(45)), (60, 66, math.radians(45))]
+    x, y, psi = drive((0.0, -300.0), NORTH, 2.0, [*turns, (165, 169, math.radians(70))])
+    (v,) = judge(T, x, y, psi, [slow], JudgeParams(domain_scale=0.1))
+    assert v.rule == "crossing-give-way" and v.crossed_ahead is False
+    assert v.t_cpa > 169 and v.compliant, v.reasons
+    assert v.course_change_deg == pytest.approx(45.0, abs=1e-6)
+    # the same port turn before crossing the track is judged
+    x, y, psi = drive((0.0, -300.0), NORTH, 2.0, [*turns, (100, 104, math.radians(70))])
+    (v,) = judge(T, x, y, psi, [slow], JudgeParams(domain_scale=0.1))
+    assert any("port" in r for r in v.reasons), v.reasons

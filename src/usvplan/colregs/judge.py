@@ -18,7 +18,8 @@ Rule tests, per target, with the rules' thresholds (COLREG 1972 rules 8, 13-17):
   start would have had (rule 8(a), 16), never to port beyond
   ``port_tolerance``, the target passed on own **port** side;
 * **crossing, give-way (15, 16)**: the same alteration, and own ship crossed the
-  target's track **astern** of it (or not at all);
+  target's track **astern** of it (or not at all); the port-turn test ends where own
+  ship crossed astern (the return to the route after that is free);
 * **crossing, stand-on (17)**: course kept within ``keep_tolerance`` until ``act_time``
   before the CPA the straight courses would have had, and never a turn to port beyond
   ``port_tolerance`` for the vessel on the port side (17(c));
@@ -235,6 +236,10 @@ def _judge_one(t, own, heading, tr: TargetTrack, ps: JudgeParams) -> Verdict:  #
     crossed_ahead = None if order is None else order[0] < order[1]
 
     dev = -(heading[k0 : k_cpa + 1] - heading[k0])  # + = starboard (clockwise)
+    if rule == "crossing-give-way" and order is not None and not crossed_ahead:
+        # Once own ship has crossed the other's track astern of it the crossing is
+        # resolved: the turn back toward the route after that is not judged.
+        dev = dev[t[k0 : k_cpa + 1] <= order[0]]
     change = float(dev[np.argmax(np.abs(dev))]) if len(dev) else 0.0
     big = np.flatnonzero(np.abs(dev) >= ps.apparent_turn)
     t_change = float(t[k0 + big[0]]) if len(big) else None
