@@ -7,7 +7,7 @@ to the map: ``SMALL_ROBOT`` (0.25 m, 0.8 m/s) on the ROS maps of 3-5 cm cells,
 
 Run::
 
-    python benchmarks/real_maps.py [--runs 10] [--maps depot wellington_harbour_25m]
+    python benchmarks/real_maps.py [--runs 10] [--jobs 2] [--maps depot wellington_harbour_25m]
 """
 
 from __future__ import annotations
@@ -35,11 +35,17 @@ MAPS = {
 }
 
 
-def run_map(name: str, runs: int, seed: int) -> None:
+def run_map(name: str, runs: int, seed: int, jobs: int = 1) -> None:
     rel, (base, speeds, radii) = MAPS[name]
     grid = load_map(DATA / rel)
     rows = run_batch(
-        grid, base, runs, np.random.default_rng(seed), disc_speed=speeds, disc_radius=radii
+        grid,
+        base,
+        runs,
+        np.random.default_rng(seed),
+        disc_speed=speeds,
+        disc_radius=radii,
+        workers=jobs,
     )
     outcomes = collections.Counter(r["outcome"] for r in rows)
     static_gap = min(r["min_dist_static_m"] for r in rows)
@@ -59,12 +65,13 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=10, help="start/goal pairs per map")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--jobs", type=int, default=1, help="worker processes (same runs)")
     ap.add_argument("--maps", nargs="*", default=list(MAPS), choices=list(MAPS))
     args = ap.parse_args()
     if not DATA.is_dir():
         raise SystemExit(f"{DATA} not found: this benchmark needs the shared data folder")
     for name in args.maps:
-        run_map(name, args.runs, args.seed)
+        run_map(name, args.runs, args.seed, args.jobs)
 
 
 if __name__ == "__main__":

@@ -26,6 +26,8 @@ COMMANDS: tuple[str, ...] = (
     "usvplan.cli.traffic",
     "usvplan.cli.simulate",
     "usvplan.cli.montecarlo",
+    "usvplan.cli.batch",
+    "usvplan.cli.worlds",
     "usvplan.cli.reproduce",
 )
 

@@ -44,6 +44,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="disc radii [m] (preset's; with --base 1-2 hull radii)")  # fmt: skip
     p.add_argument("--seed", type=int, default=0, help="seed of the draws (default 0)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--jobs", type=int, default=1, help="worker processes (same runs, default 1)")
     p.set_defaults(func=run)
 
 
@@ -90,6 +91,8 @@ def run(args: argparse.Namespace) -> int:
         raise ParameterError(f"--max-discs: must be >= 0, got {args.max_discs}")
     if args.seed < 0:
         raise ParameterError(f"--seed: must be >= 0, got {args.seed}")
+    if not 1 <= args.jobs <= 64:
+        raise ParameterError(f"--jobs: must be in [1, 64], got {args.jobs}")
     # discs: the preset's ranges; with --base, crossing_scenario's (scaled to the hull)
     speeds, radii = DISCS[args.preset] if args.base is None else (None, None)
     speeds = args.disc_speed or speeds
@@ -117,6 +120,7 @@ def run(args: argparse.Namespace) -> int:
         disc_radius=radii,
         progress=not args.no_progress,
         pairs=pairs,
+        workers=args.jobs,
     )
     buf = io.StringIO()
     writer = csv.DictWriter(buf, fieldnames=RUN_COLUMNS, lineterminator="\n")

@@ -5,7 +5,8 @@ far apart in the largest connected stretch of water that keeps a clearance, and
 :func:`crossing_scenario` turns one pair into a scenario dict (the input of
 :func:`usvplan.simulate`) with moving discs aimed at the straight start-goal line
 about when the USV gets there; :func:`run_batch` runs a batch of them and returns
-one row per run (``usvplan montecarlo`` writes them as CSV). Everything is drawn
+one row per run (``usvplan montecarlo`` writes them as CSV) through the
+batch runner (:mod:`usvplan.sim.batch`). Everything is drawn
 from the ``rng`` given, so a seed gives the same scenarios.
 
 Examples
@@ -247,6 +248,7 @@ def run_batch(
     disc_radius: tuple[float, float] | None = None,
     progress: bool = False,
     pairs: list[tuple[np.ndarray, np.ndarray]] | None = None,
+    workers: int = 1,
 ) -> list[dict[str, Any]]:
     """Simulate ``count`` random crossing scenarios on ``grid``; one row per run.
 
@@ -254,21 +256,23 @@ def run_batch(
     ``obstacles`` (e.g. :data:`HARBOUR_USV`); it is checked before the first run
     (:func:`pair_clearance`, whose clearance the pairs keep from the map). ``pairs``
     drawn beforehand from the same ``rng`` (:func:`water_pairs`) give the same batch.
+    The runs go through :func:`usvplan.sim.batch.run_jobs` in ``workers`` processes;
+    every scenario is drawn before the first run, so the rows do not depend on
+    ``workers``.
 
     Raises
     ------
     ScenarioError
         A bad ``base`` (the message names the key) or no water for the pairs.
     """
-    from tqdm import tqdm
-
-    from usvplan.sim.api import simulate
+    from usvplan.sim.batch import job_from_mapping, run_jobs
 
     if pairs is None:
         pairs = water_pairs(grid, pair_clearance(grid, base), count, rng)
-    rows = []
-    for k, (a, b) in enumerate(tqdm(pairs, desc="montecarlo", unit="run", disable=not progress)):
-        scenario = crossing_scenario(
+    # every draw first, in the order of the runs: the same rng gives the same batch
+    # whatever the number of worker processes
+    scenarios = [
+        crossing_scenario(
             base,
             grid,
             a,
@@ -278,8 +282,14 @@ def run_batch(
             disc_speed=disc_speed,
             disc_radius=disc_radius,
         )
-        res = simulate(scenario)
-        s = res.summary()
+        for a, b in pairs
+    ]
+    jobs = [job_from_mapping(f"run {k}", sc) for k, sc in enumerate(scenarios)]
+    results = run_jobs(jobs, workers, progress=progress)
+    rows = []
+    for k, ((a, b), sc, res) in enumerate(zip(pairs, scenarios, results, strict=True)):
+        if res["outcome"] == "error":
+            raise ScenarioError(f"run {k}: {res['detail']}")
         rows.append(
             {
                 "run": k,
@@ -287,15 +297,15 @@ def run_batch(
                 "start_y": float(a[1]),
                 "goal_x": float(b[0]),
                 "goal_y": float(b[1]),
-                "discs": len(scenario["obstacles"]),
-                "outcome": res.outcome,
-                "time_s": s["time_s"],
-                "driven_length_m": s["driven_length_m"],
-                "min_dist_static_m": s["min_dist_static_m"],
-                "min_dist_moving_m": s["min_dist_moving_m"],
-                "replans": s["replans"],
-                "wall_time_s": s["wall_time_s"],
-                "detail": res.events[-1].detail if res.events else "",
+                "discs": len(sc["obstacles"]),
+                "outcome": res["outcome"],
+                "time_s": res["time_s"],
+                "driven_length_m": res["path_length_m"],
+                "min_dist_static_m": res["min_clearance_map_m"],
+                "min_dist_moving_m": res["min_clearance_moving_m"],
+                "replans": res["replans"],
+                "wall_time_s": res["wall_time_s"],
+                "detail": res["detail"],
             }
         )
     return rows

@@ -122,6 +122,7 @@ _TOP_KEYS = {
     "planner",
     "dwa",
     "obstacles",
+    "meta",  # free-form mapping (e.g. a generator's difficulty): recorded by batch, not read here
     *(f.name for f in dataclasses.fields(SimSettings)),
 }
 

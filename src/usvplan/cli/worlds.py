@@ -1,0 +1,36 @@
+"""``usvplan worlds clutter|dynamic --count N --seed S --out DIR``: generated worlds."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+__all__ = ["register", "run"]
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``worlds`` sub-command."""
+    p = sub.add_parser(
+        "worlds",
+        help="generate benchmark worlds (post clutter, arenas of moving discs)",
+        description="Write --count worlds (a map PNG and a scenario YAML each, with the "
+        "difficulty in its meta:) into --out. clutter: a 4.5 m field of 0.15 m posts "
+        "(10-35 %% fill, cellular-automaton smoothing) that a 0.4 m-wide hull can cross, "
+        "10 m start to goal. dynamic: a walled 22 m arena with 5-25 looping discs of "
+        "0.5 m at 0.5-2 m/s, 20 m start to goal. The same --seed gives the same worlds. "
+        "Run them with `usvplan batch DIR --out results.csv`.",
+    )
+    p.add_argument("kind", choices=("clutter", "dynamic"), help="kind of world")
+    p.add_argument("--count", type=int, default=10, help="number of worlds (default 10)")
+    p.add_argument("--seed", type=int, default=0, help="seed (default 0)")
+    p.add_argument("--out", type=Path, required=True, help="output folder")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Generate and write the worlds; print how many and where."""
+    from usvplan.worlds.io import write_worlds
+
+    written = write_worlds(args.kind, args.count, args.seed, args.out)
+    print(f"{len(written)} {args.kind} worlds in {args.out}")
+    return 0

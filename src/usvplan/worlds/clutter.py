@@ -1,0 +1,176 @@
+"""Cluttered worlds in the manner of the standard ground-robot benchmarks.
+
+A 4.5 m x 4.5 m field of round posts (diameter 0.15 m) on a 0.15 m lattice spans
+the whole width of a 12 m x 4.5 m map (its border is the wall), with 3.75 m of open
+water before and after. The posts are a random fill shaped by a cellular automaton
+(3-5 steps of the cave rule: a free lattice cell with at least 5 of its 8
+neighbours filled fills, a post with fewer than 4 dies, which gathers the posts
+into clumps with lanes between them). A target fill is drawn uniformly in
+``fill_low``-``fill_high``; layouts are redrawn until the fill is within 0.025 of
+it and a disc of ``crossing_radius`` fits along a route from start to goal, checked on the exact
+clearance field (:func:`usvplan.worlds._passage.route_clearance`). The task: start
+at x = 1 m, goal at x = 11 m on the centre line (10 m), goal tolerance 1 m, 100 s,
+a hull of radius 0.2 m at 0.5 m/s and 90 deg/s with the yaw acceleration to turn on
+the spot. The difficulty is graded by the narrowest passage of the best route
+(``passage_width_m``, twice the guaranteed clearance of the widest route).
+
+Examples
+--------
+>>> w = clutter_world(np.random.default_rng(3))
+>>> w.grid.shape, w.grid.resolution
+((180, 480), 0.025)
+>>> bool(0.10 <= w.meta["fill"] <= 0.35), w.meta["passage_width_m"] >= 0.4
+(True, True)
+>>> w.scenario["start"], w.scenario["goal"]
+([1.0, 2.25, 0.0], [11.0, 2.25])
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any
+
+import numpy as np
+from scipy import ndimage
+
+from usvplan.errors import ParameterError
+from usvplan.maps.grid import GridMap
+from usvplan.params import Params, param
+from usvplan.worlds._passage import route_clearance
+
+__all__ = ["CLUTTER_TASK", "ClutterParams", "World", "clutter_difficulty", "clutter_world"]
+
+CLUTTER_TASK: dict[str, Any] = {
+    "goal_tolerance": 1.0,
+    "time_limit": 100.0,
+    "vehicle": {
+        "robot_radius": 0.2,
+        "v_max": 0.5,
+        "max_yaw_rate_deg": 90.0,
+        "max_yaw_accel_deg": 360.0,  # full yaw rate in 0.25 s: turns on the spot
+    },
+}
+"""The scenario keys every clutter world shares (planner, DWA and margins: defaults)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class ClutterParams(Params):
+    """Shape of the clutter worlds (lengths [m])."""
+
+    field: float = param(4.5, unit="m", low=0.3, high=50.0, doc="side of the square post field")
+    lattice: float = param(0.15, unit="m", low=0.05, high=1.0, doc="post spacing = diameter")
+    resolution: float = param(0.025, unit="m", low=0.005, high=0.15, doc="map cell side")
+    approach: float = param(3.75, unit="m", low=1.5, high=50.0, doc="open water before/after")
+    fill_low: float = param(0.10, low=0.0, high=1.0, doc="least fraction of lattice posts")
+    fill_high: float = param(0.35, low=0.0, high=1.0, doc="largest fraction of lattice posts")
+    crossing_radius: float = param(0.2, unit="m", low=0.0, low_open=True, doc="must fit through")
+    max_tries: int = param(2000, low=1, high=100_000, doc="draws before giving up")
+
+    def _check(self) -> None:
+        if self.fill_low > self.fill_high:
+            raise ParameterError(f"fill_low: must be <= fill_high ({self.fill_high})")
+        if self.lattice < 2 * self.resolution:
+            raise ParameterError("lattice: must be at least two map cells")
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class World:
+    """A generated world: its map, its scenario (without ``map``) and its ``meta``."""
+
+    grid: GridMap
+    scenario: dict[str, Any]
+    meta: dict[str, Any]
+
+
+def _automaton(rng: np.random.Generator, n: int, p0: float, steps: int) -> np.ndarray:
+    lattice = rng.random((n, n)) < p0
+    kernel = np.ones((3, 3), dtype=int)
+    kernel[1, 1] = 0
+    for _ in range(steps):
+        count = ndimage.convolve(lattice.astype(int), kernel, mode="constant")
+        lattice = np.where(lattice, count >= 4, count >= 5)
+    return lattice
+
+
+def _rasterise(lattice: np.ndarray, p: ClutterParams) -> GridMap:
+    """The map: posts as discs of diameter ``lattice`` at the lattice cell centres."""
+    res = p.resolution
+    width = int(round((2 * p.approach + p.field) / res))
+    height = int(round(p.field / res))
+    occ = np.zeros((height, width), dtype=bool)
+    r = 0.5 * p.lattice
+    span = int(math.ceil(r / res)) + 1
+    for ly, lx in zip(*np.nonzero(lattice), strict=True):
+        cx = p.approach + (lx + 0.5) * p.lattice
+        cy = (ly + 0.5) * p.lattice
+        ix0 = int(math.floor(cx / res))
+        iy0 = int(math.floor(cy / res))
+        xs = ix0 + np.arange(-span, span + 1)
+        ys = iy0 + np.arange(-span, span + 1)
+        dx = (xs + 0.5) * res - cx
+        dy = (ys + 0.5) * res - cy
+        inside = dx[None, :] ** 2 + dy[:, None] ** 2 < r * r
+        ok_y = (ys >= 0) & (ys < height)
+        ok_x = (xs >= 0) & (xs < width)
+        sub = inside[np.ix_(ok_y, ok_x)]
+        occ[np.ix_(ys[ok_y], xs[ok_x])] |= sub
+    return GridMap(occ, resolution=res)
+
+
+def clutter_difficulty(passage_width: float) -> str:
+    """Difficulty class of a clutter world by its narrowest passage [m] (hull 0.4 m wide)."""
+    # passages come in steps of the lattice: ~0.40 m (three free lattice cells, the
+    # narrowest that fits), ~0.5-0.58 m (diagonal gaps), >= 0.6 m (four cells and more)
+    if passage_width < 0.45:
+        return "hard"
+    if passage_width < 0.6:
+        return "medium"
+    return "easy"
+
+
+def clutter_world(rng: np.random.Generator, params: ClutterParams | None = None) -> World:
+    """Draw one clutter world from ``rng`` (see the module docs).
+
+    Raises
+    ------
+    ParameterError
+        No draw of ``max_tries`` met the fill range and the crossing radius.
+    """
+    p = params or ClutterParams()
+    n = int(round(p.field / p.lattice))
+    start = np.array([1.0, 0.5 * p.field])
+    goal = np.array([p.approach * 2 + p.field - 1.0, 0.5 * p.field])
+    target = float(rng.uniform(p.fill_low, p.fill_high))
+    for tries in range(1, p.max_tries + 1):
+        p0 = float(rng.uniform(0.25, 0.6))
+        steps = int(rng.integers(3, 6))
+        lattice = _automaton(rng, n, p0, steps)
+        fill = float(lattice.mean())
+        if abs(fill - target) > 0.025 or not p.fill_low <= fill <= p.fill_high:
+            continue
+        grid = _rasterise(lattice, p)
+        clear = route_clearance(grid, start, goal)
+        if clear < p.crossing_radius:
+            continue
+        width = 2.0 * clear
+        meta = {
+            "generator": "clutter",
+            "fill": round(fill, 4),
+            "target_fill": round(target, 4),
+            "initial_fill": round(p0, 4),
+            "smoothing_steps": steps,
+            "passage_width_m": round(width, 4),
+            "difficulty": clutter_difficulty(width),
+            "draws": tries,
+        }
+        scenario = {
+            **CLUTTER_TASK,
+            "start": [float(start[0]), float(start[1]), 0.0],
+            "goal": [float(goal[0]), float(goal[1])],
+        }
+        return World(grid, scenario, meta)
+    raise ParameterError(
+        f"max_tries: no clutter world met fill {p.fill_low}-{p.fill_high} and a "
+        f"{2 * p.crossing_radius} m passage in {p.max_tries} draws"
+    )
