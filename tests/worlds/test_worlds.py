@@ -14,7 +14,6 @@ from scipy import ndimage
 from usvplan.cli.main import main
 from usvplan.errors import ParameterError
 from usvplan.maps.grid import GridMap
-from usvplan.sim.obstacles import MovingObstacle
 from usvplan.sim.scenario import Scenario
 from usvplan.worlds._passage import bottleneck_clearance, route_clearance
 from usvplan.worlds.clutter import ClutterParams, clutter_difficulty, clutter_world

@@ -175,7 +175,7 @@ def _run_job(job: BatchJob) -> dict[str, Any]:
     row.update(difficulty=meta.get("difficulty"), meta=json.dumps(meta, sort_keys=True))
     try:
         res = simulate(job.scenario)
-    except Exception as exc:  # noqa: BLE001 - one broken scenario must not end the batch
+    except Exception as exc:
         row.update(outcome="error", detail=f"{type(exc).__name__}: {exc}")
         return row
     s = res.summary()
@@ -240,7 +240,7 @@ class _Appender:
     def __init__(self, out: Path) -> None:
         out.parent.mkdir(parents=True, exist_ok=True)
         new = not out.exists() or out.stat().st_size == 0
-        self.handle = open(out, "a", encoding="utf-8", newline="")  # noqa: SIM115
+        self.handle = open(out, "a", encoding="utf-8", newline="")
         if new:
             self.write(",".join(BATCH_COLUMNS) + "\n")
 

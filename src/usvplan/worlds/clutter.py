@@ -96,16 +96,16 @@ def _automaton(rng: np.random.Generator, n: int, p0: float, steps: int) -> np.nd
 def _rasterise(lattice: np.ndarray, p: ClutterParams) -> GridMap:
     """The map: posts as discs of diameter ``lattice`` at the lattice cell centres."""
     res = p.resolution
-    width = int(round((2 * p.approach + p.field) / res))
-    height = int(round(p.field / res))
+    width = round((2 * p.approach + p.field) / res)
+    height = round(p.field / res)
     occ = np.zeros((height, width), dtype=bool)
     r = 0.5 * p.lattice
-    span = int(math.ceil(r / res)) + 1
+    span = math.ceil(r / res) + 1
     for ly, lx in zip(*np.nonzero(lattice), strict=True):
         cx = p.approach + (lx + 0.5) * p.lattice
         cy = (ly + 0.5) * p.lattice
-        ix0 = int(math.floor(cx / res))
-        iy0 = int(math.floor(cy / res))
+        ix0 = math.floor(cx / res)
+        iy0 = math.floor(cy / res)
         xs = ix0 + np.arange(-span, span + 1)
         ys = iy0 + np.arange(-span, span + 1)
         dx = (xs + 0.5) * res - cx
@@ -138,7 +138,7 @@ def clutter_world(rng: np.random.Generator, params: ClutterParams | None = None)
         No draw of ``max_tries`` met the fill range and the crossing radius.
     """
     p = params or ClutterParams()
-    n = int(round(p.field / p.lattice))
+    n = round(p.field / p.lattice)
     start = np.array([1.0, 0.5 * p.field])
     goal = np.array([p.approach * 2 + p.field - 1.0, 0.5 * p.field])
     target = float(rng.uniform(p.fill_low, p.fill_high))

@@ -129,7 +129,7 @@ def _track(
     steps = max(1, round(length / (speed * p.sample_dt)))
     period = steps * p.sample_dt
     loop = period <= horizon
-    n = steps if loop else int(math.ceil(horizon / p.sample_dt))
+    n = steps if loop else math.ceil(horizon / p.sample_dt)
     t = np.arange(n + 1) * p.sample_dt
     s = np.mod(t * (length / period), length)
     if loop:
@@ -149,7 +149,7 @@ def dynamic_world(rng: np.random.Generator, params: DynamicParams | None = None)
         A mover could not be drawn clear of the start in ``max_tries`` draws.
     """
     p = params or DynamicParams()
-    cells = int(round(p.side / p.resolution))
+    cells = round(p.side / p.resolution)
     grid = GridMap(np.zeros((cells, cells), dtype=bool), resolution=p.resolution)
     start = np.array([1.0, 0.5 * p.side])
     goal = np.array([p.side - 1.0, 0.5 * p.side])
