@@ -150,7 +150,7 @@ def test_dynamic_world_movers_loop_inside_the_walls_clear_of_the_start(index):
     sc = Scenario.from_dict({**w.scenario, "map": w.grid, "meta": w.meta})
     assert 5 <= len(sc.obstacles) <= 25 == p.movers_high
     assert sc.vehicle.robot_radius == 0.2 and sc.vehicle.v_max == 0.5
-    assert math.dist(sc.start[:2], sc.goal) == 20.0
+    assert math.dist(sc.start[:2], sc.goal) == pytest.approx(20.0, abs=1e-12)
     speeds = []
     start = np.array(sc.start[:2])
     for ob in sc.obstacles:

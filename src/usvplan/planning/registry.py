@@ -22,6 +22,7 @@ PLANNERS = Registry(
         "improved_astar+prune+bezier_paper": "usvplan.planning.hybrid:HybridPaper",
         "jps": "usvplan.planning.jps:JPS",
         "rrt": "usvplan.planning.rrt:RRT",
+        "sipp": "usvplan.planning.sipp:SIPP",
         "theta_star": "usvplan.planning.theta_star:ThetaStar",
         "weighted_astar": "usvplan.planning.astar:WeightedAStar",
     },

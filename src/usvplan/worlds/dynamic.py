@@ -9,7 +9,7 @@ sampled ``trajectory`` with ``loop: true``: knots every ``sample_dt`` seconds on
 time lattice shared by all movers (the speed is adjusted by less than one sample
 so that the period is a whole number of samples), the last knot equal to the
 first. A disc whose first ``clear_time`` seconds come within ``start_gap`` of the
-vessel's start is redrawn. The task: from (1, 11) to (21, 11) (20 m), goal
+vessel's start is redrawn. The task: from (1.05, 11.05) to (21.05, 11.05) (20 m, cell centres), goal
 tolerance 1 m, 100 s, a hull of radius 0.2 m at 0.5 m/s, 90 deg/s. Difficulty by
 the movers' total speed ``flux`` (sum of speeds [m/s]): easy below 12, medium below
 22, hard above (about 5-9, 10-17 and 18-25 movers at the mean speed).
@@ -151,8 +151,9 @@ def dynamic_world(rng: np.random.Generator, params: DynamicParams | None = None)
     p = params or DynamicParams()
     cells = round(p.side / p.resolution)
     grid = GridMap(np.zeros((cells, cells), dtype=bool), resolution=p.resolution)
-    start = np.array([1.0, 0.5 * p.side])
-    goal = np.array([p.side - 1.0, 0.5 * p.side])
+    # on cell centres, so that the SIPP oracle's grid path starts and ends exactly there
+    start = np.array([1.0, 0.5 * p.side]) + 0.5 * p.resolution
+    goal = np.array([p.side - 1.0, 0.5 * p.side]) + 0.5 * p.resolution
     hull = float(DYNAMIC_TASK["vehicle"]["robot_radius"])
     horizon = float(DYNAMIC_TASK["time_limit"]) + 10.0
     count = int(rng.integers(p.movers_low, p.movers_high + 1))

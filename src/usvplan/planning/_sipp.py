@@ -1,0 +1,417 @@
+"""numba kernels of SIPP: safe intervals per cell, exact motion checks, the search.
+
+Geometry (SI units): the vessel is a point on cell centres (``x = ox + (i + 0.5)
+res``), moving in straight lines at a constant speed between 8-neighbours or
+waiting on a centre; mover ``m`` is a disc of ``reach[m]`` (its radius + the hull
+radius + a tiny pad) whose centre is linear in time between the shared knot
+``times`` and holds its first/last position before/after them. On each knot
+piece the squared distance between a moving point and a mover is a quadratic in
+time, so both the unsafe times of a cell centre (roots of the quadratic) and the
+least distance over a move (vertex of the parabola, clamped to the piece) are
+closed forms: nothing is sampled.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numba
+import numpy as np
+
+__all__ = ["GridView", "Intervals", "MoverView", "SearchArrays"]
+
+_INF = np.inf
+# 8 moves: dx, dy; straight first (deterministic order)
+DX = np.array([1, 0, -1, 0, 1, -1, -1, 1], dtype=np.int64)
+DY = np.array([0, 1, 0, -1, 1, 1, -1, -1], dtype=np.int64)
+FOUND, EXHAUSTED, MORE = 0, 1, 2
+
+
+class GridView(NamedTuple):
+    """The static map: ``free`` (H, W) bool, row = y; lower-left ``ox``, ``oy`` [m]; ``res``."""
+
+    free: np.ndarray
+    ox: float
+    oy: float
+    res: float
+
+
+class MoverView(NamedTuple):
+    """Movers: knot ``times`` (K,) [s], ``pos`` (M, K, 2) [m], ``reach`` (M,) [m],
+    ``vmax`` (M,) fastest piece [m/s]."""
+
+    times: np.ndarray
+    pos: np.ndarray
+    reach: np.ndarray
+    vmax: np.ndarray
+
+
+class Intervals(NamedTuple):
+    """Safe intervals of every cell (CSR): cell ``c`` owns ``lo/hi[first[c]:first[c+1]]``."""
+
+    first: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+
+
+class SearchArrays(NamedTuple):
+    """Search state per safe interval and the open list (a binary heap on ``(f, -g)``)."""
+
+    g: np.ndarray  # earliest arrival [s]
+    parent: np.ndarray  # interval index of the predecessor, -1 at the start
+    depart: np.ndarray  # departure time from the predecessor [s]
+    closed: np.ndarray  # bool
+    hf: np.ndarray  # heap keys f
+    hg: np.ndarray  # heap keys g (larger first on equal f)
+    hs: np.ndarray  # heap entries: interval index
+    size: np.ndarray  # (1,) heap size
+
+
+# -- safe intervals --------------------------------------------------------------
+@numba.njit(cache=True)
+def _push_span(
+    buf_c: np.ndarray,
+    buf_lo: np.ndarray,
+    buf_hi: np.ndarray,
+    n: int,
+    cell: int,
+    lo: float,
+    hi: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    if n == buf_c.shape[0]:
+        new_c = np.empty(2 * n, dtype=np.int64)
+        new_lo = np.empty(2 * n)
+        new_hi = np.empty(2 * n)
+        new_c[:n] = buf_c
+        new_lo[:n] = buf_lo
+        new_hi[:n] = buf_hi
+        buf_c, buf_lo, buf_hi = new_c, new_lo, new_hi
+    buf_c[n] = cell
+    buf_lo[n] = lo
+    buf_hi[n] = hi
+    return buf_c, buf_lo, buf_hi, n + 1
+
+
+@numba.njit(cache=True)
+def unsafe_spans(grid: GridView, mv: MoverView) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every (cell, lo, hi): an open time span in which a mover covers a free cell centre."""
+    h, w = grid.free.shape
+    cap = 1024
+    buf_c = np.empty(cap, dtype=np.int64)
+    buf_lo = np.empty(cap)
+    buf_hi = np.empty(cap)
+    n = 0
+    m_count, k_count = mv.pos.shape[0], mv.pos.shape[1]
+    # a mover's spans on one cell from consecutive pieces join into one (far fewer spans
+    # to sort): ``last[c]`` is the index of mover m's latest span on cell c
+    last = np.full(h * w, -1, dtype=np.int64)
+    owner = np.full(h * w, -1, dtype=np.int64)
+    for m in range(m_count):
+        r = mv.reach[m]
+        for k in range(-1, k_count):
+            # piece k: [times[k], times[k+1]]; k = -1 and k = K-1 are the still ends
+            if k == -1:
+                p0x, p0y = mv.pos[m, 0, 0], mv.pos[m, 0, 1]
+                p1x, p1y = p0x, p0y
+                t0, t1 = -_INF, mv.times[0]
+            elif k == k_count - 1:
+                p0x, p0y = mv.pos[m, k, 0], mv.pos[m, k, 1]
+                p1x, p1y = p0x, p0y
+                t0, t1 = mv.times[k], _INF
+            else:
+                p0x, p0y = mv.pos[m, k, 0], mv.pos[m, k, 1]
+                p1x, p1y = mv.pos[m, k + 1, 0], mv.pos[m, k + 1, 1]
+                t0, t1 = mv.times[k], mv.times[k + 1]
+            ix0 = max(0, math.ceil((min(p0x, p1x) - r - grid.ox) / grid.res - 0.5))
+            ix1 = min(w - 1, math.floor((max(p0x, p1x) + r - grid.ox) / grid.res - 0.5))
+            iy0 = max(0, math.ceil((min(p0y, p1y) - r - grid.oy) / grid.res - 0.5))
+            iy1 = min(h - 1, math.floor((max(p0y, p1y) + r - grid.oy) / grid.res - 0.5))
+            still = not (math.isfinite(t0) and math.isfinite(t1))
+            dur = 0.0 if still else t1 - t0
+            vx = 0.0 if still or dur <= 0.0 else (p1x - p0x) / dur
+            vy = 0.0 if still or dur <= 0.0 else (p1y - p0y) / dur
+            a = vx * vx + vy * vy
+            for iy in range(iy0, iy1 + 1):
+                cy = grid.oy + (iy + 0.5) * grid.res
+                for ix in range(ix0, ix1 + 1):
+                    if not grid.free[iy, ix]:
+                        continue
+                    cx = grid.ox + (ix + 0.5) * grid.res
+                    dx, dy = p0x - cx, p0y - cy
+                    c = dx * dx + dy * dy - r * r
+                    if a <= 0.0:
+                        if c >= 0.0:
+                            continue
+                        lo, hi = t0, t1
+                    else:
+                        b = 2.0 * (dx * vx + dy * vy)
+                        disc = b * b - 4.0 * a * c
+                        if disc <= 0.0:
+                            continue
+                        sq = math.sqrt(disc)
+                        s_lo = max((-b - sq) / (2.0 * a), 0.0)
+                        s_hi = min((-b + sq) / (2.0 * a), dur)
+                        if s_lo >= s_hi:
+                            continue
+                        lo, hi = t0 + s_lo, t0 + s_hi
+                    cell = iy * w + ix
+                    j = last[cell]
+                    if owner[cell] == m and buf_hi[j] >= lo:
+                        buf_hi[j] = max(buf_hi[j], hi)
+                        continue
+                    buf_c, buf_lo, buf_hi, n = _push_span(buf_c, buf_lo, buf_hi, n, cell, lo, hi)
+                    last[cell] = n - 1
+                    owner[cell] = m
+    return buf_c[:n], buf_lo[:n], buf_hi[:n]
+
+
+@numba.njit(cache=True)
+def safe_intervals(
+    free_flat: np.ndarray, cells: np.ndarray, lo: np.ndarray, hi: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Complements of the unsafe spans per cell: CSR safe intervals, sorted in time.
+
+    The spans are bucketed by cell (a counting sort, O(n)) and sorted by start
+    within each cell (insertion sort: a cell has few spans).
+    """
+    n_cells = free_flat.shape[0]
+    n = cells.shape[0]
+    start = np.zeros(n_cells + 1, dtype=np.int64)
+    for j in range(n):
+        start[cells[j] + 1] += 1
+    for c in range(n_cells):
+        start[c + 1] += start[c]
+    fill = start[:-1].copy()
+    slo = np.empty(n)
+    shi = np.empty(n)
+    for j in range(n):
+        k = fill[cells[j]]
+        slo[k] = lo[j]
+        shi[k] = hi[j]
+        fill[cells[j]] = k + 1
+    first = np.zeros(n_cells + 1, dtype=np.int64)
+    out_lo = np.empty(n_cells + n + 1)
+    out_hi = np.empty(n_cells + n + 1)
+    s = 0
+    for c in range(n_cells):
+        first[c] = s
+        if not free_flat[c]:
+            continue
+        a, b = start[c], start[c + 1]
+        for i in range(a + 1, b):  # insertion sort by span start
+            x, y = slo[i], shi[i]
+            k = i - 1
+            while k >= a and slo[k] > x:
+                slo[k + 1] = slo[k]
+                shi[k + 1] = shi[k]
+                k -= 1
+            slo[k + 1] = x
+            shi[k + 1] = y
+        cur = -_INF
+        for i in range(a, b):
+            if slo[i] > cur:
+                out_lo[s] = cur
+                out_hi[s] = slo[i]
+                s += 1
+            cur = max(cur, shi[i])
+        if cur < _INF:
+            out_lo[s] = cur
+            out_hi[s] = _INF
+            s += 1
+    first[n_cells] = s
+    return first, out_lo[:s], out_hi[:s]
+
+
+# -- exact motion check ------------------------------------------------------------
+@numba.njit(cache=True)
+def _mover_at(mv: MoverView, m: int, t: float) -> tuple[float, float, float, float]:
+    """Position and velocity of mover ``m`` at time ``t`` (piece that starts at ``t``)."""
+    k_count = mv.times.shape[0]
+    if k_count == 1 or t < mv.times[0]:
+        return mv.pos[m, 0, 0], mv.pos[m, 0, 1], 0.0, 0.0
+    if t >= mv.times[k_count - 1]:
+        return mv.pos[m, k_count - 1, 0], mv.pos[m, k_count - 1, 1], 0.0, 0.0
+    k = np.searchsorted(mv.times, t, side="right") - 1
+    dur = mv.times[k + 1] - mv.times[k]
+    vx = (mv.pos[m, k + 1, 0] - mv.pos[m, k, 0]) / dur
+    vy = (mv.pos[m, k + 1, 1] - mv.pos[m, k, 1]) / dur
+    u = t - mv.times[k]
+    return mv.pos[m, k, 0] + u * vx, mv.pos[m, k, 1] + u * vy, vx, vy
+
+
+@numba.njit(cache=True)
+def motion_clear(
+    mv: MoverView, ax: float, ay: float, bx: float, by: float, t0: float, t1: float
+) -> bool:
+    """Whether the point moving linearly from (ax, ay) at t0 to (bx, by) at t1 keeps at
+    least ``reach[m]`` from every mover (``t1 >= t0``; equal means waiting)."""
+    dur = t1 - t0
+    wx = 0.0 if dur <= 0.0 else (bx - ax) / dur
+    wy = 0.0 if dur <= 0.0 else (by - ay) / dur
+    mx, my = 0.5 * (ax + bx), 0.5 * (ay + by)
+    half = 0.5 * math.hypot(bx - ax, by - ay)
+    k_count = mv.times.shape[0]
+    for m in range(mv.pos.shape[0]):
+        r = mv.reach[m]
+        # coarse test at mid-time: both stay within a known radius of their mid points
+        qx, qy, _, _ = _mover_at(mv, m, 0.5 * (t0 + t1))
+        if math.hypot(qx - mx, qy - my) >= r + half + 0.5 * dur * mv.vmax[m] + 1e-9:
+            continue
+        u0 = t0
+        while True:
+            px, py, vx, vy = _mover_at(mv, m, u0)
+            # end of this piece
+            u1 = t1
+            if k_count > 1 and mv.times[0] <= u0 < mv.times[k_count - 1]:
+                k = np.searchsorted(mv.times, u0, side="right")
+                u1 = min(t1, mv.times[k])
+            elif u0 < mv.times[0]:
+                u1 = min(t1, mv.times[0])
+            sx = ax + (u0 - t0) * wx
+            sy = ay + (u0 - t0) * wy
+            dx, dy = sx - px, sy - py
+            rx, ry = wx - vx, wy - vy
+            a = rx * rx + ry * ry
+            s = 0.0
+            if a > 0.0:
+                s = min(max(-(dx * rx + dy * ry) / a, 0.0), u1 - u0)
+            ex, ey = dx + s * rx, dy + s * ry
+            if ex * ex + ey * ey < r * r:
+                return False
+            if u1 >= t1:
+                break
+            u0 = u1
+    return True
+
+
+# -- the search ------------------------------------------------------------------------
+@numba.njit(cache=True)
+def _less(hf: np.ndarray, hg: np.ndarray, i: int, j: int) -> bool:
+    return hf[i] < hf[j] or (hf[i] == hf[j] and hg[i] > hg[j])
+
+
+@numba.njit(cache=True)
+def _swap(sa: SearchArrays, i: int, j: int) -> None:
+    sa.hf[i], sa.hf[j] = sa.hf[j], sa.hf[i]
+    sa.hg[i], sa.hg[j] = sa.hg[j], sa.hg[i]
+    sa.hs[i], sa.hs[j] = sa.hs[j], sa.hs[i]
+
+
+@numba.njit(cache=True)
+def heap_push(sa: SearchArrays, f: float, g: float, s: int) -> bool:
+    """Push interval ``s`` with key ``(f, -g)``; returns False when the heap is full."""
+    n = sa.size[0]
+    if n == sa.hf.shape[0]:
+        return False
+    sa.hf[n], sa.hg[n], sa.hs[n] = f, g, s
+    sa.size[0] = n + 1
+    while n > 0:
+        p = (n - 1) // 2
+        if not _less(sa.hf, sa.hg, n, p):
+            break
+        _swap(sa, n, p)
+        n = p
+    return True
+
+
+@numba.njit(cache=True)
+def _heap_pop(sa: SearchArrays) -> int:
+    top = sa.hs[0]
+    n = sa.size[0] - 1
+    sa.size[0] = n
+    if n > 0:
+        sa.hf[0], sa.hg[0], sa.hs[0] = sa.hf[n], sa.hg[n], sa.hs[n]
+        i = 0
+        while True:
+            left, best = 2 * i + 1, i
+            if left < n and _less(sa.hf, sa.hg, left, best):
+                best = left
+            if left + 1 < n and _less(sa.hf, sa.hg, left + 1, best):
+                best = left + 1
+            if best == i:
+                break
+            _swap(sa, i, best)
+            i = best
+    return top
+
+
+@numba.njit(cache=True)
+def _cell_of(iv: Intervals, s: int) -> int:
+    return np.searchsorted(iv.first, s, side="right") - 1
+
+
+@numba.njit(cache=True)
+def heuristic(grid: GridView, goal_x: int, goal_y: int, x: int, y: int, speed: float) -> float:
+    """Octile distance [m] over ``speed``: a consistent lower bound of the time to go."""
+    dx, dy = abs(goal_x - x), abs(goal_y - y)
+    return (max(dx, dy) + (math.sqrt(2.0) - 1.0) * min(dx, dy)) * grid.res / speed
+
+
+@numba.njit(cache=True)
+def search(
+    grid: GridView,
+    mv: MoverView,
+    iv: Intervals,
+    sa: SearchArrays,
+    goal_x: int,
+    goal_y: int,
+    speed: float,
+    step: float,
+    horizon: float,
+    quota: int,
+) -> tuple[int, int, int]:
+    """Run up to ``quota`` expansions; return ``(code, expansions, goal interval)``."""
+    h, w = grid.free.shape
+    done = 0
+    while sa.size[0] > 0:
+        if done >= quota:
+            return MORE, done, -1
+        s = _heap_pop(sa)
+        if sa.closed[s]:
+            continue
+        sa.closed[s] = True
+        done += 1
+        c = _cell_of(iv, s)
+        x, y = c % w, c // w
+        if x == goal_x and y == goal_y:
+            return FOUND, done, s
+        g = sa.g[s]
+        a_hi = iv.hi[s]
+        ax = grid.ox + (x + 0.5) * grid.res
+        ay = grid.oy + (y + 0.5) * grid.res
+        for d in range(8):
+            nx, ny = x + DX[d], y + DY[d]
+            if nx < 0 or ny < 0 or nx >= w or ny >= h or not grid.free[ny, nx]:
+                continue
+            if d >= 4 and not (grid.free[y, nx] and grid.free[ny, x]):
+                continue  # no corner cutting
+            tau = (math.sqrt(2.0) if d >= 4 else 1.0) * grid.res / speed
+            bx = grid.ox + (nx + 0.5) * grid.res
+            by = grid.oy + (ny + 0.5) * grid.res
+            nc = ny * w + nx
+            for j in range(iv.first[nc], iv.first[nc + 1]):
+                if sa.closed[j]:
+                    continue
+                hi = min(iv.hi[j], a_hi + tau, horizon)
+                if max(iv.lo[j], g + tau) > hi:
+                    if iv.lo[j] > a_hi + tau:
+                        break
+                    continue
+                # departure times: the earliest that arrives within the interval, then
+                # every ``step`` (kept exact: no wait is ever made of round-off)
+                t_dep = max(g, iv.lo[j] - tau)
+                while t_dep + tau <= hi:
+                    if motion_clear(mv, ax, ay, bx, by, t_dep, t_dep + tau):
+                        break
+                    t_dep += step
+                t_arr = t_dep + tau
+                if t_arr > hi or t_arr >= sa.g[j]:
+                    continue
+                sa.g[j] = t_arr
+                sa.parent[j] = s
+                sa.depart[j] = t_dep
+                f = t_arr + heuristic(grid, goal_x, goal_y, nx, ny, speed)
+                if not heap_push(sa, f, t_arr, j):
+                    return EXHAUSTED, done, -2
+    return EXHAUSTED, done, -1

@@ -1,0 +1,372 @@
+"""Safe Interval Path Planning (Phillips and Likhachev, 2011) among moving discs.
+
+The vessel is a point on the cells' centres of ``grid`` (plan on the map inflated
+by the hull, as every grid planner), moving at ``speed`` between 8-neighbours (no
+corner cutting) or waiting on a centre. The movers are discs whose centres are
+piecewise linear in time (:class:`Movers`: knot ``times`` (K,), ``positions``
+(M, K, 2), ``radii`` (M,), plus the hull radius); before the first knot and after
+the last they stand still. Each cell's time line splits into *safe intervals*
+(times at which no disc, grown by the hull, covers its centre: roots of a
+quadratic per knot piece); the search (A* on ``(cell, safe interval)``, cost =
+arrival time, octile-over-speed heuristic) leaves a cell at the earliest time in
+its interval from which the straight move reaches a safe interval of the
+neighbour, checked exactly (least distance of two linear motions per knot piece,
+closed form). Departures later than the earliest are tried every
+``departure_step`` seconds, so the planner is *sound* (the timed path never meets
+a disc: the gap is at least the radii sum at every instant) and complete up to
+that step.
+
+:func:`plan_timed` is the API with movers; the registered planner ``sipp`` answers
+the static :class:`~usvplan.planning.base.Planner` contract (no movers: A* with
+time as cost, optimal) and passes the conformance suite. :func:`movers_from_obstacles`
+turns a scenario's :class:`~usvplan.sim.obstacles.MovingObstacle` tracks into
+:class:`Movers` exactly (every knot kept); :func:`oracle` tells whether a scenario
+can be solved at the vessel's top speed with the true futures.
+
+Examples
+--------
+>>> import numpy as np
+>>> occ = np.zeros((1, 5), dtype=bool)
+>>> # a disc of radius 0.3 parked on cell 2 until t = 4 s, then gone far away
+>>> movers = Movers(np.array([0.0, 4.0, 4.001]),
+...                 np.array([[[2.5, 0.5], [2.5, 0.5], [50.0, 0.5]]]), np.array([0.3]), 0.1)
+>>> plan = plan_timed(occ, (0, 0), (4, 0), movers, SIPPParams(speed=1.0))
+>>> plan.status.value, plan.cells[:, 0].tolist()
+('found', [0, 1, 1, 2, 3, 4])
+>>> bool(plan.times[2] > 3.0), float(plan.times[-1]) > 4.0  # waits on cell 1
+(True, True)
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from collections.abc import Sequence
+from typing import Any, ClassVar, NamedTuple
+
+import numpy as np
+from scipy import ndimage
+
+from usvplan.errors import ParameterError
+from usvplan.maps.grid import GridMap
+from usvplan.params import Params, param
+from usvplan.planning import _sipp
+from usvplan.planning._paths import BudgetClock, cells_result, failed_result, run_chunks
+from usvplan.planning.base import Budget, PlanResult, PlanStatus, check_query
+
+__all__ = ["SIPP", "Movers", "SIPPParams", "TimedPlan", "movers_from_obstacles", "oracle"]
+
+PAD = 1e-6
+"""[m] added to every disc's radius inside the planner: float round-off in the
+interval roots can never let the timed path touch the true disc."""
+
+MAX_STATES = 20_000_000
+"""Most safe intervals of one query (memory is bounded before the search starts)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class SIPPParams(Params):
+    """Parameters of :class:`SIPP` / :func:`plan_timed`."""
+
+    speed: float = param(1.0, unit="m/s", low=0.0, low_open=True, doc="vessel speed on moves")
+    departure_step: float = param(
+        0.1, unit="s", low=1e-4, high=10.0, doc="later departures tried every this"
+    )
+    horizon: float = param(600.0, unit="s", low=0.0, low_open=True, doc="latest arrival")
+
+
+class Movers(NamedTuple):
+    """Moving discs as a structure of arrays (SI units).
+
+    ``times`` (K,) strictly increasing [s]; ``positions`` (M, K, 2) disc centres [m]
+    at those times, linear in between; ``radii`` (M,) [m]; ``hull_radius`` [m] of
+    the vessel (added to every radius).
+    """
+
+    times: np.ndarray
+    positions: np.ndarray
+    radii: np.ndarray
+    hull_radius: float = 0.0
+
+
+NO_MOVERS = Movers(np.zeros(1), np.zeros((0, 1, 2)), np.zeros(0), 0.0)
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class TimedPlan:
+    """A timed path: ``path`` (N, 2) [m] at ``times`` (N,) [s] through ``cells`` (N, 2).
+
+    Consecutive equal points are waits; between points the vessel moves in a
+    straight line at constant speed (at most the planner's ``speed``).
+    """
+
+    status: PlanStatus
+    path: np.ndarray
+    times: np.ndarray
+    cells: np.ndarray
+    expansions: int
+    planning_time_s: float
+    reason: str = ""
+
+    @property
+    def found(self) -> bool:
+        """Whether a timed path was found."""
+        return self.status is PlanStatus.FOUND
+
+
+def _check_movers(movers: Movers) -> _sipp.MoverView:
+    times = np.ascontiguousarray(movers.times, dtype=np.float64)
+    pos = np.ascontiguousarray(movers.positions, dtype=np.float64)
+    radii = np.ascontiguousarray(movers.radii, dtype=np.float64)
+    if times.ndim != 1 or len(times) == 0 or np.any(np.diff(times) <= 0):
+        raise ParameterError("movers.times: expected (K,) strictly increasing times [s]")
+    if pos.ndim != 3 or pos.shape[1:] != (len(times), 2):
+        raise ParameterError(f"movers.positions: expected (M, {len(times)}, 2), got {pos.shape}")
+    if radii.shape != (pos.shape[0],) or np.any(radii < 0):
+        raise ParameterError(f"movers.radii: expected ({pos.shape[0]},) radii >= 0 [m]")
+    hull = float(movers.hull_radius)
+    if not (np.isfinite(times).all() and np.isfinite(pos).all() and math.isfinite(hull)):
+        raise ParameterError("movers: times, positions and hull_radius must be finite")
+    if hull < 0:
+        raise ParameterError(f"movers.hull_radius: must be >= 0 [m], got {hull}")
+    if len(times) > 1 and pos.shape[0]:
+        steps = np.hypot(*np.moveaxis(np.diff(pos, axis=1), -1, 0)) / np.diff(times)
+        vmax = steps.max(axis=1)
+    else:
+        vmax = np.zeros(pos.shape[0])
+    return _sipp.MoverView(times, pos, radii + hull + PAD, np.ascontiguousarray(vmax))
+
+
+def _intervals(grid: GridMap, gv: _sipp.GridView, mv: _sipp.MoverView) -> _sipp.Intervals:
+    cells, lo, hi = _sipp.unsafe_spans(gv, mv)
+    free_flat = np.ascontiguousarray(gv.free.reshape(-1))
+    first, slo, shi = _sipp.safe_intervals(free_flat, cells, lo, hi)
+    return _sipp.Intervals(first, slo, shi)
+
+
+def _search_arrays(iv: _sipp.Intervals, shape: tuple[int, int]) -> _sipp.SearchArrays:
+    counts = np.diff(iv.first).reshape(shape).astype(np.float64)
+    kernel = np.ones((3, 3))
+    kernel[1, 1] = 0.0
+    # every push is one (expanded interval, neighbour interval) pair: an exact bound
+    pushes = int((counts * ndimage.convolve(counts, kernel, mode="constant")).sum()) + 1
+    s = len(iv.lo)
+    g = np.full(s, np.inf)
+    return _sipp.SearchArrays(
+        g,
+        np.full(s, -1, dtype=np.int64),
+        np.zeros(s),
+        np.zeros(s, dtype=np.bool_),
+        np.empty(pushes),
+        np.empty(pushes),
+        np.empty(pushes, dtype=np.int64),
+        np.zeros(1, dtype=np.int64),
+    )
+
+
+def plan_timed(
+    grid: GridMap | np.ndarray,
+    start: Sequence[int],
+    goal: Sequence[int],
+    movers: Movers = NO_MOVERS,
+    params: SIPPParams | None = None,
+    budget: Budget | None = None,
+) -> TimedPlan:
+    """Earliest-arrival timed path from cell ``start`` (at t = 0) to cell ``goal``.
+
+    Parameters
+    ----------
+    grid : GridMap or bool array
+        The map to plan on (inflate it by the hull first, as for any grid planner).
+    start, goal : (x, y) cells
+    movers : Movers
+        The discs' trajectories; their radii are grown by ``movers.hull_radius``.
+    params : SIPPParams
+    budget : Budget
+        ``max_expansions`` (closed safe intervals) and ``max_seconds``.
+
+    Returns
+    -------
+    TimedPlan
+        ``FOUND``; ``NO_PATH`` (``reason`` says why: also when a disc covers the
+        start at t = 0, or no arrival before ``horizon``); ``BUDGET_SPENT``.
+
+    Raises
+    ------
+    InvalidStart, InvalidGoal, ParameterError
+    """
+    started = time.perf_counter()
+    g, s, t = check_query(grid, start, goal)
+    p = params or SIPPParams()
+    mv = _check_movers(movers)
+    gv = _sipp.GridView(~g.occupancy, float(g.origin[0]), float(g.origin[1]), g.resolution)
+    iv = _intervals(g, gv, mv)
+    if len(iv.lo) > MAX_STATES:
+        raise ParameterError(f"movers: {len(iv.lo)} safe intervals, more than {MAX_STATES}")
+
+    def failed(status: PlanStatus, expansions: int, reason: str) -> TimedPlan:
+        empty = np.zeros((0, 2))
+        took = time.perf_counter() - started
+        return TimedPlan(
+            status, empty, np.zeros(0), empty.astype(np.int64), expansions, took, reason
+        )
+
+    c0 = s[1] * g.width + s[0]
+    first = [j for j in range(iv.first[c0], iv.first[c0 + 1]) if iv.lo[j] <= 0.0 <= iv.hi[j]]
+    if not first:
+        return failed(PlanStatus.NO_PATH, 0, "a moving disc covers the start at t = 0")
+    sa = _search_arrays(iv, g.shape)
+    sa.g[first[0]] = 0.0
+    h0 = _sipp.heuristic(gv, t[0], t[1], s[0], s[1], p.speed)
+    _sipp.heap_push(sa, h0, 0.0, first[0])
+    outcome = {"goal": -1}
+
+    def step(quota: int) -> tuple[int, int]:
+        code, done, found = _sipp.search(
+            gv, mv, iv, sa, t[0], t[1], p.speed, p.departure_step, p.horizon, quota
+        )
+        outcome["goal"] = found
+        return code, done
+
+    clock = BudgetClock(budget, started)
+    code = run_chunks(clock, step, _sipp.MORE)
+    if code == _sipp.MORE:
+        return failed(PlanStatus.BUDGET_SPENT, clock.used, "budget spent")
+    if code != _sipp.FOUND:
+        why = f"no safe timed path from cell {s} to cell {t} arriving by {p.horizon:g} s"
+        return failed(PlanStatus.NO_PATH, clock.used, why)
+    return _timed_path(g, iv, sa, outcome["goal"], clock.used, started)
+
+
+def _timed_path(
+    g: GridMap, iv: _sipp.Intervals, sa: _sipp.SearchArrays, end: int, used: int, started: float
+) -> TimedPlan:
+    chain = [end]
+    while sa.parent[chain[-1]] >= 0:
+        chain.append(int(sa.parent[chain[-1]]))
+    chain.reverse()
+    cell_of = np.searchsorted(iv.first, np.array(chain), side="right") - 1
+    cells, times = [], []
+    for k, (state, c) in enumerate(zip(chain, cell_of, strict=True)):
+        cell = (int(c % g.width), int(c // g.width))
+        if k > 0:
+            leave = float(sa.depart[state])
+            if leave > times[-1]:  # a wait on the previous cell (departures are exact)
+                cells.append(cells[-1])
+                times.append(leave)
+        cells.append(cell)
+        times.append(float(sa.g[state]))
+    cell_arr = np.array(cells, dtype=np.int64)
+    return TimedPlan(
+        PlanStatus.FOUND,
+        g.cell_to_world(cell_arr),
+        np.array(times),
+        cell_arr,
+        used,
+        time.perf_counter() - started,
+    )
+
+
+class SIPP:
+    """``sipp``: the registered, static face of :func:`plan_timed` (no movers).
+
+    Without movers every cell has one safe interval and SIPP is A* with time as
+    the cost, so the path is a shortest 8-connected no-cut path (``optimal``);
+    the result's ``info["times"]`` holds the arrival times [s] at ``speed``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> r = SIPP().plan(np.zeros((3, 3), bool), (0, 0), (2, 1))
+    >>> r.status.value, round(r.length, 4), r.info["times"].tolist()[-1] == r.length
+    ('found', 2.4142, True)
+    """
+
+    name: ClassVar[str] = "sipp"
+    optimal: ClassVar[bool] = True
+    any_angle: ClassVar[bool] = False
+    Params: ClassVar[type[SIPPParams]] = SIPPParams
+
+    def __init__(self, params: SIPPParams | None = None) -> None:
+        self.params = params or SIPPParams()
+
+    def plan(
+        self,
+        grid: GridMap | np.ndarray,
+        start: Sequence[int],
+        goal: Sequence[int],
+        *,
+        budget: Budget | None = None,
+    ) -> PlanResult:
+        """Plan on the static map (see :func:`plan_timed` for moving discs)."""
+        started = time.perf_counter()
+        g, _, _ = check_query(grid, start, goal)
+        res = plan_timed(g, start, goal, NO_MOVERS, self.params, budget)
+        if not res.found:
+            return failed_result(
+                self.name, res.status, res.expansions, started, {"reason": res.reason}
+            )
+        return cells_result(self.name, g, res.cells, res.expansions, started, {"times": res.times})
+
+
+def movers_from_obstacles(
+    obstacles: Sequence[Any], hull_radius: float, horizon: float, t0: float = 0.0
+) -> Movers:
+    """Exact :class:`Movers` of :class:`~usvplan.sim.obstacles.MovingObstacle` tracks
+    over ``[t0, t0 + horizon]``: knots at the union of every track's knot times
+    (looping tracks unrolled), so each disc is still linear between them."""
+    if not obstacles:
+        return Movers(np.array([t0]), np.zeros((0, 1, 2)), np.zeros(0), float(hull_radius))
+    knots = [np.array([t0, t0 + horizon])]
+    for ob in obstacles:
+        kt = ob.times
+        if ob.loop:
+            period = kt[-1] - kt[0]
+            reps = np.arange(
+                math.floor((t0 - kt[0]) / period), math.ceil((t0 + horizon - kt[0]) / period) + 1
+            )
+            kt = (kt[None, :-1] + period * reps[:, None]).ravel()
+        knots.append(kt[(kt > t0) & (kt < t0 + horizon)])
+    times = np.unique(np.round(np.concatenate(knots), 9))
+    pos = np.stack([ob.position(times) for ob in obstacles])
+    radii = np.array([ob.radius for ob in obstacles])
+    return Movers(times, pos, radii, float(hull_radius))
+
+
+def oracle(
+    scenario: Any, params: SIPPParams | None = None, budget: Budget | None = None
+) -> TimedPlan:
+    """Whether a scenario can be solved at the vessel's top speed, knowing the futures.
+
+    SIPP with the true tracks, for a point that moves at ``vehicle.v_max`` or waits
+    (no acceleration or turn limits: an upper bound on what the USV can do, on the
+    grid), on the map inflated by the hull plus half a cell diagonal (so straight
+    moves between free cell centres keep the hull off the map), until
+    ``time_limit``. A found plan ends in the goal's cell, which is within
+    ``goal_tolerance`` when the tolerance is at least half a cell diagonal.
+    """
+    from usvplan.sim.scenario import load_scenario
+
+    sc = load_scenario(scenario)
+    g = sc.grid
+    hull = sc.vehicle.robot_radius
+    inflated = g.inflate(hull + g.resolution * math.sqrt(0.5))
+    p = params or SIPPParams(speed=sc.vehicle.v_max, horizon=sc.settings.time_limit)
+    movers = movers_from_obstacles(sc.obstacles, hull, sc.settings.time_limit + 1.0)
+    start = tuple(int(v) for v in g.world_to_cell(sc.start[:2]))
+    goal = tuple(int(v) for v in g.world_to_cell(sc.goal))
+    for cell, what in ((start, "start"), (goal, "goal")):
+        if not inflated.is_free(cell):
+            took = 0.0
+            empty = np.zeros((0, 2))
+            return TimedPlan(
+                PlanStatus.NO_PATH,
+                empty,
+                np.zeros(0),
+                empty.astype(np.int64),
+                0,
+                took,
+                f"{what} too close to the map",
+            )
+    return plan_timed(inflated, start, goal, movers, p, budget)
