@@ -70,63 +70,60 @@ class SearchArrays(NamedTuple):
 
 # -- safe intervals --------------------------------------------------------------
 @numba.njit(cache=True)
-def _push_span(
-    buf_c: np.ndarray,
-    buf_lo: np.ndarray,
-    buf_hi: np.ndarray,
-    n: int,
-    cell: int,
-    lo: float,
-    hi: float,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
-    if n == buf_c.shape[0]:
-        new_c = np.empty(2 * n, dtype=np.int64)
-        new_lo = np.empty(2 * n)
-        new_hi = np.empty(2 * n)
-        new_c[:n] = buf_c
-        new_lo[:n] = buf_lo
-        new_hi[:n] = buf_hi
-        buf_c, buf_lo, buf_hi = new_c, new_lo, new_hi
-    buf_c[n] = cell
-    buf_lo[n] = lo
-    buf_hi[n] = hi
-    return buf_c, buf_lo, buf_hi, n + 1
+def _piece(mv: MoverView, m: int, k: int) -> tuple[float, float, float, float, float, float]:
+    """Piece ``k`` of mover ``m``: start point, end point, times (-1 and K-1: still ends)."""
+    k_count = mv.pos.shape[1]
+    if k == -1:
+        x, y = mv.pos[m, 0, 0], mv.pos[m, 0, 1]
+        return x, y, x, y, -_INF, mv.times[0]
+    if k == k_count - 1:
+        x, y = mv.pos[m, k, 0], mv.pos[m, k, 1]
+        return x, y, x, y, mv.times[k], _INF
+    return (
+        mv.pos[m, k, 0],
+        mv.pos[m, k, 1],
+        mv.pos[m, k + 1, 0],
+        mv.pos[m, k + 1, 1],
+        mv.times[k],
+        mv.times[k + 1],
+    )
+
+
+@numba.njit(cache=True)
+def _box(grid: GridView, p0x: float, p0y: float, p1x: float, p1y: float, r: float) -> tuple:
+    """Cell index ranges (inclusive) whose centres can lie within ``r`` of the segment."""
+    h, w = grid.free.shape
+    ix0 = max(0, math.ceil((min(p0x, p1x) - r - grid.ox) / grid.res - 0.5))
+    ix1 = min(w - 1, math.floor((max(p0x, p1x) + r - grid.ox) / grid.res - 0.5))
+    iy0 = max(0, math.ceil((min(p0y, p1y) - r - grid.oy) / grid.res - 0.5))
+    iy1 = min(h - 1, math.floor((max(p0y, p1y) + r - grid.oy) / grid.res - 0.5))
+    return ix0, ix1, iy0, iy1
 
 
 @numba.njit(cache=True)
 def unsafe_spans(grid: GridView, mv: MoverView) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Every (cell, lo, hi): an open time span in which a mover covers a free cell centre."""
     h, w = grid.free.shape
-    cap = 1024
+    m_count, k_count = mv.pos.shape[0], mv.pos.shape[1]
+    cap = 1
+    for m in range(m_count):  # the output's size is bounded before it is allocated
+        for k in range(-1, k_count):
+            p0x, p0y, p1x, p1y, _, _ = _piece(mv, m, k)
+            ix0, ix1, iy0, iy1 = _box(grid, p0x, p0y, p1x, p1y, mv.reach[m])
+            cap += max(0, ix1 - ix0 + 1) * max(0, iy1 - iy0 + 1)
     buf_c = np.empty(cap, dtype=np.int64)
     buf_lo = np.empty(cap)
     buf_hi = np.empty(cap)
     n = 0
-    m_count, k_count = mv.pos.shape[0], mv.pos.shape[1]
     # a mover's spans on one cell from consecutive pieces join into one (far fewer spans
-    # to sort): ``last[c]`` is the index of mover m's latest span on cell c
+    # to sort): ``last[c]`` is the index of mover ``owner[c]``'s latest span on cell c
     last = np.full(h * w, -1, dtype=np.int64)
     owner = np.full(h * w, -1, dtype=np.int64)
     for m in range(m_count):
         r = mv.reach[m]
         for k in range(-1, k_count):
-            # piece k: [times[k], times[k+1]]; k = -1 and k = K-1 are the still ends
-            if k == -1:
-                p0x, p0y = mv.pos[m, 0, 0], mv.pos[m, 0, 1]
-                p1x, p1y = p0x, p0y
-                t0, t1 = -_INF, mv.times[0]
-            elif k == k_count - 1:
-                p0x, p0y = mv.pos[m, k, 0], mv.pos[m, k, 1]
-                p1x, p1y = p0x, p0y
-                t0, t1 = mv.times[k], _INF
-            else:
-                p0x, p0y = mv.pos[m, k, 0], mv.pos[m, k, 1]
-                p1x, p1y = mv.pos[m, k + 1, 0], mv.pos[m, k + 1, 1]
-                t0, t1 = mv.times[k], mv.times[k + 1]
-            ix0 = max(0, math.ceil((min(p0x, p1x) - r - grid.ox) / grid.res - 0.5))
-            ix1 = min(w - 1, math.floor((max(p0x, p1x) + r - grid.ox) / grid.res - 0.5))
-            iy0 = max(0, math.ceil((min(p0y, p1y) - r - grid.oy) / grid.res - 0.5))
-            iy1 = min(h - 1, math.floor((max(p0y, p1y) + r - grid.oy) / grid.res - 0.5))
+            p0x, p0y, p1x, p1y, t0, t1 = _piece(mv, m, k)
+            ix0, ix1, iy0, iy1 = _box(grid, p0x, p0y, p1x, p1y, r)
             still = not (math.isfinite(t0) and math.isfinite(t1))
             dur = 0.0 if still else t1 - t0
             vx = 0.0 if still or dur <= 0.0 else (p1x - p0x) / dur
@@ -134,11 +131,11 @@ def unsafe_spans(grid: GridView, mv: MoverView) -> tuple[np.ndarray, np.ndarray,
             a = vx * vx + vy * vy
             for iy in range(iy0, iy1 + 1):
                 cy = grid.oy + (iy + 0.5) * grid.res
+                dy = p0y - cy
                 for ix in range(ix0, ix1 + 1):
                     if not grid.free[iy, ix]:
                         continue
-                    cx = grid.ox + (ix + 0.5) * grid.res
-                    dx, dy = p0x - cx, p0y - cy
+                    dx = p0x - (grid.ox + (ix + 0.5) * grid.res)
                     c = dx * dx + dy * dy - r * r
                     if a <= 0.0:
                         if c >= 0.0:
@@ -160,9 +157,12 @@ def unsafe_spans(grid: GridView, mv: MoverView) -> tuple[np.ndarray, np.ndarray,
                     if owner[cell] == m and buf_hi[j] >= lo:
                         buf_hi[j] = max(buf_hi[j], hi)
                         continue
-                    buf_c, buf_lo, buf_hi, n = _push_span(buf_c, buf_lo, buf_hi, n, cell, lo, hi)
-                    last[cell] = n - 1
+                    buf_c[n] = cell
+                    buf_lo[n] = lo
+                    buf_hi[n] = hi
+                    last[cell] = n
                     owner[cell] = m
+                    n += 1
     return buf_c[:n], buf_lo[:n], buf_hi[:n]
 
 
