@@ -73,7 +73,9 @@ def main() -> None:
     ideal = {str(p): full_speed_time(Scenario.from_yaml(p)) for p in paths}
     print(f"{args.count} clutter worlds, seed {args.seed}, usvplan defaults:\n")
     print(table(rows, ideal))
-    details = collections.Counter(r["detail"].split(" (")[0] for r in rows if r["outcome"] != "reached")
+    details = collections.Counter(
+        r["detail"].split(" (")[0] for r in rows if r["outcome"] != "reached"
+    )
     for what, n in details.most_common(5):
         print(f"  {n} x {what}")
 

@@ -240,3 +240,24 @@ def test_oracle_on_generated_arenas_keeps_clear_of_the_true_tracks():
             tuple(plan.cells[-1]),
         )
     assert found >= 1
+
+
+def test_long_static_search_grows_its_heap_and_stays_optimal():
+    rng = np.random.default_rng(4)
+    occ = rng.random((150, 150)) < 0.3
+    occ[0, 0] = occ[-1, -1] = False
+    ref = PLANNERS.make("dijkstra").plan(occ, (0, 0), (149, 149))
+    got = PLANNERS.make("sipp").plan(occ, (0, 0), (149, 149))
+    assert got.status is ref.status
+    if ref.found:
+        assert got.expansions > 4096 // 8  # more pushes than the first heap holds
+        assert math.isclose(got.length, ref.length, rel_tol=1e-12)
+
+
+def test_work_is_bounded_before_it_starts(monkeypatch):
+    import usvplan.planning.sipp as sipp
+
+    grid, start, goal, movers = random_world(5, 3)
+    monkeypatch.setattr(sipp, "MAX_SPANS", 10)
+    with pytest.raises(ParameterError, match="movers: the discs sweep"):
+        plan_timed(grid, start, goal, movers)

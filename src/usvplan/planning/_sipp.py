@@ -25,7 +25,7 @@ _INF = np.inf
 # 8 moves: dx, dy; straight first (deterministic order)
 DX = np.array([1, 0, -1, 0, 1, -1, -1, 1], dtype=np.int64)
 DY = np.array([0, 1, 0, -1, 1, 1, -1, -1], dtype=np.int64)
-FOUND, EXHAUSTED, MORE = 0, 1, 2
+FOUND, EXHAUSTED, MORE, GROW = 0, 1, 2, 3
 
 
 class GridView(NamedTuple):
@@ -101,16 +101,25 @@ def _box(grid: GridView, p0x: float, p0y: float, p1x: float, p1y: float, r: floa
 
 
 @numba.njit(cache=True)
-def unsafe_spans(grid: GridView, mv: MoverView) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Every (cell, lo, hi): an open time span in which a mover covers a free cell centre."""
-    h, w = grid.free.shape
-    m_count, k_count = mv.pos.shape[0], mv.pos.shape[1]
+def span_bound(grid: GridView, mv: MoverView) -> int:
+    """Most spans :func:`unsafe_spans` can return (cells in every piece's box)."""
     cap = 1
-    for m in range(m_count):  # the output's size is bounded before it is allocated
-        for k in range(-1, k_count):
+    for m in range(mv.pos.shape[0]):
+        for k in range(-1, mv.pos.shape[1]):
             p0x, p0y, p1x, p1y, _, _ = _piece(mv, m, k)
             ix0, ix1, iy0, iy1 = _box(grid, p0x, p0y, p1x, p1y, mv.reach[m])
             cap += max(0, ix1 - ix0 + 1) * max(0, iy1 - iy0 + 1)
+    return cap
+
+
+@numba.njit(cache=True)
+def unsafe_spans(
+    grid: GridView, mv: MoverView, cap: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every (cell, lo, hi): an open time span in which a mover covers a free cell centre
+    (``cap`` from :func:`span_bound`)."""
+    h, w = grid.free.shape
+    m_count, k_count = mv.pos.shape[0], mv.pos.shape[1]
     buf_c = np.empty(cap, dtype=np.int64)
     buf_lo = np.empty(cap)
     buf_hi = np.empty(cap)
@@ -360,13 +369,21 @@ def search(
     step: float,
     horizon: float,
     quota: int,
+    room: int,
 ) -> tuple[int, int, int]:
-    """Run up to ``quota`` expansions; return ``(code, expansions, goal interval)``."""
+    """Run up to ``quota`` expansions; return ``(code, expansions, goal interval)``.
+
+    ``room`` is the most pushes one expansion can make (8 x the most safe intervals
+    of a cell): with less free space on the heap the kernel returns ``GROW`` before
+    expanding, and the caller enlarges the heap and calls again.
+    """
     h, w = grid.free.shape
     done = 0
     while sa.size[0] > 0:
         if done >= quota:
             return MORE, done, -1
+        if sa.size[0] + room > sa.hf.shape[0]:
+            return GROW, done, -1
         s = _heap_pop(sa)
         if sa.closed[s]:
             continue
@@ -412,6 +429,5 @@ def search(
                 sa.parent[j] = s
                 sa.depart[j] = t_dep
                 f = t_arr + heuristic(grid, goal_x, goal_y, nx, ny, speed)
-                if not heap_push(sa, f, t_arr, j):
-                    return EXHAUSTED, done, -2
+                heap_push(sa, f, t_arr, j)  # room was checked before the expansion
     return EXHAUSTED, done, -1

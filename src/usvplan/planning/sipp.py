@@ -46,7 +46,6 @@ from collections.abc import Sequence
 from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
-from scipy import ndimage
 
 from usvplan.errors import ParameterError
 from usvplan.maps.grid import GridMap
@@ -61,8 +60,9 @@ PAD = 1e-6
 """[m] added to every disc's radius inside the planner: float round-off in the
 interval roots can never let the timed path touch the true disc."""
 
-MAX_STATES = 20_000_000
-"""Most safe intervals of one query (memory is bounded before the search starts)."""
+MAX_SPANS = 20_000_000
+"""Most (cell, knot piece) pairs the discs may sweep in one query (about 24 bytes each):
+the work and memory of the safe intervals are bounded before they start."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -139,30 +139,41 @@ def _check_movers(movers: Movers) -> _sipp.MoverView:
 
 
 def _intervals(grid: GridMap, gv: _sipp.GridView, mv: _sipp.MoverView) -> _sipp.Intervals:
-    cells, lo, hi = _sipp.unsafe_spans(gv, mv)
+    cap = _sipp.span_bound(gv, mv)
+    if cap > MAX_SPANS:
+        raise ParameterError(
+            f"movers: the discs sweep {cap} cell-pieces, more than {MAX_SPANS}; "
+            "shorten the horizon, use fewer knots or a coarser grid"
+        )
+    cells, lo, hi = _sipp.unsafe_spans(gv, mv, cap)
     free_flat = np.ascontiguousarray(gv.free.reshape(-1))
     first, slo, shi = _sipp.safe_intervals(free_flat, cells, lo, hi)
     return _sipp.Intervals(first, slo, shi)
 
 
-def _search_arrays(iv: _sipp.Intervals, shape: tuple[int, int]) -> _sipp.SearchArrays:
-    counts = np.diff(iv.first).reshape(shape).astype(np.float64)
-    kernel = np.ones((3, 3))
-    kernel[1, 1] = 0.0
-    # every push is one (expanded interval, neighbour interval) pair: an exact bound
-    pushes = int((counts * ndimage.convolve(counts, kernel, mode="constant")).sum()) + 1
+def _search_arrays(iv: _sipp.Intervals, capacity: int = 4096) -> _sipp.SearchArrays:
     s = len(iv.lo)
-    g = np.full(s, np.inf)
     return _sipp.SearchArrays(
-        g,
+        np.full(s, np.inf),
         np.full(s, -1, dtype=np.int64),
         np.zeros(s),
         np.zeros(s, dtype=np.bool_),
-        np.empty(pushes),
-        np.empty(pushes),
-        np.empty(pushes, dtype=np.int64),
+        np.empty(capacity),
+        np.empty(capacity),
+        np.empty(capacity, dtype=np.int64),
         np.zeros(1, dtype=np.int64),
     )
+
+
+def _grown(sa: _sipp.SearchArrays, room: int) -> _sipp.SearchArrays:
+    """The same search with a heap twice as large (at least ``room`` more)."""
+    cap = max(2 * len(sa.hf), len(sa.hf) + 2 * room)
+    heap = []
+    for arr in (sa.hf, sa.hg, sa.hs):
+        new = np.empty(cap, dtype=arr.dtype)
+        new[: sa.size[0]] = arr[: sa.size[0]]
+        heap.append(new)
+    return _sipp.SearchArrays(sa.g, sa.parent, sa.depart, sa.closed, *heap, sa.size)
 
 
 def plan_timed(
@@ -202,8 +213,6 @@ def plan_timed(
     mv = _check_movers(movers)
     gv = _sipp.GridView(~g.occupancy, float(g.origin[0]), float(g.origin[1]), g.resolution)
     iv = _intervals(g, gv, mv)
-    if len(iv.lo) > MAX_STATES:
-        raise ParameterError(f"movers: {len(iv.lo)} safe intervals, more than {MAX_STATES}")
 
     def failed(status: PlanStatus, expansions: int, reason: str) -> TimedPlan:
         empty = np.zeros((0, 2))
@@ -216,18 +225,25 @@ def plan_timed(
     first = [j for j in range(iv.first[c0], iv.first[c0 + 1]) if iv.lo[j] <= 0.0 <= iv.hi[j]]
     if not first:
         return failed(PlanStatus.NO_PATH, 0, "a moving disc covers the start at t = 0")
-    sa = _search_arrays(iv, g.shape)
+    room = 8 * int(np.diff(iv.first).max()) + 8
+    sa = _search_arrays(iv, max(4096, 2 * room))
     sa.g[first[0]] = 0.0
     h0 = _sipp.heuristic(gv, t[0], t[1], s[0], s[1], p.speed)
     _sipp.heap_push(sa, h0, 0.0, first[0])
-    outcome = {"goal": -1}
+    box = {"goal": -1, "sa": sa}
 
     def step(quota: int) -> tuple[int, int]:
-        code, done, found = _sipp.search(
-            gv, mv, iv, sa, t[0], t[1], p.speed, p.departure_step, p.horizon, quota
-        )
-        outcome["goal"] = found
-        return code, done
+        done = 0
+        while True:
+            code, part, found = _sipp.search(
+                gv, mv, iv, box["sa"], t[0], t[1], p.speed, p.departure_step, p.horizon,
+                quota - done, room,
+            )  # fmt: skip
+            done += part
+            if code != _sipp.GROW:
+                box["goal"] = found
+                return code, done
+            box["sa"] = _grown(box["sa"], room)
 
     clock = BudgetClock(budget, started)
     code = run_chunks(clock, step, _sipp.MORE)
@@ -236,7 +252,7 @@ def plan_timed(
     if code != _sipp.FOUND:
         why = f"no safe timed path from cell {s} to cell {t} arriving by {p.horizon:g} s"
         return failed(PlanStatus.NO_PATH, clock.used, why)
-    return _timed_path(g, iv, sa, outcome["goal"], clock.used, started)
+    return _timed_path(g, iv, box["sa"], box["goal"], clock.used, started)
 
 
 def _timed_path(
