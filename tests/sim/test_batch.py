@@ -216,3 +216,11 @@ def test_montecarlo_rows_do_not_depend_on_the_worker_count():
     serial = runs(1)
     assert runs(2) == serial  # spawned workers: same draws, same runs, same rows
     assert [r["run"] for r in serial] == [0, 1, 2]
+
+
+def test_montecarlo_cli_refuses_a_bad_job_count(tmp_path, capsys):
+    (tmp_path / "bay.txt").write_text(("." * 12 + "\n") * 8)
+    argv = ["montecarlo", str(tmp_path / "bay.txt"), "--out", str(tmp_path / "o"), "--jobs", "0"]
+    assert main(argv) == 2
+    assert "--jobs: must be in [1, 64]" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
