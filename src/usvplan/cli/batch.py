@@ -34,19 +34,20 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def _scenario_files(paths: list[Path]) -> list[Path]:
-    """Files as given; a folder gives its ``*.yaml`` files that have a ``start:`` key."""
+def _scenario_files(paths: list[Path]) -> list[tuple[Path, dict | None]]:
+    """Files as given; a folder gives its ``*.yaml`` files that have a ``start:`` key
+    (with their content, read once)."""
     from usvplan._yaml import read_yaml_file
 
-    files: list[Path] = []
+    files: list[tuple[Path, dict | None]] = []
     for path in paths:
         if path.is_dir():
             for f in sorted(path.glob("*.yaml")):
                 data = read_yaml_file(f)
                 if isinstance(data, dict) and "start" in data:  # not a ROS map's YAML
-                    files.append(f)
+                    files.append((f, data))
         else:
-            files.append(path)
+            files.append((path, None))
     return files
 
 
@@ -62,7 +63,7 @@ def run(args: argparse.Namespace) -> int:
     files = _scenario_files(args.scenarios)
     if not files:
         raise ScenarioError("SCENARIO: no scenario files found")
-    jobs = [job_from_path(f) for f in files]  # a bad scenario fails here, before any run
+    jobs = [job_from_path(f, data) for f, data in files]  # a bad one fails here, before any run
     rows = run_jobs(jobs, args.jobs, out=args.out, progress=not args.no_progress)
     print(format_summary(summarize(rows)))
     print(args.out)

@@ -109,10 +109,11 @@ def _meta_of(data: Mapping[str, Any], where: str) -> dict[str, Any]:
     return dict(meta)
 
 
-def job_from_path(path: str | os.PathLike[str]) -> BatchJob:
+def job_from_path(path: str | os.PathLike[str], data: Mapping[str, Any] | None = None) -> BatchJob:
     """A job for a scenario YAML file, validated now (a bad file fails before any run).
 
     The digest covers the YAML bytes and, when ``map`` names a file, that file's bytes.
+    ``data`` is the file's parsed content when the caller has read it already.
 
     Raises
     ------
@@ -123,7 +124,7 @@ def job_from_path(path: str | os.PathLike[str]) -> BatchJob:
     from usvplan.sim.scenario import Scenario
 
     p = Path(path)
-    data = read_yaml_file(p)
+    data = read_yaml_file(p) if data is None else data
     if not isinstance(data, Mapping):
         raise ScenarioError(f"{p}: a scenario must be a mapping of keys")
     try:
