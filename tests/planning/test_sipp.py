@@ -261,3 +261,20 @@ def test_work_is_bounded_before_it_starts(monkeypatch):
     monkeypatch.setattr(sipp, "MAX_SPANS", 10)
     with pytest.raises(ParameterError, match="movers: the discs sweep"):
         plan_timed(grid, start, goal, movers)
+
+
+def test_oracle_says_no_when_a_disc_sits_on_the_goal_or_the_start_hugs_the_wall():
+    base = {
+        "map": {"rows": ["." * 40] * 10, "resolution": 0.25},
+        "start": [1.125, 1.125, 0],
+        "goal": [8.875, 1.125],
+        "planner": "astar",
+        "vehicle": {"robot_radius": 0.2, "v_max": 0.5},
+        "time_limit": 60,
+    }
+    assert oracle(base).found
+    parked = {**base, "obstacles": [{"radius": 0.5, "velocity": [0, 0], "start": [8.9, 1.1]}]}
+    plan = oracle(parked)
+    assert plan.status is PlanStatus.NO_PATH and "arriving by 60" in plan.reason
+    hug = oracle({**base, "start": [0.125, 1.125, 0]})
+    assert hug.status is PlanStatus.NO_PATH and hug.reason == "start too close to the map"

@@ -374,15 +374,9 @@ def oracle(
     goal = tuple(int(v) for v in g.world_to_cell(sc.goal))
     for cell, what in ((start, "start"), (goal, "goal")):
         if not inflated.is_free(cell):
-            took = 0.0
             empty = np.zeros((0, 2))
+            reason = f"{what} too close to the map"
             return TimedPlan(
-                PlanStatus.NO_PATH,
-                empty,
-                np.zeros(0),
-                empty.astype(np.int64),
-                0,
-                took,
-                f"{what} too close to the map",
+                PlanStatus.NO_PATH, empty, np.zeros(0), empty.astype(int), 0, 0.0, reason
             )
     return plan_timed(inflated, start, goal, movers, p, budget)
