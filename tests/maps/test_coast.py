@@ -18,7 +18,8 @@ def test_matches_the_shared_globe_grids(shared_data, name):
     folder = shared_data / "coast" / "globe_land_mask"
     meta = json.loads((folder / f"{name}.json").read_text())
     b = meta["bounds_latlon"]
-    grid, frame = coast_grid((b["lat_min"], b["lon_min"], b["lat_max"], b["lon_max"]), 500.0)
+    box = (b["lat_min"], b["lon_min"], b["lat_max"], b["lon_max"])
+    grid, frame = coast_grid(box, 500.0, source="globe", samples=1)  # centre sampling
     reference = load_map(folder / f"{name}.yaml")
     # The shared grids use a spherical Earth, we use WGS-84: a row more or less at most.
     assert abs(grid.height - reference.height) <= 1 and grid.width == reference.width
@@ -31,8 +32,8 @@ def test_matches_the_shared_globe_grids(shared_data, name):
 
 def test_open_sea_and_land_cells():
     # Mid-Atlantic is water; the middle of the Sahara is land.
-    sea, _ = coast_grid((30.0, -40.0, 30.1, -39.9), 2000.0)
-    desert, _ = coast_grid((23.0, 10.0, 23.1, 10.1), 2000.0)
+    sea, _ = coast_grid((30.0, -40.0, 30.1, -39.9), 2000.0, source="globe")
+    desert, _ = coast_grid((23.0, 10.0, 23.1, 10.1), 2000.0, source="globe")
     assert sea.free_fraction == 1.0 and desert.free_fraction == 0.0
 
 
@@ -40,7 +41,7 @@ def test_open_sea_and_land_cells():
     ("bounds", "resolution", "needle"),
     [
         ((38.0, -122.6, 37.4, -122.0), 500.0, "south < north"),
-        ((37.4, -122.0, 38.0, -122.6), 500.0, "west < east"),
+        ((37.4, -122.0, 38.0, -122.6), 500.0, "spans 359.4 degrees"),
         ((37.4, -122.6, 38.0, -122.0), 0.0, "resolution"),
         ((37.4, -122.6, 38.0, -122.0), 1.0, "exceed"),
         ((37.4, -122.6, 38.0, -122.0), "fine", "resolution"),

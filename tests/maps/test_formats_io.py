@@ -40,7 +40,7 @@ def test_every_format_round_trips_through_save_and_load(occ, suffix, resolution,
 
 
 def test_every_format_is_in_the_table_with_reader_and_writer():
-    assert set(FORMATS) == {"movingai", "ros", "image", "text", "npy"}
+    assert set(FORMATS) == {"movingai", "ros", "image", "text", "npy", "geotiff"}
     for fmt in FORMATS.values():
         assert all(s.startswith(".") and s == s.lower() for s in fmt.suffixes)
         assert callable(fmt.read) and callable(fmt.write)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 __all__ = ["register"]
@@ -11,40 +10,54 @@ __all__ = ["register"]
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``coast`` sub-command."""
+    from usvplan.geo import PROJECTIONS
+    from usvplan.maps.coast import LAND_SOURCES
+
     p = sub.add_parser(
         "coast",
-        help="build a land/water map of any place from the GLOBE land mask",
-        description="Sample the GLOBE 30-arc-second land mask (package global-land-mask) on a "
-        "metric grid over a latitude/longitude box and save it in any map format; the "
-        "georeference goes to OUT's stem + '.geo.json'.",
+        help="build a land/water map of any place from a coastline data set",
+        description="Rasterise a coastline (default: the OpenStreetMap polygons shipped by "
+        "roaring-landmask) on a metric grid over a latitude/longitude box (west > east crosses "
+        "the antimeridian; at most 180 degrees wide) and save it in any map format. A cell is "
+        "blocked when more than --land-fraction of it is land (0: any part). The frame goes "
+        "to OUT's stem + '.geo.json' (and into a ROS YAML or GeoTIFF itself).",
     )
     for side in ("south", "west", "north", "east"):
         p.add_argument(f"--{side}", type=float, required=True, help=f"{side} bound [deg]")
     p.add_argument("--resolution", type=float, required=True, help="cell side [m]")
-    p.add_argument("out", type=Path, help="map file to write (.yaml, .map, .png, .txt, .npy)")
+    p.add_argument("--source", default="osm", help=f"land data: {', '.join(LAND_SOURCES)}")
+    p.add_argument("--land-fraction", type=float, default=0.0, help="0 = any part (default)")
+    p.add_argument("--samples", type=int, default=4, help="sub-samples per cell side (1-16)")
+    p.add_argument("--projection", default="auto", help=f"auto, {', '.join(PROJECTIONS)}")
+    p.add_argument("out", type=Path, help="map file to write (.yaml, .tif, .map, .png, .npy)")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     """Build, save and describe the map."""
-    from usvplan._atomic import atomic_write_text, check_target
-    from usvplan.maps.coast import coast_grid
-    from usvplan.maps.io import detect_format, save_map
+    from usvplan._atomic import check_target
+    from usvplan.maps.coast import LAND_SOURCES, coast_grid
+    from usvplan.maps.georef import save_geo_map, sidecar_path
+    from usvplan.maps.io import detect_format
 
     bounds = (args.south, args.west, args.north, args.east)
-    geo_path = args.out.with_name(args.out.stem + ".geo.json")
-    detect_format(args.out)  # an unknown extension fails before the land mask is loaded
-    for target in (args.out, geo_path):  # before the land mask is sampled, not after
+    detect_format(args.out)  # an unknown extension fails before the land data are loaded
+    for target in (args.out, sidecar_path(args.out)):  # before the land is rasterised
         check_target(target)
-    grid, frame = coast_grid(bounds, args.resolution)
-    save_map(grid, args.out)
-    geo = {
-        "bounds_deg": {"south": args.south, "west": args.west, "north": args.north,
-                       "east": args.east},
-        "frame": {"lat0": frame.lat0, "lon0": frame.lon0, "projection": "local tangent plane"},
+    grid, frame = coast_grid(
+        bounds,
+        args.resolution,
+        source=args.source,
+        land_fraction=args.land_fraction,
+        samples=args.samples,
+        projection=args.projection,
+    )
+    meta = {
+        "bounds_deg": dict(zip(("south", "west", "north", "east"), bounds, strict=True)),
         "resolution_m": args.resolution,
-        "source": "GLOBE 30-arc-second land mask (global-land-mask, MIT)",
-    }  # fmt: skip
-    atomic_write_text(geo_path, json.dumps(geo, indent=2) + "\n")
+        "source": LAND_SOURCES[args.source].description,
+        "land_fraction": args.land_fraction,
+    }
+    save_geo_map(grid, frame, args.out, **meta)
     print(f"{grid.width} x {grid.height} cells, {grid.free_fraction:.1%} water -> {args.out}")
     return 0

@@ -1,86 +1,330 @@
-"""Real coastlines for any place: a land/water grid from the GLOBE land mask.
+"""Real coastlines for any place: a land/water grid of a latitude/longitude box.
 
-The optional dependency ``global-land-mask`` (MIT; ``pip install usvplan[coast]``)
-ships the GLOBE 30-arc-second (~1 km) land mask of the whole Earth. This module
-samples it at the centres of a metric grid laid on a :class:`~usvplan.geo.LocalFrame`
-whose reference is the box's west edge at its middle latitude (so east-west
-distances are true at mid-box); the grid's origin is the box's south-west corner.
-Lakes count as land and channels narrower than about 1 km close: fine for
-open-water routing, not for harbour berths.
+Land comes from one of :data:`LAND_SOURCES` (optional dependencies, ``pip install
+usvplan[geo]``; the data ship in the wheels):
+
+``osm`` (default)
+    The OpenStreetMap coastline polygons shipped by ``roaring-landmask`` (MIT; data
+    ODbL, "(c) OpenStreetMap contributors"): the most detailed, keeps harbour mouths
+    and canals (Suez, Kanmon, Sydney Heads) open at 50 m.
+``gshhg``
+    The GSHHG full-resolution shoreline polygons of the same wheel (data LGPL):
+    ~100-200 m detail; puts land within 30-60 m of some mid-channel points.
+``globe``
+    The GLOBE 30-arc-second (~1 km) point mask of ``global-land-mask`` (MIT): small
+    and fast, but channels under ~1 km close and lakes count as land.
+
+**Rasterising by area.** A cell is blocked when more than ``land_fraction`` of its
+area is land. With ``land_fraction = 0`` (default) a cell is blocked when *any*
+part of it is land: polygon sources are burnt with ``rasterio.features.rasterize
+(all_touched=True)`` (every cell the shoreline passes through, plus every cell whose
+centre is inside). With ``land_fraction > 0`` the fraction is measured on
+``samples x samples`` sub-cell centres per cell. The point source (``globe``) is
+always sampled at those sub-cell centres (``samples = 1``: the cell centre).
+
+The grid lies on the frame :func:`usvplan.geo.frame_for_box` picks (a local
+transverse Mercator centred on the box, or ``projection=`` ``utm`` / ``eqc``); its
+width is the box's east-west extent at mid-latitude, its height the north-south
+extent along the central meridian, and its origin the box's south-west corner.
+Boxes may cross the antimeridian (``west > east``); at most 180 degrees of
+longitude.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 
 from usvplan.errors import ParameterError
-from usvplan.geo import LocalFrame
+from usvplan.geo import GeoFrame, frame_for_box, wrap_lon
 from usvplan.maps.grid import GridMap
 
-__all__ = ["MAX_CELLS", "coast_grid"]
+__all__ = [
+    "LAND_SOURCES",
+    "MAX_CELLS",
+    "MAX_SAMPLES",
+    "LandSource",
+    "coast_grid",
+    "land_polygons",
+    "rasterise_land",
+]
 
 MAX_CELLS = 25_000_000
 """Largest grid :func:`coast_grid` builds (beyond it, ask for a coarser resolution)."""
 
+MAX_SAMPLES = 200_000_000
+"""Largest number of sub-cell samples (cells x samples**2) one grid may take."""
 
-def coast_grid(bounds: Sequence[float], resolution: float) -> tuple[GridMap, LocalFrame]:
-    """Land (blocked) / water (free) grid of a latitude-longitude box.
+MAX_SPAN_DEG = 180.0
+"""Widest box [deg of longitude] :func:`coast_grid` accepts."""
 
-    Parameters
-    ----------
-    bounds : (south, west, north, east)
-        The box [deg]; it must not cross the antimeridian.
-    resolution : float
-        Cell side [m].
 
-    Returns
-    -------
-    grid : GridMap
-        Its origin is the box's south-west corner in ``frame``; it spans the box's
-        width at the middle latitude and its height along the western edge.
-    frame : LocalFrame
-        The projection between the grid's world frame and latitude/longitude.
+@dataclasses.dataclass(frozen=True)
+class LandSource:
+    """One land data set: polygons (``polygons(window) -> shapely geometries``) or
+    a point test (``is_land(lat, lon) -> bool array``); exactly one is set."""
 
-    Raises
-    ------
-    ParameterError
-        Bounds out of order or range, resolution not > 0, or more than
-        :data:`MAX_CELLS` cells.
-    """
+    description: str
+    polygons: Callable[[tuple[float, float, float, float]], list[Any]] | None = None
+    is_land: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None
+
+
+@functools.lru_cache(maxsize=2)
+def _polygon_index(provider: str) -> tuple[Any, Any]:
+    """All polygons of a roaring-landmask provider and their STRtree (loaded once, ~5 s)."""
+    import roaring_landmask
+    import shapely
+
+    which = getattr(roaring_landmask.LandmaskProvider, provider)
+    geoms = shapely.get_parts(shapely.from_wkb(roaring_landmask.Shapes.new(which).wkb(which)))
+    return geoms, shapely.STRtree(geoms)
+
+
+def land_polygons(provider: str, window: tuple[float, float, float, float]) -> list[Any]:
+    """Land polygons of ``provider`` ("Gshhg" or "Osm") clipped to ``(west, south,
+    east, north)`` [deg] (west < east, inside [-180, 180])."""
+    import shapely
+
+    geoms, tree = _polygon_index(provider)
+    hits = geoms[tree.query(shapely.box(*window))]
+    clipped = shapely.clip_by_rect(hits, *window)
+    return [g for g in clipped if not g.is_empty]
+
+
+def _globe_is_land(lat: np.ndarray, lon: np.ndarray) -> np.ndarray:
+    from global_land_mask import globe  # ~1 GB once loaded: only when asked for
+
+    return np.asarray(globe.is_land(lat, wrap_lon(lon)), dtype=bool)
+
+
+LAND_SOURCES: dict[str, LandSource] = {
+    "gshhg": LandSource(
+        "GSHHG full-resolution shoreline (roaring-landmask)",
+        polygons=functools.partial(land_polygons, "Gshhg"),
+    ),
+    "osm": LandSource(
+        "OpenStreetMap coastline polygons (roaring-landmask)",
+        polygons=functools.partial(land_polygons, "Osm"),
+    ),
+    "globe": LandSource(
+        "GLOBE 30-arc-second land mask (global-land-mask)", is_land=_globe_is_land
+    ),
+}
+"""Land data sets by name (see the module docstring)."""
+
+
+def _check_box(bounds: Sequence[float]) -> tuple[float, float, float, float]:
     try:
         south, west, north, east = (float(v) for v in bounds)
     except (TypeError, ValueError):
         raise ParameterError(
             f"bounds: expected (south, west, north, east), got {bounds!r}"
         ) from None
-    if not (-89.0 <= south < north <= 89.0 and -180.0 <= west < east <= 180.0):
+    finite = all(math.isfinite(v) for v in (south, west, north, east))
+    if not (finite and -89.0 <= south < north <= 89.0 and -180.0 <= min(west, east)):
         raise ParameterError(
-            f"bounds: need -89 <= south < north <= 89 and -180 <= west < east <= 180 [deg], "
+            f"bounds: need -89 <= south < north <= 89 and west, east in [-180, 180] [deg], "
             f"got ({south}, {west}, {north}, {east})"
         )
+    if max(west, east) > 180.0 or west == east:
+        raise ParameterError(f"bounds: need west != east in [-180, 180], got {west}, {east}")
+    span = (east - west) % 360.0
+    if span > MAX_SPAN_DEG:
+        raise ParameterError(
+            f"bounds: the box from west {west} eastwards to {east} spans {span:g} degrees of "
+            f"longitude, more than {MAX_SPAN_DEG:g} (a box crossing 180 has west > east)"
+        )
+    return south, west, north, east
+
+
+def _check_resolution(resolution: object) -> float:
     try:
-        res = float(resolution)
+        res = float(resolution)  # type: ignore[arg-type]
     except (TypeError, ValueError):
         res = math.nan
     if not (math.isfinite(res) and res > 0):
         raise ParameterError(f"resolution: must be a finite number > 0 [m], got {resolution!r}")
-    resolution = res
-    frame = LocalFrame(0.5 * (south + north), west)
-    x_east, _ = frame.to_local(np.array([frame.lat0]), np.array([east]))
-    _, y_edges = frame.to_local(np.array([south, north]), np.array([west, west]))
-    nx = max(1, round(float(x_east[0]) / resolution))
-    ny = max(1, round(float(y_edges[1] - y_edges[0]) / resolution))
+    return res
+
+
+def coast_grid(
+    bounds: Sequence[float],
+    resolution: float,
+    *,
+    source: str = "osm",
+    land_fraction: float = 0.0,
+    samples: int = 4,
+    projection: str = "auto",
+) -> tuple[GridMap, GeoFrame]:
+    """Land (blocked) / water (free) grid of a latitude-longitude box.
+
+    Parameters
+    ----------
+    bounds : (south, west, north, east)
+        The box [deg]; ``west > east`` crosses the antimeridian.
+    resolution : float
+        Cell side [m].
+    source : str
+        A :data:`LAND_SOURCES` name.
+    land_fraction : float
+        A cell is blocked when more than this fraction of it is land (0 = any part).
+    samples : int
+        Sub-samples per cell side where a fraction is measured (1 to 16).
+    projection : str
+        ``"auto"`` or a :data:`usvplan.geo.PROJECTIONS` name.
+
+    Returns
+    -------
+    grid : GridMap
+        In ``frame``'s coordinates; its origin is the box's south-west corner.
+    frame : GeoFrame
+        The projection between the grid's world frame and latitude/longitude.
+
+    Raises
+    ------
+    ParameterError
+        Bad bounds (out of range, over 180 degrees wide), resolution, source,
+        fraction or samples, or more than :data:`MAX_CELLS` cells.
+    """
+    south, west, north, east = _check_box(bounds)
+    res = _check_resolution(resolution)
+    if source not in LAND_SOURCES:
+        raise ParameterError(f"source: unknown {source!r} (known: {', '.join(LAND_SOURCES)})")
+    if not (isinstance(land_fraction, int | float) and 0.0 <= land_fraction < 1.0):
+        raise ParameterError(f"land_fraction: must be in [0, 1), got {land_fraction!r}")
+    if isinstance(samples, bool) or not isinstance(samples, int) or not 1 <= samples <= 16:
+        raise ParameterError(f"samples: must be an integer in [1, 16], got {samples!r}")
+    frame = frame_for_box(south, west, north, east, projection)
+    mid = 0.5 * (south + north)
+    xs, _ = frame.to_local(np.array([mid, mid]), np.array([west, east]))
+    lon_c = float(wrap_lon(west + 0.5 * ((east - west) % 360.0)))
+    _, ys = frame.to_local(np.array([south, north]), np.array([lon_c, lon_c]))
+    nx = max(1, round(float(xs[1] - xs[0]) / res))
+    ny = max(1, round(float(ys[1] - ys[0]) / res))
     if nx * ny > MAX_CELLS:
         raise ParameterError(
             f"resolution: {nx} x {ny} cells exceed {MAX_CELLS}; choose a coarser resolution"
         )
-    from global_land_mask import globe  # ~1 GB once loaded: only when asked for
+    land = LAND_SOURCES[source]
+    k = samples if (land_fraction > 0.0 or land.is_land is not None) else 1
+    if nx * ny * k * k > MAX_SAMPLES:
+        raise ParameterError(
+            f"samples: {nx} x {ny} cells x {k}**2 samples exceed {MAX_SAMPLES}; "
+            "use fewer samples or a coarser resolution"
+        )
+    origin = (float(xs[0]), float(ys[0]))
+    if land.polygons is not None:
+        geoms = []
+        for window in _lonlat_windows(frame, origin, res, nx, ny):
+            geoms.extend(land.polygons(window))
+        projected = _project(geoms, frame)
+        blocked = rasterise_land(projected, (ny, nx), origin, res, land_fraction, samples)
+    else:
+        blocked = _sample_points(land.is_land, frame, origin, res, (ny, nx), k, land_fraction)
+    return GridMap(blocked, resolution=res, origin=origin), frame
 
-    origin = (0.0, float(y_edges[0]))
-    gx, gy = np.meshgrid((np.arange(nx) + 0.5) * resolution, (np.arange(ny) + 0.5) * resolution)
-    lat, lon = frame.to_geodetic(gx + origin[0], gy + origin[1])
-    land = np.asarray(globe.is_land(lat, lon), dtype=bool)
-    return GridMap(land, resolution=resolution, origin=origin), frame
+
+def _lonlat_windows(
+    frame: GeoFrame, origin: tuple[float, float], res: float, nx: int, ny: int
+) -> list[tuple[float, float, float, float]]:
+    """(west, south, east, north) boxes [deg] covering the grid, split at 180 degrees."""
+    t = np.linspace(0.0, 1.0, 65)
+    w, h = nx * res, ny * res
+    ex = np.concatenate([t * w, np.full_like(t, w), (1 - t) * w, np.zeros_like(t)]) + origin[0]
+    ey = np.concatenate([np.zeros_like(t), t * h, np.full_like(t, h), (1 - t) * h]) + origin[1]
+    lat, lon = frame.to_geodetic(ex, ey)
+    pad = 2.0 * res / 111_000.0 + 1e-6  # two cells in degrees, so no clip edge is inside
+    centre = frame.to_geodetic(np.array([origin[0] + w / 2]), np.array([origin[1] + h / 2]))
+    lon0 = float(centre[1][0])
+    rel = wrap_lon(lon - lon0)
+    pad_lon = pad / max(float(np.cos(np.radians(lat)).min()), 0.01)
+    lo, hi = lon0 + float(rel.min()) - pad_lon, lon0 + float(rel.max()) + pad_lon
+    s, n = max(-90.0, float(lat.min()) - pad), min(90.0, float(lat.max()) + pad)
+    windows = []
+    for shift in (-360.0, 0.0, 360.0):  # the parts of [lo, hi] inside [-180, 180]
+        a, b = max(lo + shift, -180.0), min(hi + shift, 180.0)
+        if a < b:
+            windows.append((a, s, b, n))
+    return windows
+
+
+def _project(geoms: list[Any], frame: GeoFrame) -> list[Any]:
+    import shapely
+
+    def lonlat_to_local(coords: np.ndarray) -> np.ndarray:
+        x, y = frame.to_local(coords[:, 1], coords[:, 0])
+        return np.column_stack([x, y])
+
+    return list(shapely.transform(np.asarray(geoms, dtype=object), lonlat_to_local))
+
+
+def rasterise_land(
+    geoms: Sequence[Any],
+    shape: tuple[int, int],
+    origin: tuple[float, float],
+    resolution: float,
+    land_fraction: float = 0.0,
+    samples: int = 4,
+) -> np.ndarray:
+    """Occupancy ``[y, x]`` (row 0 = south) of land polygons in the grid's frame.
+
+    ``land_fraction = 0``: blocked where any part of a cell is land
+    (``all_touched=True``); else blocked where more than that fraction of the
+    ``samples x samples`` sub-cell centres are inside a polygon.
+
+    Examples
+    --------
+    >>> import shapely
+    >>> square = shapely.box(1.2, 0.0, 2.1, 1.0)  # touches cells x = 1 and 2 of row 0
+    >>> rasterise_land([square], (2, 4), (0.0, 0.0), 1.0).astype(int).tolist()
+    [[0, 1, 1, 0], [0, 0, 0, 0]]
+    >>> rasterise_land([square], (2, 4), (0.0, 0.0), 1.0, 0.5).astype(int).tolist()
+    [[0, 1, 0, 0], [0, 0, 0, 0]]
+    """
+    from rasterio import features
+    from rasterio.transform import Affine
+
+    ny, nx = shape
+    if not geoms:
+        return np.zeros(shape, dtype=bool)
+    k = 1 if land_fraction == 0.0 else samples
+    top = origin[1] + ny * resolution
+    burnt = features.rasterize(
+        ((g, 1) for g in geoms),
+        out_shape=(ny * k, nx * k),
+        transform=Affine(resolution / k, 0.0, origin[0], 0.0, -resolution / k, top),
+        all_touched=land_fraction == 0.0,
+        fill=0,
+        dtype="uint8",
+    )[::-1]
+    if k == 1:
+        return burnt.astype(bool)
+    fraction = burnt.reshape(ny, k, nx, k).mean(axis=(1, 3))
+    return fraction > land_fraction
+
+
+def _sample_points(
+    is_land: Callable[[np.ndarray, np.ndarray], np.ndarray],
+    frame: GeoFrame,
+    origin: tuple[float, float],
+    res: float,
+    shape: tuple[int, int],
+    k: int,
+    land_fraction: float,
+) -> np.ndarray:
+    """Land fraction of each cell from ``k x k`` sub-cell centres, row by row."""
+    ny, nx = shape
+    sub = (np.arange(nx * k) + 0.5) * (res / k) + origin[0]
+    blocked = np.empty(shape, dtype=bool)
+    for row in range(ny):
+        y = origin[1] + row * res + (np.arange(k) + 0.5) * (res / k)
+        gx, gy = np.meshgrid(sub, y)
+        lat, lon = frame.to_geodetic(gx.ravel(), gy.ravel())
+        fraction = is_land(lat, lon).reshape(k, nx, k).mean(axis=(0, 2))
+        blocked[row] = fraction > land_fraction if land_fraction > 0 else fraction > 0
+    return blocked

@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from usvplan.errors import MapFormatError, ParameterError, ScenarioError
-from usvplan.maps.formats import image, movingai, npy, rosmap, text
+from usvplan.maps.formats import geotiff, image, movingai, npy, rosmap, text
 from usvplan.maps.formats._common import check_origin, check_resolution
 from usvplan.maps.grid import GridMap, as_gridmap
 
@@ -93,6 +93,14 @@ FORMATS: dict[str, MapFormat] = {
         npy.write_npy,
         False,
         "NumPy array of GridMap.occupancy (row index = y)",
+    ),
+    "geotiff": MapFormat(
+        "geotiff",
+        geotiff.GEOTIFF_SUFFIXES,  # after "image": a .tif is a GeoTIFF (or, without one, an image)
+        geotiff.read_geotiff,
+        geotiff.write_geotiff,
+        True,
+        "GeoTIFF band 1, non-zero = blocked, with its CRS (rasterio)",
     ),
 }
 """Every supported format, by name."""

@@ -1,0 +1,125 @@
+"""Where a saved map keeps its frame (CRS), and reading it back.
+
+:func:`save_geo_map` writes a map with its :class:`~usvplan.geo.GeoFrame`:
+
+- always a side file ``NAME.geo.json`` (``{"frame": frame.to_dict(), **meta}``);
+- in the map file itself where the format can hold it (:data:`EMBEDDERS`): the ROS
+  YAML gets a ``geo_frame:`` mapping (map_server ignores unknown keys), a GeoTIFF
+  its CRS.
+
+:func:`load_frame` reads it back: the side file first (it names the exact frame),
+else what the file embeds (:data:`EMBEDDED_READERS`); ``None`` for a plain map.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import Any
+
+from usvplan._atomic import atomic_write_text, check_target
+from usvplan.errors import MapFormatError, ParameterError
+from usvplan.geo import CrsFrame, GeoFrame, frame_from_dict
+from usvplan.maps.grid import GridMap
+from usvplan.maps.io import detect_format, save_map
+
+__all__ = ["EMBEDDED_READERS", "EMBEDDERS", "load_frame", "save_geo_map", "sidecar_path"]
+
+
+def sidecar_path(path: str | os.PathLike[str]) -> Path:
+    """``NAME.geo.json`` beside the map ``NAME.ext``."""
+    path = Path(path)
+    return path.with_name(path.stem + ".geo.json")
+
+
+def _embed_ros(path: Path, frame: GeoFrame) -> None:
+    import yaml
+
+    doc = yaml.safe_load(path.read_text())
+    doc["geo_frame"] = frame.to_dict()
+    atomic_write_text(path, yaml.safe_dump(doc, sort_keys=False, default_flow_style=None))
+
+
+def _read_ros(path: Path) -> GeoFrame | None:
+    import yaml
+
+    doc = yaml.safe_load(path.read_text())
+    if not isinstance(doc, Mapping) or "geo_frame" not in doc:
+        return None
+    try:
+        return frame_from_dict(doc["geo_frame"])
+    except ValueError as exc:
+        raise MapFormatError(f"geo_frame: {exc}", path) from None
+
+
+def _read_geotiff(path: Path) -> GeoFrame | None:
+    from usvplan.maps.formats.geotiff import read_geotiff_crs
+
+    crs = read_geotiff_crs(path)
+    return None if crs is None else CrsFrame(crs)
+
+
+EMBEDDERS: dict[str, Callable[[Path, GeoFrame], None]] = {"ros": _embed_ros}
+"""Map format name -> writes the frame into a saved file (GeoTIFF: at write time)."""
+
+EMBEDDED_READERS: dict[str, Callable[[Path], GeoFrame | None]] = {
+    "ros": _read_ros,
+    "geotiff": _read_geotiff,
+}
+"""Map format name -> reads the frame a file embeds."""
+
+
+def save_geo_map(
+    grid: GridMap, frame: GeoFrame, path: str | os.PathLike[str], **meta: Any
+) -> list[Path]:
+    """Save ``grid`` (in ``frame``'s coordinates) and its frame; the files written.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib, numpy as np
+    >>> from usvplan.geo import LocalFrame
+    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> files = save_geo_map(GridMap(np.eye(2, dtype=bool)), LocalFrame(37.8, -122.5),
+    ...                      d / "bay.yaml", source="test")
+    >>> [p.name for p in files]
+    ['bay.yaml', 'bay.geo.json']
+    >>> load_frame(d / "bay.yaml")
+    LocalFrame(lat0=37.8, lon0=-122.5)
+    """
+    path = Path(path)
+    fmt = detect_format(path)
+    side = sidecar_path(path)
+    for target in (path, side):
+        check_target(target)
+    options = {"crs": frame.crs} if "crs" in fmt.write_options() else {}
+    save_map(grid, path, **options)
+    if fmt.name in EMBEDDERS:
+        EMBEDDERS[fmt.name](path, frame)
+    atomic_write_text(side, json.dumps({"frame": frame.to_dict(), **meta}, indent=2) + "\n")
+    return [path, side]
+
+
+def load_frame(path: str | os.PathLike[str]) -> GeoFrame | None:
+    """The frame of a saved map: its ``.geo.json`` side file, else what it embeds.
+
+    Raises
+    ------
+    MapFormatError
+        A side file or embedded frame that cannot be read.
+    """
+    path = Path(path)
+    side = sidecar_path(path)
+    if side.exists():
+        try:
+            data = json.loads(side.read_text())
+            return frame_from_dict(data["frame"], "frame")
+        except (ValueError, KeyError, TypeError) as exc:
+            raise MapFormatError(f"bad georeference: {exc}", side) from None
+    try:
+        fmt = detect_format(path)
+    except (MapFormatError, ParameterError):
+        return None
+    reader = EMBEDDED_READERS.get(fmt.name)
+    return reader(path) if reader is not None else None
