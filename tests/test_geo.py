@@ -9,8 +9,8 @@ from hypothesis import strategies as st
 
 pytest.importorskip("pyproj", reason="optional dependency usvplan[geo] not installed")
 
-from usvplan.errors import ParameterError  # noqa: E402
-from usvplan.geo import (  # noqa: E402
+from usvplan.errors import ParameterError
+from usvplan.geo import (
     CrsFrame,
     LocalFrame,
     frame_for_box,

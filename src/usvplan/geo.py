@@ -57,9 +57,7 @@ def _transformers(crs: str) -> tuple[Any, Any]:
     try:
         import pyproj
     except ImportError:  # pragma: no cover - depends on the installation
-        raise UsvplanError(
-            "geo-referenced maps need pyproj: pip install 'usvplan[geo]'"
-        ) from None
+        raise UsvplanError("geo-referenced maps need pyproj: pip install 'usvplan[geo]'") from None
     try:
         target = pyproj.CRS.from_user_input(crs)
     except pyproj.exceptions.CRSError as exc:
@@ -193,8 +191,7 @@ def cylindrical_frame(lat: float, lon: float) -> CrsFrame:
     """
     _, lon = _reference(lat, lon)
     return CrsFrame(
-        f"+proj=eqc +lat_ts=0 +lat_0=0 +lon_0={lon!r} +x_0=0 +y_0=0 +ellps=WGS84 +units=m "
-        "+no_defs",
+        f"+proj=eqc +lat_ts=0 +lat_0=0 +lon_0={lon!r} +x_0=0 +y_0=0 +ellps=WGS84 +units=m +no_defs",
         kind="eqc",
     )
 

@@ -24,25 +24,25 @@ from usvplan.maps.coast import coast_grid, rasterise_land  # noqa: E402
 
 # name: (lat, lon, bearing [deg from north] or None, half length [m], sources keeping it open)
 PASSAGES = {
-    "Golden Gate": (37.8199, -122.4783, 30, 3200.0, ('osm', 'gshhg')),
-    "Bosphorus at Rumeli Hisari": (41.0839, 29.0561, None, 0.0, ('gshhg',)),
-    "Bosphorus south of Rumeli Hisari": (41.0785, 29.0525, 40, 900.0, ('osm',)),
-    "Dardanelles narrows at Canakkale": (40.153, 26.397, 0, 3200.0, ('osm',)),
-    "Strait of Messina": (38.22, 15.62, 0, 3200.0, ('osm', 'gshhg')),
-    "Strait of Gibraltar": (35.95, -5.6, 0, 3200.0, ('osm', 'gshhg')),
-    "Oresund at Helsingor": (56.04, 12.655, 0, 3200.0, ('osm', 'gshhg')),
-    "Singapore Strait": (1.2, 103.85, 25, 3200.0, ('osm', 'gshhg')),
-    "Bab-el-Mandeb": (12.55, 43.3, 0, 3200.0, ('osm', 'gshhg')),
-    "Kanmon Strait": (33.963, 130.963, 50, 3200.0, ('osm',)),
-    "Tacoma Narrows": (47.269, -122.552, 20, 3000.0, ('osm', 'gshhg')),
-    "Sydney Heads": (-33.8404, 151.285, 160, 800.0, ('osm',)),
-    "Port Phillip Heads": (-38.295, 144.625, 55, 3200.0, ('osm', 'gshhg')),
-    "Uraga Channel": (35.2, 139.75, 0, 3200.0, ('osm', 'gshhg')),
-    "Strait of Bonifacio": (41.3, 9.2, 0, 3200.0, ('osm', 'gshhg')),
-    "Chacao Channel": (-41.79, -73.53, 105, 3200.0, ('osm',)),
-    "Tsugaru Strait": (41.45, 140.5, 0, 3200.0, ('osm', 'gshhg')),
-    "Kerch Strait": (45.3, 36.55, 45, 3200.0, ('osm', 'gshhg')),
-    "Suez Canal at Ismailia": (30.6, 32.315, 20, 3200.0, ('osm',)),
+    "Golden Gate": (37.8199, -122.4783, 30, 3200.0, ("osm", "gshhg")),
+    "Bosphorus at Rumeli Hisari": (41.0839, 29.0561, None, 0.0, ("gshhg",)),
+    "Bosphorus south of Rumeli Hisari": (41.0785, 29.0525, 40, 900.0, ("osm",)),
+    "Dardanelles narrows at Canakkale": (40.153, 26.397, 0, 3200.0, ("osm",)),
+    "Strait of Messina": (38.22, 15.62, 0, 3200.0, ("osm", "gshhg")),
+    "Strait of Gibraltar": (35.95, -5.6, 0, 3200.0, ("osm", "gshhg")),
+    "Oresund at Helsingor": (56.04, 12.655, 0, 3200.0, ("osm", "gshhg")),
+    "Singapore Strait": (1.2, 103.85, 25, 3200.0, ("osm", "gshhg")),
+    "Bab-el-Mandeb": (12.55, 43.3, 0, 3200.0, ("osm", "gshhg")),
+    "Kanmon Strait": (33.963, 130.963, 50, 3200.0, ("osm",)),
+    "Tacoma Narrows": (47.269, -122.552, 20, 3000.0, ("osm", "gshhg")),
+    "Sydney Heads": (-33.8404, 151.285, 160, 800.0, ("osm",)),
+    "Port Phillip Heads": (-38.295, 144.625, 55, 3200.0, ("osm", "gshhg")),
+    "Uraga Channel": (35.2, 139.75, 0, 3200.0, ("osm", "gshhg")),
+    "Strait of Bonifacio": (41.3, 9.2, 0, 3200.0, ("osm", "gshhg")),
+    "Chacao Channel": (-41.79, -73.53, 105, 3200.0, ("osm",)),
+    "Tsugaru Strait": (41.45, 140.5, 0, 3200.0, ("osm", "gshhg")),
+    "Kerch Strait": (45.3, 36.55, 45, 3200.0, ("osm", "gshhg")),
+    "Suez Canal at Ismailia": (30.6, 32.315, 20, 3200.0, ("osm",)),
 }
 
 LAND = {
@@ -89,9 +89,8 @@ def test_narrow_passages_are_open_at_50_m(name, source):
         return
     x0, y0 = frame.to_local(np.array([lat]), np.array([lon]))
     b = math.radians(bearing)
-    ends = grid.world_to_cell(
-        np.array([[x0[0] + s * half * math.sin(b), y0[0] + s * half * math.cos(b)] for s in (1, -1)])
-    )
+    dx, dy = half * math.sin(b), half * math.cos(b)
+    ends = grid.world_to_cell(np.array([[x0[0] + dx, y0[0] + dy], [x0[0] - dx, y0[0] - dy]]))
     labels, _ = ndimage.label(~grid.occupancy)
     (ax, ay), (bx, by) = ends
     assert labels[ay, ax] != 0
@@ -121,7 +120,8 @@ def test_globe_closes_what_gshhg_keeps_open():
 def test_antimeridian_box_is_one_grid():
     # Taveuni, Fiji, straddles 180 degrees: land on both sides of the line, sea around.
     grid, frame = coast_grid((-17.05, 179.8, -16.65, -179.8), 500.0)
-    assert grid.width == pytest.approx(2 * 0.2 * 111_320 * math.cos(math.radians(16.85)) / 500, abs=2)
+    width = 2 * 0.2 * 111_320 * math.cos(math.radians(16.85)) / 500  # 0.4 deg of longitude
+    assert grid.width == pytest.approx(width, abs=2)
     east = _cell(grid, frame, -16.85, -179.98)  # Taveuni's eastern half (west longitude)
     west = _cell(grid, frame, -16.85, 179.98)  # Taveuni's western half (east longitude)
     assert not grid.is_free(east) and not grid.is_free(west)

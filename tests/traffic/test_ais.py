@@ -114,7 +114,8 @@ def test_obstacles_radius_time_and_speed_filter(tmp_path):
     assert [o["radius"] for o in obstacles] == [50.0, 7.0]
     assert obstacles[0]["trajectory"][0][0] == 10.0  # t0 = earliest report (vessel 2)
     north = 0.01 * metres_per_degree(40.005)[0]  # the meridian arc from 40 to 40.01 deg
-    assert np.allclose(obstacles[1]["trajectory"], [[0.0, 0.0, north], [1.0, 0.0, north]], atol=1e-3)
+    expected = [[0.0, 0.0, north], [1.0, 0.0, north]]
+    assert np.allclose(obstacles[1]["trajectory"], expected, atol=1e-3)
     moving = tracks_to_obstacles(tracks, LocalFrame(40.0, -74.0), min_speed=1 * KNOT)
     assert len(moving) == 1
 

@@ -111,9 +111,7 @@ LAND_SOURCES: dict[str, LandSource] = {
         "OpenStreetMap coastline polygons (roaring-landmask)",
         polygons=functools.partial(land_polygons, "Osm"),
     ),
-    "globe": LandSource(
-        "GLOBE 30-arc-second land mask (global-land-mask)", is_land=_globe_is_land
-    ),
+    "globe": LandSource("GLOBE 30-arc-second land mask (global-land-mask)", is_land=_globe_is_land),
 }
 """Land data sets by name (see the module docstring)."""
 

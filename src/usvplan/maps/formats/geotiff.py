@@ -29,7 +29,7 @@ __all__ = ["GEOTIFF_SUFFIXES", "read_geotiff", "read_geotiff_crs", "write_geotif
 GEOTIFF_SUFFIXES = (".tif", ".tiff")
 
 
-def _open(path: str | os.PathLike[str]):  # noqa: ANN202 - a rasterio dataset
+def _open(path: str | os.PathLike[str]):
     import warnings
 
     import rasterio
@@ -81,8 +81,10 @@ def read_geotiff(path: str | os.PathLike[str], *, unknown: str = "blocked") -> G
         nodata = ds.nodata
     values = band if t.e < 0 else band[::-1]  # now top row first
     unknown_cells = (
-        np.isnan(values) if nodata is not None and math.isnan(nodata) else values == nodata
-    ) if nodata is not None else np.zeros(values.shape, dtype=bool)
+        (np.isnan(values) if nodata is not None and math.isnan(nodata) else values == nodata)
+        if nodata is not None
+        else np.zeros(values.shape, dtype=bool)
+    )
     with np.errstate(invalid="ignore"):
         blocked = (values != 0) & ~unknown_cells
     blocked |= unknown_cells & blocked_unknown
