@@ -87,8 +87,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         "budget spent, 2 bad input.",
     )
     p.add_argument("map", help="map file (any format usvplan reads)")
-    p.add_argument("--start", type=cell_arg, required=True, metavar="X,Y", help="start cell")
-    p.add_argument("--goal", type=cell_arg, required=True, metavar="X,Y", help="goal cell")
+    p.add_argument("--start", type=cell_arg, metavar="X,Y", help="start cell")
+    p.add_argument("--goal", type=cell_arg, metavar="X,Y", help="goal cell")
+    from usvplan.cli import _geo
+
+    _geo.add_geo_endpoints(p)  # --start-geo/--goal-geo LAT,LON instead of the cells
+    _geo.add_export_option(p)  # --export route.gpx / .geojson / .waypoints
     add_planner_options(p)
     p.add_argument("--max-expansions", type=int, metavar="N", help="expansion/iteration budget")
     p.add_argument("--max-seconds", type=float, metavar="S", help="wall-time budget [s]")
@@ -109,7 +113,19 @@ def run(args: argparse.Namespace) -> int:
         if Path(args.plot).suffix.lower() != ".png":
             raise ParameterError(f"--plot: the figure is a PNG; name a .png file, got {args.plot}")
         check_target(args.plot)
+    from usvplan.cli import _geo
+
+    export = _geo.export_path(args)
     grid = load_map(args.map)
+    frame = None
+    if export or args.start_geo or args.goal_geo:
+        frame = _geo.map_frame(args.map, "--export" if export else "--start-geo/--goal-geo")
+    for end in ("start", "goal"):
+        cell, latlon = getattr(args, end), getattr(args, f"{end}_geo")
+        if (cell is None) == (latlon is None):
+            raise ParameterError(f"--{end}: give exactly one of --{end} X,Y or --{end}-geo LAT,LON")
+        if latlon is not None:
+            setattr(args, end, _geo.geo_cell(grid, frame, latlon, f"--{end}-geo"))
     planner = PLANNERS.make(args.planner, **planner_params(args))
     budget = Budget(max_expansions=args.max_expansions, max_seconds=args.max_seconds)
     # warm-up: loads the compiled kernels, so planning_time_s measures the search only
@@ -119,6 +135,14 @@ def run(args: argparse.Namespace) -> int:
         from usvplan.viz.plan_plot import plot_plan
 
         plot_plan(grid, result, args.plot, start=args.start, goal=args.goal)
+    if export and result.found:
+        from usvplan.export import export_route
+
+        route = export_route(result.path, grid, frame, export, planner=result.planner)
+        sys.stderr.write(
+            f"route: {len(route.xy)} waypoints, {route.length:.1f} m, clearance "
+            f"{route.clearance:.2f} m -> {export}\n"
+        )
     if args.json:
         print(json.dumps(result.to_dict()))
     else:

@@ -22,6 +22,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", type=Path, required=True, help="output folder")
     p.add_argument("--animate", action="store_true", help="also write run.gif")
     p.add_argument("--seed", type=int, default=None, help="override the scenario's seed")
+    from usvplan.cli import _geo
+
+    _geo.add_export_option(p)  # --export: the global route as GPX / GeoJSON / mission
     p.set_defaults(func=run)
 
 
@@ -35,6 +38,11 @@ def run(args: argparse.Namespace) -> int:
     if args.seed is not None and args.seed < 0:
         raise ValueError(f"--seed: must be >= 0, got {args.seed}")
     scenario = load_scenario(args.scenario)  # bad input fails here, leaving nothing behind
+    from usvplan.cli import _geo
+
+    export, frame = _geo.export_path(args), None
+    if export:
+        frame = _geo.scenario_frame(args.scenario)
     ensure_dir(args.out)  # an unusable output folder fails before a long run, not after it
     result = simulate(scenario, seed=args.seed)
     written = write_outputs(result, args.out, animate=args.animate)
@@ -49,4 +57,11 @@ def run(args: argparse.Namespace) -> int:
     )
     for path in written:
         print(path)
+    if export and len(result.path) >= 2:
+        from usvplan.export import export_route
+
+        spec = scenario.planner_spec
+        planner = spec if isinstance(spec, str) else str(spec.get("type", ""))
+        export_route(result.path, scenario.grid, frame, export, planner=planner)
+        print(export)
     return 0 if result.reached else 1

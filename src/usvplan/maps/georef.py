@@ -14,10 +14,13 @@ else what the file embeds (:data:`EMBEDDED_READERS`); ``None`` for a plain map.
 from __future__ import annotations
 
 import json
+import math
 import os
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from usvplan._atomic import atomic_write_text, check_target
 from usvplan.errors import MapFormatError, ParameterError
@@ -25,7 +28,15 @@ from usvplan.geo import CrsFrame, GeoFrame, frame_from_dict
 from usvplan.maps.grid import GridMap
 from usvplan.maps.io import detect_format, save_map
 
-__all__ = ["EMBEDDED_READERS", "EMBEDDERS", "load_frame", "save_geo_map", "sidecar_path"]
+__all__ = [
+    "EMBEDDED_READERS",
+    "EMBEDDERS",
+    "load_frame",
+    "map_spec_frame",
+    "resolve_geo_endpoints",
+    "save_geo_map",
+    "sidecar_path",
+]
 
 
 def sidecar_path(path: str | os.PathLike[str]) -> Path:
@@ -123,3 +134,61 @@ def load_frame(path: str | os.PathLike[str]) -> GeoFrame | None:
         return None
     reader = EMBEDDED_READERS.get(fmt.name)
     return reader(path) if reader is not None else None
+
+
+def map_spec_frame(spec: object, base_dir: str | os.PathLike[str]) -> GeoFrame | None:
+    """The frame of a scenario's ``map:`` entry (a file path or ``{file: ...}``), if any."""
+    if isinstance(spec, Mapping):
+        spec = spec.get("file")
+    if not isinstance(spec, str | os.PathLike):
+        return None
+    return load_frame(Path(base_dir) / Path(spec))
+
+
+def resolve_geo_endpoints(
+    data: Mapping[str, Any], base_dir: str | os.PathLike[str] | None
+) -> Mapping[str, Any]:
+    """``data`` with ``start_geo: [lat, lon, heading_deg]`` / ``goal_geo: [lat, lon]``
+    [deg] replaced by ``start`` / ``goal`` in the map's frame [m].
+
+    Raises
+    ------
+    ScenarioError
+        Both ``start`` and ``start_geo`` given, malformed numbers, or a map without
+        a georeference.
+
+    Examples
+    --------
+    >>> resolve_geo_endpoints({"start": [0, 0, 0]}, None)
+    {'start': [0, 0, 0]}
+    """
+    from usvplan.errors import ScenarioError
+
+    if "start_geo" not in data and "goal_geo" not in data:
+        return data
+    out = dict(data)
+    frame = None
+    for key, size in (("start", 3), ("goal", 2)):
+        geo_key = f"{key}_geo"
+        if geo_key not in out:
+            continue
+        if key in out:
+            raise ScenarioError(f"{geo_key}: give either {key} or {geo_key}, not both")
+        value = out.pop(geo_key)
+        ok = isinstance(value, list | tuple) and len(value) == size
+        numbers = [v for v in value if isinstance(v, int | float) and not isinstance(v, bool)]
+        if not ok or len(numbers) != size or not all(map(math.isfinite, numbers)):
+            what = "lat, lon, heading_deg" if size == 3 else "lat, lon"
+            raise ScenarioError(f"{geo_key}: expected [{what}] in degrees, got {value!r}")
+        if not (abs(numbers[0]) <= 90 and abs(numbers[1]) <= 180):
+            raise ScenarioError(f"{geo_key}: {value!r} is not a latitude/longitude [deg]")
+        if frame is None:
+            frame = map_spec_frame(out.get("map"), base_dir if base_dir is not None else ".")
+        if frame is None:
+            raise ScenarioError(
+                f"{geo_key}: the map has no georeference (a .geo.json beside the map file, "
+                "a ROS YAML geo_frame or a GeoTIFF CRS)"
+            )
+        x, y = frame.to_local(np.array([numbers[0]]), np.array([numbers[1]]))
+        out[key] = [float(x[0]), float(y[0]), *numbers[2:]]
+    return out

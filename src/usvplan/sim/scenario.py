@@ -196,6 +196,9 @@ class Scenario:
         """Validate a scenario given as a mapping (see the module docs for the keys)."""
         if not isinstance(data, Mapping):
             raise ScenarioError(f"scenario: expected a mapping, got {type(data).__name__}")
+        from usvplan.maps.georef import resolve_geo_endpoints  # start_geo/goal_geo [deg]
+
+        data = resolve_geo_endpoints(data, base_dir)
         for key in data:
             if key not in _TOP_KEYS:
                 raise ScenarioError(f"{key}: unknown key (known: {', '.join(sorted(_TOP_KEYS))})")
