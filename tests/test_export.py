@@ -139,8 +139,8 @@ def test_cli_plan_in_latlon_and_export(tmp_path, capsys):
     save_geo_map(grid, FRAME, tmp_path / "m.yaml")
     start = FRAME.to_geodetic(np.array([-290.0]), np.array([5.0]))
     goal = FRAME.to_geodetic(np.array([285.0]), np.array([5.0]))
-    argv = ["plan", str(tmp_path / "m.yaml"), "--start-geo", f"{start[0][0]},{start[1][0]}",
-            "--goal-geo", f"{goal[0][0]},{goal[1][0]}", "--export", str(tmp_path / "r.gpx")]  # fmt: skip
+    argv = ["plan", str(tmp_path / "m.yaml"), "--start-geo", f"{start[0][0]},{start[1][0]}"]
+    argv += ["--goal-geo", f"{goal[0][0]},{goal[1][0]}", "--export", str(tmp_path / "r.gpx")]
     assert main(argv) == 0
     assert "start (1, 20) -> goal (58, 20)" in capsys.readouterr().out
     assert len(gpxpy.parse((tmp_path / "r.gpx").read_text()).routes[0].points) >= 2
