@@ -23,6 +23,7 @@ COMMANDS: tuple[str, ...] = (
     "usvplan.cli.plan",
     "usvplan.cli.bench",
     "usvplan.cli.coast",
+    "usvplan.cli.chart",
     "usvplan.cli.traffic",
     "usvplan.cli.simulate",
     "usvplan.cli.montecarlo",

@@ -51,6 +51,7 @@ __all__ = [
     "LandSource",
     "coast_grid",
     "land_polygons",
+    "project_lonlat",
     "rasterise_land",
 ]
 
@@ -220,7 +221,7 @@ def coast_grid(
         geoms = []
         for window in _lonlat_windows(frame, origin, res, nx, ny):
             geoms.extend(land.polygons(window))
-        projected = _project(geoms, frame)
+        projected = project_lonlat(geoms, frame)
         blocked = rasterise_land(projected, (ny, nx), origin, res, land_fraction, samples)
     else:
         blocked = _sample_points(land.is_land, frame, origin, res, (ny, nx), k, land_fraction)
@@ -251,7 +252,8 @@ def _lonlat_windows(
     return windows
 
 
-def _project(geoms: list[Any], frame: GeoFrame) -> list[Any]:
+def project_lonlat(geoms: list[Any], frame: GeoFrame) -> list[Any]:
+    """Shapely geometries in (lon, lat) [deg] -> the same in ``frame`` [m]."""
     import shapely
 
     def lonlat_to_local(coords: np.ndarray) -> np.ndarray:
