@@ -1,10 +1,13 @@
-"""A USV crossing San Francisco Bay among real AIS traffic, on the real coastline.
+"""A USV crossing San Francisco Bay among real AIS traffic, on the full-resolution coast.
 
-    python examples/sf_bay_traffic.py --out results/sf_bay [--ais PATH]
+    python examples/sf_bay_traffic.py --out results/sf_bay [--ais PATH] [--resolution 50]
 
 Run from the repository root: the AIS file defaults to
 ../shared/data/ais/marinecadastre_2022-01-03/san_francisco_bay.csv (MarineCadastre, not
-shipped with usvplan). Writes the files of `usvplan simulate`.
+shipped with usvplan). The coast is the OpenStreetMap shoreline of roaring-landmask
+(``usvplan[geo]``) rasterised at ``--resolution`` metres, a cell blocked where any part of
+it is land. Writes the files of `usvplan simulate` and the global route as an
+ArduPilot/QGroundControl mission (``route.waypoints``) and as GeoJSON (``route.geojson``).
 """
 
 from __future__ import annotations
@@ -13,7 +16,10 @@ import argparse
 from pathlib import Path
 
 import usvplan
+from usvplan._yaml import read_yaml_file
 from usvplan.experiments._paths import scenario_path
+from usvplan.export import ExportParams, export_route
+from usvplan.geo import frame_for_box
 from usvplan.sim.report import write_outputs
 from usvplan.traffic.scenario import traffic_scenario
 
@@ -24,15 +30,26 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("results/sf_bay"))
     parser.add_argument("--ais", type=Path, default=DEFAULT_AIS, help="MarineCadastre AIS CSV")
+    parser.add_argument("--resolution", type=float, default=50.0, help="coast cell side [m]")
     args = parser.parse_args()
-    scenario = traffic_scenario(scenario_path("sf_bay_ais.yaml"), ais_file=args.ais)
+    template = dict(read_yaml_file(scenario_path("sf_bay_ais.yaml")))
+    template["coast"] = {**template["coast"], "resolution": args.resolution}
+    scenario = traffic_scenario(template, ais_file=args.ais)
     result = usvplan.simulate(scenario)
     write_outputs(result, args.out)
+    # the frame coast_grid used for this box (the template gives no other)
+    frame = frame_for_box(*template["coast"]["bounds_deg"])
+    speed = ExportParams(speed=float(template["vehicle"]["v_max"]), acceptance_radius=30.0)
+    for name in ("route.waypoints", "route.geojson"):
+        route = export_route(
+            result.path, scenario["map"], frame, args.out / name, speed, planner="hybrid"
+        )
     s = result.summary()
     print(
         f"{result.outcome}: {len(scenario['obstacles'])} moving vessels, "
         f"{s['time_s']:.0f} s, closest vessel {s['min_dist_moving_m']:.0f} m, "
-        f"closest coast {s['min_dist_static_m']:.0f} m -> {args.out}"
+        f"closest coast {s['min_dist_static_m']:.0f} m; mission of {len(route.xy)} waypoints, "
+        f"{route.length:.0f} m, legs >= {route.clearance:.0f} m from land -> {args.out}"
     )
 
 

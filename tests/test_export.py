@@ -65,8 +65,8 @@ def test_legs_keep_the_path_clearance_by_exact_geometry(seed):
     route = build_route(path, grid, FRAME)
     own = float(np.min(grid.clearance(path)))
     exact, _ = legs_clearance(grid, route.lat, route.lon)
-    # the legs keep what the path keeps (less 5 % of a cell and the 1e-6 deg file rounding)
-    assert exact >= own - 0.05 * grid.resolution - 1e-6
+    # the legs keep what the path keeps (less 0.1 m and the lat/lon round trip)
+    assert exact >= own - 0.1 - 1e-6
     assert route.clearance == pytest.approx(exact, abs=1e-6)
     assert len(route.xy) <= len(path)
     assert np.allclose(route.xy[[0, -1]], path[[0, -1]])

@@ -45,6 +45,22 @@ def add_export_option(p: argparse.ArgumentParser) -> None:
         help="write the route in latitude/longitude: .gpx, .geojson, .waypoints/.mission "
         "(ArduPilot/QGroundControl); needs a geo-referenced map",
     )
+    p.add_argument("--export-speed", type=float, metavar="M/S", help="cruise speed (2 m/s)")
+    p.add_argument("--export-radius", type=float, metavar="M", help="waypoint acceptance [m]")
+    p.add_argument("--export-clearance", type=float, metavar="M", help="legs keep this [m]")
+
+
+def export_params(args: argparse.Namespace) -> Any:
+    """The :class:`~usvplan.export.ExportParams` of the ``--export-*`` options."""
+    from usvplan.export import ExportParams
+    from usvplan.params import from_mapping
+
+    given = {
+        "speed": args.export_speed,
+        "acceptance_radius": args.export_radius,
+        "clearance": args.export_clearance,
+    }
+    return from_mapping(ExportParams, {k: v for k, v in given.items() if v is not None}, "--export")
 
 
 def map_frame(map_path: str | os.PathLike[str], option: str) -> Any:
@@ -79,6 +95,7 @@ def export_path(args: argparse.Namespace) -> Path | None:
         return None
     from usvplan.export import check_export_path
 
+    export_params(args)  # bad --export-* values fail before the work, not after it
     return check_export_path(args.export)
 
 

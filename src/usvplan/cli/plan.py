@@ -138,7 +138,8 @@ def run(args: argparse.Namespace) -> int:
     if export and result.found:
         from usvplan.export import export_route
 
-        route = export_route(result.path, grid, frame, export, planner=result.planner)
+        params = _geo.export_params(args)
+        route = export_route(result.path, grid, frame, export, params, result.planner)
         sys.stderr.write(
             f"route: {len(route.xy)} waypoints, {route.length:.1f} m, clearance "
             f"{route.clearance:.2f} m -> {export}\n"

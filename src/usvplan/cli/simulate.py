@@ -62,6 +62,6 @@ def run(args: argparse.Namespace) -> int:
 
         spec = scenario.planner_spec
         planner = spec if isinstance(spec, str) else str(spec.get("type", ""))
-        export_route(result.path, scenario.grid, frame, export, planner=planner)
+        export_route(result.path, scenario.grid, frame, export, _geo.export_params(args), planner)
         print(export)
     return 0 if result.reached else 1

@@ -4,7 +4,7 @@
 points on curves until every straight leg between consecutive waypoints
 
 - keeps at least ``clearance`` [m] from every blocked cell (default: the path's own
-  minimum clearance less 5 % of a cell), measured exactly
+  minimum clearance less 5 % of a cell, at most 0.1 m), measured exactly
   (shapely distance from the leg to the union of the blocked squares near it), and
 - departs from the path it replaces by at most ``max_deviation`` [m].
 
@@ -90,20 +90,33 @@ def leg_clearance(grid: GridMap, a: np.ndarray, b: np.ndarray, cap: float = math
     edge = min(lo[0] - x0, lo[1] - y0, x0 + w - hi[0], y0 + h - hi[1])
     if edge < 0:
         return 0.0
-    reach = min(cap, edge)
+    # a point of the leg is at most as far as the nearest sample's exact clearance: only
+    # squares within that (plus half a diagonal) of the leg can be the nearest one
+    n = max(2, math.ceil(float(np.hypot(*(b - a))) / (0.5 * grid.resolution)) + 1)
+    samples = a + np.linspace(0.0, 1.0, n)[:, None] * (b - a)
+    reach = min(cap, edge, float(grid.clearance(samples).min()) + 1e-9)
     c0 = np.floor((lo - reach - grid.origin) / grid.resolution).astype(int)
     c1 = np.floor((hi + reach - grid.origin) / grid.resolution).astype(int)
     c0 = np.maximum(c0, 0)
     c1 = np.minimum(c1, [grid.width - 1, grid.height - 1])
     block = grid.occupancy[c0[1] : c1[1] + 1, c0[0] : c1[0] + 1]
     ys, xs = np.nonzero(block)
-    if xs.size == 0:
-        return float(reach)
     r = grid.resolution
     bx, by = (xs + c0[0]) * r + x0, (ys + c0[1]) * r + y0
-    boxes = shapely.box(bx, by, bx + r, by + r)
+    # only squares whose centre is within reach + half a diagonal can be nearer than reach
+    near = _point_segment_distance(bx + 0.5 * r, by + 0.5 * r, a, b) <= reach + 0.71 * r
+    if not near.any():
+        return float(reach)
+    boxes = shapely.box(bx[near], by[near], bx[near] + r, by[near] + r)
     leg = shapely.LineString([a, b]) if np.any(a != b) else shapely.Point(a)
     return float(min(reach, shapely.distance(boxes, leg).min()))
+
+
+def _point_segment_distance(px: np.ndarray, py: np.ndarray, a: np.ndarray, b: np.ndarray):
+    d = b - a
+    n = float(d @ d)
+    t = np.clip(((px - a[0]) * d[0] + (py - a[1]) * d[1]) / n, 0.0, 1.0) if n > 0 else 0.0
+    return np.hypot(px - (a[0] + t * d[0]), py - (a[1] + t * d[1]))
 
 
 def _deviation(path: np.ndarray, i: int, j: int) -> float:
@@ -180,9 +193,9 @@ def build_route(
     path = np.asarray(path, dtype=float)
     if p.clearance is not None:
         need = p.clearance
-    else:  # what the path itself keeps (less 5 % of a cell), so legs stay as clear as it
+    else:  # what the path itself keeps (less 5 % of a cell, at most 0.1 m)
         need = float(np.min(grid.clearance(path))) if len(path) else 0.0
-        need = max(0.0, need - 0.05 * grid.resolution)
+        need = max(0.0, need - min(0.05 * grid.resolution, 0.1))
     deviation = p.max_deviation if p.max_deviation is not None else grid.resolution
     keep = route_waypoints(path, grid, need, deviation)
     xy = path[keep]

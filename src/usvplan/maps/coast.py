@@ -51,6 +51,7 @@ __all__ = [
     "LandSource",
     "coast_grid",
     "land_polygons",
+    "land_samples",
     "project_lonlat",
     "rasterise_land",
 ]
@@ -328,3 +329,35 @@ def _sample_points(
         fraction = is_land(lat, lon).reshape(k, nx, k).mean(axis=(0, 2))
         blocked[row] = fraction > land_fraction if land_fraction > 0 else fraction > 0
     return blocked
+
+
+def land_samples(
+    lat: np.ndarray, lon: np.ndarray, spacing: float = 10.0, provider: str = "Osm"
+) -> tuple[int, int]:
+    """``(land, total)`` points of a polyline sampled every ``spacing`` [m] along the
+    geodesics between its vertices, tested on roaring-landmask's ``provider`` mask
+    ("Osm" or "Gshhg", point queries at full resolution)."""
+    from pyproj import Geod
+
+    geod = Geod(ellps="WGS84")
+    lats, lons = [float(lat[0])], [float(lon[0])]
+    for k in range(1, len(lat)):
+        _, _, dist = geod.inv(lon[k - 1], lat[k - 1], lon[k], lat[k])
+        n = int(dist // spacing)
+        if n > 0:
+            inner = geod.npts(lon[k - 1], lat[k - 1], lon[k], lat[k], n)
+            lons += [p[0] for p in inner]
+            lats += [p[1] for p in inner]
+        lats.append(float(lat[k]))
+        lons.append(float(lon[k]))
+    mask = _point_mask(provider)
+    hits = mask.contains_many(wrap_lon(np.array(lons)), np.array(lats))
+    return int(np.count_nonzero(hits)), len(lats)
+
+
+@functools.lru_cache(maxsize=2)
+def _point_mask(provider: str) -> Any:
+    import roaring_landmask
+
+    which = getattr(roaring_landmask.LandmaskProvider, provider)
+    return roaring_landmask.RoaringLandmask.new_with_provider(which)
