@@ -147,7 +147,7 @@ def test_boxes_wider_than_180_degrees_are_refused(bounds, needle):
 
 @pytest.mark.parametrize(
     ("option", "value"),
-    [("source", "gebco"), ("land_fraction", 1.0), ("samples", 0), ("projection", "lcc")],
+    [("source", "gebco"), ("land_fraction", 1.5), ("samples", 0), ("projection", "lcc")],
 )
 def test_bad_options_are_refused(option, value):
     with pytest.raises(ParameterError, match=option):
@@ -189,3 +189,18 @@ def test_fraction_rule_matches_the_exact_area(points, fraction):
                 assert blocked[y, x]
             if area < fraction - 0.125:
                 assert not blocked[y, x]
+
+
+@settings(max_examples=40, deadline=None)
+@given(triangles)
+def test_all_land_rule_blocks_exactly_the_cells_inside(points):
+    """land_fraction = 1: blocked cells lie inside the polygon; cells well inside are blocked."""
+    polygon = shapely.Polygon(points)
+    blocked = rasterise_land([polygon], (6, 8), (0.0, 0.0), 1.0, 1.0)
+    for y in range(6):
+        for x in range(8):
+            square = shapely.box(x, y, x + 1, y + 1)
+            if blocked[y, x]:
+                assert square.intersection(polygon).area == pytest.approx(1.0)
+            if polygon.boundary.distance(square) > 1e-6 and polygon.contains(square):
+                assert blocked[y, x]

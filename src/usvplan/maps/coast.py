@@ -19,7 +19,9 @@ area is land. With ``land_fraction = 0`` (default) a cell is blocked when *any*
 part of it is land: polygon sources are burnt with ``rasterio.features.rasterize
 (all_touched=True)`` (every cell the shoreline passes through, plus every cell whose
 centre is inside). With ``land_fraction > 0`` the fraction is measured on
-``samples x samples`` sub-cell centres per cell. The point source (``globe``) is
+``samples x samples`` sub-cell centres per cell; ``land_fraction = 1`` blocks only
+cells that are all land (centre inside, no shoreline through the cell). The point
+source (``globe``) is
 always sampled at those sub-cell centres (``samples = 1``: the cell centre).
 
 The grid lies on the frame :func:`usvplan.geo.frame_for_box` picks (a local
@@ -172,7 +174,9 @@ def coast_grid(
     source : str
         A :data:`LAND_SOURCES` name.
     land_fraction : float
-        A cell is blocked when more than this fraction of it is land (0 = any part).
+        A cell is blocked when more than this fraction of it is land (0 = any part;
+        1 = only cells all land, where no shoreline passes: for ocean-scale grids
+        whose cells are wider than the canals and straits).
     samples : int
         Sub-samples per cell side where a fraction is measured (1 to 16).
     projection : str
@@ -195,8 +199,8 @@ def coast_grid(
     res = _check_resolution(resolution)
     if source not in LAND_SOURCES:
         raise ParameterError(f"source: unknown {source!r} (known: {', '.join(LAND_SOURCES)})")
-    if not (isinstance(land_fraction, int | float) and 0.0 <= land_fraction < 1.0):
-        raise ParameterError(f"land_fraction: must be in [0, 1), got {land_fraction!r}")
+    if not (isinstance(land_fraction, int | float) and 0.0 <= land_fraction <= 1.0):
+        raise ParameterError(f"land_fraction: must be in [0, 1], got {land_fraction!r}")
     if isinstance(samples, bool) or not isinstance(samples, int) or not 1 <= samples <= 16:
         raise ParameterError(f"samples: must be an integer in [1, 16], got {samples!r}")
     frame = frame_for_box(south, west, north, east, projection)
@@ -275,7 +279,8 @@ def rasterise_land(
     """Occupancy ``[y, x]`` (row 0 = south) of land polygons in the grid's frame.
 
     ``land_fraction = 0``: blocked where any part of a cell is land
-    (``all_touched=True``); else blocked where more than that fraction of the
+    (``all_touched=True``); ``1``: blocked where all of it is (centre inside and no
+    polygon boundary through it); else blocked where more than that fraction of the
     ``samples x samples`` sub-cell centres are inside a polygon.
 
     Examples
@@ -286,6 +291,9 @@ def rasterise_land(
     [[0, 1, 1, 0], [0, 0, 0, 0]]
     >>> rasterise_land([square], (2, 4), (0.0, 0.0), 1.0, 0.5).astype(int).tolist()
     [[0, 1, 0, 0], [0, 0, 0, 0]]
+    >>> island = shapely.box(0.5, 0.5, 3.5, 2.5)  # all of cells (1, 1) and (2, 1) only
+    >>> rasterise_land([island], (3, 5), (0, 0), 1.0, 1.0).astype(int).tolist()
+    [[0, 0, 0, 0, 0], [0, 1, 1, 0, 0], [0, 0, 0, 0, 0]]
     """
     from rasterio import features
     from rasterio.transform import Affine
@@ -293,6 +301,22 @@ def rasterise_land(
     ny, nx = shape
     if not geoms:
         return np.zeros(shape, dtype=bool)
+    if land_fraction >= 1.0:  # blocked only where all of the cell is land
+        top = origin[1] + ny * resolution
+        transform = Affine(resolution, 0.0, origin[0], 0.0, -resolution, top)
+        inside = features.rasterize(
+            ((g, 1) for g in geoms), out_shape=shape, transform=transform, dtype="uint8"
+        )
+        import shapely
+
+        shore = features.rasterize(
+            ((g, 1) for g in shapely.boundary(np.asarray(geoms, dtype=object))),
+            out_shape=shape,
+            transform=transform,
+            all_touched=True,
+            dtype="uint8",
+        )
+        return ((inside == 1) & (shore == 0))[::-1]
     k = 1 if land_fraction == 0.0 else samples
     top = origin[1] + ny * resolution
     burnt = features.rasterize(
