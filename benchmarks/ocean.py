@@ -4,7 +4,8 @@ Run::
 
     python benchmarks/ocean.py [--resolution 5000] [--land-fraction 0.9] [--planner theta_star]
 
-For each pair: a box around both ports (10 degrees of margin; the shorter way round in
+For each pair: a box around both ports (12 degrees of latitude and up to 20 of longitude
+of margin; the shorter way round in
 longitude, so Pacific crossings cross the antimeridian), the OpenStreetMap coast of
 roaring-landmask rasterised on an equidistant cylindrical grid (``--resolution`` m at the
 equator; a cell blocked when more than ``--land-fraction`` of it is land, so canals and
@@ -92,15 +93,16 @@ PAIRS = [
 GEOD = Geod(ellps="WGS84")
 
 
-def pair_box(a, b, margin=10.0):
+def pair_box(a, b, margin=12.0, lon_margin=20.0):
     """(south, west, north, east) around both ports, the shorter way round in longitude."""
     (lat_a, lon_a), (lat_b, lon_b) = a, b
     east_span = (lon_b - lon_a) % 360.0
     west, span = (lon_a, east_span) if east_span <= 180 else (lon_b, 360.0 - east_span)
     south = max(-80.0, min(lat_a, lat_b) - margin)
     north = min(80.0, max(lat_a, lat_b) + margin)
-    span = min(span + 2 * margin, 180.0)
-    west = float(wrap_lon(west - margin))
+    extra = min(lon_margin, 0.5 * (180.0 - span))
+    span += 2 * extra
+    west = float(wrap_lon(west - extra))
     return south, west, north, float(wrap_lon(west + span))
 
 
