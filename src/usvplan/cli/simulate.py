@@ -23,6 +23,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", type=Path, required=True, help="output folder")
     p.add_argument("--animate", action="store_true", help="also write run.gif")
     p.add_argument("--seed", type=int, default=None, help="override the scenario's seed")
+    from usvplan.cli import _geo
+
+    _geo.add_export_option(p)  # --export: the global route as GPX / GeoJSON / mission
     p.set_defaults(func=run)
 
 
@@ -37,6 +40,11 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError(f"--seed: must be >= 0, got {args.seed}")
     check_source(args.scenario)  # a FIFO or device would block or never end
     scenario = load_scenario(args.scenario)  # bad input fails here, leaving nothing behind
+    from usvplan.cli import _geo
+
+    export, frame = _geo.export_path(args), None
+    if export:
+        frame = _geo.scenario_frame(args.scenario)
     # the files are written as a set: all of them move into --out, or none (an unusable
     # folder fails here, before the run)
     names = ["trace.csv", "summary.json", "fig14.png", "fig15.png"] + ["run.gif"] * args.animate
@@ -55,4 +63,11 @@ def run(args: argparse.Namespace) -> int:
     )
     for path in written:
         print(path)
+    if export and len(result.path) >= 2:
+        from usvplan.export import export_route
+
+        spec = scenario.planner_spec
+        planner = spec if isinstance(spec, str) else str(spec.get("type", ""))
+        export_route(result.path, scenario.grid, frame, export, _geo.export_params(args), planner)
+        print(export)
     return 0 if result.reached else 1
