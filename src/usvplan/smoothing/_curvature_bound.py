@@ -38,9 +38,10 @@ Structural zeros stay exact zeros: the coefficients are built from cross and dot
 products of the control-point differences, and ``a x a`` is exactly 0 in floating
 point, so a straight piece that stops (``P0 == P1``, all points collinear) has
 ``C == 0`` and gets the bound 0. Rounding of the coefficients (relative 1e-15) is
-far below the margin ``rtol`` (1e-10): C and S are formed on each interval from the
-piece's restricted control-point differences, so their rounding is relative to the
-local speed. Where it still hides the margin (a near-cusp, speed 1e-7 of the control
+far below the margin ``rtol`` (1e-10): S is formed on each interval from the piece's
+restricted control-point differences, so its rounding is relative to the local
+speed (C's coefficients are subdivided from [0, 1]'s). Where rounding still hides
+the margin (a near-cusp, speed 1e-7 of the control
 polygon's scale) the margin grows 100-fold up to :data:`RTOL_WORST`, then the bound
 is ``inf``. The property tests (``tests/smoothing/test_curve.py``) check the bound
 against every sample of random chains and, on random pieces of degree 2-7, within
@@ -139,6 +140,20 @@ def _split_vec(f: np.ndarray, left: np.ndarray, right: np.ndarray) -> None:
         for k in range(d - r + 1):
             work[k, 0] = 0.5 * (work[k, 0] + work[k + 1, 0])
             work[k, 1] = 0.5 * (work[k, 1] + work[k + 1, 1])
+        left[r] = work[0]
+        right[d - r] = work[d - r]
+
+
+@numba.njit(cache=True)
+def _split_scalar(f: np.ndarray, left: np.ndarray, right: np.ndarray) -> None:
+    """De Casteljau at 1/2 of scalar Bernstein coefficients."""
+    d = f.shape[0] - 1
+    work = f.copy()
+    left[0] = work[0]
+    right[d] = work[d]
+    for r in range(1, d + 1):
+        for k in range(d - r + 1):
+            work[k] = 0.5 * (work[k] + work[k + 1])
         left[r] = work[0]
         right[d - r] = work[d - r]
 
@@ -297,50 +312,63 @@ def _initial_partition(t_best: float) -> np.ndarray:
 
 @numba.njit(cache=True)
 def _prove(
-    diffs: np.ndarray, hodo: np.ndarray, big_k: float, t_best: float, binom: np.ndarray
+    diffs: np.ndarray,
+    cross: np.ndarray,
+    hodo: np.ndarray,
+    big_k: float,
+    t_best: float,
+    binom: np.ndarray,
 ) -> tuple[int, float, float]:
     """Try to prove ``Q_K >= 0`` on [0, 1].
 
     [0, 1] is first cut geometrically around ``t_best`` (where the largest value is
     expected), then every interval not yet proven is halved. Each interval carries
-    the control-point differences of the piece restricted to it (de Casteljau on the
-    differences, i.e. on the hodograph), from which C and S are formed there: their
-    rounding is relative to the local speed, not to the control polygon's (a
-    near-cusp has a speed 1e-6 of it). On an interval of width ``w`` the restricted
-    curve is traversed ``1 / w`` times slower, which scales its curvature by ``w``
-    as computed: the local test uses ``K w``.
+    C's Bernstein coefficients there (de Casteljau on those of [0, 1]) and the
+    piece's control-point differences restricted to it (de Casteljau on the
+    hodograph), whose dot products give S there: S's rounding is then relative to
+    the local speed, not to the control polygon's (a near-cusp has a speed 1e-6 of
+    it). C is not re-formed locally: on a short interval the restricted differences
+    nearly coincide and their cross products would be rounding noise.
 
     Returns ``(0, _, _)`` when proven, ``(1, value, t)`` when a larger |curvature|
     was found (restart with it), ``(2, _, _)`` when unprovable (a singularity or
     the work limit).
     """
     n = diffs.shape[0]
+    nc = cross.shape[0]
     cuts = _initial_partition(t_best)
     size = cuts.shape[0] + MAX_DEPTH + 2
     stack = np.empty((size, n, 2))
+    stack_c = np.empty((size, nc))
     lo = np.empty(size)
     wide = np.empty(size)
     depth = np.empty(size, dtype=np.int64)
     top = 0
     for i in range(cuts.shape[0] - 2, -1, -1):  # pushed in reverse: popped left to right
         stack[top] = _restrict(diffs, cuts[i], cuts[i + 1])
+        stack_c[top] = _restrict(cross.reshape(nc, 1), cuts[i], cuts[i + 1])[:, 0]
         lo[top] = cuts[i]
         wide[top] = cuts[i + 1] - cuts[i]
         depth[top] = 0
         top += 1
     seen = 0
     left, right = np.empty((n, 2)), np.empty((n, 2))
+    left_c, right_c = np.empty(nc), np.empty(nc)
     while top > 0:
         top -= 1
         f = stack[top].copy()
+        c = stack_c[top].copy()
         a = lo[top]
         width = wide[top]
         level = depth[top]
         seen += 1
         if seen > _MAX_INTERVALS:
             return 2, 0.0, 0.0
-        cross, speed = _cross_and_speed(f, binom)
-        q = _q_coefficients(cross, speed, big_k * width, binom)
+        _, speed = _cross_and_speed(f, binom)
+        s_min = speed.min()
+        if s_min > 0.0 and np.abs(c).max() <= big_k * s_min**1.5:
+            continue  # proven on [a, a + width] by |C| <= max|c|, S >= min s (cheap)
+        q = _q_coefficients(c, speed, big_k, binom)
         if q.min() >= 0.0:
             continue  # proven on [a, a + width]
         if q[0] < 0.0 or q[-1] < 0.0 or (level >= 12 and level % 6 == 0):
@@ -352,11 +380,12 @@ def _prove(
         if level >= MAX_DEPTH:
             return 2, 0.0, 0.0
         _split_vec(f, left, right)
-        stack[top] = right
+        _split_scalar(c, left_c, right_c)
+        stack[top], stack_c[top] = right, right_c
         lo[top] = a + 0.5 * width
         wide[top] = 0.5 * width
         depth[top] = level + 1
-        stack[top + 1] = left
+        stack[top + 1], stack_c[top + 1] = left, left_c
         lo[top + 1] = a
         wide[top + 1] = 0.5 * width
         depth[top + 1] = level + 1
@@ -390,7 +419,7 @@ def piece_bound(c: np.ndarray, rtol: float) -> float:
     margin = rtol
     for _ in range(_MAX_RESTARTS):
         big_k = k_lo * (1.0 + margin)
-        status, found, t = _prove(diffs, hodo, big_k, t_best, binom)
+        status, found, t = _prove(diffs, cross, hodo, big_k, t_best, binom)
         if status == 0:
             return big_k
         if status == 2:
