@@ -48,13 +48,19 @@ from usvplan.limits import (
     MAX_COORDINATE,
     MAX_OBSTACLE_POINTS,
     MAX_PHYSICS_STEPS,
-    MAX_ROLLOUT_POINTS,
     MAX_SPEED,
     MAX_TIME,
     check_count,
 )
 from usvplan.maps.grid import GridMap
 from usvplan.params import Params, from_mapping, param
+from usvplan.sim._checks import check_work as _check_work
+from usvplan.sim._checks import is_number as _is_number
+from usvplan.sim._checks import is_number_like as _is_number_like
+from usvplan.sim._checks import numbers as _numbers
+from usvplan.sim._checks import points as _points
+from usvplan.sim._checks import positive as _positive
+from usvplan.sim._checks import shown as _shown
 from usvplan.sim.obstacles import MovingObstacle
 from usvplan.vehicle.model import VehicleParams
 
@@ -322,111 +328,6 @@ def _load_grid(spec: Any, base_dir: Path) -> GridMap:
         return map_from_spec(spec, base_dir, where="map")
     except OverflowError:  # e.g. a 400-digit resolution converted by float()
         raise ScenarioError("map: a number of the map spec is too large for a float") from None
-
-
-def _check_work(settings: SimSettings, dwa: DWAParams, n_obstacles: int) -> None:
-    """Refuse a run whose memory would exceed :mod:`usvplan.limits` before it starts."""
-    ratio = dwa.predict_time / dwa.dt
-    if not math.isfinite(ratio):
-        raise ScenarioError(
-            f"dwa.predict_time: {dwa.predict_time} s over dt {dwa.dt} s is not a finite "
-            f"number of rollout steps (at most {MAX_ROLLOUT_POINTS} poses; see docs/limits.md)"
-        )
-    steps = math.ceil(ratio)
-    samples = 3 + (dwa.v_samples + 1) * (dwa.omega_samples + 2)  # docs/simulation.md, dwa
-    check_count(
-        "dwa",
-        samples * steps,
-        "MAX_ROLLOUT_POINTS",
-        f"rollout poses per control step ({samples} samples = 3 + (v_samples + 1) x "
-        f"(omega_samples + 2), x {steps} steps = ceil(predict_time / dt))",
-    )
-    physics = math.ceil(settings.time_limit / settings.physics_dt)
-    check_count(
-        "obstacles",
-        physics * n_obstacles,
-        "MAX_TRACK_VALUES",
-        f"obstacle positions in the trace ({n_obstacles} obstacles x {physics} physics steps)",
-    )
-
-
-def _is_number(v: Any) -> bool:
-    if isinstance(v, np.generic) and not isinstance(v, np.bool_):
-        v = v.item()
-    if not isinstance(v, int | float) or isinstance(v, bool):
-        return False
-    try:
-        return math.isfinite(v)
-    except OverflowError:  # a 400-digit integer: finite, but not a float
-        return False
-
-
-def _is_number_like(v: Any) -> bool:
-    return isinstance(v, int | float | np.number) and not isinstance(v, bool)
-
-
-def _shown(v: Any) -> str:
-    text = repr(v)
-    return text if len(text) <= 40 else f"{text[:12]}...({len(text)} characters)"
-
-
-def _numbers(
-    value: Any, where: str, n: int, limit: float = math.inf, unit: str = "m"
-) -> tuple[float, ...]:
-    if isinstance(value, np.ndarray) and value.ndim == 1:
-        value = value.tolist()
-    if not isinstance(value, Sequence) or isinstance(value, str) or len(value) != n:
-        raise ScenarioError(f"{where}: expected a list of {n} numbers, got {_shown(value)}")
-    for i, v in enumerate(value):
-        if not _is_number(v):
-            raise ScenarioError(f"{where}[{i}]: expected a finite number, got {_shown(v)}")
-        if abs(float(v)) > limit:
-            raise ScenarioError(
-                f"{where}[{i}]: |{float(v):.6g}| is above {limit:g} [{unit}] (see docs/limits.md)"
-            )
-    return tuple(float(v) for v in value)
-
-
-def _positive(
-    item: Mapping[str, Any], key: str, where: str, unit: str, limit: float = math.inf
-) -> float:
-    v = item[key]
-    if not _is_number(v):
-        raise ScenarioError(f"{where}.{key}: expected a finite number, got {_shown(v)}")
-    if v <= 0:
-        raise ScenarioError(f"{where}.{key}: must be > 0 [{unit}], got {v!r}")
-    if v > limit:
-        raise ScenarioError(
-            f"{where}.{key}: must be <= {limit:g} [{unit}], got {v!r} (see docs/limits.md)"
-        )
-    return float(v)
-
-
-def _points(value: Any, where: str, width: int, min_len: int, budget: list[int]) -> np.ndarray:
-    """``(N, width)`` points; ``budget[0]`` counts the points left of
-    :data:`~usvplan.limits.MAX_OBSTACLE_POINTS` over all obstacles."""
-    if isinstance(value, np.ndarray) and value.ndim == 2:
-        value = value.tolist()
-    if not isinstance(value, Sequence) or isinstance(value, str) or len(value) < min_len:
-        raise ScenarioError(f"{where}: expected a list of at least {min_len} points")
-    budget[0] -= len(value)
-    if budget[0] < 0:
-        check_count(
-            where,
-            MAX_OBSTACLE_POINTS - budget[0],
-            "MAX_OBSTACLE_POINTS",
-            "points over all obstacles so far",
-        )
-    limits = (MAX_TIME, MAX_COORDINATE, MAX_COORDINATE) if width == 3 else (MAX_COORDINATE,) * 2
-    out = np.array([_numbers(p, f"{where}[{i}]", width) for i, p in enumerate(value)])
-    for k, limit in enumerate(limits):
-        bad = np.flatnonzero(np.abs(out[:, k]) > limit)
-        if bad.size:
-            i = int(bad[0])
-            raise ScenarioError(
-                f"{where}[{i}][{k}]: |{out[i, k]:.6g}| is above {limit:g} (see docs/limits.md)"
-            )
-    return out
 
 
 _MOTION = ("velocity", "waypoints", "trajectory")
