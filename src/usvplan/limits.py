@@ -48,8 +48,8 @@ MAX_COORDINATE = 1e8
 #: the fastest vessel; above it a control step of 0.1 s moves an obstacle across
 #: whole maps and the closed loop means nothing.
 MAX_SPEED = 1e3
-#: Largest surge acceleration [m/s^2] of the vehicle: 1000 g. Above it a control
-#: step's speed change overflows nothing but means nothing either.
+#: Largest surge acceleration [m/s^2] of the vehicle: 1000 g, far beyond any hull;
+#: with the speed limit it keeps every product of the vehicle model finite.
 MAX_ACCELERATION = 1e4
 #: Largest time [s] in a scenario (``start_time``, trajectory times): ``time_limit``'s
 #: own limit (about 11.6 days); a later time is never reached by the run.
