@@ -11,7 +11,6 @@ from conftest import GOOD_SCENARIO
 from usvplan.errors import UsvplanError
 from usvplan.maps import GridMap
 
-H9LIB = pytest.mark.xfail(strict=False, reason="fixed on the h9lib branch")
 GRID = GridMap(np.zeros((4, 4), dtype=bool))
 
 
@@ -27,8 +26,8 @@ def _simulate_seed(seed):
 
 
 CALLS = [
-    pytest.param(lambda: _budget({"max_expansions": 10}), id="Budget as a dict", marks=H9LIB),
-    pytest.param(lambda: _budget(10), id="Budget as an int", marks=H9LIB),
+    pytest.param(lambda: _budget({"max_expansions": 10}), id="Budget as a dict"),
+    pytest.param(lambda: _budget(10), id="Budget as an int"),
     pytest.param(
         lambda: usvplan.plan(GRID, np.array([0, 0]), np.array([3, 3])), id="numpy-array cells"
     ),
@@ -41,7 +40,7 @@ CALLS = [
         ),
         id="np.float32 parameter",
     ),
-    pytest.param(lambda: _simulate_seed(-1), id="simulate(seed=-1)", marks=H9LIB),
+    pytest.param(lambda: _simulate_seed(-1), id="simulate(seed=-1)"),
     pytest.param(lambda: _simulate_seed(2**70), id="simulate(seed=2**70)"),
 ]
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import pytest
 from _promises import CASES, check_files, check_streams, snapshot
-from hypothesis import HealthCheck, Phase, given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from strategies import yaml_values
 
@@ -78,11 +78,9 @@ def test_scenario_values(inputs, capsys, stubbed, where, value):
     _check_scenario(inputs, capsys, where, value)
 
 
-@pytest.mark.xfail(strict=False, reason="fixed on the h9lib branch")
 @settings(
     max_examples=40,
     deadline=None,
-    phases=[Phase.explicit, Phase.reuse, Phase.generate],  # an expected failure: no shrinking
     suppress_health_check=[HealthCheck.function_scoped_fixture],
 )
 @given(

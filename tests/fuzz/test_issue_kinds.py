@@ -22,8 +22,6 @@ from _promises import check_launch, launch
 
 from conftest import GOOD_CSV, GOOD_SCENARIO, make_inputs
 
-H9LIB = pytest.mark.xfail(strict=False, reason="fixed on the h9lib branch")
-H14 = pytest.mark.xfail(strict=False, reason="fixed on the h14 (charts) branch")
 HUGE = "1" + "0" * 400
 WORKERS = 4
 HANG_GUARD_S = 20.0
@@ -80,40 +78,40 @@ KINDS = [
     pytest.param("scenario obstacle radius of 400 digits",
                  {"s.yaml": _scenario(obstacles=f"[{{radius: {HUGE}, velocity: [0, 0], "
                                                 "start: [3, 0.5]}]")},
-                 ["simulate", "s.yaml", "--out", "run"], (), "radius", marks=H9LIB),
+                 ["simulate", "s.yaml", "--out", "run"], (), "radius"),
     pytest.param("scenario start_time of 400 digits",
                  {"s.yaml": _scenario(obstacles="[{radius: 0.2, velocity: [0, 0], "
                                                 f"start: [3, 0.5], start_time: {HUGE}}}]")},
-                 ["simulate", "s.yaml", "--out", "run"], (), "start_time", marks=H9LIB),
+                 ["simulate", "s.yaml", "--out", "run"], (), "start_time"),
     pytest.param("dwa dt 1e-6", {"s.yaml": _scenario(dwa="{dt: 1.0e-6}")},
-                 ["simulate", "s.yaml", "--out", "run"], (), "dt", marks=H9LIB),
+                 ["simulate", "s.yaml", "--out", "run"], (), "dt"),
     pytest.param("dwa predict_time 1e6", {"s.yaml": _scenario(dwa="{predict_time: 1.0e+6}")},
-                 ["simulate", "s.yaml", "--out", "run"], (), "predict_time", marks=H9LIB),
+                 ["simulate", "s.yaml", "--out", "run"], (), "predict_time"),
     pytest.param("start heading 1e300 degrees",
                  {"s.yaml": GOOD_SCENARIO.replace("[0.5, 1.5, 0]", "[0.5, 1.5, 1.0e+300]")},
-                 ["simulate", "s.yaml", "--out", "run"], ("run",), None, marks=H9LIB),
+                 ["simulate", "s.yaml", "--out", "run"], ("run",), None),
     pytest.param("100 000 obstacles (the issue's 800 000 take PyYAML 30 s to parse)",
                  {"s.yaml": _scenario(obstacles="[" + ", ".join(["*o"] * 100_000) + "]")
                   .replace("time_limit: 20\n",
                            "time_limit: 20\nx-o: &o {radius: 0.1, velocity: [0, 0], "
                            "start: [3, 0.5]}\n")},
-                 ["simulate", "s.yaml", "--out", "run"], (), "obstacles", marks=H9LIB),
+                 ["simulate", "s.yaml", "--out", "run"], (), "obstacles"),
     pytest.param("current [.inf, 0]", {"s.yaml": _scenario(current="[.inf, 0]")},
-                 ["simulate", "s.yaml", "--out", "run"], (), "current", marks=H9LIB),
+                 ["simulate", "s.yaml", "--out", "run"], (), "current"),
     pytest.param("goal_tolerance .inf",
                  {"s.yaml": GOOD_SCENARIO + "goal_tolerance: .inf\n"},
-                 ["simulate", "s.yaml", "--out", "run"], (), "goal_tolerance", marks=H9LIB),
+                 ["simulate", "s.yaml", "--out", "run"], (), "goal_tolerance"),
     pytest.param("sensing_noise .inf", {"s.yaml": _scenario(sensing_noise=".inf")},
-                 ["simulate", "s.yaml", "--out", "run"], (), "sensing_noise", marks=H9LIB),
+                 ["simulate", "s.yaml", "--out", "run"], (), "sensing_noise"),
     pytest.param("one-sample trajectory",
                  {"s.yaml": _scenario(obstacles="[{radius: 0.2, trajectory: [[0, 3, 0.5]]}]")},
-                 ["simulate", "s.yaml", "--out", "run"], ("run",), "obstacles[0]", marks=H9LIB),
-    pytest.param("--param step_size=1e1",
+                 ["simulate", "s.yaml", "--out", "run"], ("run",), "obstacles[0]"),
+    pytest.param("--param step_cells=1e1",
                  {}, ["plan", "ok.map", "--start", "0,0", "--goal", "1,1", "--planner", "rrt",
-                      "--param", "step_size=1e1"], (), "", marks=H9LIB),
+                      "--param", "step_cells=1e1"], (), ""),
     pytest.param("coast box wider than 180 degrees", {},
                  ["coast", "--south", "0", "--west", "-170", "--north", "1", "--east", "170",
-                  "--resolution", "100000", "c.map"], (), "180", marks=H14),
+                  "--resolution", "100000", "c.map"], (), "180"),
 ]  # fmt: skip
 
 

@@ -10,7 +10,7 @@ import pytest
 
 from usvplan.errors import ScenarioError
 from usvplan.params import Params, param
-from usvplan.sim._checks import _numbers
+from usvplan.sim._checks import numbers
 from usvplan.sim.motion import MOTION_MODELS, Waypoints
 from usvplan.sim.obstacles import MovingObstacle
 from usvplan.sim.scenario import Scenario
@@ -35,7 +35,7 @@ class Parked:
 
     @classmethod
     def parse(cls, item, where):
-        return ParkedParams(at=_numbers(item["parked"], f"{where}.parked", 2))
+        return ParkedParams(at=numbers(item["parked"], f"{where}.parked", 2))
 
     def obstacle(self, radius: float) -> MovingObstacle:
         return MovingObstacle.along_waypoints([self.params.at], speed=1.0, radius=radius)

@@ -8,25 +8,57 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from usvplan.errors import ScenarioError
-from usvplan.limits import MAX_COORDINATE, MAX_SPEED, MAX_TIME
+from usvplan.limits import MAX_COORDINATE, MAX_ROLLOUT_POINTS, MAX_SPEED, MAX_TIME, check_count
+
+if TYPE_CHECKING:
+    from usvplan.control.dwa import DWAParams
+    from usvplan.sim.scenario import SimSettings
 
 __all__ = [
-    "_is_number",
-    "_is_number_like",
-    "_numbers",
-    "_points",
-    "_positive",
-    "_shown",
-    "_speeds_within_limit",
+    "check_work",
+    "is_number",
+    "is_number_like",
+    "numbers",
+    "points",
+    "positive",
+    "shown",
+    "speeds_within_limit",
 ]
 
 
-def _is_number(v: Any) -> bool:
+def check_work(settings: SimSettings, dwa: DWAParams, n_obstacles: int) -> None:
+    """Refuse a run whose memory would exceed :mod:`usvplan.limits` before it starts."""
+    ratio = dwa.predict_time / dwa.dt
+    if not math.isfinite(ratio):
+        raise ScenarioError(
+            f"dwa.predict_time: {dwa.predict_time} s over dt {dwa.dt} s is not a finite "
+            f"number of rollout steps (at most {MAX_ROLLOUT_POINTS} poses; see docs/limits.md)"
+        )
+    steps = math.ceil(ratio)
+    samples = 3 + (dwa.v_samples + 1) * (dwa.omega_samples + 2)  # docs/simulation.md, dwa
+    check_count(
+        "dwa",
+        samples * steps,
+        "MAX_ROLLOUT_POINTS",
+        f"rollout poses per control step ({samples} samples = 3 + (v_samples + 1) x "
+        f"(omega_samples + 2), x {steps} steps = ceil(predict_time / dt))",
+    )
+    physics = math.ceil(settings.time_limit / settings.physics_dt)
+    check_count(
+        "obstacles",
+        physics * n_obstacles,
+        "MAX_TRACK_VALUES",
+        f"obstacle positions in the trace ({n_obstacles} obstacles x {physics} physics steps)",
+    )
+
+
+def is_number(v: Any) -> bool:
+    """A real number (not bool, numpy scalars included) finite as a float."""
     if isinstance(v, np.generic) and not isinstance(v, np.bool_):
         v = v.item()
     if not isinstance(v, int | float) or isinstance(v, bool):
@@ -37,25 +69,27 @@ def _is_number(v: Any) -> bool:
         return False
 
 
-def _is_number_like(v: Any) -> bool:
+def is_number_like(v: Any) -> bool:
+    """A number of any size, finite or not (not bool)."""
     return isinstance(v, int | float | np.number) and not isinstance(v, bool)
 
 
-def _shown(v: Any) -> str:
+def shown(v: Any) -> str:
+    """``repr`` of a value for a message; a 400-digit integer shown by its size."""
     text = repr(v)
     return text if len(text) <= 40 else f"{text[:12]}...({len(text)} characters)"
 
 
-def _numbers(
+def numbers(
     value: Any, where: str, n: int, limit: float = math.inf, unit: str = "m"
 ) -> tuple[float, ...]:
     if isinstance(value, np.ndarray) and value.ndim == 1:
         value = value.tolist()
     if not isinstance(value, Sequence) or isinstance(value, str) or len(value) != n:
-        raise ScenarioError(f"{where}: expected a list of {n} numbers, got {_shown(value)}")
+        raise ScenarioError(f"{where}: expected a list of {n} numbers, got {shown(value)}")
     for i, v in enumerate(value):
-        if not _is_number(v):
-            raise ScenarioError(f"{where}[{i}]: expected a finite number, got {_shown(v)}")
+        if not is_number(v):
+            raise ScenarioError(f"{where}[{i}]: expected a finite number, got {shown(v)}")
         if abs(float(v)) > limit:
             raise ScenarioError(
                 f"{where}[{i}]: |{float(v):.6g}| is above {limit:g} [{unit}] (see docs/limits.md)"
@@ -63,12 +97,12 @@ def _numbers(
     return tuple(float(v) for v in value)
 
 
-def _positive(
+def positive(
     item: Mapping[str, Any], key: str, where: str, unit: str, limit: float = math.inf
 ) -> float:
     v = item[key]
-    if not _is_number(v):
-        raise ScenarioError(f"{where}.{key}: expected a finite number, got {_shown(v)}")
+    if not is_number(v):
+        raise ScenarioError(f"{where}.{key}: expected a finite number, got {shown(v)}")
     if v <= 0:
         raise ScenarioError(f"{where}.{key}: must be > 0 [{unit}], got {v!r}")
     if v > limit:
@@ -78,7 +112,7 @@ def _positive(
     return float(v)
 
 
-def _points(value: Any, where: str, width: int, min_len: int) -> np.ndarray:
+def points(value: Any, where: str, width: int, min_len: int) -> np.ndarray:
     """``(N, width)`` points ``[x, y]`` or timed ``[t, x, y]`` within :mod:`usvplan.limits`.
 
     The count over all obstacles is bounded by the caller
@@ -89,7 +123,7 @@ def _points(value: Any, where: str, width: int, min_len: int) -> np.ndarray:
     if not isinstance(value, Sequence) or isinstance(value, str) or len(value) < min_len:
         raise ScenarioError(f"{where}: expected a list of at least {min_len} points")
     limits = (MAX_TIME, MAX_COORDINATE, MAX_COORDINATE) if width == 3 else (MAX_COORDINATE,) * 2
-    out = np.array([_numbers(p, f"{where}[{i}]", width) for i, p in enumerate(value)])
+    out = np.array([numbers(p, f"{where}[{i}]", width) for i, p in enumerate(value)])
     for k, limit in enumerate(limits):
         bad = np.flatnonzero(np.abs(out[:, k]) > limit)
         if bad.size:
@@ -100,7 +134,7 @@ def _points(value: Any, where: str, width: int, min_len: int) -> np.ndarray:
     return out
 
 
-def _speeds_within_limit(samples: np.ndarray, where: str) -> None:
+def speeds_within_limit(samples: np.ndarray, where: str) -> None:
     """Refuse timed samples ``[t, x, y]`` between which the mover exceeds MAX_SPEED."""
     step = np.hypot(*np.diff(samples[:, 1:], axis=0).T) / np.diff(samples[:, 0])
     if step.size and not step.max() <= MAX_SPEED:

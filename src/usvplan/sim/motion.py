@@ -26,14 +26,7 @@ from usvplan.errors import ScenarioError
 from usvplan.limits import MAX_COORDINATE, MAX_SPEED, MAX_TIME
 from usvplan.params import Params, param
 from usvplan.registry import Registry
-from usvplan.sim._checks import (
-    _is_number,
-    _numbers,
-    _points,
-    _positive,
-    _shown,
-    _speeds_within_limit,
-)
+from usvplan.sim._checks import is_number, numbers, points, positive, shown, speeds_within_limit
 from usvplan.sim.obstacles import MovingObstacle
 
 __all__ = ["MOTION_MODELS", "ConstantVelocity", "MotionModel", "SampledTrajectory", "Waypoints"]
@@ -58,10 +51,10 @@ class MotionModel(Protocol):
 
 def _start_time(item: Mapping[str, Any], where: str) -> float:
     start_time = item.get("start_time", 0.0)
-    if not _is_number(start_time) or not 0 <= start_time <= MAX_TIME:
+    if not is_number(start_time) or not 0 <= start_time <= MAX_TIME:
         raise ScenarioError(
             f"{where}.start_time: must be a number in [0, {MAX_TIME:g}] [s], "
-            f"got {_shown(start_time)}"
+            f"got {shown(start_time)}"
         )
     return float(start_time)
 
@@ -69,7 +62,7 @@ def _start_time(item: Mapping[str, Any], where: str) -> float:
 def _loop(item: Mapping[str, Any], where: str) -> bool:
     loop = item.get("loop", False)
     if not isinstance(loop, bool):
-        raise ScenarioError(f"{where}.loop: expected true or false, got {_shown(loop)}")
+        raise ScenarioError(f"{where}.loop: expected true or false, got {shown(loop)}")
     return loop
 
 
@@ -101,8 +94,8 @@ class ConstantVelocity(_Model):
         if "start" not in item:
             raise ScenarioError(f"{where}.start: missing (a velocity obstacle needs it)")
         return ConstantVelocityParams(
-            velocity=_numbers(item["velocity"], f"{where}.velocity", 2, MAX_SPEED, "m/s"),
-            start=_numbers(item["start"], f"{where}.start", 2, MAX_COORDINATE),
+            velocity=numbers(item["velocity"], f"{where}.velocity", 2, MAX_SPEED, "m/s"),
+            start=numbers(item["start"], f"{where}.start", 2, MAX_COORDINATE),
             start_time=_start_time(item, where),
         )
 
@@ -135,8 +128,8 @@ class Waypoints(_Model):
         start_time, loop = _start_time(item, where), _loop(item, where)
         if "speed" not in item:
             raise ScenarioError(f"{where}.speed: missing (waypoints need a speed)")
-        speed = _positive(item, "speed", where, "m/s", MAX_SPEED)
-        pts = _points(item["waypoints"], f"{where}.waypoints", 2, 1)
+        speed = positive(item, "speed", where, "m/s", MAX_SPEED)
+        pts = points(item["waypoints"], f"{where}.waypoints", 2, 1)
         return WaypointsParams(
             waypoints=tuple(map(tuple, pts)), speed=speed, loop=loop, start_time=start_time
         )
@@ -172,10 +165,10 @@ class SampledTrajectory(_Model):
     @classmethod
     def parse(cls, item: Mapping[str, Any], where: str) -> SampledTrajectoryParams:
         loop = _loop(item, where)
-        samples = _points(item["trajectory"], f"{where}.trajectory", 3, 1)
+        samples = points(item["trajectory"], f"{where}.trajectory", 3, 1)
         if np.any(np.diff(samples[:, 0]) <= 0):
             raise ScenarioError(f"{where}.trajectory: times must be strictly increasing")
-        _speeds_within_limit(samples, f"{where}.trajectory")
+        speeds_within_limit(samples, f"{where}.trajectory")
         return SampledTrajectoryParams(trajectory=tuple(map(tuple, samples)), loop=loop)
 
     def obstacle(self, radius: float) -> MovingObstacle:

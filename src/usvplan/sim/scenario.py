@@ -55,14 +55,13 @@ from usvplan.limits import (
     MAX_COORDINATE,
     MAX_OBSTACLE_POINTS,
     MAX_PHYSICS_STEPS,
-    MAX_ROLLOUT_POINTS,
     MAX_SPEED,
     MAX_TIME,
     check_count,
 )
 from usvplan.maps.grid import GridMap
 from usvplan.params import Params, from_mapping, param
-from usvplan.sim._checks import _is_number, _is_number_like, _numbers, _positive, _shown
+from usvplan.sim._checks import check_work, is_number, is_number_like, numbers, positive, shown
 from usvplan.sim.obstacles import MovingObstacle
 from usvplan.vehicle.model import VehicleParams
 
@@ -290,15 +289,15 @@ class Scenario:
         settings = _wrap(lambda: from_mapping(SimSettings, {**_settings_part(data), **stuck}, ""))
         grid = _load_grid(data["map"], Path(base_dir) if base_dir is not None else Path.cwd())
         check_count("map", grid.width * grid.height, "MAX_MAP_CELLS", "cells")
-        sx, sy, heading = _numbers(data["start"], "start", 3)
-        _numbers([sx, sy], "start", 2, MAX_COORDINATE)
+        sx, sy, heading = numbers(data["start"], "start", 3)
+        numbers([sx, sy], "start", 2, MAX_COORDINATE)
         check_count("start[2]", abs(heading), "MAX_HEADING_DEG", "degrees of heading")
-        gx, gy = _numbers(data["goal"], "goal", 2, MAX_COORDINATE)
+        gx, gy = numbers(data["goal"], "goal", 2, MAX_COORDINATE)
         vehicle_spec = _wrap(lambda: from_mapping(VehicleSpec, data.get("vehicle"), "vehicle"))
         vehicle = _wrap(lambda: vehicle_spec.to_params())
         dwa_map = dict(data.get("dwa") or {}) if isinstance(data.get("dwa"), Mapping) else None
         if dwa_map is None and data.get("dwa") is not None:
-            raise ScenarioError(f"dwa: expected a mapping, got {_shown(data['dwa'])}")
+            raise ScenarioError(f"dwa: expected a mapping, got {shown(data['dwa'])}")
         dwa_map = dwa_map or {}
         if "goal_tolerance" in dwa_map:
             raise ScenarioError("dwa.goal_tolerance: set goal_tolerance at the top level")
@@ -307,9 +306,9 @@ class Scenario:
             dwa_map.pop(key, None)
         critic_specs = dwa_map.pop("critics", None)
         for key in ("dt", "predict_time"):  # DWAParams divides them before its range check
-            if _is_number_like(dwa_map.get(key)) and not _is_number(dwa_map[key]):
+            if is_number_like(dwa_map.get(key)) and not is_number(dwa_map[key]):
                 raise ScenarioError(
-                    f"dwa.{key}: expected a finite number, got {_shown(dwa_map[key])}"
+                    f"dwa.{key}: expected a finite number, got {shown(dwa_map[key])}"
                 )
         dwa = _wrap(lambda: from_mapping(DWAParams, dwa_map, "dwa"))
         controller_spec, critic_specs = _controller(data.get("controller", "dwa"), critic_specs)
@@ -321,7 +320,7 @@ class Scenario:
         except UnknownComponent as exc:
             raise ScenarioError(f"planner.type: {exc}") from None
         obstacles = _obstacles(data.get("obstacles") or [])
-        _check_work(settings, dwa, len(obstacles))
+        check_work(settings, dwa, len(obstacles))
         for name in ("name", "description"):
             if not isinstance(data.get(name, ""), str):
                 raise ScenarioError(f"{name}: expected text")
@@ -414,32 +413,6 @@ def _load_grid(spec: Any, base_dir: Path) -> GridMap:
         raise ScenarioError("map: a number of the map spec is too large for a float") from None
 
 
-def _check_work(settings: SimSettings, dwa: DWAParams, n_obstacles: int) -> None:
-    """Refuse a run whose memory would exceed :mod:`usvplan.limits` before it starts."""
-    ratio = dwa.predict_time / dwa.dt
-    if not math.isfinite(ratio):
-        raise ScenarioError(
-            f"dwa.predict_time: {dwa.predict_time} s over dt {dwa.dt} s is not a finite "
-            f"number of rollout steps (at most {MAX_ROLLOUT_POINTS} poses; see docs/limits.md)"
-        )
-    steps = math.ceil(ratio)
-    samples = 3 + (dwa.v_samples + 1) * (dwa.omega_samples + 2)  # docs/simulation.md, dwa
-    check_count(
-        "dwa",
-        samples * steps,
-        "MAX_ROLLOUT_POINTS",
-        f"rollout poses per control step ({samples} samples = 3 + (v_samples + 1) x "
-        f"(omega_samples + 2), x {steps} steps = ceil(predict_time / dt))",
-    )
-    physics = math.ceil(settings.time_limit / settings.physics_dt)
-    check_count(
-        "obstacles",
-        physics * n_obstacles,
-        "MAX_TRACK_VALUES",
-        f"obstacle positions in the trace ({n_obstacles} obstacles x {physics} physics steps)",
-    )
-
-
 def _obstacles(items: Any) -> tuple[MovingObstacle, ...]:
     """The ``obstacles`` list: each item's motion model is the one whose key it has."""
     from usvplan.sim.motion import MOTION_MODELS
@@ -466,9 +439,9 @@ def _obstacles(items: Any) -> tuple[MovingObstacle, ...]:
                 )
         if "radius" not in item:
             raise ScenarioError(f"{where}.radius: missing")
-        radius = _positive(item, "radius", where, "m", MAX_COORDINATE)
-        points = sum(len(item[k]) for k in ("waypoints", "trajectory") if _is_sized(item.get(k)))
-        points_left -= points
+        radius = positive(item, "radius", where, "m", MAX_COORDINATE)
+        n_points = sum(len(item[k]) for k in ("waypoints", "trajectory") if _is_sized(item.get(k)))
+        points_left -= n_points
         if points_left < 0:
             check_count(
                 where,
