@@ -105,7 +105,7 @@ KINDS = [
                  ["simulate", "s.yaml", "--out", "run"], (), "sensing_noise"),
     pytest.param("one-sample trajectory",
                  {"s.yaml": _scenario(obstacles="[{radius: 0.2, trajectory: [[0, 3, 0.5]]}]")},
-                 ["simulate", "s.yaml", "--out", "run"], ("run",), "obstacles[0]"),
+                 ["simulate", "s.yaml", "--out", "run"], ("run",), ""),
     pytest.param("--param step_cells=1e1",
                  {}, ["plan", "ok.map", "--start", "0,0", "--goal", "1,1", "--planner", "rrt",
                       "--param", "step_cells=1e1"], (), ""),

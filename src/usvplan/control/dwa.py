@@ -92,8 +92,12 @@ __all__ = ["DWA", "Command", "DWAParams", "paper_critics"]
 class DWAParams(Params):
     """Parameters of the DWA controller (SI units)."""
 
-    dt: float = param(0.1, unit="s", low=0.0, low_open=True, doc="rollout step (paper T)")
-    predict_time: float = param(3.0, unit="s", low=0.0, low_open=True, doc="horizon")
+    # bounded so that predict_time / dt is finite; the rollout's memory is bounded where the
+    # sample count is known too (usvplan.limits.MAX_ROLLOUT_POINTS, checked by the scenario)
+    dt: float = param(
+        0.1, unit="s", low=0.0, low_open=True, high=60.0, doc="rollout step (paper T)"
+    )
+    predict_time: float = param(3.0, unit="s", low=0.0, low_open=True, high=1e6, doc="horizon")
     v_samples: int = param(20, low=1, high=200, doc="speed samples across the window")
     omega_samples: int = param(
         18, low=1, high=200, doc="yaw-rate samples across the window (+ 0 and the present one)"
@@ -130,7 +134,7 @@ class DWAParams(Params):
         from usvplan.errors import ParameterError
 
         steps = self.predict_time / self.dt
-        if abs(steps - round(steps)) > 1e-6 or round(steps) < 1:
+        if not math.isfinite(steps) or abs(steps - round(steps)) > 1e-6 or round(steps) < 1:
             raise ParameterError(
                 f"predict_time: must be a whole multiple of dt ({self.dt}), got {self.predict_time}"
             )
