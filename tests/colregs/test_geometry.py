@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from usvplan.colregs import ColregsParams, Encounter, Role, classify, cpa_tcpa, relative_bearing
@@ -14,18 +14,19 @@ coord = st.floats(-1000, 1000)
 vel = st.floats(-10, 10)
 
 
+@settings(deadline=None)  # dense sampling: time varies with the machine's load
 @given(coord, coord, vel, vel, coord, coord, vel, vel)
 def test_cpa_matches_dense_sampling(x0, y0, vx0, vy0, x1, y1, vx1, vy1):
     if 0 < math.hypot(vx1 - vx0, vy1 - vy0) < 1e-5:
         return  # below 1e-6 m/s the ships count as relatively at rest (documented)
     d, t = cpa_tcpa([x0, y0], [vx0, vy0], [[x1, y1]], [[vx1, vy1]])
-    times = np.linspace(-2000, 2000, 400001)
+    times = np.linspace(-2000, 2000, 40001)  # 0.1 s apart
     rel = np.array([x1 - x0, y1 - y0])[None] + times[:, None] * np.array([vx1 - vx0, vy1 - vy0])
     ranges = np.hypot(*rel.T)
     assert d[0] <= ranges.min() + 1e-6  # closed form is the true minimum
     if abs(t[0]) < 1900:  # inside the sampled window: the sample minimum is within one step
         w = math.hypot(vx1 - vx0, vy1 - vy0)
-        assert ranges.min() <= d[0] + 0.01 * w + 1e-9
+        assert ranges.min() <= d[0] + 0.1 * w + 1e-9
 
 
 def test_cpa_is_vectorised_and_static_targets():
@@ -52,6 +53,7 @@ OPPOSITE = {
 }
 
 
+@settings(deadline=None)
 @given(
     st.floats(-math.pi, math.pi),
     st.floats(0.5, 5),

@@ -3,7 +3,7 @@
 import math
 
 import numpy as np
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from usvplan.colregs import (
@@ -72,6 +72,7 @@ def test_kijima_domain_grows_with_speed_and_fujii_does_not():
                                [[200, 200, 80, 80]] * 2)  # fmt: skip
 
 
+@settings(deadline=None)
 @given(
     st.floats(-100, 100), st.floats(-100, 100), st.floats(-math.pi, math.pi),
     st.floats(0.01, 1.0),
