@@ -204,3 +204,24 @@ def test_all_land_rule_blocks_exactly_the_cells_inside(points):
                 assert square.intersection(polygon).area >= 0.99
             if polygon.boundary.distance(square) > 1e-6 and polygon.contains(square):
                 assert blocked[y, x]
+
+
+def test_cli_geotiff_with_crs_and_refusals(tmp_path, capsys):
+    from usvplan.cli.main import main
+    from usvplan.maps.georef import load_frame
+    from usvplan.maps.io import load_map
+
+    out = tmp_path / "gate.tif"
+    argv = ["coast", "--south", "37.78", "--west", "-122.50", "--north", "37.83"]
+    assert main([*argv, "--east", "-122.45", "--resolution", "50", str(out)]) == 0
+    grid, frame = load_map(out), load_frame(out)
+    lat, lon, *_ = PASSAGES["Golden Gate"]
+    assert grid.is_free(_cell(grid, frame, lat, lon))
+    presidio = _cell(grid, frame, 37.790, -122.460)  # inland in San Francisco's Presidio
+    assert 0 <= presidio[0] < grid.width and 0 <= presidio[1] < grid.height
+    assert not grid.is_free(presidio)
+    wide = ["coast", "--south", "0", "--west", "-170", "--north", "1", "--east", "20"]
+    assert main([*wide, "--resolution", "100000", str(tmp_path / "w.yaml")]) == 2
+    assert "spans 190 degrees" in capsys.readouterr().err
+    assert not (tmp_path / "w.yaml").exists()
+    assert main([*argv, "--east", "-122.45", "--resolution", "50", "--source", "x", "y.yaml"]) == 2
