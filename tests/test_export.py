@@ -63,9 +63,11 @@ def test_legs_keep_the_path_clearance_by_exact_geometry(seed):
     grid = island_map(seed)
     path = planned_path(grid)
     route = build_route(path, grid, FRAME)
-    own = float(np.min(grid.clearance(path)))
+    land, outline = blocked_union(grid)
+    polyline = shapely.LineString(path)
+    own = min(land.distance(polyline), outline.distance(polyline))  # the path, exactly
     exact, _ = legs_clearance(grid, route.lat, route.lon)
-    # the legs keep what the path keeps (less 0.1 m and the lat/lon round trip)
+    # the legs keep what the path's polyline keeps (less 0.1 m and the lat/lon round trip)
     assert exact >= own - 0.1 - 1e-6
     assert route.clearance == pytest.approx(exact, abs=1e-6)
     assert len(route.xy) <= len(path)
