@@ -237,15 +237,19 @@ class Scenario:
 
         return PLANNERS.make(self.planner_spec, where="planner")
 
-    def make_controller(self, **kwargs: Any) -> Any:
+    def make_controller(self, static_margin: float | None = None, **kwargs: Any) -> Any:
         """A fresh local controller (:data:`~usvplan.control.base.CONTROLLERS`) for this
-        scenario's vehicle and true map; ``kwargs`` go to
+        scenario's vehicle and true map; ``static_margin`` [m] replaces the DWA's
+        (the simulator relaxes it for narrow routes); ``kwargs`` go to
         :func:`~usvplan.control.base.make_controller`."""
         from usvplan.control.base import make_controller
 
         spec = self.controller_spec
         if (spec["type"] if isinstance(spec, Mapping) else spec) == "dwa":
-            spec = {"type": "dwa", "params": self.dwa}
+            params = self.dwa
+            if static_margin is not None:
+                params = dataclasses.replace(params, static_margin=static_margin)
+            spec = {"type": "dwa", "params": params}
             if self.critic_specs is not None:
                 kwargs["critics"] = self.critic_specs
         return make_controller(spec, self.vehicle, self.grid, where="controller", **kwargs)

@@ -165,38 +165,133 @@ def _stamp(grid: GridMap, centres: np.ndarray, radii: np.ndarray, keep: np.ndarr
     return grid.with_occupancy(occ)
 
 
+# Planners whose search applies the paper's safety rules (a)-(c); relaxing means the same
+# pipeline on plain A* (usvplan.planning.hybrid's ``search``).
+_RULED = ("hybrid", "improved_astar", "improved_astar+prune", "improved_astar+prune+bezier_paper")
+
+
+def _relaxed_spec(spec: Any) -> dict[str, Any] | None:
+    """The scenario's planner without rules (a)-(c), or None if it has none to relax."""
+    name, params = (spec, {}) if isinstance(spec, str) else (spec["type"], dict(spec))
+    if name not in _RULED:
+        return None
+    params.pop("type", None)
+    params.pop("endpoints", None)  # a rule of improved A* only
+    smoothing = {"improved_astar": "none", "improved_astar+prune": "none"}.get(name)
+    smoothing = smoothing or ("paper" if name.endswith("bezier_paper") else None)
+    if smoothing is not None:
+        params["smoothing"] = smoothing
+    if name == "improved_astar":
+        params["pruner"] = "none"
+    return {**params, "type": "hybrid", "search": "astar"}
+
+
 class _Planner:
-    """Global (re)planning on the inflated map."""
+    """Global (re)planning on the inflated map, relaxing preferences before refusing.
+
+    The hull (the map inflated by ``robot_radius``) is the hard constraint. The
+    inflation margin and the paper's safety rules (a)-(c) are preferences: they
+    keep a route away from the map, but on a map already inflated they count the
+    margin twice and refuse passages the hull fits through. So when the scenario's
+    planner finds no route, the same pipeline is tried on plain A* (rules relaxed),
+    then on the map inflated by the hull alone (margin relaxed); each step that
+    finds the route is told by a ``margin_relaxed`` event saying what was given up.
+    """
 
     def __init__(self, scenario: Scenario) -> None:
+        from usvplan.planning.registry import PLANNERS
+
         self.sc = scenario
         self.planner = scenario.make_planner()
         radius = scenario.vehicle.robot_radius + scenario.settings.inflation_margin
         self.inflated = scenario.grid.inflate(radius)
         self.radius = radius
+        relaxed = _relaxed_spec(scenario.planner_spec)
+        self.relaxed = self.planner if relaxed is None else PLANNERS.make(relaxed)
+        self._hull_map: GridMap | None = None
         self.failure = ""  # why the last plan failed, for the event's detail
+
+    def _levels(self) -> list[tuple[Any, str, str]]:
+        """(planner, which map, what the level gives up), preferred first."""
+        margin = self.sc.settings.inflation_margin
+        levels = [(self.planner, "inflated", "")]
+        if self.relaxed is not self.planner:
+            levels.append((self.relaxed, "inflated", "safety rules (a)-(c) relaxed"))
+        if margin > 0:
+            levels.append(
+                (self.relaxed, "hull", f"inflation margin {margin:g} m -> 0 m (hull only)")
+            )
+        return levels
+
+    def _map(self, which: str) -> GridMap:
+        if which == "inflated":
+            return self.inflated
+        if self._hull_map is None:
+            self._hull_map = self.sc.grid.inflate(self.sc.vehicle.robot_radius)
+        return self._hull_map
 
     def plan(
         self, start: np.ndarray, goal: np.ndarray, t: float, events: list[Event], stamp: Any = None
     ) -> np.ndarray | None:
-        grid = self.inflated
+        failures = []
+        for planner, which, relaxed in self._levels():
+            found = self._plan_on(planner, self._map(which), start, goal, t, events, stamp)
+            if isinstance(found, np.ndarray):
+                if relaxed:
+                    events.append(Event(t, "margin_relaxed", f"{relaxed} ({failures[0]})"))
+                return found
+            failures.append(found)
+        self.failure = failures[0] if len(failures) == 1 else "; then ".join(failures)
+        return None
+
+    def _plan_on(
+        self,
+        planner: Any,
+        grid: GridMap,
+        start: np.ndarray,
+        goal: np.ndarray,
+        t: float,
+        events: list[Event],
+        stamp: Any,
+    ) -> np.ndarray | str:
+        """The path on ``grid`` (start and goal points added), or why there is none."""
         if stamp is not None:
             grid = _stamp(grid, stamp[0], stamp[1] + self.radius, grid.world_to_cell(start))
         s, s_adj = _plan_cell(grid, start)
         g, g_adj = _plan_cell(grid, goal)
         if s is None or g is None:
-            self.failure = "no free cell near the " + ("start" if s is None else "goal")
-            return None
+            return "no free cell near the " + ("start" if s is None else "goal")
+        result = planner.plan(grid, s, g)
+        if not result.found or len(result.path) == 0:
+            why = result.info.get("reason") or f"{result.status.value} from cell {s} to cell {g}"
+            return f"{result.planner}: {why}"
         if s_adj:
             events.append(Event(t, "start_adjusted", f"planning from cell {s}"))
         if g_adj:
             events.append(Event(t, "goal_adjusted", f"planning to cell {g}"))
-        result = self.planner.plan(grid, s, g)
-        if not result.found or len(result.path) == 0:
-            why = result.info.get("reason") or f"{result.status.value} from cell {s} to cell {g}"
-            self.failure = f"{result.planner}: {why}"
-            return None
         return np.vstack([start[None, :], np.asarray(result.path, dtype=float), goal[None, :]])
+
+
+def _margin_for(sc: Scenario, path: np.ndarray) -> float:
+    """The map margin the local planner keeps along ``path`` [m].
+
+    ``dwa.static_margin`` is a preference: where the route's narrowest passage
+    leaves the hull less than twice that margin, the local planner keeps half of
+    what is left (room to steer on both sides), but never less than a twentieth of
+    the hull radius (about one control step's tracking error of the rollouts); the
+    hull itself stays the hard constraint. Without this, a DWA
+    told to keep 0.1 m stops in front of a passage that the global planner found
+    because the hull fits through it.
+    """
+    want = sc.dwa.static_margin
+    steps = np.linspace(0.0, 1.0, 9)[:-1, None]
+    legs = path[:-1, None, :] + steps * (path[1:, None, :] - path[:-1, None, :])
+    points = np.vstack([legs.reshape(-1, 2), path[-1:]])
+    gap = float(np.min(sc.grid.clearance(points))) - sc.vehicle.robot_radius
+    if gap >= 2.0 * want:
+        return want
+    floor = min(want, 0.05 * sc.vehicle.robot_radius)
+    return max(floor, min(want, 0.5 * gap))
 
 
 def _check_pose(sc: Scenario) -> None:
@@ -277,7 +372,19 @@ def run(scenario: Scenario, seed: int | None = None) -> SimResult:
         record(0.0, state, 0.0, 0.0)
     else:
         paths.append(path)
-        dwa = sc.make_controller(control_period=st.control_dt, current=st.current)
+        margin = _margin_for(sc, path)
+        if margin < sc.dwa.static_margin:
+            events.append(
+                Event(
+                    0.0,
+                    "margin_relaxed",
+                    f"dwa.static_margin {sc.dwa.static_margin:g} m -> {margin:.3g} m: the "
+                    "route's narrowest passage leaves less",
+                )
+            )
+        dwa = sc.make_controller(
+            control_period=st.control_dt, current=st.current, static_margin=margin
+        )
         dwa.reset(path)
         cmd_v = cmd_w = 0.0
         episode = ""
