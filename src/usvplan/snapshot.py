@@ -18,11 +18,19 @@ class ObstacleSnapshot:
     """Arrays over the moving obstacles seen at one instant.
 
     ``positions`` (n, 2) [m], ``velocities`` (n, 2) [m/s], ``radii`` (n,) [m].
+    Vessels (``kind: vessel`` obstacles) also have a hull: ``vessel`` (n,) bool,
+    ``length`` and ``beam`` (n,) [m] (0 for a plain disc; ``None``: no vessels), which
+    the COLREGs critic sizes the ship domain from (heading = direction of motion).
+    ``t`` is the time [s] of the snapshot (the COLREGs critic's encounter clock).
     """
 
     positions: np.ndarray
     velocities: np.ndarray
     radii: np.ndarray
+    vessel: np.ndarray | None = None
+    length: np.ndarray | None = None
+    beam: np.ndarray | None = None
+    t: float = 0.0
 
     @classmethod
     def empty(cls) -> ObstacleSnapshot:

@@ -96,6 +96,7 @@ def test_weights_and_registry_errors():
     assert CRITICS.make({"type": "time", "weight": 0.25}).weight == 0.25
     assert CRITICS.names() == [
         "clearance",
+        "colregs",
         "heading",
         "progress",
         "smoothness",

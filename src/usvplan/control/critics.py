@@ -256,6 +256,7 @@ CRITICS = Registry(
     "critic",
     {
         "clearance": "usvplan.control.critics:ClearanceCritic",
+        "colregs": "usvplan.control.critics_colregs:ColregsCritic",
         "heading": "usvplan.control.critics:HeadingCritic",
         "progress": "usvplan.control.critics:ProgressCritic",
         "smoothness": "usvplan.control.critics:SmoothnessCritic",

@@ -50,6 +50,11 @@ class MovingObstacle:
     loop: bool = False
     extrapolate: bool = False  # constant velocity past the last knot (velocity model)
     kind: str = "trajectory"
+    # ``kind: vessel`` in a scenario: a ship with a hull [m] (heading = its motion),
+    # which the COLREGs critic and the encounter log treat as a vessel
+    vessel: bool = False
+    length: float = 0.0
+    beam: float = 0.0
 
     @classmethod
     def constant_velocity(
@@ -144,6 +149,9 @@ class ObstacleSet:
     def __init__(self, obstacles: Sequence[MovingObstacle]) -> None:
         self.obstacles = tuple(obstacles)
         self.radii = np.array([o.radius for o in self.obstacles], dtype=float)
+        self.vessel = np.array([o.vessel for o in self.obstacles], dtype=bool)
+        self.length = np.array([o.length for o in self.obstacles], dtype=float)
+        self.beam = np.array([o.beam for o in self.obstacles], dtype=float)
 
     def __len__(self) -> int:
         return len(self.obstacles)
@@ -164,4 +172,8 @@ class ObstacleSet:
         vel = np.array([o.velocity(t) for o in self.obstacles])
         if noise > 0.0 and rng is not None:
             pos = pos + rng.normal(0.0, noise, size=pos.shape)
-        return ObstacleSnapshot(pos, vel, self.radii.copy())
+        if not self.vessel.any():
+            return ObstacleSnapshot(pos, vel, self.radii.copy(), t=float(t))
+        return ObstacleSnapshot(
+            pos, vel, self.radii.copy(), self.vessel, self.length, self.beam, float(t)
+        )

@@ -30,7 +30,13 @@ ranges and defaults in ``docs/simulation.md``):
     A list of moving discs, each with ``radius`` and exactly one of
     ``velocity: [vx, vy]`` + ``start: [x, y]``; ``waypoints: [[x, y], ...]`` + ``speed``
     (+ ``loop``); ``trajectory: [[t, x, y], ...]`` (+ ``loop``). ``start_time`` [s]
-    delays the first two; ``name`` is free text.
+    delays the first two; ``name`` is free text. ``kind: vessel`` with ``length`` and
+    ``beam`` [m] (beam default ``length / 3``; radius default ``length / 2``) makes it a
+    ship whose domain the COLREGs critic keeps out of (heading = its direction of motion).
+``colregs: true``
+    Adds the COLREGs critic (:mod:`usvplan.control.critics_colregs`, default weight) to
+    the DWA's critics, unless ``dwa.critics`` lists it already; own hull from
+    ``vehicle: {length, beam}`` [m] (default ``2 robot_radius`` by ``robot_radius``).
 
 Every unknown key and out-of-range value raises :class:`~usvplan.errors.ScenarioError`
 or :class:`~usvplan.errors.ParameterError` whose message starts with the key path,
@@ -53,6 +59,7 @@ from usvplan.errors import ParameterError, ScenarioError, UnknownComponent
 from usvplan.maps.grid import GridMap
 from usvplan.params import Params, from_mapping, param
 from usvplan.sim._checks import _numbers, _positive
+from usvplan.sim._vessels import _VESSEL_KEYS, _colregs, _hull_free, _vessel_hull
 from usvplan.sim.obstacles import MovingObstacle
 from usvplan.vehicle.model import VehicleParams
 
@@ -141,6 +148,7 @@ _TOP_KEYS = {
     "dwa",
     "controller",
     "obstacles",
+    "colregs",
     *(f.name for f in dataclasses.fields(SimSettings)),
 }
 
@@ -246,7 +254,7 @@ class Scenario:
         grid = _load_grid(data["map"], Path(base_dir) if base_dir is not None else Path.cwd())
         sx, sy, heading = _numbers(data["start"], "start", 3)
         gx, gy = _numbers(data["goal"], "goal", 2)
-        vehicle_spec = _wrap(lambda: from_mapping(VehicleSpec, data.get("vehicle"), "vehicle"))
+        vehicle_spec = _wrap(lambda: from_mapping(VehicleSpec, _hull_free(data), "vehicle"))
         vehicle = _wrap(lambda: vehicle_spec.to_params())
         dwa_map = dict(data.get("dwa") or {}) if isinstance(data.get("dwa"), Mapping) else None
         if dwa_map is None and data.get("dwa") is not None:
@@ -260,6 +268,7 @@ class Scenario:
         critic_specs = dwa_map.pop("critics", None)
         dwa = _wrap(lambda: from_mapping(DWAParams, dwa_map, "dwa"))
         controller_spec, critic_specs = _controller(data.get("controller", "dwa"), critic_specs)
+        critic_specs = _colregs(data, controller_spec, critic_specs, dwa, vehicle_spec)
         planner_spec = data.get("planner", "hybrid")
         from usvplan.planning.registry import PLANNERS
 
@@ -372,15 +381,19 @@ def _obstacles(items: Any) -> tuple[MovingObstacle, ...]:
         if len(kinds) != 1:
             raise ScenarioError(f"{where}: give exactly one of {', '.join(MOTION_MODELS.names())}")
         model = MOTION_MODELS.get(kinds[0])
-        known = {"radius", "name", *model.keys}
+        known = {"radius", "name", *_VESSEL_KEYS, *model.keys}
         for key in item:
             if key not in known:
                 raise ScenarioError(
                     f"{where}.{key}: unknown key for a {kinds[0]} obstacle "
                     f"({', '.join(sorted(known))})"
                 )
-        if "radius" not in item:
+        hull = _vessel_hull(item, where)
+        if "radius" not in item and hull is None:
             raise ScenarioError(f"{where}.radius: missing")
-        radius = _positive(item, "radius", where, "m")
-        out.append(model(model.parse(item, where)).obstacle(radius))
+        radius = _positive(item, "radius", where, "m") if "radius" in item else 0.5 * hull[0]
+        ob = model(model.parse(item, where)).obstacle(radius)
+        if hull is not None:
+            ob = dataclasses.replace(ob, vessel=True, length=hull[0], beam=hull[1])
+        out.append(ob)
     return tuple(out)

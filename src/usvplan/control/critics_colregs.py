@@ -1,0 +1,149 @@
+"""The COLREGs critic of the DWA (issue 13): :func:`~usvplan.colregs.cost.colregs_cost`
+as a member of :data:`~usvplan.control.critics.CRITICS` (name ``colregs``).
+
+It is a critic with state: an :class:`~usvplan.colregs.encounter.EncounterTracker`
+kept across control steps, so that an encounter is classified once, when it starts
+(type, own role, own course then) and that classification holds — with hysteresis —
+until the vessels are past and clear. Each step:
+
+* :meth:`ColregsCritic.prepare` takes the vessels of the obstacle snapshot
+  (``kind: vessel`` obstacles: positions, velocities, hull ``length``/``beam``; the
+  heading of a vessel is its direction of motion) and advances the tracker to the
+  snapshot's time ``t`` with own pose and surge speed;
+* :meth:`ColregsCritic.score` hands every sample's trajectory (all rollout steps but
+  the start) to :func:`~usvplan.colregs.cost.colregs_cost` and returns
+  ``1 / (1 + cost)`` — higher is better, in ``(0, 1]`` — and ``-inf`` (a veto) where
+  the cost is ``inf``: own hull entering a vessel's ship domain, or a turn to port
+  that rules 14, 15 and 17(c) forbid.
+
+Plain discs (obstacles without ``kind: vessel``) are not vessels: the DWA's disc
+screening keeps clear of them and this critic ignores them. The parameters are the
+cost's (:class:`~usvplan.colregs.cost.CostParams`, own hull included), the
+classification's (:class:`~usvplan.colregs.encounter.ColregsParams`) and ``weight``.
+
+Examples
+--------
+A head-on vessel 100 m ahead: the straight-on and port samples are vetoed or cost
+more than the starboard one.
+
+>>> import numpy as np
+>>> from usvplan.control.critics import CRITICS, CriticContext
+>>> from usvplan.control.trajectories import Trajectories
+>>> from usvplan.snapshot import ObstacleSnapshot
+>>> snap = ObstacleSnapshot(np.array([[0.0, 100.0]]), np.array([[0.0, -2.0]]),
+...     np.array([5.0]), np.array([True]), np.array([10.0]), np.array([3.0]), t=0.0)
+>>> ctx = CriticContext(x=0.0, y=0.0, psi=np.pi / 2, target=np.array([0.0, 40.0]),
+...     v_max=2.0, horizon=10.0, robot_radius=2.0, reach=20.0, u=2.0, obstacles=snap)
+>>> times = np.linspace(0.0, 10.0, 21)
+>>> omega = np.radians([0.0, -10.0, 10.0])  # straight, starboard, port
+>>> psi = np.pi / 2 + times[:, None] * omega[None]
+>>> xs = np.cumsum(2.0 * 0.5 * np.cos(psi), axis=0) - 2.0 * 0.5 * np.cos(psi[:1])
+>>> ys = np.cumsum(2.0 * 0.5 * np.sin(psi), axis=0) - 2.0 * 0.5 * np.sin(psi[:1])
+>>> traj = Trajectories(v=np.full(3, 2.0), omega=omega, end_pose=np.zeros((3, 3)),
+...     gap=np.full(3, 50.0), time_to_caution=np.full(3, 10.0), xs=xs, ys=ys,
+...     times=times, psi0=np.pi / 2)
+>>> critic = CRITICS.make({"type": "colregs", "own_length": 4.0, "own_beam": 1.5})
+>>> critic.prepare(ctx)
+>>> s = critic.score(ctx, traj)
+>>> bool(s[1] > s[0]), bool(s[2] == -np.inf)
+(True, True)
+>>> [r.kind.name for r in critic.tracker.records]
+['HEAD_ON']
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import ClassVar
+
+import numpy as np
+
+from usvplan.colregs.cost import CostParams, Encounters, Targets, colregs_cost
+from usvplan.colregs.encounter import ColregsParams, EncounterTracker
+from usvplan.control.critics import Critic, CriticContext
+from usvplan.control.trajectories import Trajectories
+from usvplan.params import param
+from usvplan.snapshot import ObstacleSnapshot
+
+__all__ = ["ColregsCritic", "vessel_targets"]
+
+
+def vessel_targets(snap: ObstacleSnapshot | None) -> tuple[np.ndarray, Targets]:
+    """The vessels of ``snap``: their indices in it and their :class:`Targets` (SI).
+
+    Course is the direction of the velocity (a vessel at rest keeps course 0).
+
+    >>> snap = ObstacleSnapshot(np.zeros((2, 2)), np.array([[0.0, 1.0], [1.0, 0.0]]),
+    ...     np.ones(2), np.array([False, True]), np.array([0.0, 10.0]), np.array([0.0, 3.0]))
+    >>> idx, tg = vessel_targets(snap)
+    >>> idx.tolist(), tg.course.tolist(), tg.length.tolist()
+    ([1], [0.0], [10.0])
+    """
+    if snap is None or snap.vessel is None or not np.any(snap.vessel):
+        empty = np.zeros(0)
+        return np.zeros(0, dtype=np.int64), Targets(*(empty,) * 6)
+    idx = np.flatnonzero(snap.vessel)
+    pos, vel = snap.positions[idx], snap.velocities[idx]
+    speed = np.hypot(vel[:, 0], vel[:, 1])
+    course = np.where(speed > 1e-9, np.arctan2(vel[:, 1], vel[:, 0]), 0.0)
+    return idx, Targets(pos[:, 0], pos[:, 1], course, speed, snap.length[idx], snap.beam[idx])
+
+
+@dataclasses.dataclass(frozen=True)
+class ColregsCriticParams(ColregsParams, CostParams):
+    """Weight in Eq. 22 + the cost's and the classification's parameters (SI, radians)."""
+
+    weight: float = param(2.0, low=0.0, doc="weight in Eq. 22")
+
+    def cost_params(self) -> CostParams:
+        """The :class:`CostParams` part."""
+        return CostParams(**{f.name: getattr(self, f.name) for f in dataclasses.fields(CostParams)})
+
+    def tracker_params(self) -> ColregsParams:
+        """The :class:`ColregsParams` part."""
+        names = (f.name for f in dataclasses.fields(ColregsParams))
+        return ColregsParams(**{n: getattr(self, n) for n in names})
+
+
+class ColregsCritic(Critic):
+    """COLREGs cost of each sample's trajectory against the vessels (module docs)."""
+
+    name = "colregs"
+    may_veto = True
+    Params: ClassVar[type] = ColregsCriticParams
+
+    def __init__(self, params: ColregsCriticParams) -> None:
+        super().__init__(params)
+        self._cost = params.cost_params()
+        self.tracker = EncounterTracker(params.tracker_params())
+        self._step: tuple[np.ndarray, Targets, Encounters] | None = None
+
+    def prepare(self, ctx: CriticContext) -> None:
+        """Advance the encounter tracker to the snapshot's time with the vessels in it."""
+        idx, targets = vessel_targets(ctx.obstacles)
+        if idx.size == 0:
+            self._step = None
+            return
+        own = (ctx.x, ctx.y, ctx.psi, ctx.u)
+        kind, role = self.tracker.update(
+            float(ctx.obstacles.t), own, idx.tolist(),
+            np.column_stack([targets.x, targets.y]), targets.course, targets.speed,
+        )  # fmt: skip
+        start = np.array([
+            rec.own_course_start if (rec := self.tracker.active(int(i))) is not None else ctx.psi
+            for i in idx
+        ])  # fmt: skip
+        self._step = (idx, targets, Encounters(kind, role, start))
+
+    def score(self, ctx: CriticContext, traj: Trajectories) -> np.ndarray:
+        """``1 / (1 + cost)`` per sample, ``-inf`` where the cost is ``inf``."""
+        if self._step is None or traj.xs is None:
+            return np.ones(traj.v.shape[0])
+        _, targets, encounters = self._step
+        xy = np.stack([traj.xs[1:].T, traj.ys[1:].T], axis=-1)  # (S, T, 2)
+        heading = traj.headings()[1:].T
+        cost = colregs_cost(
+            xy, heading, traj.times[1:], (ctx.x, ctx.y, ctx.psi, ctx.u), targets, encounters,
+            self._cost,
+        )  # fmt: skip
+        return np.where(np.isinf(cost), -np.inf, 1.0 / (1.0 + cost))

@@ -1,0 +1,112 @@
+"""Scenario keys of issue 13 (COLREGs): ``kind: vessel`` obstacles, own hull, ``colregs``.
+
+Kept out of :mod:`usvplan.sim.scenario` (which calls these) so that the schema of
+vessels and of the COLREGs critic lives in one place. Errors name the key path.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any
+
+from usvplan.errors import ParameterError, ScenarioError
+from usvplan.sim._checks import _positive
+
+if TYPE_CHECKING:
+    from usvplan.control.dwa import DWAParams
+    from usvplan.sim.scenario import VehicleSpec
+
+__all__ = ["_VESSEL_KEYS", "_colregs", "_hull_free", "_own_hull", "_vessel_hull"]
+
+
+def _mapping_or_empty(value: Any) -> Mapping[str, Any]:
+    return value if isinstance(value, Mapping) else {}
+
+
+_VESSEL_KEYS = ("kind", "length", "beam")
+_OBSTACLE_KINDS = ("disc", "vessel")
+
+
+def _vessel_hull(item: Mapping[str, Any], where: str) -> tuple[float, float] | None:
+    """``(length, beam)`` [m] of a ``kind: vessel`` obstacle; ``None`` for a disc."""
+    kind = item.get("kind", "disc")
+    if kind not in _OBSTACLE_KINDS:
+        raise ScenarioError(f"{where}.kind: expected one of {', '.join(_OBSTACLE_KINDS)}, "
+                            f"got {kind!r}")  # fmt: skip
+    if kind == "disc":
+        for key in ("length", "beam"):
+            if key in item:
+                raise ScenarioError(f"{where}.{key}: only for kind: vessel")
+        return None
+    if "length" not in item:
+        raise ScenarioError(f"{where}.length: missing (a vessel needs its length [m])")
+    length = _positive(item, "length", where, "m")
+    beam = _positive(item, "beam", where, "m") if "beam" in item else length / 3.0
+    return length, beam
+
+
+def _hull_free(data: Mapping[str, Any]) -> Any:
+    """The ``vehicle`` mapping without ``length``/``beam`` (read by :func:`_own_hull`)."""
+    spec = data.get("vehicle")
+    if not isinstance(spec, Mapping):
+        return spec
+    return {k: v for k, v in spec.items() if k not in ("length", "beam")}
+
+
+def _own_hull(data: Mapping[str, Any], vehicle_spec: VehicleSpec) -> tuple[float, float]:
+    """Own ``(length, beam)`` [m] from ``vehicle: {length, beam}`` (default from the disc)."""
+    spec = _mapping_or_empty(data.get("vehicle"))
+    length = (_positive(spec, "length", "vehicle", "m") if "length" in spec
+              else 2.0 * vehicle_spec.robot_radius)  # fmt: skip
+    beam = (
+        _positive(spec, "beam", "vehicle", "m")
+        if "beam" in spec
+        else min(vehicle_spec.robot_radius, length)
+    )
+    return length, beam
+
+
+def _colregs(
+    data: Mapping[str, Any],
+    controller_spec: Any,
+    critic_specs: tuple[Any, ...] | None,
+    dwa: DWAParams,
+    vehicle_spec: VehicleSpec,
+) -> tuple[Any, ...] | None:
+    """``critic_specs`` with the COLREGs critic added (``colregs: true``) and own hull filled."""
+    on = data.get("colregs", False)
+    if not isinstance(on, bool):
+        raise ScenarioError(f"colregs: expected true or false, got {on!r}")
+    name = controller_spec.get("type") if isinstance(controller_spec, Mapping) else controller_spec
+    if on and name != "dwa":
+        raise ScenarioError(f"colregs: needs the dwa controller, got {name!r}")
+    listed = critic_specs is not None and any(
+        (c.get("type") if isinstance(c, Mapping) else c) == "colregs" for c in critic_specs
+    )
+    if not on and not listed:
+        return critic_specs
+    from usvplan.control.dwa import paper_critics
+
+    length, beam = _own_hull(data, vehicle_spec)
+    specs = list(critic_specs) if critic_specs is not None else paper_critics(dwa)
+    if not listed:
+        specs.append("colregs")
+    out = []
+    for i, spec in enumerate(specs):
+        if (spec.get("type") if isinstance(spec, Mapping) else spec) == "colregs":
+            spec = {"type": "colregs", **(spec if isinstance(spec, Mapping) else {})}
+            spec.setdefault("own_length", length)
+            spec.setdefault("own_beam", beam)
+            _check_critic(spec, f"dwa.critics[{i}]")
+        out.append(spec)
+    return tuple(out)
+
+
+def _check_critic(spec: Mapping[str, Any], where: str) -> None:
+    """Validate one COLREGs critic spec (the error names ``where.key``)."""
+    from usvplan.control.critics import CRITICS
+
+    try:
+        CRITICS.make(spec, where=where)
+    except ParameterError as exc:
+        raise ScenarioError(str(exc)) from None
