@@ -16,6 +16,11 @@ until the vessels are past and clear. Each step:
   the cost is ``inf``: own hull entering a vessel's ship domain, or a turn to port
   that rules 14, 15 and 17(c) forbid.
 
+A crossing give-way encounter also holds the port veto after the tracker has ended
+it, until own ship has crossed the other vessel's track (astern of it, as the cost
+makes it): turning back to the route before that would cut toward the track the
+rule tells own ship to cross astern (rule 15; the judge checks the same).
+
 Plain discs (obstacles without ``kind: vessel``) are not vessels: the DWA's disc
 screening keeps clear of them and this critic ignores them. The parameters are the
 cost's (:class:`~usvplan.colregs.cost.CostParams`, own hull included), the
@@ -59,7 +64,8 @@ from typing import ClassVar
 import numpy as np
 
 from usvplan.colregs.cost import CostParams, Encounters, Targets, colregs_cost
-from usvplan.colregs.encounter import ColregsParams, EncounterTracker
+from usvplan.colregs.encounter import ColregsParams, Encounter, EncounterTracker, Role
+from usvplan.colregs.geometry import wrap_pi
 from usvplan.control.critics import Critic, CriticContext
 from usvplan.control.trajectories import Trajectories
 from usvplan.params import param
@@ -117,6 +123,10 @@ class ColregsCritic(Critic):
         self._cost = params.cost_params()
         self.tracker = EncounterTracker(params.tracker_params())
         self._step: tuple[np.ndarray, Targets, Encounters] | None = None
+        # crossing give-way: target id -> [side of its track own ship started on,
+        # own course at the start]; dropped once own ship is across the track
+        self._crossing: dict[int, list[float]] = {}
+        self._hold = np.zeros(0)  # own courses at the start of the held port vetoes
 
     def prepare(self, ctx: CriticContext) -> None:
         """Advance the encounter tracker to the snapshot's time with the vessels in it."""
@@ -134,16 +144,38 @@ class ColregsCritic(Critic):
             for i in idx
         ])  # fmt: skip
         self._step = (idx, targets, Encounters(kind, role, start))
+        self._hold = self._crossing_holds(ctx, idx, targets, kind, role, start)
+
+    def _crossing_holds(self, ctx, idx, targets, kind, role, start) -> np.ndarray:  # noqa: ANN001
+        """Own courses at the start of the crossings whose track own ship has not crossed."""
+        side = np.sign(
+            np.cos(targets.course) * (ctx.y - targets.y)
+            - np.sin(targets.course) * (ctx.x - targets.x)
+        )  # + = own ship left of the target's track
+        for i, target in enumerate(idx.tolist()):
+            if kind[i] == Encounter.CROSSING and role[i] == Role.GIVE_WAY:
+                self._crossing.setdefault(target, [float(side[i]), float(start[i])])
+        for i, target in enumerate(idx.tolist()):
+            held = self._crossing.get(target)
+            if held is not None and side[i] != held[0]:
+                del self._crossing[target]
+        return np.array([v[1] for v in self._crossing.values()])
 
     def score(self, ctx: CriticContext, traj: Trajectories) -> np.ndarray:
         """``1 / (1 + cost)`` per sample, ``-inf`` where the cost is ``inf``."""
         if self._step is None or traj.xs is None:
             return np.ones(traj.v.shape[0])
+        heading = traj.headings()[1:].T
         _, targets, encounters = self._step
         xy = np.stack([traj.xs[1:].T, traj.ys[1:].T], axis=-1)  # (S, T, 2)
-        heading = traj.headings()[1:].T
         cost = colregs_cost(
             xy, heading, traj.times[1:], (ctx.x, ctx.y, ctx.psi, ctx.u), targets, encounters,
             self._cost,
         )  # fmt: skip
+        if self._hold.size:
+            tol = self._cost.port_tolerance
+            dpsi = wrap_pi(heading[:, -1:] - self._hold[None])  # > 0: to port of the start
+            now = wrap_pi(ctx.psi - self._hold)
+            port = ((dpsi > tol) & (dpsi > now[None] + 1e-9)).any(axis=1)
+            cost = np.where(port, np.inf, cost)
         return np.where(np.isinf(cost), -np.inf, 1.0 / (1.0 + cost))
