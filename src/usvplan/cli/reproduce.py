@@ -1,4 +1,4 @@
-"""``usvplan reproduce [global|dynamic] --out DIR``: the paper's experiments."""
+"""``usvplan reproduce [global|dynamic|imazu] --out DIR``: the paper's experiments (and Imazu)."""
 
 from __future__ import annotations
 
@@ -12,6 +12,7 @@ __all__ = ["register"]
 EXPERIMENTS = {
     "global": "usvplan.experiments.paper_global",
     "dynamic": "usvplan.experiments.paper_dynamic",
+    "imazu": "usvplan.experiments.imazu",
 }
 
 
@@ -21,7 +22,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         "reproduce",
         help="reproduce the paper's tables and figures",
         description="Reproduce the paper's experiments: Tables 1, 3, 4 and Figs. 2, 5, 8, 12, "
-        "13 (global), Figs. 14-15 (dynamic). With no experiment named, runs all.",
+        "13 (global), Figs. 14-15 (dynamic); the 22 Imazu encounters with COLREGs on/off "
+        "(imazu). With no experiment named, runs all.",
     )
     p.add_argument("experiment", nargs="?", choices=[*EXPERIMENTS, "all"], default="all")
     p.add_argument("--out", type=Path, default=Path("results"), help="output folder")

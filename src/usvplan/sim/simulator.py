@@ -129,7 +129,15 @@ class SimResult:
             "evading_episodes": sum(e.kind == "evading" for e in self.events),
             "wall_time_s": self.wall_time_s,
             "events": [e.to_dict() for e in self.events],
+            "encounters": _encounter_log(self),
         }
+
+
+def _encounter_log(result: SimResult) -> list[dict[str, Any]]:
+    """COLREGs encounters with the run's vessels (:func:`usvplan.colregs.log.encounter_log`)."""
+    from usvplan.colregs.log import encounter_log
+
+    return encounter_log(result)
 
 
 def _nearest_free(grid: GridMap, point: np.ndarray) -> tuple[int, int] | None:
