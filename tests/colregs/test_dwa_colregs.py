@@ -223,3 +223,17 @@ def test_summary_lists_the_encounters(runs):
     disc_only = usvplan.simulate(scenario(obstacles=[{"radius": 1.0, "velocity": [1.0, 0.0],
                                                       "start": [0.0, 100.0]}]))  # fmt: skip
     assert disc_only.summary()["encounters"] == []
+
+
+def test_vessel_worlds_are_valid_scenarios_with_vessels(tmp_path):
+    from usvplan.colregs.encounters import write_vessel_worlds
+
+    paths = write_vessel_worlds(2, 7, tmp_path, colregs=True)
+    assert len(paths) == 6  # 2 of each kind
+    for path in paths:
+        sc = Scenario.from_yaml(path)
+        (ob,) = sc.obstacles
+        assert ob.vessel and 6.0 <= ob.length <= 20.0
+        assert ob.beam == pytest.approx(ob.length / 3.5, abs=0.01)
+        assert sc.critic_specs[-1]["type"] == "colregs"
+        assert (sc.critic_specs[-1]["own_length"], sc.critic_specs[-1]["own_beam"]) == (4.0, 1.5)

@@ -32,7 +32,7 @@ from usvplan.colregs.geometry import cpa_tcpa
 from usvplan.colregs.imazu import ImazuScale, encounter_scenario
 from usvplan.errors import ParameterError
 
-__all__ = ["KINDS", "generate", "write_encounter_worlds"]
+__all__ = ["KINDS", "generate", "write_encounter_worlds", "write_vessel_worlds"]
 
 KINDS = ("head-on", "crossing", "overtaking")
 _WANT = {"head-on": Encounter.HEAD_ON, "crossing": Encounter.CROSSING,
@@ -163,4 +163,36 @@ def write_encounter_worlds(
             paths.append(path)
     atomic_write_text(out / "encounters.csv", "\n".join(rows) + "\n")
     atomic_write_text(out / "vessels.yaml", yaml.safe_dump(vessels, sort_keys=False))
+    return paths
+
+
+def write_vessel_worlds(
+    count: int,
+    seed: int,
+    out_dir: str | os.PathLike[str],
+    *,
+    colregs: bool = False,
+    scale: ImazuScale | None = None,
+) -> list[Path]:
+    """:func:`write_encounter_worlds` with the targets as ``kind: vessel`` obstacles.
+
+    Each scenario's target gets its ``length`` and ``beam``, own ship its hull
+    (``vehicle: {length, beam}``), and the top-level ``colregs`` key is set to
+    ``colregs`` (the COLREGs critic on or off). Returns the scenario paths.
+    """
+    import yaml
+
+    sc = scale or ImazuScale()
+    paths = write_encounter_worlds(count, seed, out_dir, scale=sc)
+    hulls = yaml.safe_load((Path(out_dir) / "vessels.yaml").read_text(encoding="utf-8"))
+    for path in paths:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+        data["obstacles"] = [
+            {**ob, "kind": "vessel", "length": h["length"], "beam": h["beam"]}
+            for ob, h in zip(data["obstacles"], hulls[data["name"]], strict=True)
+        ]
+        data["vehicle"] = {**data["vehicle"], "length": sc.own_length, "beam": sc.own_beam}
+        data["colregs"] = bool(colregs)
+        text = yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=10_000)
+        atomic_write_text(path, text)
     return paths
