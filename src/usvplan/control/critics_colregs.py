@@ -59,6 +59,7 @@ more than the starboard one.
 from __future__ import annotations
 
 import dataclasses
+import math
 from typing import ClassVar
 
 import numpy as np
@@ -100,6 +101,9 @@ class ColregsCriticParams(ColregsParams, CostParams):
     """Weight in Eq. 22 + the cost's and the classification's parameters (SI, radians)."""
 
     weight: float = param(2.0, low=0.0, doc="weight in Eq. 22")
+    crossing_hold: float = param(
+        60.0, unit="s", low=0.0, doc="port veto of a crossing held this long after its end"
+    )
 
     def cost_params(self) -> CostParams:
         """The :class:`CostParams` part."""
@@ -123,9 +127,10 @@ class ColregsCritic(Critic):
         self._cost = params.cost_params()
         self.tracker = EncounterTracker(params.tracker_params())
         self._step: tuple[np.ndarray, Targets, Encounters] | None = None
-        # crossing give-way: target id -> [side of its track own ship started on,
-        # own course at the start]; dropped once own ship is across the track
-        self._crossing: dict[int, list[float]] = {}
+        # crossing give-way: (target id, start time) -> [side of its track own ship
+        # started on, own course at the start, time the encounter ended (inf: not yet)]
+        self._crossing: dict[tuple[int, float], list[float]] = {}
+        self._done: set[tuple[int, float]] = set()  # holds released for good
         self._hold = np.zeros(0)  # own courses at the start of the held port vetoes
 
     def prepare(self, ctx: CriticContext) -> None:
@@ -147,19 +152,42 @@ class ColregsCritic(Critic):
         self._hold = self._crossing_holds(ctx, idx, targets, kind, role, start)
 
     def _crossing_holds(self, ctx, idx, targets, kind, role, start) -> np.ndarray:  # noqa: ANN001
-        """Own courses at the start of the crossings whose track own ship has not crossed."""
+        """Own courses at the start of the crossings whose port veto still holds.
+
+        A crossing give-way encounter holds it until own ship is across the target's
+        track, or, once the tracker has ended the encounter, until the target is
+        abaft own beam or ``crossing_hold`` seconds have passed (a target on a
+        parallel course is never crossed).
+        """
+        t = float(ctx.obstacles.t)
         side = np.sign(
             np.cos(targets.course) * (ctx.y - targets.y)
             - np.sin(targets.course) * (ctx.x - targets.x)
         )  # + = own ship left of the target's track
+        bearing = np.abs(wrap_pi(np.arctan2(targets.y - ctx.y, targets.x - ctx.x) - ctx.psi))
+        abaft = bearing > np.pi / 2 + self.params.abaft_beam
+        held_now = {}
         for i, target in enumerate(idx.tolist()):
-            if kind[i] == Encounter.CROSSING and role[i] == Role.GIVE_WAY:
-                self._crossing.setdefault(target, [float(side[i]), float(start[i])])
-        for i, target in enumerate(idx.tolist()):
-            held = self._crossing.get(target)
-            if held is not None and side[i] != held[0]:
-                del self._crossing[target]
-        return np.array([v[1] for v in self._crossing.values()])
+            rec = self.tracker.active(target)
+            if kind[i] == Encounter.CROSSING and role[i] == Role.GIVE_WAY and rec is not None:
+                key = (target, rec.t_start)
+                if key not in self._done:
+                    self._crossing.setdefault(key, [float(side[i]), float(start[i]), math.inf])
+            for key, held in list(self._crossing.items()):
+                if key[0] != target:
+                    continue
+                if rec is None or rec.t_start != key[1]:
+                    held[2] = min(held[2], t)  # ended at (about) t
+                ended_long = t - held[2] >= self.params.crossing_hold
+                if side[i] != held[0] or ended_long or (held[2] <= t and abaft[i]):
+                    del self._crossing[key]
+                    self._done.add(key)
+                else:
+                    held_now[key] = held[1]
+        for key in set(self._crossing) - set(held_now):  # the target is gone
+            del self._crossing[key]
+            self._done.add(key)
+        return np.array(list(held_now.values()))
 
     def score(self, ctx: CriticContext, traj: Trajectories) -> np.ndarray:
         """``1 / (1 + cost)`` per sample, ``-inf`` where the cost is ``inf``."""
