@@ -7,6 +7,7 @@ with the real DWA; the verdicts come from the independent judge
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -237,3 +238,21 @@ def test_vessel_worlds_are_valid_scenarios_with_vessels(tmp_path):
         assert ob.beam == pytest.approx(ob.length / 3.5, abs=0.01)
         assert sc.critic_specs[-1]["type"] == "colregs"
         assert (sc.critic_specs[-1]["own_length"], sc.critic_specs[-1]["own_beam"]) == (4.0, 1.5)
+
+
+def test_reproduce_imazu_writes_the_table_and_the_figure(tmp_path, monkeypatch):
+    from usvplan.cli.main import main
+    from usvplan.experiments import imazu
+
+    monkeypatch.setattr(imazu, "QUICK_CASES", (4,))
+    assert main(["reproduce", "imazu", "--quick", "--out", str(tmp_path), "--no-progress"]) == 0
+    folder = tmp_path / "imazu"
+    md = (folder / "imazu_table.md").read_text()
+    assert md.startswith("COLREGs off: 1 cases, 0 collisions")
+    rows = (folder / "imazu_table.csv").read_text().splitlines()
+    assert rows[0] == ",".join(imazu.COLUMNS)
+    assert [r.split(",")[:3] for r in rows[1:]] == [["4", "False", "reached"],
+                                                    ["4", "True", "reached"]]  # fmt: skip
+    assert (folder / "imazu_tracks.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    runs = json.loads((folder / "imazu_runs.json").read_text())
+    assert [r["encounters"][0]["role"] for r in runs] == ["stand_on", "stand_on"]
