@@ -30,7 +30,13 @@ ranges and defaults in ``docs/simulation.md``):
     A list of moving discs, each with ``radius`` and exactly one of
     ``velocity: [vx, vy]`` + ``start: [x, y]``; ``waypoints: [[x, y], ...]`` + ``speed``
     (+ ``loop``); ``trajectory: [[t, x, y], ...]`` (+ ``loop``). ``start_time`` [s]
-    delays the first two; ``name`` is free text.
+    delays the first two; ``name`` is free text. ``kind: vessel`` with ``length`` and
+    ``beam`` [m] (beam default ``length / 3``; radius default ``length / 2``) makes it a
+    ship whose domain the COLREGs critic keeps out of (heading = its direction of motion).
+``colregs: true``
+    Adds the COLREGs critic (:mod:`usvplan.control.critics_colregs`, default weight) to
+    the DWA's critics, unless ``dwa.critics`` lists it already; own hull from
+    ``vehicle: {length, beam}`` [m] (default ``2 robot_radius`` by ``robot_radius``).
 
 Every unknown key and out-of-range value raises :class:`~usvplan.errors.ScenarioError`
 or :class:`~usvplan.errors.ParameterError` whose message starts with the key path,
@@ -62,6 +68,7 @@ from usvplan.limits import (
 from usvplan.maps.grid import GridMap
 from usvplan.params import Params, from_mapping, param
 from usvplan.sim._checks import check_work, is_number, is_number_like, numbers, positive, shown
+from usvplan.sim._vessels import _VESSEL_KEYS, _colregs, _hull_free, _vessel_hull
 from usvplan.sim.obstacles import MovingObstacle
 from usvplan.vehicle.model import VehicleParams
 
@@ -182,6 +189,7 @@ _TOP_KEYS = {
     "controller",
     "obstacles",
     "meta",  # free-form mapping (e.g. a generator's difficulty): recorded by batch, not read here
+    "colregs",
     *(f.name for f in dataclasses.fields(SimSettings)),
 }
 
@@ -297,7 +305,7 @@ class Scenario:
         numbers([sx, sy], "start", 2, MAX_COORDINATE)
         check_count("start[2]", abs(heading), "MAX_HEADING_DEG", "degrees of heading")
         gx, gy = numbers(data["goal"], "goal", 2, MAX_COORDINATE)
-        vehicle_spec = _wrap(lambda: from_mapping(VehicleSpec, data.get("vehicle"), "vehicle"))
+        vehicle_spec = _wrap(lambda: from_mapping(VehicleSpec, _hull_free(data), "vehicle"))
         vehicle = _wrap(lambda: vehicle_spec.to_params())
         dwa_map = dict(data.get("dwa") or {}) if isinstance(data.get("dwa"), Mapping) else None
         if dwa_map is None and data.get("dwa") is not None:
@@ -316,6 +324,7 @@ class Scenario:
                 )
         dwa = _wrap(lambda: from_mapping(DWAParams, dwa_map, "dwa"))
         controller_spec, critic_specs = _controller(data.get("controller", "dwa"), critic_specs)
+        critic_specs = _colregs(data, controller_spec, critic_specs, dwa, vehicle_spec)
         planner_spec = data.get("planner", "hybrid")
         from usvplan.planning.registry import PLANNERS
 
@@ -434,16 +443,21 @@ def _obstacles(items: Any) -> tuple[MovingObstacle, ...]:
         if len(kinds) != 1:
             raise ScenarioError(f"{where}: give exactly one of {', '.join(MOTION_MODELS.names())}")
         model = MOTION_MODELS.get(kinds[0])
-        known = {"radius", "name", *model.keys}
+        known = {"radius", "name", *_VESSEL_KEYS, *model.keys}
         for key in item:
             if key not in known:
                 raise ScenarioError(
                     f"{where}.{key}: unknown key for a {kinds[0]} obstacle "
                     f"({', '.join(sorted(known))})"
                 )
-        if "radius" not in item:
+        hull = _vessel_hull(item, where)
+        if "radius" not in item and hull is None:
             raise ScenarioError(f"{where}.radius: missing")
-        radius = positive(item, "radius", where, "m", MAX_COORDINATE)
+        radius = (
+            positive(item, "radius", where, "m", MAX_COORDINATE)
+            if "radius" in item
+            else 0.5 * hull[0]
+        )
         n_points = sum(len(item[k]) for k in ("waypoints", "trajectory") if _is_sized(item.get(k)))
         points_left -= n_points
         if points_left < 0:
@@ -453,7 +467,10 @@ def _obstacles(items: Any) -> tuple[MovingObstacle, ...]:
                 "MAX_OBSTACLE_POINTS",
                 "points over all obstacles so far",
             )
-        out.append(model(model.parse(item, where)).obstacle(radius))
+        ob = model(model.parse(item, where)).obstacle(radius)
+        if hull is not None:
+            ob = dataclasses.replace(ob, vessel=True, length=hull[0], beam=hull[1])
+        out.append(ob)
     return tuple(out)
 
 
