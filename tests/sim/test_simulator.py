@@ -129,18 +129,44 @@ def test_no_path_is_an_outcome():
     rows = ["...#...", "...#...", "...#..."]
     res = simulate({**FAST, "map": corridor(rows), "start": [0.5, 1.5, 0], "goal": [6.5, 1.5]})
     assert res.outcome == "no_path" and final_events(res) == ["no_path"]
+    # refused only after the margin was given up too: the wall leaves no passage at all
     assert res.events[-1].detail == (
-        "no global path on the inflated map (astar: no_path from cell (0, 1) to cell (6, 1))"
+        "no global path on the inflated map (astar: no_path from cell (0, 1) to cell (6, 1); "
+        "inflation margin 0.2 m -> 0 m (hull only): astar: no_path from cell (0, 1) to cell "
+        "(6, 1))"
     )
-    # the paper's planner says which rule refuses the one-cell gaps along the map's edge
+
+
+def test_safety_rules_are_relaxed_before_a_passage_is_refused():
+    # the paper's rules refuse the one-cell gaps along the map's edge; the hull fits
     rows = ["..........", "....#.....", "....#.....", ".........."]
     sc = {**FAST, "map": corridor(rows), "start": [0.5, 0.5, 0], "goal": [9.5, 3.5]}
-    assert simulate(sc).outcome == "reached"  # astar: along the edge
+    assert [e.kind for e in simulate(sc).events] == ["reached"]  # astar: along the edge
     res = simulate({**sc, "planner": "improved_astar"})
-    assert res.events[-1].detail == (
-        "no global path on the inflated map "
-        "(improved_astar: start and goal are not connected under rules (a)-(c))"
-    )
+    assert res.outcome == "reached"
+    assert [(e.t, e.kind, e.detail) for e in res.events[:1]] == [
+        (
+            0.0,
+            "margin_relaxed",
+            "safety rules (a)-(c) relaxed "
+            "(improved_astar: start and goal are not connected under rules (a)-(c))",
+        )
+    ]
+
+
+def test_a_passage_only_the_hull_fits_is_driven_with_a_relaxed_margin():
+    # a 1 m gap in a wall for a hull of radius 0.25 m: closed on the map inflated by
+    # hull + margin (0.55 m > the gap's half-width 0.5 m), open for the hull alone; the
+    # hull leaves 0.25 m of the half-width, less than twice the DWA's 0.3 m margin, so
+    # the DWA keeps half of it
+    rows = ["....#....", "....#....", ".........", "....#....", "....#...."]
+    sc = {**FAST, "map": corridor(rows), "start": [0.5, 2.5, 0], "goal": [8.5, 2.5]}
+    res = simulate({**sc, "inflation_margin": 0.3, "dwa": {**FAST["dwa"], "static_margin": 0.3}})
+    kinds = [e.kind for e in res.events]
+    assert kinds == ["margin_relaxed", "margin_relaxed", "reached"]
+    assert res.events[0].detail.startswith("inflation margin 0.3 m -> 0 m (hull only)")
+    assert res.events[1].detail.startswith("dwa.static_margin 0.3 m -> 0.125 m")
+    assert res.summary()["min_dist_static_m"] >= 0.125 - 1e-3
 
 
 def test_parked_obstacle_in_a_dead_end_channel_stops_and_gives_up():

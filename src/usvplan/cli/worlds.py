@@ -1,4 +1,4 @@
-"""``usvplan worlds clutter|dynamic --count N --seed S --out DIR``: generated worlds."""
+"""``usvplan worlds clutter|dynamic|encounters --count N --seed S --out DIR``: generated worlds."""
 
 from __future__ import annotations
 
@@ -17,20 +17,36 @@ def register(sub: argparse._SubParsersAction) -> None:
         "difficulty in its meta:) into --out. clutter: a 4.5 m field of 0.15 m posts "
         "(10-35 %% fill, cellular-automaton smoothing) that a 0.4 m-wide hull can cross, "
         "10 m start to goal. dynamic: a walled 22 m arena with 5-25 looping discs of "
-        "0.5 m at 0.5-2 m/s, 20 m start to goal. The same --seed gives the same worlds. "
+        "0.5 m at 0.5-2 m/s, 20 m start to goal. encounters: random head-on, crossing and "
+        "overtaking situations with one vessel each, within the rules' definitions "
+        "(--colregs turns the COLREGs critic on). The same --seed gives the same worlds. "
         "Run them with `usvplan batch DIR --out results.csv`.",
     )
-    p.add_argument("kind", choices=("clutter", "dynamic"), help="kind of world")
+    p.add_argument("kind", choices=("clutter", "dynamic", "encounters"), help="kind of world")
     p.add_argument("--count", type=int, default=10, help="number of worlds (default 10)")
     p.add_argument("--seed", type=int, default=0, help="seed (default 0)")
     p.add_argument("--out", type=Path, required=True, help="output folder")
+    p.add_argument(
+        "--colregs", action="store_true", help="encounters: scenarios with colregs: true"
+    )
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     """Generate and write the worlds; print how many and where."""
-    from usvplan.worlds.io import write_worlds
+    from usvplan.errors import ParameterError
 
-    written = write_worlds(args.kind, args.count, args.seed, args.out)
+    if not 1 <= args.count <= 100_000:
+        raise ParameterError(f"--count: must be an integer in [1, 100000], got {args.count}")
+    if args.seed < 0:
+        raise ParameterError(f"--seed: must be an integer >= 0, got {args.seed}")
+    if args.kind == "encounters":  # vessels and COLREGs: usvplan.colregs's own generator
+        from usvplan.colregs.encounters import write_vessel_worlds
+
+        written = write_vessel_worlds(args.count, args.seed, args.out, colregs=args.colregs)
+    else:
+        from usvplan.worlds.io import write_worlds
+
+        written = write_worlds(args.kind, args.count, args.seed, args.out)
     print(f"{len(written)} {args.kind} worlds in {args.out}")
     return 0

@@ -248,8 +248,8 @@ class _Planner:
                 if relaxed:
                     events.append(Event(t, "margin_relaxed", f"{relaxed} ({failures[0]})"))
                 return found
-            failures.append(found)
-        self.failure = failures[0] if len(failures) == 1 else "; then ".join(failures)
+            failures.append(f"{relaxed}: {found}" if relaxed else found)
+        self.failure = "; ".join(failures)
         return None
 
     def _plan_on(
