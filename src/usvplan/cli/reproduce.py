@@ -14,6 +14,9 @@ EXPERIMENTS = {
     "dynamic": "usvplan.experiments.paper_dynamic",
     "imazu": "usvplan.experiments.imazu",
 }
+# what `usvplan reproduce` runs when no experiment is named: the paper's own (about a
+# minute); `all` adds the 22 Imazu encounters (about five minutes more)
+PAPER = ("global", "dynamic")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -23,11 +26,11 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="reproduce the paper's tables and figures",
         description="Reproduce the paper's experiments: Tables 1, 3, 4 and Figs. 2, 5, 8, 12, "
         "13 (global), Figs. 14-15 (dynamic); the 22 Imazu encounters with COLREGs on/off "
-        "(imazu). With no experiment named, runs all. The files are written as a set: all "
-        "of them replace their namesakes under --out (other files stay), or, if one fails, "
-        "none is written.",
+        "(imazu). With no experiment named, runs the paper's (global and dynamic); all adds "
+        "imazu. The files are written as a set: all of them replace their namesakes under "
+        "--out (other files stay), or, if one fails, none is written.",
     )
-    p.add_argument("experiment", nargs="?", choices=[*EXPERIMENTS, "all"], default="all")
+    p.add_argument("experiment", nargs="?", choices=[*EXPERIMENTS, "paper", "all"], default="paper")
     p.add_argument("--out", type=Path, default=Path("results"), help="output folder")
     p.add_argument(
         "--quick", action="store_true", help="fewer timing repetitions (for smoke tests)"
@@ -40,7 +43,8 @@ def run(args: argparse.Namespace) -> int:
     """Run the chosen experiments and list the files written."""
     from usvplan._atomic import output_folder
 
-    names = list(EXPERIMENTS) if args.experiment == "all" else [args.experiment]
+    groups = {"paper": list(PAPER), "all": list(EXPERIMENTS)}
+    names = groups.get(args.experiment, [args.experiment])
     written = []
     # every file is written into a temporary folder beside --out and moves in only when
     # all experiments are done (an unusable --out fails now, not after minutes of work)
