@@ -218,6 +218,7 @@ class _Planner:
         self.relaxed = self.planner if relaxed is None else PLANNERS.make(relaxed)
         self._hull_map: GridMap | None = None
         self.failure = ""  # why the last plan failed, for the event's detail
+        self.hull_only = False  # the last path needed the map inflated by the hull alone
 
     def _levels(self) -> list[tuple[Any, str, str]]:
         """(planner, which map, what the level gives up), preferred first."""
@@ -245,6 +246,7 @@ class _Planner:
         for planner, which, relaxed in self._levels():
             found = self._plan_on(planner, self._map(which), start, goal, t, events, stamp)
             if isinstance(found, np.ndarray):
+                self.hull_only = which == "hull"
                 if relaxed:
                     events.append(Event(t, "margin_relaxed", f"{relaxed} ({failures[0]})"))
                 return found
@@ -283,6 +285,7 @@ class _Planner:
 def _margin_for(sc: Scenario, path: np.ndarray) -> float:
     """The map margin the local planner keeps along ``path`` [m].
 
+    Called for a route found only on the map inflated by the hull alone.
     ``dwa.static_margin`` is a preference: where the route's narrowest passage
     leaves the hull less than twice that margin, the local planner keeps half of
     what is left (room to steer on both sides), but never less than a twentieth of
@@ -380,7 +383,10 @@ def run(scenario: Scenario, seed: int | None = None) -> SimResult:
         record(0.0, state, 0.0, 0.0)
     else:
         paths.append(path)
-        margin = _margin_for(sc, path)
+        # the DWA's margin is given up only where the route's was (a passage only the hull
+        # fits); on a coarse map a route that keeps the margin can still pass land squares
+        # closely between its nodes, and the DWA then keeps the margin by itself
+        margin = _margin_for(sc, path) if planner.hull_only else sc.dwa.static_margin
         if margin < sc.dwa.static_margin:
             events.append(
                 Event(
