@@ -300,3 +300,47 @@ def test_simulate_refuses_in_one_line(d, capsys, scenario, out, named):
     assert main(["simulate", str(d / scenario), "--out", str(d / out)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and named in err
+
+
+@pytest.mark.parametrize(
+    ("module", "extra"), [("pyogrio", "geo"), ("pyproj", "geo"), ("global_land_mask", "coast")]
+)
+def test_a_missing_optional_package_is_one_line_naming_the_extra(
+    module, extra, capsys, monkeypatch
+):
+    """Without the [geo]/[coast] extras, a command that needs one says what to install."""
+    from usvplan.cli import main as cli_main
+
+    def run(args):
+        raise ModuleNotFoundError(f"No module named {module!r}", name=module)
+
+    monkeypatch.setattr(cli_main, "build_parser", _parser_running(run))
+    assert cli_main.main(["anything"]) == 2
+    err = capsys.readouterr().err
+    assert err == (
+        f"usvplan: error: this command needs {module}, not installed: "
+        f"pip install 'usvplan[{extra}]'\n"
+    )
+
+
+def test_a_missing_module_of_our_own_is_not_hidden(monkeypatch):
+    from usvplan.cli import main as cli_main
+
+    def run(args):
+        raise ModuleNotFoundError("No module named 'usvplan.nowhere'", name="usvplan.nowhere")
+
+    monkeypatch.setattr(cli_main, "build_parser", _parser_running(run))
+    with pytest.raises(ModuleNotFoundError):
+        cli_main.main(["anything"])
+
+
+def _parser_running(func):
+    import argparse
+
+    def build():
+        parser = argparse.ArgumentParser()
+        parser.add_argument("command")
+        parser.set_defaults(func=func)
+        return parser
+
+    return build

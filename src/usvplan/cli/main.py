@@ -34,6 +34,14 @@ COMMANDS: tuple[str, ...] = (
 
 EXIT_USAGE = 2
 
+# import name of an optional dependency -> the extra of pyproject.toml that installs it
+_GEO = ("gpxpy", "pymavlink", "pyogrio", "pyproj", "rasterio", "roaring_landmask", "searoute")
+OPTIONAL_PACKAGES: dict[str, str] = {
+    "global_land_mask": "coast",
+    "shapely": "geo",
+    **dict.fromkeys(_GEO, "geo"),
+}
+
 
 class _Parser(argparse.ArgumentParser):
     """argparse with a one-line error message (no usage dump)."""
@@ -66,6 +74,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         # The reader went away (`usvplan info MAP | head`): not an error of ours.
         _silence_stdout()
         return 0
+    except ModuleNotFoundError as exc:  # an optional dependency of this command is missing
+        extra = OPTIONAL_PACKAGES.get((exc.name or "").partition(".")[0])
+        if extra is None:
+            raise
+        _fail(f"this command needs {exc.name}, not installed: pip install 'usvplan[{extra}]'")
+        return EXIT_USAGE
     except ValueError as exc:  # every usvplan input error is a ValueError
         _fail(str(exc))
         return EXIT_USAGE
