@@ -271,7 +271,7 @@ def test_escape_margin_matches_a_brute_force_closest_approach():
         result=SimpleNamespace(end_pose=ends, triggered=np.ones(m, dtype=bool)),
         obstacles=ObstacleArrays(
             snap.positions, snap.velocities, snap.radii, m_arr, m_arr, m_arr, m_arr,
-            np.ones(m, bool), np.ones(m, bool), 0.0,
+            np.ones(m, bool), np.ones(m, bool), 0.0, snap.predict(p.predict_time, p.dt), 0.0,
         ),
         setup=SimpleNamespace(drift_x=0.05, drift_y=-0.02),
         view=grid.kernel_view,

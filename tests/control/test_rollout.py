@@ -20,6 +20,7 @@ from usvplan.control._rollout import _threshold, rollout
 from usvplan.control._structs import KernelLimits, ObstacleArrays, RolloutSetup, SampleSet
 from usvplan.control.fallbacks import positions as _trajectories
 from usvplan.maps.grid import GridMap
+from usvplan.snapshot import ObstacleSnapshot
 from usvplan.vehicle.model import VehicleParams
 
 DT, N_STEPS = 0.2, 15
@@ -104,6 +105,10 @@ def run_kernel(s: dict) -> dict:
         s["active"],
         d0 <= 2.0,
         r_d,
+        ObstacleSnapshot(s["pos"].reshape(m, 2), s["vel"].reshape(m, 2), s["radius"]).predict(
+            setup.n_steps * setup.dt, setup.dt
+        ),
+        0.0,
     )
     return rollout(setup, samples, grid.kernel_view, limits, obs)._asdict()
 

@@ -211,13 +211,14 @@ def _scan_disc(
     ox: np.ndarray,
     oy: np.ndarray,
     k_to: int,
-    hit2: float,
-    caution2: float,
+    hit: float,
+    caution: float,
+    grow: float,
     never: int,
 ) -> tuple[float, int, int]:
     """One trajectory against one disc, over steps 1..k_to: (least squared centre
-    distance, first step closer than ``sqrt(hit2)``, first step closer than
-    ``sqrt(caution2)``; ``never`` if none)."""
+    distance, first step closer than ``hit + k grow``, first step closer than
+    ``caution + k grow``; ``never`` if none; a non-positive distance: never)."""
     best2 = np.inf
     k_hit = never
     k_caution = never
@@ -226,9 +227,9 @@ def _scan_disc(
         dy = py[k] - oy[k]
         d2 = dx * dx + dy * dy
         best2 = min(best2, d2)
-        if d2 < hit2 and k_hit == never:
+        if d2 < _square_or_off(hit + k * grow) and k_hit == never:
             k_hit = k
-        if d2 < caution2 and k_caution == never:
+        if d2 < _square_or_off(caution + k * grow) and k_caution == never:
             k_caution = k
     return best2, k_hit, k_caution
 
@@ -240,8 +241,9 @@ def _sweep_disc(
     ox: np.ndarray,
     oy: np.ndarray,
     k_lim: np.ndarray,
-    hit2: float,
-    caution2: float,
+    hit: float,
+    caution: float,
+    grow: float,
     never: int,
     best2: np.ndarray,
     k_hit: np.ndarray,
@@ -250,8 +252,9 @@ def _sweep_disc(
     """One disc against samples 1.. at once (``traj_*[k, i]``: step-major).
 
     Per sample ``i``, over steps 1..``k_lim[i]``: the least squared centre distance
-    (into ``best2``), and the first steps closer than ``sqrt(hit2)`` and
-    ``sqrt(caution2)`` (minimised into ``k_hit`` and ``k_caution``). The inner loop
+    (into ``best2``), and the first steps closer than ``hit`` and
+    ``caution`` (each + ``k grow`` at step ``k``; a non-positive distance: never;
+    minimised into ``k_hit`` and ``k_caution``). The inner loop
     runs over the samples, branch-free, and vectorises (a loop over the 30-odd steps
     of one sample does not: it is a chain of min operations).
     """
@@ -261,6 +264,8 @@ def _sweep_disc(
     for k in range(1, traj_x.shape[0]):
         oxk = ox[k]
         oyk = oy[k]
+        hit2 = _square_or_off(hit + k * grow)
+        caution2 = _square_or_off(caution + k * grow) if caution > 0.0 else -1.0
         row_x = traj_x[k]
         row_y = traj_y[k]
         for i in range(1, n):

@@ -7,7 +7,8 @@ Eq. 15, one per sample, step-major). At every step the kernel measures
   (:func:`usvplan.maps._distance.clearance_at`, in cells; a cell whose centre
   clearance already exceeds the cap by more than half a diagonal is skipped), and
 * the centre distance minus radius to each active moving obstacle, whose positions
-  over the horizon are given (constant-velocity prediction).
+  over the horizon are given (by a predictor, :mod:`usvplan.control.predictors`)
+  and whose radius grows with time (``obs.growth``).
 
 The map distance is 1-Lipschitz along a trajectory, so after each exact
 evaluation the kernel skips the points whose distance cannot fall below what
@@ -128,8 +129,9 @@ def rollout(
     its cap. For a colliding sample other than 0, ``min_gap`` and
     ``caution_step`` cover the steps up to its map collision (or the horizon) and
     are not used by the controller.
-    Obstacle ``j`` is at ``obs_pos[j] + k dt obs_vel[j]`` at step ``k`` (constant
-    velocity).
+    Obstacle ``j`` is at ``obs.track[k, j]`` at step ``k`` (the predictor's
+    positions) and its radius has grown by ``k dt obs.growth`` (the prediction's
+    uncertainty): the hit and caution distances grow by as much.
     """
     x0, y0, psi0, drift_x, drift_y = setup.x0, setup.y0, setup.psi0, setup.drift_x, setup.drift_y
     goal_x, goal_y, goal_tolerance = setup.goal_x, setup.goal_y, setup.goal_tolerance
@@ -140,9 +142,10 @@ def rollout(
     gap_cap, clear_cap, va_moving = limits.gap_cap, limits.clear_cap, limits.va_moving
     a_v_max, a_omega_max, hull = limits.a_v_max, limits.a_omega_max, limits.hull
     static_margin, static_present = limits.static_margin, limits.static_present
-    obs_pos, obs_vel, obs_radius, obs_speed = obs.pos, obs.vel, obs.radius, obs.speed
+    obs_radius, obs_speed = obs.radius, obs.speed
     obs_margin, obs_present, obs_caution = obs.margin, obs.present, obs.caution
     obs_active, in_range, trigger_dist = obs.active, obs.in_range, obs.trigger_dist
+    obs_track, grow = obs.track, obs.growth * setup.dt  # grow: radius added per step [m]
     n = vs.shape[0]
     m = obs_radius.shape[0]
     triggered = np.empty(m, dtype=np.bool_)
@@ -259,16 +262,17 @@ def rollout(
         if not obs_active[j]:
             continue
         rad = obs_radius[j]
+        ox_lo, ox_hi, oy_lo, oy_hi = np.inf, -np.inf, np.inf, -np.inf
         for k in range(n_steps + 1):
-            ox[k] = obs_pos[j, 0] + k * dt * obs_vel[j, 0]
-            oy[k] = obs_pos[j, 1] + k * dt * obs_vel[j, 1]
+            ox[k] = obs_track[k, j, 0]
+            oy[k] = obs_track[k, j, 1]
+            ox_lo, ox_hi = min(ox_lo, ox[k]), max(ox_hi, ox[k])
+            oy_lo, oy_hi = min(oy_lo, oy[k]), max(oy_hi, oy[k])
         tj = _threshold(obs_margin[j], obs_present[j], hull, step_top + obs_speed[j] * dt, sag)
-        hit2 = _square_or_off(tj + rad)
         caution = obs_caution[j]
-        caution2 = _square_or_off(caution + rad)
         d_start = math.hypot(x0 - ox[0], y0 - oy[0]) - rad
         b2, k_hit, k_c = _scan_disc(
-            traj_x[:, 0], traj_y[:, 0], ox, oy, k_lim[0], hit2, caution2, never
+            traj_x[:, 0], traj_y[:, 0], ox, oy, k_lim[0], tj + rad, caution + rad, grow, never
         )
         min_dyn0[j] = min(math.sqrt(b2) - rad, d_start)
         collide_step[0] = min(collide_step[0], k_hit)
@@ -282,18 +286,12 @@ def rollout(
         # Cull: even moving straight at each other, or anywhere in the boxes swept
         # over the horizon, no sample comes near enough to matter.
         floor = max(need_top, tj, caution) if triggered[j] else tj
-        rate = chord_top + obs_speed[j] * dt  # relative motion per step, at most
-        gap2 = _box_gap2(
-            box_all[0],
-            box_all[1],
-            box_all[2],
-            box_all[3],
-            min(ox[0], ox[n_steps]),
-            max(ox[0], ox[n_steps]),
-            min(oy[0], oy[n_steps]),
-            max(oy[0], oy[n_steps]),
-        )
-        if d_start - rate * n_steps >= floor or gap2 >= _square_or_off(floor + rad):
+        # relative motion per step, at most (the inflation of the disc counts as motion)
+        rate = chord_top + obs_speed[j] * dt + grow
+        gap2 = _box_gap2(box_all[0], box_all[1], box_all[2], box_all[3], ox_lo, ox_hi, oy_lo, oy_hi)
+        if d_start - rate * n_steps >= floor or gap2 >= _square_or_off(
+            floor + rad + grow * n_steps
+        ):
             continue
         for i in range(1, n):
             k_caution[i] = 0 if close else never
@@ -303,8 +301,9 @@ def rollout(
             ox,
             oy,
             k_lim,
-            hit2,
-            caution2 if triggered[j] else -1.0,
+            tj + rad,
+            caution + rad if triggered[j] else -1.0,
+            grow,
             never,
             best2,
             collide_step,

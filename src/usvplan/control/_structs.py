@@ -72,7 +72,9 @@ class ObstacleArrays(NamedTuple):
     centre to rim kept), ``present`` (distance now), ``caution`` (caution distance);
     ``active``: can matter within reach; ``in_range``: inside the sensing range.
     ``trigger_dist``: the present motion's closest approach below which an obstacle
-    is triggered.
+    is triggered. ``track`` (K + 1, m, 2) [m]: the predicted centres at the rollout
+    steps (row 0 = ``pos``; any predictor, :mod:`usvplan.control.predictors`);
+    ``growth`` [m/s]: the predicted discs' radii grow by ``growth * t``.
     """
 
     pos: np.ndarray
@@ -85,6 +87,8 @@ class ObstacleArrays(NamedTuple):
     active: np.ndarray
     in_range: np.ndarray
     trigger_dist: float
+    track: np.ndarray
+    growth: float
 
 
 class RolloutResult(NamedTuple):

@@ -22,8 +22,11 @@ fallbacks (:mod:`usvplan.control.fallbacks`). One :meth:`DWA.compute` call:
    USV can stop at the goal, and — once the look-ahead point is the goal — by
    ``d_goal / predict_time``, so that no trajectory overshoots it (else the heading
    critic turns around past the goal and the USV orbits it);
-3. predicts the moving obstacles at constant velocity over the horizon and rolls
-   every sample out at once (:mod:`usvplan.control._rollout`);
+3. predicts the moving obstacles over the horizon (``predictor``, of
+   :data:`~usvplan.control.predictors.PREDICTORS`: constant velocity by default, or
+   constant turn rate from the recent track), each predicted disc's radius grown by
+   ``prediction_growth * t``, and rolls every sample out at once
+   (:mod:`usvplan.control._rollout`);
 4. discards every sample whose hull disc (``robot_radius + static_margin`` against
    the true map, ``robot_radius + safety_margin`` against every moving obstacle
    within reach) is touched at a checked point of the horizon, the thresholds being
@@ -57,7 +60,10 @@ wall just behind the goal, never happens.
 If V_a rejects every collision-free sample (it can, when a moving obstacle closes
 in and only a fast escape is free), V_a is relaxed for that step
 (``info["va_relaxed"]``): stopping in the obstacle's way would be worse. When no
-sample is collision-free it brakes, ``v -> v_min`` at full deceleration, reported
+sample is collision-free and ``last_resort`` is ``time_to_contact``, it takes the
+map-safe sample whose first contact with a predicted disc comes latest (moving out
+of a faster mover's way rather than braking in it; ``status="evading"``). Else it
+brakes, ``v -> v_min`` at full deceleration, reported
 as ``status="braking"``; the yaw rate is that of the hardest-braking sample whose
 collision comes latest (dodging a moving obstacle), or, if that makes no
 difference and the USV is at rest, a turn in place (a disc turning in place cannot
@@ -78,6 +84,7 @@ import numpy as np
 from usvplan.control import fallbacks
 from usvplan.control.base import Command, CommandStatus
 from usvplan.control.critics import CRITICS, Critic, CriticContext
+from usvplan.control.predictors import PREDICTORS, Predictor
 from usvplan.control.tracking import PathTracker
 from usvplan.control.trajectories import Rollout, TrajectoryGenerator
 from usvplan.maps.grid import GridMap
@@ -128,6 +135,19 @@ class DWAParams(Params):
     )
     accelerating_samples: bool = param(
         True, doc="add samples whose rollouts keep accelerating to the top speed"
+    )
+    predictor: str = param(
+        "constant_velocity",
+        choices=("constant_velocity", "constant_turn"),
+        doc="how the moving obstacles are predicted (usvplan.control.predictors.PREDICTORS)",
+    )
+    prediction_growth: float = param(
+        0.0, unit="m/s", low=0.0, high=10.0, doc="predicted discs' radii grow by this times t"
+    )
+    last_resort: str = param(
+        "clearance",
+        choices=("clearance", "time_to_contact"),
+        doc="no collision-free sample: keep farthest away, or put the first contact off longest",
     )
 
     def _check(self) -> None:
@@ -210,6 +230,9 @@ class DWA:
     critics : sequence of critic specs or :class:`~usvplan.control.critics.Critic`, optional
         ``{"type": name, "weight": w, ...}`` of :data:`~usvplan.control.critics.CRITICS`;
         default :func:`paper_critics` of ``params``.
+    predictor : spec or :class:`~usvplan.control.predictors.Predictor`, optional
+        A name or ``{"type": name, ...}`` of
+        :data:`~usvplan.control.predictors.PREDICTORS`; default ``params.predictor``.
 
     Examples
     --------
@@ -234,6 +257,7 @@ class DWA:
         control_period: float | None = None,
         current: tuple[float, float] = (0.0, 0.0),
         critics: Sequence[Mapping[str, Any] | str | Critic] | None = None,
+        predictor: Mapping[str, Any] | str | Predictor | None = None,
     ) -> None:
         self.params = params
         self.current = (float(current[0]), float(current[1]))
@@ -256,6 +280,9 @@ class DWA:
         self.critics: list[Critic] = build_critics(
             paper_critics(params) if critics is None else critics
         )
+        if predictor is None or isinstance(predictor, (str, Mapping)):
+            predictor = PREDICTORS.make(predictor or params.predictor, where="dwa.predictor")
+        self.predictor: Predictor = predictor
 
     # -- path -------------------------------------------------------------------
     def reset(self, path: np.ndarray) -> None:
@@ -303,7 +330,9 @@ class DWA:
             v_cap = min(
                 v_cap, (d_goal + p.goal_tolerance) / p.predict_time + math.hypot(*self.current)
             )
-        ro = self.generator.generate(state, v_cap, obstacles, goal)
+        self.predictor.observe(obstacles)
+        track = self.predictor.predict(obstacles, p.dt, self.n_steps)
+        ro = self.generator.generate(state, v_cap, obstacles, goal, track)
         feasible, admissible = ro.screening.feasible, ro.screening.admissible
         triggered = ro.result.triggered
         n_feasible = int(np.count_nonzero(feasible))
@@ -391,7 +420,10 @@ class DWA:
         info: dict[str, Any],
     ) -> Command:
         """No sample to score: evade a closing obstacle, else brake."""
-        k = fallbacks.evasion(ro, state, self.vehicle, obstacles, self.params.predict_time)
+        if self.params.last_resort == "time_to_contact":
+            k = fallbacks.latest_contact(ro, self.vehicle, obstacles)
+        else:
+            k = fallbacks.evasion(ro, state, self.vehicle, obstacles, self.params.predict_time)
         if k >= 0:
             return self._command(ro, k, CommandStatus.EVADING, info)
         omega = fallbacks.brake_yaw(ro, state, target, self.vehicle, obstacles, self.control_period)

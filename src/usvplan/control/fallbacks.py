@@ -10,6 +10,8 @@
 * :func:`evasion` — no collision-free sample: standing still in a closing
   obstacle's way only waits for the hit, so take the map-safe sample that keeps
   farthest from the moving obstacles (``status="evading"``).
+* :func:`latest_contact` — the same situation, ``last_resort: time_to_contact``:
+  the map-safe sample whose first contact with a predicted disc comes latest.
 * :func:`brake_yaw` — nothing better than braking (``status="braking"``): the yaw
   rate of the hardest-braking sample whose collision comes latest, or, at rest, a
   turn in place toward an escape across the nearest closing obstacle's course.
@@ -26,7 +28,7 @@ from usvplan.control.trajectories import Rollout
 from usvplan.snapshot import ObstacleSnapshot
 from usvplan.vehicle.model import State, VehicleParams, wrap_angle
 
-__all__ = ["brake_yaw", "escape_at_end", "evasion", "prefer_ways_out"]
+__all__ = ["brake_yaw", "escape_at_end", "evasion", "latest_contact", "prefer_ways_out"]
 
 
 def escape_at_end(
@@ -134,6 +136,34 @@ def evasion(
     dist = np.hypot(rel[..., 0], rel[..., 1]) - obstacles.radii
     best = int(idx[np.argmax(dist.min(axis=(1, 2)))])  # first maximum: lowest index
     return -1 if vs[best] <= vs[1] + 1e-12 else best
+
+
+def latest_contact(ro: Rollout, vehicle: VehicleParams, obstacles: ObstacleSnapshot) -> int:
+    """The map-safe sample whose first contact with a predicted disc comes latest.
+
+    The last resort when every sample meets a predicted (grown) disc: braking in a
+    faster mover's path only waits for the hit, so the contact is put off as long
+    as the samples allow (which often means moving out of the way). Candidates are
+    the samples clear of the map over the horizon that can stop within their gap
+    to it (as :func:`evasion`); the first contact is the kernel's (the predictor's
+    track, the grown discs); ties go to the largest least distance to the triggered
+    discs, then to the lower index. -1 when there is no candidate or no obstacle.
+    """
+    s, r, setup = ro.samples, ro.result, ro.setup
+    never = setup.n_steps + 1
+    v_peak = np.where(
+        s.accel > 0.0, np.minimum(s.v_top, s.surge + s.accel * setup.horizon), s.surge
+    )
+    static_gap = np.maximum(r.min_static - vehicle.robot_radius, 0.0)
+    clear = (r.static_step == never) & (
+        v_peak <= np.sqrt(2.0 * static_gap * vehicle.a_v_max) + 1e-12
+    )
+    if not clear.any() or len(obstacles) == 0:
+        return -1
+    idx = np.flatnonzero(clear)
+    # lexicographic: latest contact, then the largest gap (np.lexsort: last key first)
+    order = np.lexsort((idx, -r.min_gap[idx], -r.collide_step[idx]))
+    return int(idx[order[0]])
 
 
 def brake_yaw(

@@ -2,7 +2,8 @@
 
 One :meth:`TrajectoryGenerator.generate` call samples the dynamic window V_m ∩ V_d
 (:mod:`usvplan.control.sampler`) over the control period, predicts the moving
-obstacles at constant velocity over the horizon, rolls every sample out at once
+obstacles over the horizon (a predictor's track, :mod:`usvplan.control.predictors`;
+constant velocity by default), rolls every sample out at once
 (:func:`usvplan.control._rollout.rollout`), which also screens it (collision-free,
 V_a of Eq. 18-19). The
 result, :class:`Rollout`, holds the kernel structures; :meth:`Rollout.trajectories`
@@ -144,9 +145,17 @@ class TrajectoryGenerator:
         )
 
     def generate(
-        self, state: State, v_cap: float, obstacles: ObstacleSnapshot, goal: np.ndarray
+        self,
+        state: State,
+        v_cap: float,
+        obstacles: ObstacleSnapshot,
+        goal: np.ndarray,
+        track: np.ndarray | None = None,
     ) -> Rollout:
-        """Sample (speeds capped at ``v_cap`` [m/s]), roll out and screen one step."""
+        """Sample (speeds capped at ``v_cap`` [m/s]), roll out and screen one step.
+
+        ``track`` (K + 1, m, 2) [m]: the obstacles' predicted centres at the rollout
+        steps (default: constant velocity)."""
         p, veh = self.params, self.vehicle
         vs, ws, accs = sampler.sample_window(
             state.u,
@@ -160,12 +169,18 @@ class TrajectoryGenerator:
         )
         vs[0], ws[0] = min(max(state.u, veh.v_min), veh.v_max), state.r  # present motion
         samples = SampleSet(vs, ws, accs, float(min(veh.v_max, v_cap)))
-        return self.roll(state, samples, obstacles, goal)
+        return self.roll(state, samples, obstacles, goal, track)
 
     def roll(
-        self, state: State, samples: SampleSet, obstacles: ObstacleSnapshot, goal: np.ndarray
+        self,
+        state: State,
+        samples: SampleSet,
+        obstacles: ObstacleSnapshot,
+        goal: np.ndarray,
+        track: np.ndarray | None = None,
     ) -> Rollout:
-        """Roll given ``samples`` out from ``state`` and screen them."""
+        """Roll given ``samples`` out from ``state`` and screen them (``track``: as
+        :meth:`generate`)."""
         p, veh, view = self.params, self.vehicle, self.view
         x, y, psi = float(state.x), float(state.y), float(state.psi)
         m = len(obstacles)
@@ -177,14 +192,18 @@ class TrajectoryGenerator:
         pos = np.ascontiguousarray(obstacles.positions, dtype=np.float64).reshape(m, 2)
         vel = np.ascontiguousarray(obstacles.velocities, dtype=np.float64).reshape(m, 2)
         radii = np.ascontiguousarray(obstacles.radii, dtype=np.float64).reshape(m)
+        if track is None:
+            track = obstacles.predict(p.predict_time, p.dt)
+        track = np.ascontiguousarray(track, dtype=np.float64).reshape(self.n_steps + 1, m, 2)
+        growth = float(p.prediction_growth)
         speed, d0, active, in_range = _prepare_obstacles(
             x,
             y,
             pos,
             vel,
             radii,
-            p.dt,
-            self.n_steps,
+            track,
+            growth * p.predict_time,
             veh.v_max * p.predict_time,
             r_d + p.caution_margin + veh.v_max * p.dt,
             veh.robot_radius + p.sensing_range,
@@ -200,6 +219,8 @@ class TrajectoryGenerator:
             active,
             in_range,
             float(r_d),
+            track,
+            growth,
         )
         setup = RolloutSetup(
             x,
@@ -238,15 +259,17 @@ def _prepare_obstacles(
     pos: np.ndarray,
     vel: np.ndarray,
     radii: np.ndarray,
-    dt: float,
-    n_steps: int,
+    track: np.ndarray,
+    grown: float,
     reach: float,
     margin: float,
     sensing: float,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Speeds, present gaps to the rims, which obstacles can matter within ``reach``
-    (+ ``margin``) at constant velocity, and which are inside the sensing range."""
+    (+ ``margin``) along their predicted ``track`` (K + 1, m, 2) with radii grown by at
+    most ``grown`` [m], and which are inside the sensing range."""
     m = pos.shape[0]
+    n_steps = track.shape[0] - 1
     speed = np.empty(m)
     d0 = np.empty(m)
     active = np.zeros(m, dtype=np.bool_)
@@ -255,10 +278,15 @@ def _prepare_obstacles(
         speed[j] = math.hypot(vel[j, 0], vel[j, 1])
         closest2 = np.inf  # squared, at the rollout steps
         for k in range(n_steps + 1):
-            ox = pos[j, 0] + k * dt * vel[j, 0] - x
-            oy = pos[j, 1] + k * dt * vel[j, 1] - y
+            ox = track[k, j, 0] - x
+            oy = track[k, j, 1] - y
             closest2 = min(closest2, ox * ox + oy * oy)
+        step = 0.0
+        for k in range(n_steps):  # the longest step of the track
+            dx = track[k + 1, j, 0] - track[k, j, 0]
+            dy = track[k + 1, j, 1] - track[k, j, 1]
+            step = max(step, math.hypot(dx, dy))
         d0[j] = math.hypot(pos[j, 0] - x, pos[j, 1] - y) - radii[j]
-        active[j] = math.sqrt(closest2) - radii[j] <= reach + margin + speed[j] * dt
+        active[j] = math.sqrt(closest2) - radii[j] - grown <= reach + margin + step
         in_range[j] = d0[j] <= sensing
     return speed, d0, active, in_range
