@@ -141,15 +141,18 @@ def evasion(
 def latest_contact(ro: Rollout, vehicle: VehicleParams, obstacles: ObstacleSnapshot) -> int:
     """The map-safe sample whose first contact with a predicted disc comes latest.
 
-    The last resort when every sample meets a predicted (grown) disc: braking in a
-    faster mover's path only waits for the hit, so the contact is put off as long
-    as the samples allow (which often means moving out of the way). Candidates are
+    The last resort when every sample meets a predicted (grown) disc within the
+    safety margin: braking in a faster mover's path only waits for the hit, so the
+    *hull's* contact is put off as long as the samples allow (which often means
+    moving out of the way). Contact: the hull disc (``robot_radius``) touches a
+    predicted disc (the predictor's track, radius grown by ``growth * t``; a disc
+    the hull is already inside counts when it comes closer still). Candidates are
     the samples clear of the map over the horizon that can stop within their gap
-    to it (as :func:`evasion`); the first contact is the kernel's (the predictor's
-    track, the grown discs); ties go to the largest least distance to the triggered
-    discs, then to the lower index. -1 when there is no candidate or no obstacle.
+    to it (as :func:`evasion`); ties go to the largest least hull-rim distance over
+    the horizon, then to the lower index. -1 when there is no candidate or no
+    obstacle.
     """
-    s, r, setup = ro.samples, ro.result, ro.setup
+    s, r, setup, obs = ro.samples, ro.result, ro.setup, ro.obstacles
     never = setup.n_steps + 1
     v_peak = np.where(
         s.accel > 0.0, np.minimum(s.v_top, s.surge + s.accel * setup.horizon), s.surge
@@ -161,8 +164,19 @@ def latest_contact(ro: Rollout, vehicle: VehicleParams, obstacles: ObstacleSnaps
     if not clear.any() or len(obstacles) == 0:
         return -1
     idx = np.flatnonzero(clear)
-    # lexicographic: latest contact, then the largest gap (np.lexsort: last key first)
-    order = np.lexsort((idx, -r.min_gap[idx], -r.collide_step[idx]))
+    t = setup.dt * np.arange(setup.n_steps + 1)
+    # (K + 1, n, m) hull-rim distances along every candidate [m]; bounded by the
+    # rollout's own sample and step counts
+    dx = r.xs[:, idx, None] - obs.track[:, None, :, 0]
+    dy = r.ys[:, idx, None] - obs.track[:, None, :, 1]
+    grown = obs.radius[None, None, :] + obs.growth * t[:, None, None] + vehicle.robot_radius
+    d = np.hypot(dx, dy) - grown
+    allowed = np.minimum(d[0], 0.0) - 1e-9  # (n, m): no closer than now when inside
+    hit = (d[1:] < allowed[None]).any(axis=2)  # (K, n)
+    first = np.where(hit.any(axis=0), hit.argmax(axis=0) + 1, never)
+    least = d.min(axis=(0, 2))
+    # lexicographic: latest contact, then the largest least distance, then the index
+    order = np.lexsort((idx, -least, -first))
     return int(idx[order[0]])
 
 
