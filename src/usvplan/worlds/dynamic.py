@@ -48,8 +48,17 @@ DYNAMIC_TASK: dict[str, Any] = {
         "max_yaw_rate_deg": 90.0,
         "max_yaw_accel_deg": 360.0,
     },
+    # movers up to 4x faster than the vessel, on curves: predict their turn, grow the
+    # predicted discs with time, and put the first contact off when nothing is clear
+    # (usvplan.control.predictors; opt-in here, the DWA's defaults are unchanged)
+    "dwa": {
+        "predictor": "constant_turn",
+        "prediction_growth": 0.1,
+        "last_resort": "time_to_contact",
+    },
 }
-"""The scenario keys every arena shares (planner, DWA and margins: defaults)."""
+"""The scenario keys every arena shares (planner and margins: defaults; the DWA's
+predictor, prediction growth and last resort for movers faster than the vessel)."""
 
 
 @dataclasses.dataclass(frozen=True)
