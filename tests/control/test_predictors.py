@@ -172,3 +172,37 @@ def test_a_disc_four_times_faster_crossing_the_route_hits_the_old_dwa_not_the_ne
     assert old.outcome == "collision"
     assert new.outcome == "reached"
     assert new.summary()["min_dist_moving_m"] > 0.2
+
+
+def test_the_last_resort_moves_out_of_a_faster_movers_way_instead_of_braking_in_it():
+    # At rest, heading +x, a disc at 2 m/s coming up +y straight at the hull: no sample
+    # keeps the safety margin, braking is hit at (4 - 0.7) / 2 = 1.65 s; the last resort
+    # drives on (out of the disc's track) and its hull contact comes later or never.
+    veh = VehicleParams(robot_radius=0.2, v_max=0.5, a_v_max=0.5)
+    grid = GridMap(np.zeros((200, 200), bool), resolution=0.1)
+    snap = ObstacleSnapshot(np.array([[10.0, 6.0]]), np.array([[0.0, 2.0]]), np.array([0.5]))
+    state = State(10.0, 10.0, 0.0)
+    cmds = {}
+    for resort in ("clearance", "time_to_contact"):
+        dwa = DWA(DWAParams(last_resort=resort), veh, grid, control_period=0.1)
+        dwa.reset(np.array([[10.0, 10.0], [19.0, 10.0]]))
+        cmds[resort] = dwa.compute(state, snap, 0.0)
+        assert cmds[resort].info["n_feasible"] == 0
+    new = cmds["time_to_contact"]
+    assert str(new.status) == "evading"
+    ro = dwa.generator.generate(state, 1.0, snap, dwa.goal)
+    brake = int(np.argmin(ro.samples.surge))
+    k = new.info["sample"]
+    # the hull contact, recomputed by hand along the two trajectories
+    t = ro.setup.dt * np.arange(ro.setup.n_steps + 1)
+    disc = np.array([10.0, 6.0]) + t[:, None] * np.array([0.0, 2.0])
+
+    def first_contact(i):
+        d = np.hypot(ro.result.xs[:, i] - disc[:, 0], ro.result.ys[:, i] - disc[:, 1]) - 0.7
+        hits = np.flatnonzero(d[1:] < 0.0)
+        return hits[0] + 1 if hits.size else ro.setup.n_steps + 1
+
+    assert ro.samples.surge[brake] == 0.0
+    assert first_contact(brake) == 17  # 1.65 s, step 0.1 s
+    assert ro.samples.surge[k] > 0.0 or ro.samples.accel[k] > 0.0  # it moves
+    assert first_contact(k) > first_contact(brake)
