@@ -207,16 +207,29 @@ def colregs_cost(
     # Domain: own hull points at every time against each target's domain then.
     axes = domain_axes(targets.length, speed, DomainParams(ps.domain_model, ps.domain_scale))
     centres = tg_xy[None] + times[:, None, None] * tg_v[None]  # (T, K, 2)
-    hull = hull_points(traj_xy, traj_heading, ps.own_length, ps.own_beam)  # (S, T, 7, 2)
-    gaps = domain_distance(hull[:, :, :, None, :], centres[None, :, None], course, axes)
-    least = gaps.min(axis=(1, 2))  # (S, K)
     hull_now = hull_points(np.array([x0, y0]), psi0, ps.own_length, ps.own_beam)
     now = domain_distance(hull_now[:, None, :], tg_xy[None], course, axes)  # (7, K)
     # Outside a domain, no hull point may enter it. Already inside, the hull centre
     # (the last of the points) may not go deeper: a turning hull swings its corners,
     # so "no point deeper than now" would leave only straight on, even to get out.
     inside = now.min(axis=0) < ps.domain_margin
-    centre_least = gaps[:, :, -1].min(axis=1)
+    # A lower bound of every hull point's gap (the boundary is never farther from the
+    # centre than the largest semi-axis, no hull point farther from own centre than
+    # the half-diagonal): the targets it keeps beyond the buffer and the margin add
+    # nothing, so only the others get the (S, T, 7, K) hull-against-domain test.
+    reach = np.hypot(traj_xy[:, :, None, 0] - centres[None, ..., 0],
+                     traj_xy[:, :, None, 1] - centres[None, ..., 1]).min(axis=(0, 1))  # fmt: skip
+    bound = reach - 0.5 * math.hypot(ps.own_length, ps.own_beam) - axes.max(axis=-1)
+    near = inside | (bound < max(ps.domain_buffer, ps.domain_margin))
+    least = np.broadcast_to(bound, (n, len(course))).copy()  # (S, K)
+    centre_least = least.copy()
+    if near.any():
+        hull = hull_points(traj_xy, traj_heading, ps.own_length, ps.own_beam)  # (S, T, 7, 2)
+        gaps = domain_distance(
+            hull[:, :, :, None, :], centres[None, :, None][..., near, :], course[near], axes[near]
+        )  # (S, T, 7, K near)
+        least[:, near] = gaps.min(axis=(1, 2))
+        centre_least[:, near] = gaps[:, :, -1].min(axis=1)
     enters = np.where(inside[None], centre_least < now[-1][None] - 1e-9, least < ps.domain_margin)
     out["domain"] = ps.w_domain * np.clip(1.0 - least / ps.domain_buffer, 0.0, 1.0).sum(axis=1)
 
