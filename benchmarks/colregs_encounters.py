@@ -1,70 +1,110 @@
-"""Random encounters (``usvplan.colregs.encounters``) judged, by encounter type.
+"""Random encounters with the real DWA, COLREGs critic on and off, judged by type.
 
-Runs ``--count`` worlds of each kind with the current DWA (``usvplan.simulate``,
-colregs off) and/or the stand-in controller of ``colregs_critic_loop.py`` (the COLREGs
-cost in closed loop), and prints per kind: runs, collisions, domain intrusions, goal
-reached, compliant by the independent judge.
+Writes the worlds of ``usvplan worlds encounters --count N --seed S`` twice (``--colregs``
+and not: the same encounters, only the critic differs), simulates every one with
+``usvplan.simulate`` (``--jobs`` processes), judges each run with the independent judge
+(:func:`usvplan.colregs.judge.judge` through :func:`usvplan.colregs.imazu.judge_run`)
+and prints per encounter type (crossings by own role): runs, collisions, domain
+intrusions, goal reached, compliant. ``--out`` keeps the worlds and ``runs.csv``.
 
-    python benchmarks/colregs_encounters.py --count 50 --seed 0 --controller dwa critic
+    python benchmarks/colregs_encounters.py --count 167 --seed 0 --jobs 2 --out enc
 """
 
 from __future__ import annotations
 
 import argparse
 import collections
-import importlib.util
+import csv
+import multiprocessing
+import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
+import yaml
+
 import usvplan
-from usvplan.colregs.encounters import KINDS, generate
+from usvplan.colregs.encounters import write_vessel_worlds
 from usvplan.colregs.imazu import judge_run
 
-LOOP = Path(__file__).resolve().parent / "colregs_critic_loop.py"
+
+def run_world(path: str) -> dict:
+    """Simulate and judge one world file; one row of ``runs.csv``."""
+    scenario = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
+    targets = [
+        {"name": ob["name"], "start": np.array(ob["start"], float),
+         "velocity": np.array(ob["velocity"], float), "length": ob["length"],
+         "beam": ob["beam"]}
+        for ob in scenario["obstacles"]
+    ]  # fmt: skip
+    result = usvplan.simulate(path)
+    verdict = judge_run(result, targets)[0]
+    return {
+        "world": Path(path).stem,
+        "colregs": bool(scenario["colregs"]),
+        "outcome": result.outcome,
+        "judge_rule": verdict.rule,
+        "min_distance_m": round(verdict.min_distance, 2),
+        "domain_intrusion_m": round(verdict.domain_intrusion, 2),
+        "compliant": verdict.compliant,
+        "reasons": "; ".join(verdict.reasons),
+    }
 
 
-def stand_in():
-    spec = importlib.util.spec_from_file_location("colregs_critic_loop", LOOP)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+def table(rows: list[dict]) -> str:
+    """Markdown table per (type, own role) and COLREGs on/off."""
+    groups: dict[tuple, collections.Counter] = collections.defaultdict(collections.Counter)
+    for r in rows:
+        for key in ((r["kind"], r["colregs"]), ("all", r["colregs"])):
+            g = groups[key]
+            g["runs"] += 1
+            g["collisions"] += r["outcome"] == "collision"
+            g["reached"] += r["outcome"] == "reached"
+            g["intrusions"] += r["domain_intrusion_m"] > 0
+            g["compliant"] += bool(r["compliant"])
+    lines = ["| type | COLREGs | runs | collisions | domain intrusions | reached | compliant |",
+             "|---|---|---:|---:|---:|---:|---:|"]  # fmt: skip
+    for (kind, on), g in sorted(groups.items(), key=lambda kv: (kv[0][0] == "all", kv[0])):
+        lines.append(f"| {kind} | {'on' if on else 'off'} | {g['runs']} | {g['collisions']} "
+                     f"| {g['intrusions']} | {g['reached']} | {g['compliant']} "
+                     f"({100 * g['compliant'] / g['runs']:.1f} %) |")  # fmt: skip
+    return "\n".join(lines)
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--count", type=int, default=50, help="worlds per kind")
+    ap.add_argument("--count", type=int, default=20, help="worlds per encounter type")
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--controller", nargs="+", default=["dwa", "critic"],
-                    choices=("dwa", "critic"))  # fmt: skip
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--out", type=Path, default=None, help="keep worlds and runs.csv here")
     args = ap.parse_args()
-    loop = stand_in() if "critic" in args.controller else None
-    print("| controller | kind | runs | collisions | domain intrusions | reached | compliant |")
-    print("|---|---|---:|---:|---:|---:|---:|")
-    for controller in args.controller:
-        start = time.perf_counter()
-        for kind in KINDS:
-            tally = collections.Counter()
-            for scenario in generate(kind, args.count, args.seed):
-                target = scenario.pop("encounter")["target"]
-                if controller == "dwa":
-                    result = usvplan.simulate(scenario)
-                    verdicts = judge_run(result, [target])
-                    tally["reached"] += result.outcome == "reached"
-                    tally["collisions"] += result.outcome == "collision"
-                else:
-                    verdicts, t_end = loop.run_targets([target])
-                    tally["reached"] += t_end < scenario["time_limit"]
-                    tally["collisions"] += verdicts[0].min_distance < 0.5 * (
-                        target["length"] + loop.SC.own_length
-                    )
-                tally["runs"] += 1
-                tally["intrusions"] += verdicts[0].domain_intrusion > 0
-                tally["compliant"] += verdicts[0].compliant
-            print(
-                f"| {controller} | {kind} | {tally['runs']} | {tally['collisions']} "
-                f"| {tally['intrusions']} | {tally['reached']} | {tally['compliant']} |"
-            )
-        print(f"<!-- {controller}: {time.perf_counter() - start:.0f} s wall -->")
+    out = args.out or Path(tempfile.mkdtemp(prefix="colregs_enc_"))
+    kinds = {}
+    paths = []
+    for on in (False, True):
+        sub = out / ("colregs_on" if on else "colregs_off")
+        paths += [str(p) for p in write_vessel_worlds(args.count, args.seed, sub, colregs=on)]
+        with (sub / "encounters.csv").open(encoding="utf-8") as fh:
+            for r in csv.DictReader(fh):
+                kinds[Path(r["file"]).stem] = (
+                    "crossing " + r["role"].replace("_", "-") if r["kind"] == "crossing"
+                    else r["kind"]
+                )  # fmt: skip
+    paths.sort(key=lambda p: (Path(p).stem, p))  # on and off of a world side by side
+    start = time.perf_counter()
+    with multiprocessing.Pool(args.jobs) as pool:
+        rows = pool.map(run_world, paths, chunksize=1)
+    wall = time.perf_counter() - start
+    for r in rows:
+        r["kind"] = kinds[r["world"]]
+    with (out / "runs.csv").open("w", newline="", encoding="utf-8") as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    print(table(rows))
+    print(
+        f"\n{len(rows)} runs, {wall:.0f} s wall with {args.jobs} jobs; runs in {out / 'runs.csv'}"
+    )
 
 
 if __name__ == "__main__":

@@ -61,6 +61,18 @@ def test_head_on_late_action_is_flagged():
     assert any(r.startswith("late") for r in v.reasons), v.reasons
 
 
+def test_head_on_too_close_at_start_is_said_so_and_not_compliant():
+    # collision 20 s ahead at the start (under the 30 s lead): even a turn at once
+    # cannot be in time; the verdict names the set-up instead of "late"
+    x, y, psi = drive((0.0, -40.0), NORTH, 2.0, [(0, 2, -math.radians(60))])
+    target = straight_target("B", (0.0, 40.0), -NORTH, 2.0)
+    (v,) = judge(T, x, y, psi, [target], JudgeParams(domain_scale=0.1))
+    assert v.rule == "head-on" and not v.compliant
+    assert any(r == "too close at start: the CPA 20 s ahead, under the 30 s lead"
+               for r in v.reasons), v.reasons  # fmt: skip
+    assert not any(r.startswith("late") for r in v.reasons)
+
+
 def crossing_target(x0=300.0):
     # from the starboard side heading west at 2 m/s: at the origin at t = x0 / 2
     return straight_target("C", (x0, 0.0), math.pi, 2.0)

@@ -15,7 +15,8 @@ Rule tests, per target, with the rules' thresholds (COLREG 1972 rules 8, 13-17):
   range): compliant unless the domain is entered;
 * **head-on (14)**: a starboard alteration of at least ``apparent_turn`` (rule 8(b)),
   made at least ``min_lead`` before the CPA that the straight courses at the window's
-  start would have had (rule 8(a), 16), never to port beyond
+  start would have had (rule 8(a), 16; where that CPA is under ``min_lead`` ahead the
+  verdict says "too close at start", still not compliant), never to port beyond
   ``port_tolerance``, the target passed on own **port** side;
 * **crossing, give-way (15, 16)**: the same alteration, and own ship crossed the
   target's track **astern** of it (or not at all); the port-turn test ends where own
@@ -262,6 +263,11 @@ def _judge_one(t, own, heading, tr: TargetTrack, ps: JudgeParams) -> Verdict:  #
             reasons.append(f"turned {math.degrees(port_turn):.0f} deg to port")
         if not (change >= ps.apparent_turn):
             reasons.append(f"no starboard alteration of {math.degrees(ps.apparent_turn):.0f} deg")
+        elif t_star < ps.min_lead:
+            # No alteration can come min_lead before a CPA nearer than that: the set-up,
+            # not the conduct, fails the rule - still not compliant, but said so.
+            reasons.append(f"too close at start: the CPA {t_star:.0f} s ahead, under the "
+                           f"{ps.min_lead:.0f} s lead")  # fmt: skip
         elif t_change is not None and t_cpa0 - t_change < ps.min_lead:
             reasons.append(f"late: altered {t_cpa0 - t_change:.0f} s before the CPA")
     if rule == "head-on" and side != "port":

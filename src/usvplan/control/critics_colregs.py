@@ -66,7 +66,7 @@ import numpy as np
 
 from usvplan.colregs.cost import CostParams, Encounters, Targets, colregs_cost
 from usvplan.colregs.encounter import ColregsParams, Encounter, EncounterTracker, Role
-from usvplan.colregs.geometry import wrap_pi
+from usvplan.colregs.geometry import cpa_tcpa, velocity, wrap_pi
 from usvplan.control.critics import Critic, CriticContext
 from usvplan.control.trajectories import Trajectories
 from usvplan.params import param
@@ -139,9 +139,14 @@ class ColregsCritic(Critic):
         if idx.size == 0:
             self._step = None
             return
-        own = (ctx.x, ctx.y, ctx.psi, ctx.u)
+        # The risk of collision is judged at the speed own ship makes way at (its top
+        # speed), not the speed of the moment: getting under way from rest, or slowed
+        # for one vessel, the DCPA to another at the present speed can stay just above
+        # risk_dcpa while the encounter is one of risk (Imazu 16). The cost keeps the
+        # present speed (the stand-on "keep speed" is the speed own ship has).
+        own = (ctx.x, ctx.y, ctx.psi, float(ctx.u))
         kind, role = self.tracker.update(
-            float(ctx.obstacles.t), own, idx.tolist(),
+            float(ctx.obstacles.t), (*own[:3], max(own[3], float(ctx.v_max))), idx.tolist(),
             np.column_stack([targets.x, targets.y]), targets.course, targets.speed,
         )  # fmt: skip
         start = np.array([
@@ -149,15 +154,20 @@ class ColregsCritic(Critic):
             for i in idx
         ])  # fmt: skip
         self._step = (idx, targets, Encounters(kind, role, start))
+        self._own = own
         self._hold = self._crossing_holds(ctx, idx, targets, kind, role, start)
 
     def _crossing_holds(self, ctx, idx, targets, kind, role, start) -> np.ndarray:  # noqa: ANN001
-        """Own courses at the start of the crossings whose port veto still holds.
+        """Own courses at the start of the encounters whose port veto still holds.
 
         A crossing give-way encounter holds it until own ship is across the target's
         track, or, once the tracker has ended the encounter, until the target is
         abaft own beam or ``crossing_hold`` seconds have passed (a target on a
-        parallel course is never crossed).
+        parallel course is never crossed). A head-on or a crossing stand-on
+        encounter holds it, also after the tracker has ended it, until the target is
+        abaft own beam with the range opening, or out of ``detect_range``: a
+        starboard turn opens the range and ends the encounter early (TCPA < 0), and
+        the turn back to the route would close it again before the CPA.
         """
         t = float(ctx.obstacles.t)
         side = np.sign(
@@ -166,20 +176,36 @@ class ColregsCritic(Critic):
         )  # + = own ship left of the target's track
         bearing = np.abs(wrap_pi(np.arctan2(targets.y - ctx.y, targets.x - ctx.x) - ctx.psi))
         abaft = bearing > np.pi / 2 + self.params.abaft_beam
+        own_xy = np.array([ctx.x, ctx.y])
+        tg_xy = np.column_stack([targets.x, targets.y])
+        _, tcpa = cpa_tcpa(own_xy, velocity(ctx.psi, ctx.u), tg_xy,
+                           velocity(targets.course, targets.speed))  # fmt: skip
+        far = np.hypot(*(tg_xy - own_xy).T) > self.params.detect_range
         held_now = {}
         for i, target in enumerate(idx.tolist()):
             rec = self.tracker.active(target)
-            if kind[i] == Encounter.CROSSING and role[i] == Role.GIVE_WAY and rec is not None:
+            holds = (kind[i] == Encounter.CROSSING) | (
+                (kind[i] == Encounter.HEAD_ON) & (role[i] == Role.GIVE_WAY)
+            )
+            if holds and role[i] != Role.NONE and rec is not None:
                 key = (target, rec.t_start)
                 if key not in self._done:
-                    self._crossing.setdefault(key, [float(side[i]), float(start[i]), math.inf])
+                    crossing_give = kind[i] == Encounter.CROSSING and role[i] == Role.GIVE_WAY
+                    self._crossing.setdefault(
+                        key, [float(side[i]), float(start[i]), math.inf, float(crossing_give)]
+                    )
             for key, held in list(self._crossing.items()):
                 if key[0] != target:
                     continue
                 if rec is None or rec.t_start != key[1]:
                     held[2] = min(held[2], t)  # ended at (about) t
-                ended_long = t - held[2] >= self.params.crossing_hold
-                if side[i] != held[0] or ended_long or (held[2] <= t and abaft[i]):
+                ended = held[2] <= t
+                if held[3]:  # crossing, give way
+                    ended_long = t - held[2] >= self.params.crossing_hold
+                    release = side[i] != held[0] or ended_long or (ended and abaft[i])
+                else:  # head-on, crossing stand-on
+                    release = (abaft[i] and tcpa[i] <= 0.0) or far[i]
+                if release:
                     del self._crossing[key]
                     self._done.add(key)
                 else:
@@ -197,7 +223,7 @@ class ColregsCritic(Critic):
         _, targets, encounters = self._step
         xy = np.stack([traj.xs[1:].T, traj.ys[1:].T], axis=-1)  # (S, T, 2)
         cost = colregs_cost(
-            xy, heading, traj.times[1:], (ctx.x, ctx.y, ctx.psi, ctx.u), targets, encounters,
+            xy, heading, traj.times[1:], self._own, targets, encounters,
             self._cost,
         )  # fmt: skip
         if self._hold.size:
