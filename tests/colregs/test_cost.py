@@ -4,6 +4,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from usvplan.colregs import (
     CostParams,
@@ -140,3 +142,45 @@ def test_no_targets_costs_nothing_and_bad_shapes_raise():
         colregs_cost(xy, head, TIMES[::-1], (0, 0, NORTH, 2.0), empty, enc)
     with pytest.raises(ParameterError):
         CostParams(safe_dcpa=-1.0)
+
+
+def _domain_reference(xy, head, own, tg, ps):
+    """The domain term and 'enters' with every hull point against every target."""
+    from usvplan.colregs.domain import DomainParams, domain_axes, domain_distance, hull_points
+
+    axes = domain_axes(tg.length, tg.speed, DomainParams(ps.domain_model, ps.domain_scale))
+    v = np.stack([np.cos(tg.course), np.sin(tg.course)], -1) * np.asarray(tg.speed)[:, None]
+    centres = np.c_[tg.x, tg.y][None] + TIMES[:, None, None] * v[None]
+    hull = hull_points(xy, head, ps.own_length, ps.own_beam)
+    gaps = domain_distance(hull[:, :, :, None, :], centres[None, :, None], tg.course, axes)
+    least = gaps.min(axis=(1, 2))
+    now = domain_distance(hull_points(np.array(own[:2]), own[2], ps.own_length, ps.own_beam)
+                          [:, None, :], np.c_[tg.x, tg.y][None], tg.course, axes)  # fmt: skip
+    inside = now.min(axis=0) < ps.domain_margin
+    enters = np.where(inside[None], gaps[:, :, -1].min(axis=1) < now[-1][None] - 1e-9,
+                      least < ps.domain_margin).any(axis=1)  # fmt: skip
+    return ps.w_domain * np.clip(1.0 - least / ps.domain_buffer, 0.0, 1.0).sum(axis=1), enters
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    rows=st.lists(
+        st.tuples(st.floats(-250, 250), st.floats(-250, 250), st.floats(-math.pi, math.pi),
+                  st.floats(0.0, 3.0), st.floats(4.0, 25.0)),
+        min_size=1, max_size=4,
+    ),
+)  # fmt: skip
+def test_far_targets_skipped_exactly(rows):
+    # the cost tests the hull against a domain only where a bound says it may matter:
+    # the domain term and the vetoes equal those of testing every target
+    own = (0.0, 0.0, NORTH, 2.0)
+    arr = np.array(rows, dtype=float)
+    tg = Targets(arr[:, 0], arr[:, 1], arr[:, 2], arr[:, 3], arr[:, 4], arr[:, 4] / 3)
+    k = len(arr)
+    enc = Encounters(np.zeros(k, np.int64), np.zeros(k, np.int64), np.full(k, NORTH))
+    xy, head, _, _ = fan(*own[:3])
+    ps = CostParams()
+    cost, terms = colregs_cost(xy, head, TIMES, own, tg, enc, ps, terms=True)
+    domain, enters = _domain_reference(xy, head, own, tg, ps)
+    np.testing.assert_allclose(terms["domain"], domain, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(np.isinf(cost), enters)

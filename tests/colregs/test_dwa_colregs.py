@@ -170,6 +170,20 @@ def test_head_on_vetoes_port_and_keeps_its_classification():
     assert critic.tracker.active(0) is not None
 
 
+def test_risk_is_seen_at_the_top_speed_while_getting_under_way():
+    # a crossing from starboard on a collision course at 2 m/s (both at (0, 200) at
+    # 100 s): at the present 0.3 m/s the straight-line DCPA is 170 m (no risk), at the
+    # top speed (v_max = 2 m/s) it is 0 - the critic's tracker sees the encounter
+    snap = ObstacleSnapshot(np.array([[200.0, 200.0]]), np.array([[-2.0, 0.0]]),
+                            np.array([5.0]), np.array([True]), np.array([10.0]),
+                            np.array([3.0]), t=0.0)  # fmt: skip
+    critic = CRITICS.make({"type": "colregs", "own_length": 4.0, "own_beam": 1.5})
+    critic.prepare(_ctx(snap, u=0.3))
+    assert [(r.kind.name, r.role.name) for r in critic.tracker.records] == [
+        ("CROSSING", "GIVE_WAY")
+    ]
+
+
 # -- closed loop, judged --------------------------------------------------------------
 @pytest.fixture(scope="module")
 def runs():
@@ -208,6 +222,20 @@ def test_overtaking_keeps_out_of_the_domain(runs):
     assert result.outcome == "reached"
     assert v.rule == "overtaking" and v.compliant, v.reasons
     assert v.domain_intrusion == 0.0 and v.min_distance > 20.0
+
+
+def test_stand_on_never_turns_to_port_for_the_vessel_on_its_port_side(runs):
+    # Imazu 10: give way to TS1 (starboard), stand on for TS2 (port side). The
+    # starboard turn opens the range to TS2 and the tracker ends that encounter early;
+    # the port veto holds until TS2 is abaft and opening, so the turn back to the
+    # route does not come to port of the course at the start before the CPA.
+    result, verdicts = runs(10, True)
+    assert result.outcome == "reached"
+    by_name = {v.target: v for v in verdicts}
+    assert by_name["TS2"].rule == "crossing-stand-on" and by_name["TS2"].compliant, by_name[
+        "TS2"
+    ].reasons
+    assert all(v.compliant for v in verdicts), [v.reasons for v in verdicts]
 
 
 def test_summary_lists_the_encounters(runs):
