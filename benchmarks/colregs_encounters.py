@@ -77,7 +77,13 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", type=Path, default=None, help="keep worlds and runs.csv here")
+    ap.add_argument("--table", type=Path, default=None, help="only print the table of a runs.csv")
     args = ap.parse_args()
+    if args.table is not None:
+        rows = read_rows(args.table)
+        print(table(rows))
+        print(f"\n{len(rows)} runs (worlds run both ways) in {args.table}")
+        return
     out = args.out or Path(tempfile.mkdtemp(prefix="colregs_enc_"))
     kinds = {}
     paths = []
@@ -90,21 +96,38 @@ def main() -> None:
                     "crossing " + r["role"].replace("_", "-") if r["kind"] == "crossing"
                     else r["kind"]
                 )  # fmt: skip
-    paths.sort(key=lambda p: (Path(p).stem, p))  # on and off of a world side by side
+    # world i of every type, on and off side by side: a run cut short still compares
+    paths.sort(key=lambda p: (Path(p).stem.rsplit("_", 1)[-1], Path(p).stem, p))
     start = time.perf_counter()
-    with multiprocessing.Pool(args.jobs) as pool:
-        rows = pool.map(run_world, paths, chunksize=1)
+    rows = []
+    with (
+        multiprocessing.Pool(args.jobs) as pool,
+        (out / "runs.csv").open("w", newline="", encoding="utf-8") as fh,
+    ):
+        writer = None
+        for row in pool.imap(run_world, paths, chunksize=1):
+            row["kind"] = kinds[row["world"]]
+            if writer is None:
+                writer = csv.DictWriter(fh, fieldnames=list(row))
+                writer.writeheader()
+            writer.writerow(row)
+            fh.flush()  # the rows so far survive an interrupted run (--table reads them)
+            rows.append(row)
     wall = time.perf_counter() - start
-    for r in rows:
-        r["kind"] = kinds[r["world"]]
-    with (out / "runs.csv").open("w", newline="", encoding="utf-8") as fh:
-        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
     print(table(rows))
-    print(
-        f"\n{len(rows)} runs, {wall:.0f} s wall with {args.jobs} jobs; runs in {out / 'runs.csv'}"
-    )
+    print(f"\n{len(rows)} runs, {wall:.0f} s wall, {args.jobs} jobs: {out / 'runs.csv'}")
+
+
+def read_rows(path: Path) -> list[dict]:
+    """The rows of a ``runs.csv``, only worlds run both ways."""
+    with path.open(encoding="utf-8") as fh:
+        rows = list(csv.DictReader(fh))
+    for r in rows:
+        r["colregs"] = r["colregs"] == "True"
+        r["compliant"] = r["compliant"] == "True"
+        r["domain_intrusion_m"] = float(r["domain_intrusion_m"])
+    both = collections.Counter(r["world"] for r in rows)
+    return [r for r in rows if both[r["world"]] == 2]
 
 
 if __name__ == "__main__":
