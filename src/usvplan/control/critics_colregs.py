@@ -19,7 +19,11 @@ until the vessels are past and clear. Each step:
 A crossing give-way encounter also holds the port veto after the tracker has ended
 it, until own ship has crossed the other vessel's track (astern of it, as the cost
 makes it): turning back to the route before that would cut toward the track the
-rule tells own ship to cross astern (rule 15; the judge checks the same).
+rule tells own ship to cross astern (rule 15; the judge checks the same). A head-on
+or crossing stand-on encounter holds it until the target is abaft own beam with the
+range opening: a starboard turn ends such an encounter early (TCPA < 0), and the turn
+back to the route would close the range again to port (rules 14(a), 17(c)).
+The tracker judges the risk of collision at own top speed (``max(u, v_max)``).
 
 Plain discs (obstacles without ``kind: vessel``) are not vessels: the DWA's disc
 screening keeps clear of them and this critic ignores them. The parameters are the
