@@ -147,10 +147,13 @@ class ColregsCritic(Critic):
         # speed), not the speed of the moment: getting under way from rest, or slowed
         # for one vessel, the DCPA to another at the present speed can stay just above
         # risk_dcpa while the encounter is one of risk (Imazu 16). The cost keeps the
-        # present speed (the stand-on "keep speed" is the speed own ship has).
-        own = (ctx.x, ctx.y, ctx.psi, float(ctx.u))
+        # present speed (the stand-on "keep speed" is the speed own ship has) once own
+        # ship is under way; below 3/4 of v_max it is v_max: a stand-on encounter that
+        # starts at rest would otherwise "keep" speed zero and never get under way.
+        u_ref = float(ctx.u) if ctx.u >= 0.75 * ctx.v_max else float(ctx.v_max)
+        own = (ctx.x, ctx.y, ctx.psi, u_ref)
         kind, role = self.tracker.update(
-            float(ctx.obstacles.t), (*own[:3], max(own[3], float(ctx.v_max))), idx.tolist(),
+            float(ctx.obstacles.t), (*own[:3], max(float(ctx.u), float(ctx.v_max))), idx.tolist(),
             np.column_stack([targets.x, targets.y]), targets.course, targets.speed,
         )  # fmt: skip
         start = np.array([
