@@ -285,7 +285,9 @@ def colregs_cost(
     side_on = give & (kind == Encounter.HEAD_ON) & before_cpa
     side = ps.w_side * np.clip(0.5 + q_starboard / (2 * ps.safe_dcpa), 0.0, 1.0)
     out["side"] = (side * side_on).sum(axis=1)
-    keep_on = stand & ~acting & before_cpa
+    # Rule 17 is written for two vessels: while own ship gives way to one, standing on
+    # for another must not hold it on course (the port veto of 17(c) still holds).
+    keep_on = stand & ~acting & before_cpa & ~(give & before_cpa).any()
     du = np.abs(speed_end - u0) / max(u0, 1e-6)
     keep = 0.5 * ps.w_keep * (np.minimum(1.0, np.abs(dpsi) / ps.keep_tolerance)
                               + np.minimum(1.0, du)[:, None])  # fmt: skip
