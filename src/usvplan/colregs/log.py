@@ -2,7 +2,8 @@
 
 :func:`encounter_log` replays the run's trace through a fresh
 :class:`~usvplan.colregs.encounter.EncounterTracker` at the control period, with the
-scenario's vessels (``kind: vessel`` obstacles) at their true positions, whether or
+scenario's vessels (``kind: vessel`` obstacles) at their true positions and own speed
+taken as at least the vehicle's ``v_max`` (as the critic's tracker), whether or
 not the controller had the COLREGs critic: the log of a run with ``colregs: false``
 says which encounters it met and what it did in them. Each entry is the tracker's
 record (vessel index in ``obstacles``, type, role, CPA and TCPA at detection, start
@@ -41,11 +42,14 @@ def encounter_log(
     rows = np.arange(0, len(t), step)
     psi = np.unwrap(np.asarray(tr["psi"], dtype=float))
     tracker = EncounterTracker(params)
+    # risk at own top speed, as the COLREGs critic's tracker judges it
+    top = float(getattr(sc.vehicle, "v_max", 0.0))
     for k in rows:
         pos = result.obstacle_tracks[k, vessels]
         vel = np.array([sc.obstacles[i].velocity(t[k]) for i in vessels])
         tracker.update(
-            float(t[k]), (float(tr["x"][k]), float(tr["y"][k]), float(psi[k]), float(tr["u"][k])),
+            float(t[k]),
+            (float(tr["x"][k]), float(tr["y"][k]), float(psi[k]), max(float(tr["u"][k]), top)),
             vessels, pos, np.arctan2(vel[:, 1], vel[:, 0]), np.hypot(vel[:, 0], vel[:, 1]),
         )  # fmt: skip
     out = []
