@@ -173,25 +173,24 @@ def _stamp(grid: GridMap, centres: np.ndarray, radii: np.ndarray, keep: np.ndarr
     return grid.with_occupancy(occ)
 
 
-# Planners whose search applies the paper's safety rules (a)-(c); relaxing means the same
-# pipeline on plain A* (usvplan.planning.hybrid's ``search``).
-_RULED = ("hybrid", "improved_astar", "improved_astar+prune", "improved_astar+prune+bezier_paper")
+# Planners whose search applies the paper's safety rules (a)-(c), with the hybrid stages each
+# one runs; relaxing the rules means the same stages on plain A* (the hybrid's ``search``).
+_RULED_STAGES: dict[str, dict[str, str]] = {
+    "hybrid": {},
+    "improved_astar": {"pruner": "none", "smoothing": "none"},
+    "improved_astar+prune": {"smoothing": "none"},
+    "improved_astar+prune+bezier_paper": {"smoothing": "paper"},
+}
 
 
 def _relaxed_spec(spec: Any) -> dict[str, Any] | None:
     """The scenario's planner without rules (a)-(c), or None if it has none to relax."""
     name, params = (spec, {}) if isinstance(spec, str) else (spec["type"], dict(spec))
-    if name not in _RULED:
+    if name not in _RULED_STAGES:
         return None
     params.pop("type", None)
     params.pop("endpoints", None)  # a rule of improved A* only
-    smoothing = {"improved_astar": "none", "improved_astar+prune": "none"}.get(name)
-    smoothing = smoothing or ("paper" if name.endswith("bezier_paper") else None)
-    if smoothing is not None:
-        params["smoothing"] = smoothing
-    if name == "improved_astar":
-        params["pruner"] = "none"
-    return {**params, "type": "hybrid", "search": "astar"}
+    return {**params, **_RULED_STAGES[name], "type": "hybrid", "search": "astar"}
 
 
 class _Planner:
