@@ -6,8 +6,8 @@ is the wall) holds 5-25 discs of radius 0.5 m, each looping at a constant speed 
 harmonics, kept inside the walls, redrawn where it bends tighter than a 1 m
 radius). Each mover is written as a
 sampled ``trajectory`` with ``loop: true``: knots every ``sample_dt`` seconds on a
-time lattice shared by all movers (the speed is adjusted by less than one sample
-so that the period is a whole number of samples), the last knot equal to the
+time lattice shared by all movers (the speed is adjusted by less than one sample,
+within 0.5-2 m/s, so that the period is a whole number of samples), the last knot equal to the
 first. A disc whose first ``clear_time`` seconds come within ``start_gap`` of the
 vessel's start is redrawn. The task: from (1.05, 11.05) to (21.05, 11.05) (20 m, cell centres), goal
 tolerance 1 m, 100 s, a hull of radius 0.2 m at 0.5 m/s, 90 deg/s. Difficulty by
@@ -136,6 +136,9 @@ def _track(
     arc = np.concatenate([[0.0], np.cumsum(seg)])
     length = float(arc[-1])
     steps = max(1, round(length / (speed * p.sample_dt)))
+    # the whole number of samples may not take the speed out of [speed_low, speed_high]
+    fewest = math.ceil(length / (p.speed_high * p.sample_dt))
+    steps = max(fewest, min(steps, max(fewest, math.floor(length / (p.speed_low * p.sample_dt)))))
     period = steps * p.sample_dt
     loop = period <= horizon
     n = steps if loop else math.ceil(horizon / p.sample_dt)
