@@ -337,7 +337,7 @@ def test_a_missing_module_of_our_own_is_not_hidden(monkeypatch):
 def _parser_running(func):
     import argparse
 
-    def build():
+    def build(*_modules):
         parser = argparse.ArgumentParser()
         parser.add_argument("command")
         parser.set_defaults(func=func)

@@ -51,19 +51,37 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(EXIT_USAGE)
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The full argument parser, with every sub-command of :data:`COMMANDS`."""
+def build_parser(modules: Sequence[str] = COMMANDS) -> argparse.ArgumentParser:
+    """The argument parser with the sub-commands of ``modules`` (default: all of them)."""
     parser = _Parser(prog="usvplan", description="Path planning for unmanned surface vehicles.")
     parser.add_argument("--version", action="version", version=f"usvplan {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-    for module in COMMANDS:
+    for module in modules:
         importlib.import_module(module).register(sub)
     return parser
 
 
+def needed_modules(argv: Sequence[str]) -> tuple[str, ...]:
+    """The sub-command modules that parsing ``argv`` needs.
+
+    Only the named command's (its ``register`` may import what its help text
+    lists: maps, projections, coast sources), so ``usvplan plan`` does not pay
+    for the others; every module for ``--help``, ``--version`` or a name that
+    is not a command (whose error lists them all).
+
+    >>> needed_modules(["plan", "map.txt", "--json"])
+    ('usvplan.cli.plan',)
+    >>> len(needed_modules(["--help"])) == len(COMMANDS)
+    True
+    """
+    named = tuple(m for m in COMMANDS if argv and m.rpartition(".")[2] == argv[0])
+    return named or COMMANDS
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; return the exit status (0 ok, 2 bad input, 1 no path/failed run)."""
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser(needed_modules(argv))
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
         parser.print_help(sys.stderr)

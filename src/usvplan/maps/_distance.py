@@ -26,8 +26,9 @@ Distances are in cells; cells outside the map count as obstacles.
 
 from __future__ import annotations
 
-import numba
 import numpy as np
+
+from usvplan._tiered import tiered
 
 __all__ = [
     "centre_clearance_field",
@@ -69,7 +70,7 @@ def centre_clearance_field_edt(occupancy: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(field)
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def _row_gap_squared(occ: np.ndarray) -> np.ndarray:
     """Per row, ``g(dx)^2`` to the nearest obstacle column (columns -1 and W blocked)."""
     h, w = occ.shape
@@ -89,7 +90,7 @@ def _row_gap_squared(occ: np.ndarray) -> np.ndarray:
     return out
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def _envelope(f: np.ndarray, shift: float, out: np.ndarray) -> None:
     """``out[j] = min(out[j], min_b f[b] + (j - (b + shift))^2)`` over ``b`` in -1..n.
 
@@ -129,7 +130,7 @@ def _envelope(f: np.ndarray, shift: float, out: np.ndarray) -> None:
             out[j] = cand
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def _column_envelope(field: np.ndarray) -> None:
     """Pass 2 in place: ``field`` holds pass 1's ``g(dx)^2``, then squared distances.
 
@@ -164,7 +165,7 @@ def row_neighbour_tables(occupancy: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     return _row_tables(np.ascontiguousarray(occupancy, dtype=np.bool_))
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def _row_tables(occ: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Both tables in one sweep per row and direction (no temporaries: 8 bytes a cell)."""
     h, w = occ.shape
@@ -184,7 +185,7 @@ def _row_tables(occ: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return left, right
 
 
-@numba.njit(cache=True, inline="always")
+@tiered(cache=True, inline="always")
 def _gap(p: float, cell: int, target: int) -> float:
     """Distance along one axis from coordinate ``p`` (in cell ``cell``) to cell ``target``."""
     if target == cell:
@@ -194,7 +195,7 @@ def _gap(p: float, cell: int, target: int) -> float:
     return target - p
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def clearance_at(left: np.ndarray, right: np.ndarray, px: float, py: float, cap: float) -> float:
     """Exact distance [cells] from point (px, py) to the obstacles, capped at ``cap``."""
     h, w = left.shape
@@ -229,7 +230,7 @@ def clearance_at(left: np.ndarray, right: np.ndarray, px: float, py: float, cap:
     return np.sqrt(best)
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def point_clearance(
     left: np.ndarray, right: np.ndarray, points: np.ndarray, cap: float
 ) -> np.ndarray:

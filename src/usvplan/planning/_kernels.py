@@ -33,8 +33,9 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-import numba
 import numpy as np
+
+from usvplan._tiered import tiered
 
 __all__ = [
     "FOUND",
@@ -122,7 +123,7 @@ class OpenList:
         self.size = _heap_push_py(self.key, self.node, self.size, f - TIE_EPS * g, node)
 
 
-@numba.njit(cache=True, inline="always")
+@tiered(cache=True, inline="always")
 def heuristic(kind: int, dx: int, dy: int) -> float:
     """Heuristic distance [cells] for the offset ``(dx, dy)`` to the goal."""
     ax = abs(dx)
@@ -140,7 +141,7 @@ def heuristic(kind: int, dx: int, dy: int) -> float:
     return float(max(ax, ay))
 
 
-@numba.njit(cache=True, inline="always")
+@tiered(cache=True, inline="always")
 def heap_push(hk, hn, size, key, node):  # noqa: ANN001
     """Push ``(key, node)`` on the 4-ary heap (the caller guarantees room); return the size."""
     i = size
@@ -157,12 +158,12 @@ def heap_push(hk, hn, size, key, node):  # noqa: ANN001
     return size + 1
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def _heap_push_py(hk, hn, size, key, node):  # noqa: ANN001
     return heap_push(hk, hn, size, key, node)
 
 
-@numba.njit(cache=True, inline="always")
+@tiered(cache=True, inline="always")
 def heap_pop(hk, hn, size):  # noqa: ANN001
     """Remove the first entry of the 4-ary heap; return ``(node, new_size)``."""
     node = hn[0]
@@ -193,7 +194,7 @@ def heap_pop(hk, hn, size):  # noqa: ANN001
     return node, size
 
 
-@numba.njit(cache=True, inline="always")
+@tiered(cache=True, inline="always")
 def neighbour_mask(state, p: int, wp: int) -> int:  # noqa: ANN001
     """8-bit mask of the blocked neighbours of padded node ``p`` (bit ``k - 1`` = paper's k)."""
     return (
@@ -208,7 +209,7 @@ def neighbour_mask(state, p: int, wp: int) -> int:  # noqa: ANN001
     )
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def search(
     nodes: SearchNodes,
     heap: HeapArrays,
@@ -279,7 +280,7 @@ def search(
     return NO_PATH, size, expansions
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def trace_path(parent, wp: int, goal: int):  # noqa: ANN001
     """Cells ``(M, 2)`` int64 ``(x, y)`` (unpadded) from the start to ``goal``."""
     count = 1

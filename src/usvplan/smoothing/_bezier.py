@@ -9,8 +9,9 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
+
+from usvplan._tiered import tiered
 
 __all__ = [
     "arc_length",
@@ -28,7 +29,7 @@ _GL_X = np.ascontiguousarray(0.5 * (_GL_X + 1.0))
 _GL_W = np.ascontiguousarray(0.5 * _GL_W)
 
 
-@numba.njit(cache=True, inline="always")
+@tiered(cache=True, inline="always")
 def _casteljau(c: np.ndarray, t: float, work: np.ndarray) -> tuple[float, float]:
     m = c.shape[0]
     for k in range(m):
@@ -41,7 +42,7 @@ def _casteljau(c: np.ndarray, t: float, work: np.ndarray) -> tuple[float, float]
     return work[0, 0], work[0, 1]
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def points(c: np.ndarray, t: np.ndarray) -> np.ndarray:
     """``(len(t), 2)`` points of the Bezier curve with control points ``c``."""
     out = np.empty((t.shape[0], 2))
@@ -51,7 +52,7 @@ def points(c: np.ndarray, t: np.ndarray) -> np.ndarray:
     return out
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def _hodograph(c: np.ndarray) -> np.ndarray:
     n = c.shape[0] - 1
     d = np.empty((max(n, 1), 2))
@@ -65,7 +66,7 @@ def _hodograph(c: np.ndarray) -> np.ndarray:
     return d
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def derivatives(c: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """First and second derivatives, each ``(len(t), 2)``."""
     d1c = _hodograph(c)
@@ -73,7 +74,7 @@ def derivatives(c: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return points(d1c, t), points(d2c, t)
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def curvature(c: np.ndarray, t: np.ndarray) -> np.ndarray:
     """Signed curvature (paper Eq. 9); at a vanishing speed, the limit from inside."""
     d1, d2 = derivatives(c, t)
@@ -91,7 +92,7 @@ def curvature(c: np.ndarray, t: np.ndarray) -> np.ndarray:
     return out
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def _arc_length(c: np.ndarray, gx: np.ndarray, gw: np.ndarray) -> float:
     if c.shape[0] == 2:
         return math.hypot(c[1, 0] - c[0, 0], c[1, 1] - c[0, 1])
@@ -116,7 +117,7 @@ def arc_length(c: np.ndarray) -> float:
 # calls per piece (a G2 path on a large map has hundreds of pieces).
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def _unit_grid(n: int) -> np.ndarray:
     """``n`` parameters from 0 to 1, the values of ``np.linspace(0, 1, n)``."""
     t = np.empty(n)
@@ -127,7 +128,7 @@ def _unit_grid(n: int) -> np.ndarray:
     return t
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def sample_chain(
     ctrl: np.ndarray, offsets: np.ndarray, counts: np.ndarray, g1: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -165,7 +166,7 @@ def sample_chain(
     return pts, kap
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def max_abs_curvature(ctrl: np.ndarray, offsets: np.ndarray, t: np.ndarray) -> float:
     """Largest |curvature| of the curved pieces at parameters ``t`` (0 for segments)."""
     best = 0.0
@@ -178,7 +179,7 @@ def max_abs_curvature(ctrl: np.ndarray, offsets: np.ndarray, t: np.ndarray) -> f
     return best
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def end_curvatures(ctrl: np.ndarray, offsets: np.ndarray) -> np.ndarray:
     """``(pieces, 2)``: signed curvature at t = 0 and t = 1 of every piece."""
     out = np.zeros((offsets.shape[0] - 1, 2))
@@ -192,7 +193,7 @@ def end_curvatures(ctrl: np.ndarray, offsets: np.ndarray) -> np.ndarray:
     return out
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def _end_tangent(c: np.ndarray, at_end: bool) -> tuple[float, float]:
     """Unit tangent at t = 0 or t = 1: the first control-point difference longer than
     ``1e-12 (1 + |end point|)`` from that end; (0, 0) for a piece that is a point."""
@@ -209,7 +210,7 @@ def _end_tangent(c: np.ndarray, at_end: bool) -> tuple[float, float]:
     return 0.0, 0.0
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def end_tangents(ctrl: np.ndarray, offsets: np.ndarray) -> np.ndarray:
     """``(pieces, 4)``: unit tangent at t = 0 (columns 0-1) and t = 1 (2-3) of every piece."""
     out = np.empty((offsets.shape[0] - 1, 4))

@@ -52,8 +52,9 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
+
+from usvplan._tiered import tiered
 
 __all__ = ["MAX_DEGREE", "MAX_DEPTH", "RTOL", "RTOL_WORST", "chain_bound", "piece_bound"]
 
@@ -73,7 +74,7 @@ _MAX_INTERVALS = 200_000
 _GOLDEN = 0.5 * (math.sqrt(5.0) - 1.0)
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def _pascal(n: int) -> np.ndarray:
     """Binomial coefficients ``C(a, b)`` for ``a, b <= n`` as float64."""
     out = np.zeros((n + 1, n + 1))
@@ -84,7 +85,7 @@ def _pascal(n: int) -> np.ndarray:
     return out
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def _product(f: np.ndarray, g: np.ndarray, binom: np.ndarray) -> np.ndarray:
     """Bernstein coefficients of the product of two scalar Bernstein polynomials."""
     p, q = f.shape[0] - 1, g.shape[0] - 1
@@ -95,13 +96,13 @@ def _product(f: np.ndarray, g: np.ndarray, binom: np.ndarray) -> np.ndarray:
     return out
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def _elevate(f: np.ndarray, degree: int, binom: np.ndarray) -> np.ndarray:
     """The same polynomial written in the Bernstein basis of a higher ``degree``."""
     return _product(f, np.ones(degree - (f.shape[0] - 1) + 1), binom)
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def _cross_and_speed(dxy: np.ndarray, binom: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Bernstein coefficients of ``C = B' x B''`` and ``S = |B'|^2`` of the piece with
     control-point differences ``D_i = dxy[i]`` (``n`` rows, degree ``n``).
@@ -129,7 +130,7 @@ def _cross_and_speed(dxy: np.ndarray, binom: np.ndarray) -> tuple[np.ndarray, np
     return cross * (n * n * m), speed * (n * n)
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def _split_vec(f: np.ndarray, left: np.ndarray, right: np.ndarray) -> None:
     """De Casteljau at 1/2 of vector coefficients (rows of ``f``)."""
     d = f.shape[0] - 1
@@ -144,7 +145,7 @@ def _split_vec(f: np.ndarray, left: np.ndarray, right: np.ndarray) -> None:
         right[d - r] = work[d - r]
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def _split_scalar(f: np.ndarray, left: np.ndarray, right: np.ndarray) -> None:
     """De Casteljau at 1/2 of scalar Bernstein coefficients."""
     d = f.shape[0] - 1
@@ -158,7 +159,7 @@ def _split_scalar(f: np.ndarray, left: np.ndarray, right: np.ndarray) -> None:
         right[d - r] = work[d - r]
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def _abs_kappa(hodo: np.ndarray, t: float, work: np.ndarray) -> float:
     """|curvature| at ``t`` (0 where the speed vanishes): de Casteljau on the first
     and second hodographs (rows ``:n`` and ``n:`` of ``hodo``), as the sampler does,
@@ -171,7 +172,7 @@ def _abs_kappa(hodo: np.ndarray, t: float, work: np.ndarray) -> float:
     return abs(vx * ay - vy * ax) / s2**1.5 if s2 > 0.0 else 0.0
 
 
-@numba.njit(cache=True, inline="always")
+@tiered(cache=True, inline="always")
 def _vec_value(
     c: np.ndarray, start: int, stop: int, t: float, work: np.ndarray
 ) -> tuple[float, float]:
@@ -187,7 +188,7 @@ def _vec_value(
     return work[0, 0], work[0, 1]
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def _hodographs(c: np.ndarray) -> np.ndarray:
     """First (``n`` rows) then second (``n - 1`` rows) hodograph control points."""
     n = c.shape[0] - 1
@@ -201,7 +202,7 @@ def _hodographs(c: np.ndarray) -> np.ndarray:
     return out
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def _golden_max(hodo: np.ndarray, a: float, b: float) -> tuple[float, float]:
     """Largest |curvature| found by golden-section search on [a, b] and where (a
     value the piece takes, so a lower bound of its maximum). 50 steps shrink the
@@ -230,7 +231,7 @@ def _golden_max(hodo: np.ndarray, a: float, b: float) -> tuple[float, float]:
     return best, where
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def _lower_bound(hodo: np.ndarray) -> tuple[float, float]:
     """Largest |curvature| over 33 parameters, every local maximum refined; and where."""
     n = 33
@@ -252,7 +253,7 @@ def _lower_bound(hodo: np.ndarray) -> tuple[float, float]:
     return best, where
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def _q_coefficients(
     cross: np.ndarray, speed: np.ndarray, big_k: float, binom: np.ndarray
 ) -> np.ndarray:
@@ -265,7 +266,7 @@ def _q_coefficients(
     return big_k * big_k * s3 - c2
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def _restrict(f: np.ndarray, a: float, b: float) -> np.ndarray:
     """Control points of the Bezier polygon ``f`` restricted to [a, b] (de Casteljau:
     the part before ``b``, then its part after ``a / b``)."""
@@ -295,7 +296,7 @@ _FIRST_HALF_WIDTH = 4e-6
 _GROWTH = 4.0
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def _initial_partition(t_best: float) -> np.ndarray:
     """Breakpoints of [0, 1]: ``t_best +- w 4^j``, geometric away from ``t_best``."""
     points = [0.0, 1.0]
@@ -310,7 +311,7 @@ def _initial_partition(t_best: float) -> np.ndarray:
     return out
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def _prove(
     diffs: np.ndarray,
     cross: np.ndarray,
@@ -393,7 +394,7 @@ def _prove(
     return 0, 0.0, 0.0
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def piece_bound(c: np.ndarray, rtol: float) -> float:
     """Certified bound of |curvature| over the piece with ``(n+1, 2)`` control
     points ``c`` (module docstring); 0 for a segment, ``inf`` if unbounded.
@@ -431,7 +432,7 @@ def piece_bound(c: np.ndarray, rtol: float) -> float:
     return math.inf
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def chain_bound(ctrl: np.ndarray, offsets: np.ndarray, rtol: float) -> float:
     """Largest :func:`piece_bound` over the pieces of a packed chain."""
     best = 0.0

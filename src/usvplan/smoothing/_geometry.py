@@ -17,9 +17,9 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
+from usvplan._tiered import tiered
 from usvplan.maps._distance import clearance_at
 
 __all__ = [
@@ -34,7 +34,7 @@ __all__ = [
 ]
 
 
-@numba.njit(cache=True, inline="always")
+@tiered(cache=True, inline="always")
 def _blocked(occ: np.ndarray, cx: int, cy: int) -> bool:
     h, w = occ.shape
     if cx < 0 or cy < 0 or cx >= w or cy >= h:
@@ -42,7 +42,7 @@ def _blocked(occ: np.ndarray, cx: int, cy: int) -> bool:
     return occ[cy, cx]
 
 
-@numba.njit(cache=True, inline="always")
+@tiered(cache=True, inline="always")
 def _point_square_d2(px: float, py: float, x0: float, y0: float) -> float:
     """Squared distance from a point to the square [x0, x0+1] x [y0, y0+1]."""
     dx = 0.0
@@ -58,7 +58,7 @@ def _point_square_d2(px: float, py: float, x0: float, y0: float) -> float:
     return dx * dx + dy * dy
 
 
-@numba.njit(cache=True, inline="always")
+@tiered(cache=True, inline="always")
 def _point_segment_d2(px: float, py: float, ax: float, ay: float, bx: float, by: float) -> float:
     ux = bx - ax
     uy = by - ay
@@ -72,7 +72,7 @@ def _point_segment_d2(px: float, py: float, ax: float, ay: float, bx: float, by:
     return qx * qx + qy * qy
 
 
-@numba.njit(cache=True, inline="always")
+@tiered(cache=True, inline="always")
 def _segment_hits_square(ax: float, ay: float, bx: float, by: float, x0: float, y0: float) -> bool:
     """Liang-Barsky clip of segment a-b against the closed square."""
     t0 = 0.0
@@ -100,7 +100,7 @@ def _segment_hits_square(ax: float, ay: float, bx: float, by: float, x0: float, 
     return True
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def segment_square_distance(
     ax: float, ay: float, bx: float, by: float, cx: float, cy: float
 ) -> float:
@@ -125,7 +125,7 @@ def segment_square_distance(
     return math.sqrt(best)
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def _segment_min_d2(
     occ: np.ndarray, ax: float, ay: float, bx: float, by: float, r: float, stop_below: float
 ) -> float:
@@ -173,7 +173,7 @@ def _segment_min_d2(
     return best
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def segment_clear(occ: np.ndarray, ax: float, ay: float, bx: float, by: float, r: float) -> bool:
     """Whether segment a-b keeps a distance >= ``r`` [cells] from every obstacle square.
 
@@ -194,7 +194,7 @@ def segment_clear(occ: np.ndarray, ax: float, ay: float, bx: float, by: float, r
     return _segment_min_d2(occ, ax, ay, bx, by, r, r * r) >= r * r
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def segment_clearance(
     occ: np.ndarray, ax: float, ay: float, bx: float, by: float, cap: float
 ) -> float:
@@ -202,7 +202,7 @@ def segment_clearance(
     return math.sqrt(_segment_min_d2(occ, ax, ay, bx, by, cap, -1.0))
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def polyline_clearance_cells(occ: np.ndarray, pts: np.ndarray, cap: float) -> float:
     """Exact minimum distance [cells] from an ``(N, 2)`` polyline to the obstacles (capped)."""
     best = cap
@@ -218,7 +218,7 @@ def polyline_clearance_cells(occ: np.ndarray, pts: np.ndarray, cap: float) -> fl
     return best
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def path_segments_clear(occ: np.ndarray, pts: np.ndarray, r: float) -> bool:
     """Whether every segment of an ``(N, 2)`` polyline keeps distance >= ``r`` [cells]."""
     for i in range(pts.shape[0] - 1):
@@ -227,7 +227,7 @@ def path_segments_clear(occ: np.ndarray, pts: np.ndarray, r: float) -> bool:
     return True
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def nearest_obstacle_point(occ: np.ndarray, px: float, py: float, radius: float) -> np.ndarray:
     """Nearest point of the obstacle squares to (px, py), searched within ``radius`` [cells].
 
@@ -266,7 +266,7 @@ def nearest_obstacle_point(occ: np.ndarray, px: float, py: float, radius: float)
     return out
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def bezier_clearance_bound(
     left: np.ndarray, right: np.ndarray, ctrl: np.ndarray, step: float, need: float
 ) -> float:
@@ -304,7 +304,7 @@ def bezier_clearance_bound(
     return best
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def bezier_keeps_clearance(
     left: np.ndarray, right: np.ndarray, ctrl: np.ndarray, need: float, tol: float
 ) -> bool:

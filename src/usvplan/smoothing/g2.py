@@ -40,9 +40,9 @@ import dataclasses
 import math
 from typing import Any, ClassVar
 
-import numba
 import numpy as np
 
+from usvplan._tiered import tiered
 from usvplan.maps.grid import GridMap, as_gridmap
 from usvplan.params import Params, param
 from usvplan.smoothing._geometry import bezier_keeps_clearance
@@ -131,7 +131,7 @@ def unit_blend_curvature(turn: float) -> float:
     return c4 * math.sin(beta) / math.cos(beta) ** 2
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def _largest_clear_blend(
     left: np.ndarray,
     right: np.ndarray,

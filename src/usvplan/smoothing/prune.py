@@ -21,9 +21,9 @@ from __future__ import annotations
 import dataclasses
 from typing import ClassVar
 
-import numba
 import numpy as np
 
+from usvplan._tiered import tiered
 from usvplan.errors import ParameterError
 from usvplan.maps.grid import GridMap, as_gridmap
 from usvplan.params import Params, param
@@ -48,7 +48,7 @@ class PruneParams(Params):
     max_sweeps: int = param(1000, low=1, doc="upper bound on deletion sweeps (never reached)")
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def _collinear_keep_int(cells: np.ndarray) -> np.ndarray:
     """Mask of nodes to keep: exact integer test, reversals are kept."""
     n = cells.shape[0]
@@ -98,7 +98,7 @@ def remove_collinear(points: np.ndarray, tol: float = 1e-9) -> np.ndarray:
     return q[keep]
 
 
-@numba.njit(cache=True)
+@tiered(cache=True)
 def _prune_kernel(occ: np.ndarray, pts: np.ndarray, r: float, max_sweeps: int) -> np.ndarray:
     """Deterministic line-of-sight deletion on continuous cell coordinates."""
     n = pts.shape[0]
