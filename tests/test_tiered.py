@@ -9,6 +9,7 @@ numba up (what makes it start fast; the time itself is benchmarks/startup.py's).
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -21,6 +22,7 @@ from hypothesis import strategies as st
 
 from usvplan import _tiered
 from usvplan._tiered import forced_tier, tiered
+from usvplan.errors import ParameterError
 from usvplan.maps.grid import GridMap
 from usvplan.maps.io import load_map
 from usvplan.planning.api import plan
@@ -148,8 +150,22 @@ def test_once_numba_is_set_up_every_call_is_compiled(fresh, monkeypatch):
 
 
 def test_forced_tier_names_one_of_two():
-    with pytest.raises(ValueError, match="'interpreted' or 'compiled'"), forced_tier("python"):
-        pass
+    with pytest.raises(ParameterError, match="tier: expected one of compiled, interpreted"):
+        with forced_tier("python"):
+            pass
+
+
+def test_a_bad_tier_in_the_environment_is_one_line_naming_it():
+    out = subprocess.run(
+        [sys.executable, "-m", "usvplan.cli.main", "plan", "m.txt", "--start", "0,0"],
+        capture_output=True,
+        text=True,
+        env={**os.environ, "USVPLAN_KERNELS": "fast"},
+    )
+    assert out.returncode == 2
+    assert out.stderr == (
+        "usvplan: error: USVPLAN_KERNELS: expected one of compiled, interpreted, got 'fast'\n"
+    )
 
 
 def test_a_fresh_small_plan_never_sets_numba_up():

@@ -21,13 +21,16 @@ Both tiers run the same source on the same arrays and give the same results
 as plain Python (no numba-only constructs) are tiered.
 
 A tiered kernel stays usable inside other kernels: numba types it as the
-compiled dispatcher it wraps.
+compiled dispatcher it wraps. The environment variable ``USVPLAN_KERNELS``
+(``compiled`` or ``interpreted``) fixes the tier for the whole process (to
+measure what the rule saves: ``benchmarks/startup.py``).
 """
 
 from __future__ import annotations
 
 import contextlib
 import functools
+import os
 import sys
 import time
 import types
@@ -38,7 +41,9 @@ import numpy as np
 from numba.core.dispatcher import Dispatcher
 from numba.extending import typeof_impl
 
-__all__ = ["INTERPRET_BUDGET_S", "SMALL_WORK", "TieredKernel", "forced_tier", "tiered"]
+from usvplan.errors import ParameterError
+
+__all__ = ["INTERPRET_BUDGET_S", "SMALL_WORK", "TIERS", "TieredKernel", "forced_tier", "tiered"]
 
 SMALL_WORK = 1 << 15
 """Most array elements [-] a call may pass and still run as Python (a ~90 x 90 map's arrays)."""
@@ -50,12 +55,18 @@ INTERPRET_BUDGET_S = 0.3
 _NUMBA_SET_UP_MARK = "numba.np.arraymath"
 
 
+TIERS = ("compiled", "interpreted")
+
+
 class _Tier:
-    """The process-wide choice: ``compiled`` once bought; ``forced`` by tests."""
+    """The process-wide choice: ``compiled`` once bought; ``forced`` by tests or the env."""
 
     compiled = False
-    forced: str | None = None
+    forced: str | None = os.environ.get("USVPLAN_KERNELS") or None
     interpreted_s = 0.0
+
+    if forced not in (None, *TIERS):
+        raise ParameterError(f"USVPLAN_KERNELS: expected one of {', '.join(TIERS)}, got {forced!r}")
 
 
 _TIER = _Tier()
@@ -136,8 +147,8 @@ def _typeof_tiered(value: TieredKernel, context: Any) -> Any:
 @contextlib.contextmanager
 def forced_tier(tier: str) -> Iterator[None]:
     """Run every tiered kernel ``"interpreted"`` or ``"compiled"`` inside the block (tests)."""
-    if tier not in ("interpreted", "compiled"):
-        raise ValueError(f"tier: 'interpreted' or 'compiled', got {tier!r}")
+    if tier not in TIERS:
+        raise ParameterError(f"tier: expected one of {', '.join(TIERS)}, got {tier!r}")
     before, _TIER.forced = _TIER.forced, tier
     try:
         yield

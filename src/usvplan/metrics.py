@@ -7,7 +7,6 @@ paths). Angles are radians unless a name ends in ``_deg``.
 from __future__ import annotations
 
 import math
-import statistics
 import time
 from collections.abc import Callable
 from typing import Any
@@ -274,6 +273,8 @@ def timing_stats(fn: Callable[[], Any], runs: int = 50, warmup: int = 3) -> dict
         t0 = time.perf_counter()
         fn()
         times.append(time.perf_counter() - t0)
+    import statistics  # here: it pulls fractions/decimal, ~10 ms of every CLI start
+
     return {
         "median_s": statistics.median(times),
         "mean_s": statistics.fmean(times),
