@@ -41,6 +41,7 @@ import numpy as np
 
 from usvplan.errors import ScenarioError
 from usvplan.maps.grid import GridMap
+from usvplan.sim.events import EPISODES, FINAL_EVENTS, Event  # noqa: F401 (re-exported)
 from usvplan.sim.obstacles import ObstacleSet
 from usvplan.sim.scenario import Scenario
 from usvplan.vehicle.model import State, step
@@ -63,27 +64,6 @@ TRACE_COLUMNS = (
 """Trace columns: time [s]; pose [m, m, rad]; surge, sway [m/s]; yaw rate [rad/s];
 commanded speed [m/s] and yaw rate [rad/s]; gap between the hull disc and the
 nearest map obstacle / moving disc [m] (``inf`` without moving obstacles)."""
-
-FINAL_EVENTS = ("reached", "collision", "gave_up", "no_path", "timeout")
-
-# Controller statuses that open an episode (one event at its start).
-EPISODES = {
-    "braking": "no admissible DWA sample",
-    "evading": "no collision-free sample: keeping out of a moving obstacle's way",
-}
-
-
-@dataclasses.dataclass(frozen=True)
-class Event:
-    """Something that happened at time ``t`` [s]."""
-
-    t: float
-    kind: str
-    detail: str = ""
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-ready form."""
-        return {"t": self.t, "kind": self.kind, "detail": self.detail}
 
 
 @dataclasses.dataclass(frozen=True, eq=False)

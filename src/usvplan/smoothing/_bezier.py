@@ -15,6 +15,7 @@ from usvplan._tiered import tiered
 
 __all__ = [
     "arc_length",
+    "casteljau",
     "curvature",
     "derivatives",
     "end_curvatures",
@@ -30,11 +31,14 @@ _GL_W = np.ascontiguousarray(0.5 * _GL_W)
 
 
 @tiered(cache=True, inline="always")
-def _casteljau(c: np.ndarray, t: float, work: np.ndarray) -> tuple[float, float]:
-    m = c.shape[0]
+def casteljau(
+    c: np.ndarray, start: int, stop: int, t: float, work: np.ndarray
+) -> tuple[float, float]:
+    """De Casteljau at ``t`` of the control points ``c[start:stop]`` in ``work`` (no allocation)."""
+    m = stop - start
     for k in range(m):
-        work[k, 0] = c[k, 0]
-        work[k, 1] = c[k, 1]
+        work[k, 0] = c[start + k, 0]
+        work[k, 1] = c[start + k, 1]
     for r in range(1, m):
         for k in range(m - r):
             work[k, 0] = (1.0 - t) * work[k, 0] + t * work[k + 1, 0]
@@ -48,7 +52,7 @@ def points(c: np.ndarray, t: np.ndarray) -> np.ndarray:
     out = np.empty((t.shape[0], 2))
     work = np.empty_like(c)
     for i in range(t.shape[0]):
-        out[i, 0], out[i, 1] = _casteljau(c, t[i], work)
+        out[i, 0], out[i, 1] = casteljau(c, 0, c.shape[0], t[i], work)
     return out
 
 
@@ -101,7 +105,7 @@ def _arc_length(c: np.ndarray, gx: np.ndarray, gw: np.ndarray) -> float:
     total = 0.0
     for a in range(4):  # 4 sub-intervals x 16 Gauss-Legendre nodes
         for k in range(gx.shape[0]):
-            vx, vy = _casteljau(d1c, (a + gx[k]) / 4.0, work)
+            vx, vy = casteljau(d1c, 0, d1c.shape[0], (a + gx[k]) / 4.0, work)
             total += gw[k] * math.hypot(vx, vy) / 4.0
     return total
 

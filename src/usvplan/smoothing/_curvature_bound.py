@@ -55,6 +55,7 @@ import math
 import numpy as np
 
 from usvplan._tiered import tiered
+from usvplan.smoothing._bezier import casteljau
 
 __all__ = ["MAX_DEGREE", "MAX_DEPTH", "RTOL", "RTOL_WORST", "chain_bound", "piece_bound"]
 
@@ -166,26 +167,10 @@ def _abs_kappa(hodo: np.ndarray, t: float, work: np.ndarray) -> float:
     which is better conditioned than evaluating ``C`` and ``S`` near a cusp.
     ``work`` is scratch space shaped like ``hodo``."""
     n = (hodo.shape[0] + 1) // 2
-    vx, vy = _vec_value(hodo, 0, n, t, work)
-    ax, ay = _vec_value(hodo, n, hodo.shape[0], t, work)
+    vx, vy = casteljau(hodo, 0, n, t, work)
+    ax, ay = casteljau(hodo, n, hodo.shape[0], t, work)
     s2 = vx * vx + vy * vy
     return abs(vx * ay - vy * ax) / s2**1.5 if s2 > 0.0 else 0.0
-
-
-@tiered(cache=True, inline="always")
-def _vec_value(
-    c: np.ndarray, start: int, stop: int, t: float, work: np.ndarray
-) -> tuple[float, float]:
-    """De Casteljau at ``t`` of the control points ``c[start:stop]`` (no allocation)."""
-    m = stop - start
-    for k in range(m):
-        work[k, 0] = c[start + k, 0]
-        work[k, 1] = c[start + k, 1]
-    for r in range(1, m):
-        for k in range(m - r):
-            work[k, 0] = (1.0 - t) * work[k, 0] + t * work[k + 1, 0]
-            work[k, 1] = (1.0 - t) * work[k, 1] + t * work[k + 1, 1]
-    return work[0, 0], work[0, 1]
 
 
 @tiered(cache=True)

@@ -21,6 +21,7 @@ import numpy as np
 
 from usvplan._tiered import tiered
 from usvplan.maps._distance import clearance_at
+from usvplan.smoothing._bezier import casteljau
 
 __all__ = [
     "bezier_clearance_bound",
@@ -288,15 +289,8 @@ def bezier_clearance_bound(
     best = math.inf
     cap = need + step + 1.0
     for i in range(count):
-        t = i / (count - 1)
-        for k in range(n + 1):
-            work[k, 0] = ctrl[k, 0]
-            work[k, 1] = ctrl[k, 1]
-        for r in range(1, n + 1):
-            for k in range(n + 1 - r):
-                work[k, 0] = (1.0 - t) * work[k, 0] + t * work[k + 1, 0]
-                work[k, 1] = (1.0 - t) * work[k, 1] + t * work[k + 1, 1]
-        d = clearance_at(left, right, work[0, 0], work[0, 1], cap) - 0.5 * step
+        x, y = casteljau(ctrl, 0, n + 1, i / (count - 1), work)
+        d = clearance_at(left, right, x, y, cap) - 0.5 * step
         if d < best:
             best = d
             if best < need:
