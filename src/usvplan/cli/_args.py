@@ -5,8 +5,28 @@ from __future__ import annotations
 import argparse
 import math
 from collections.abc import Callable
+from typing import TypeVar
 
-__all__ = ["bounded_float", "bounded_int", "number_pair"]
+T = TypeVar("T")
+
+__all__ = ["bounded_float", "bounded_int", "number_pair", "split_pair"]
+
+
+def split_pair(text: str, convert: Callable[[str], T], expected: str) -> tuple[T, T]:
+    """``"A,B"`` -> ``(convert(A), convert(B))``; anything else is one line naming ``expected``.
+
+    >>> split_pair("3,4", int, "X,Y (two integers)")
+    (3, 4)
+    >>> split_pair("3,4,5", int, "X,Y (two integers)")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: expected X,Y (two integers), got '3,4,5'
+    """
+    try:
+        a, b = (convert(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}") from None
+    return a, b
 
 
 def number_pair(text: str) -> tuple[float, float]:
@@ -15,11 +35,7 @@ def number_pair(text: str) -> tuple[float, float]:
     >>> number_pair("37.8,-122.5")
     (37.8, -122.5)
     """
-    try:
-        a, b = (float(v) for v in text.split(","))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected two numbers 'A,B', got {text!r}") from None
-    return a, b
+    return split_pair(text, float, "two numbers 'A,B'")
 
 
 def bounded_float(low: float, high: float, *, open_low: bool = False) -> Callable[[str], float]:

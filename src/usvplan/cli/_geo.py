@@ -15,16 +15,14 @@ from typing import Any
 
 import numpy as np
 
+from usvplan.cli._args import split_pair
+
 __all__ = ["add_export_option", "add_geo_endpoints", "export_path", "geo_cell", "latlon_arg"]
 
 
 def latlon_arg(text: str) -> tuple[float, float]:
     """Parse ``LAT,LON`` [deg] (latitude in [-90, 90], longitude in [-180, 180])."""
-    parts = text.split(",")
-    try:
-        lat, lon = (float(p) for p in parts)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected LAT,LON in degrees, got {text!r}") from None
+    lat, lon = split_pair(text, float, "LAT,LON in degrees")
     if not (math.isfinite(lat) and math.isfinite(lon) and abs(lat) <= 90 and abs(lon) <= 180):
         raise argparse.ArgumentTypeError(f"{text!r} is not a latitude,longitude in degrees")
     return lat, lon

@@ -12,11 +12,9 @@ __all__ = ["add_load_options", "load_options", "map_summary", "register", "run"]
 def _origin_arg(text: str) -> tuple[float, float]:
     import math
 
-    parts = text.split(",")
-    try:
-        x, y = (float(p) for p in parts)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected X,Y in metres, got {text!r}") from None
+    from usvplan.cli._args import split_pair
+
+    x, y = split_pair(text, float, "X,Y in metres")
     if not (math.isfinite(x) and math.isfinite(y)):
         raise argparse.ArgumentTypeError(f"origin must be finite, got {text!r}")
     return x, y

@@ -18,7 +18,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from usvplan.cli._args import bounded_float
+from usvplan.cli._args import bounded_float, split_pair
 
 __all__ = ["cell_arg", "param_arg", "register", "run"]
 
@@ -28,11 +28,7 @@ MAX_SECONDS = 1e6
 
 def cell_arg(text: str) -> tuple[int, int]:
     """Parse ``X,Y`` (two integers) into a cell."""
-    parts = text.split(",")
-    try:
-        x, y = (int(p) for p in parts)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected X,Y (two integers), got {text!r}") from None
+    x, y = split_pair(text, int, "X,Y (two integers)")
     if max(abs(x), abs(y)) > 2**53:  # no map is that large; float conversion would overflow
         raise argparse.ArgumentTypeError(f"cell {text!r} is outside every map")
     return x, y

@@ -33,14 +33,22 @@ class GridPlanner:
     """Base of the grid planners: ``plan(grid, start, goal, budget=...)`` -> ``_plan``.
 
     A subclass declares ``name``, ``Params``, ``optimal`` (returns a shortest
-    path of its graph) and ``any_angle`` (paths not restricted to grid steps); the
-    conformance suite reads both.
+    path of its graph) and ``any_angle`` (paths not restricted to grid steps), as
+    class attributes or in its class line (``class JPS(GridPlanner, name="jps",
+    params=JPSParams, optimal=True)``); the conformance suite reads both.
     """
 
     name: ClassVar[str]
     Params: ClassVar[type]
     optimal: ClassVar[bool]
     any_angle: ClassVar[bool] = False
+
+    def __init_subclass__(cls, **declared: Any) -> None:
+        """``class X(GridPlanner, name=..., params=..., optimal=..., any_angle=...)``."""
+        for key in ("name", "params", "optimal", "any_angle"):
+            if key in declared:
+                setattr(cls, "Params" if key == "params" else key, declared.pop(key))
+        super().__init_subclass__(**declared)
 
     def __init__(self, params: Any = None) -> None:
         self.params = params if params is not None else self.Params()

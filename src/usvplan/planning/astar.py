@@ -149,12 +149,8 @@ class AStarParams(Params):
     corner: str = param("no-cut", choices=CORNERS, doc=_CORNER_DOC)
 
 
-class AStar(_AStarFamily):
+class AStar(_AStarFamily, name="astar", params=AStarParams, optimal=True):
     """A* on the 8-connected grid (SPEC section 2); optimal with the default octile."""
-
-    name = "astar"
-    Params = AStarParams
-    optimal = True
 
 
 @dataclasses.dataclass(frozen=True)
@@ -166,12 +162,8 @@ class WeightedAStarParams(Params):
     corner: str = param("no-cut", choices=CORNERS, doc=_CORNER_DOC)
 
 
-class WeightedAStar(_AStarFamily):
+class WeightedAStar(_AStarFamily, name="weighted_astar", params=WeightedAStarParams, optimal=False):
     """Weighted A*: ``f = g + w h``; at most ``w`` times the shortest length (octile)."""
-
-    name = "weighted_astar"
-    Params = WeightedAStarParams
-    optimal = False
 
 
 @dataclasses.dataclass(frozen=True)
@@ -181,12 +173,8 @@ class DijkstraParams(Params):
     corner: str = param("no-cut", choices=CORNERS, doc=_CORNER_DOC)
 
 
-class Dijkstra(_AStarFamily):
+class Dijkstra(_AStarFamily, name="dijkstra", params=DijkstraParams, optimal=True):
     """Dijkstra's algorithm (A* with ``h = 0``), stopping when the goal is expanded."""
-
-    name = "dijkstra"
-    Params = DijkstraParams
-    optimal = True
 
 
 @dataclasses.dataclass(frozen=True)
@@ -204,7 +192,7 @@ class ImprovedAStarParams(Params):
     )
 
 
-class ImprovedAStar(_AStarFamily):
+class ImprovedAStar(_AStarFamily, name="improved_astar", params=ImprovedAStarParams, optimal=False):
     """The paper's improvement 1: A* whose successors obey SPEC section 3 exactly.
 
     Rules, per edge P -> n relative to the expanded node P (neighbours numbered
@@ -233,10 +221,6 @@ class ImprovedAStar(_AStarFamily):
     >>> AStar(AStar.Params()).plan(occ, (2, 0), (2, 4)).status.value  # through the gap
     'found'
     """
-
-    name = "improved_astar"
-    Params = ImprovedAStarParams
-    optimal = False
 
     def _setup(self) -> dict[str, Any]:
         relaxed = self.params.endpoints == "relaxed"

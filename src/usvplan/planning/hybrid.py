@@ -43,7 +43,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from typing import Any, ClassVar
+from typing import Any
 
 from usvplan.errors import ParameterError
 from usvplan.metrics import polyline_clearance, polyline_length, turning_points
@@ -106,7 +106,7 @@ class PaperParams(HybridParams):
     smoothing: str = param("paper", choices=("paper",), doc="the paper's Bezier (stage 3)")
 
 
-class Hybrid(GridPlanner):
+class Hybrid(GridPlanner, name="hybrid", params=HybridParams, optimal=False, any_angle=True):
     """The hybrid global planner ``hybrid`` (improved A* -> prune -> G2 by default).
 
     Examples
@@ -119,11 +119,6 @@ class Hybrid(GridPlanner):
     >>> bool(r.info["clearance"] >= 0.3), bool(r.length < r.info["raw_length"])
     (True, True)
     """
-
-    name: ClassVar[str] = "hybrid"
-    Params: ClassVar[type] = HybridParams
-    optimal: ClassVar[bool] = False
-    any_angle: ClassVar[bool] = True
 
     def __init__(self, params: HybridParams | None = None) -> None:
         self.params = params or self.Params()
@@ -226,15 +221,9 @@ def _part(registry: Any, name: str, shared: dict[str, Any], where: str) -> Any:
     return registry.make({"type": name, **{k: v for k, v in shared.items() if k in fields}}, where)
 
 
-class ImprovedAStarPrune(Hybrid):
+class ImprovedAStarPrune(Hybrid, name="improved_astar+prune", params=PruneOnlyParams):
     """Stages 1-2: improved A* then node optimisation (a polyline)."""
 
-    name: ClassVar[str] = "improved_astar+prune"
-    Params: ClassVar[type] = PruneOnlyParams
 
-
-class HybridPaper(Hybrid):
+class HybridPaper(Hybrid, name="improved_astar+prune+bezier_paper", params=PaperParams):
     """Stages 1-3 as in the paper: improved A*, node optimisation, grouped Bezier."""
-
-    name: ClassVar[str] = "improved_astar+prune+bezier_paper"
-    Params: ClassVar[type] = PaperParams

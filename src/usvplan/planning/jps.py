@@ -39,7 +39,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import ClassVar
 
 import numba
 import numpy as np
@@ -263,13 +262,8 @@ class JPSParams(Params):
     """JPS has no parameters: octile heuristic, no corner cutting."""
 
 
-class JPS(GridPlanner):
+class JPS(GridPlanner, name="jps", params=JPSParams, optimal=True, any_angle=False):
     """Jump Point Search, no corner cutting; returns A*'s optimal octile length."""
-
-    name: ClassVar[str] = "jps"
-    Params: ClassVar[type] = JPSParams
-    optimal: ClassVar[bool] = True
-    any_angle: ClassVar[bool] = False
 
     def _plan(self, query: Query) -> PlanResult:
         """Plan from cell ``start`` to cell ``goal`` (``(x, y)``, y up).

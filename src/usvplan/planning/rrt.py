@@ -34,7 +34,6 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from typing import ClassVar
 
 import numba
 import numpy as np
@@ -163,13 +162,8 @@ class RRTParams(Params):
     )
 
 
-class RRT(GridPlanner):
+class RRT(GridPlanner, name="rrt", params=RRTParams, optimal=False, any_angle=True):
     """Seeded RRT with exact segment-vs-square collision checks."""
-
-    name: ClassVar[str] = "rrt"
-    Params: ClassVar[type] = RRTParams
-    optimal: ClassVar[bool] = False
-    any_angle: ClassVar[bool] = True
 
     def _plan(self, query: Query) -> PlanResult:
         """Plan from cell ``start`` to cell ``goal`` (``(x, y)``, y up).

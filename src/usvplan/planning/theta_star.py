@@ -35,7 +35,6 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Sequence
-from typing import ClassVar
 
 import numba
 import numpy as np
@@ -176,13 +175,10 @@ class ThetaStarParams(Params):
     )
 
 
-class ThetaStar(GridPlanner):
+class ThetaStar(
+    GridPlanner, name="theta_star", params=ThetaStarParams, optimal=False, any_angle=True
+):
     """Any-angle Theta* with exact line of sight; never longer than A* (same corner rule)."""
-
-    name: ClassVar[str] = "theta_star"
-    Params: ClassVar[type] = ThetaStarParams
-    optimal: ClassVar[bool] = False
-    any_angle: ClassVar[bool] = True
 
     def _plan(self, query: Query) -> PlanResult:
         """Plan from cell ``start`` to cell ``goal`` (``(x, y)``, y up)."""
