@@ -112,9 +112,10 @@ def test_the_python_tier_calls_the_python_tier_of_the_kernels_it_calls():
 
 
 class _FreshProcess:
-    """The tier state of a process that has not set numba up (and spent nothing)."""
+    """The tier state of a one-shot process that has not set numba up (and spent nothing)."""
 
     compiled = False
+    python_allowed = True
     forced = None
     interpreted_s = 0.0
 
@@ -130,6 +131,12 @@ def fresh(monkeypatch):
 def test_a_small_call_in_a_fresh_process_runs_as_python(fresh):
     assert _tiered._interpret((np.zeros(_tiered.SMALL_WORK),)) is True
     assert fresh.compiled is False
+
+
+def test_outside_a_one_shot_process_every_call_is_compiled(fresh):
+    fresh.python_allowed = False
+    assert _tiered._interpret((np.zeros(4),)) is False
+    assert fresh.compiled is True
 
 
 def test_a_large_call_buys_the_compiled_tier_for_good(fresh):

@@ -5,8 +5,10 @@ The first call of any numba kernel in a process sets numba's code generator up
 kernel comes from numba's cache; after that a cached kernel loads in a few ms.
 For a one-shot command on a small map (``usvplan plan`` on the paper's 40 x 40
 grid) that set-up is most of the run, while the kernels' own Python source
-answers the whole query in about 30 ms. So a :class:`TieredKernel` runs the
-Python source of its kernel (and of the kernels that one calls) while
+answers the whole query in about 30 ms. So, in a process that declared itself
+one-shot (:func:`allow_python_tier`: ``usvplan plan`` does), a
+:class:`TieredKernel` runs the Python source of its kernel (and of the kernels
+that one calls) while
 
 * numba's code generator is not set up in this process yet,
 * the call is small: its array arguments (and the arrays in its tuple
@@ -16,6 +18,8 @@ Python source of its kernel (and of the kernels that one calls) while
 otherwise the compiled kernel, from then on. That is the ski-rental rule: rent
 (the slower Python) until the rent has cost about what buying (numba's set-up)
 costs, then buy; a process pays at most about twice the better of the two.
+Elsewhere (the library, long runs, benchmarks, tests) every call is compiled,
+as before.
 Both tiers run the same source on the same arrays and give the same results
 (``tests/test_tiered.py`` compares them); only kernels whose source also runs
 as plain Python (no numba-only constructs) are tiered.
@@ -43,7 +47,15 @@ from numba.extending import typeof_impl
 
 from usvplan.errors import ParameterError
 
-__all__ = ["INTERPRET_BUDGET_S", "SMALL_WORK", "TIERS", "TieredKernel", "forced_tier", "tiered"]
+__all__ = [
+    "INTERPRET_BUDGET_S",
+    "SMALL_WORK",
+    "TIERS",
+    "TieredKernel",
+    "allow_python_tier",
+    "forced_tier",
+    "tiered",
+]
 
 SMALL_WORK = 1 << 15
 """Most array elements [-] a call may pass and still run as Python (a ~90 x 90 map's arrays)."""
@@ -62,6 +74,7 @@ class _Tier:
     """The process-wide choice: ``compiled`` once bought; ``forced`` by tests or the env."""
 
     compiled = False
+    python_allowed = False
     forced: str | None = os.environ.get("USVPLAN_KERNELS") or None
     interpreted_s = 0.0
 
@@ -156,12 +169,21 @@ def forced_tier(tier: str) -> Iterator[None]:
         _TIER.forced = before
 
 
+def allow_python_tier() -> None:
+    """Let small calls run as Python until numba pays (module docstring): a one-shot process."""
+    _TIER.python_allowed = True
+
+
 def _interpret(args: tuple[Any, ...]) -> bool:
     """Whether this call runs as Python; once it does not, no later call does."""
     if _TIER.forced is not None:
         return _TIER.forced == "interpreted"
-    small = _TIER.interpreted_s < INTERPRET_BUDGET_S and _elements(args) <= SMALL_WORK
-    if small and _NUMBA_SET_UP_MARK not in sys.modules:
+    if (
+        _TIER.python_allowed
+        and _TIER.interpreted_s < INTERPRET_BUDGET_S
+        and _elements(args) <= SMALL_WORK
+        and _NUMBA_SET_UP_MARK not in sys.modules
+    ):
         return True
     _TIER.compiled = True
     return False

@@ -106,6 +106,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Load the map, plan, print the result; return the exit status."""
+    from usvplan import _tiered
+
+    _tiered.allow_python_tier()  # one query: a small map need not set numba's compiler up
     from usvplan._atomic import check_target
     from usvplan.errors import ParameterError
     from usvplan.maps.io import load_map
