@@ -120,6 +120,11 @@ class TieredKernel:
         functools.update_wrapper(self, source)
         self._interpreted: Callable[..., Any] | None = None
 
+    @property
+    def targetoptions(self) -> dict[str, Any]:
+        """The njit options: numba's inliner reads ``inline`` here, as on a dispatcher."""
+        return self.options
+
     @functools.cached_property
     def compiled(self) -> Dispatcher:
         """The ``numba.njit`` dispatcher of the kernel."""

@@ -38,7 +38,6 @@ import numpy as np
 from usvplan._tiered import tiered
 
 __all__ = [
-    "EXPAND",
     "FOUND",
     "GROW",
     "MORE",
@@ -49,14 +48,11 @@ __all__ = [
     "heap_push",
     "heuristic",
     "neighbour_mask",
-    "pop_open",
-    "relax",
     "search",
     "trace_path",
 ]
 
 FOUND, NO_PATH, MORE, GROW = 0, 1, 2, 3
-EXPAND = 4  # pop_open: a node to expand (not a result of a search)
 BLOCKED, CLOSED, SEEN = np.uint8(1), np.uint8(2), np.uint8(4)
 #: Tie-breaking weight of ``g`` in the heap key (see the module docstring).
 TIE_EPS = 2.0**-36
@@ -199,47 +195,6 @@ def heap_pop(hk, hn, size):  # noqa: ANN001
 
 
 @tiered(cache=True, inline="always")
-def pop_open(state, heap, size, expansions, quota, goal):  # noqa: ANN001
-    """The next node to expand, closed and counted: ``(code, node, size, expansions)``.
-
-    ``code`` is EXPAND (expand ``node``), or what the search returns now: FOUND
-    (``node`` is the goal), NO_PATH (the open list ran empty), MORE (``quota``
-    expansions done) or GROW (the heap needs room for eight more pushes). Stale
-    entries (nodes already closed) are skipped.
-    """
-    hk, hn = heap
-    while size > 0:
-        if expansions >= quota:
-            return MORE, -1, size, expansions
-        if size + 8 > hk.shape[0]:
-            return GROW, -1, size, expansions
-        p, size = heap_pop(hk, hn, size)
-        if state[p] & CLOSED:
-            continue  # stale entry
-        state[p] |= CLOSED
-        expansions += 1
-        return (FOUND if p == goal else EXPAND), p, size, expansions
-    return NO_PATH, -1, size, expansions
-
-
-@tiered(cache=True, inline="always")
-def relax(nodes, heap, size, n, ng, via, h, weight):  # noqa: ANN001
-    """Open node ``n`` at cost ``ng`` from ``via`` unless it is known cheaper; return the size.
-
-    The heap key is ``(1 - TIE_EPS) * ng + weight * h`` (module docstring), with ``h``
-    the heuristic ``(kind, dx, dy)`` of :func:`heuristic`, evaluated only on a push.
-    """
-    state, g, parent = nodes[0], nodes[1], nodes[2]
-    if not state[n] & SEEN or ng < g[n]:
-        state[n] |= SEEN
-        g[n] = ng
-        parent[n] = via
-        key = (1.0 - TIE_EPS) * ng + weight * heuristic(h[0], h[1], h[2])
-        size = heap_push(heap[0], heap[1], size, key, n)
-    return size
-
-
-@tiered(cache=True, inline="always")
 def neighbour_mask(state, p: int, wp: int) -> int:  # noqa: ANN001
     """8-bit mask of the blocked neighbours of padded node ``p`` (bit ``k - 1`` = paper's k)."""
     return (
@@ -274,7 +229,8 @@ def search(
     list empty), MORE (quota used up) or GROW (the heap arrays need more room:
     enlarge them and call again).
     """
-    state, g, _, wp, start, goal = nodes
+    state, g, parent, wp, start, goal = nodes
+    hk, hn = heap
     table, start_table, goal_table, hkind, weight = rules
     sqrt2 = math.sqrt(2.0)
     offs = np.array([wp - 1, wp, wp + 1, -1, 1, -wp - 1, -wp, -wp + 1], dtype=np.int64)
@@ -284,12 +240,22 @@ def search(
     dir_of = np.array([5, 6, 7, 3, -1, 4, 0, 1, 2], dtype=np.int64)  # (dy+1)*3+dx+1 -> d
     gy = goal // wp
     gx = goal - gy * wp
+    tie = 1.0 - TIE_EPS  # key = f - eps g = tie * g + weight * h
     expansions = 0
-    while True:
-        code, p, size, expansions = pop_open(state, heap, size, expansions, quota, goal)
-        if code != EXPAND:
-            return code, size, expansions
+    cap = hk.shape[0] - 8
+    while size > 0:
+        if expansions >= quota:
+            return MORE, size, expansions
+        if size > cap:
+            return GROW, size, expansions
+        p, size = heap_pop(hk, hn, size)
+        if state[p] & CLOSED:
+            continue  # stale entry
+        state[p] |= CLOSED
         gp = g[p]
+        expansions += 1
+        if p == goal:
+            return FOUND, size, expansions
         blocked = neighbour_mask(state, p, wp)
         allowed = start_table[blocked] if p == start else table[blocked]
         py = p // wp
@@ -304,8 +270,14 @@ def search(
             n = p + offs[d]
             if state[n] & CLOSED:
                 continue
-            h = (hkind, px + ddx[d] - gx, py + ddy[d] - gy)
-            size = relax(nodes, heap, size, n, gp + cost[d], p, h, weight)
+            ng = gp + cost[d]
+            if not state[n] & SEEN or ng < g[n]:
+                state[n] |= SEEN
+                g[n] = ng
+                parent[n] = p
+                h = heuristic(hkind, px + ddx[d] - gx, py + ddy[d] - gy)
+                size = heap_push(hk, hn, size, tie * ng + weight * h, n)
+    return NO_PATH, size, expansions
 
 
 @tiered(cache=True)
