@@ -7,12 +7,20 @@ success / collision / timeout / no_path / gave_up rates and the mean of time to
 goal over the time at full speed along the shortest hull-feasible path (8-connected
 A* on the map inflated by the hull radius only).
 
-PythonRobotics' DWA is not in the table: driving it through the simulator needs
-the controller registry (``control/``), which is being built separately.
+With ``--pythonrobotics PATH`` (the file ``dynamic_window_approach.py`` of
+https://github.com/AtsushiSakai/PythonRobotics, not a dependency, never copied),
+PythonRobotics' DWA drives the same simulator on the first ``--peer-count`` of
+the same worlds (``benchmarks/_pythonrobotics.py``: it gets the same look-ahead
+point on the same global path as usvplan's DWA, the map's boundary cells and the
+moving discs' rims as points, its Config set to the vessel's limits and radius)
+and gets its own rows (results in ``pythonrobotics.csv``, resumable too). It is
+slow (~0.3 s per control step in pure Python), hence the separate count.
 
 Run::
 
     python benchmarks/clutter.py --count 300 --jobs 2 --out /tmp/clutter300
+    python benchmarks/clutter.py --count 300 --jobs 1 --out /tmp/clutter300 \
+        --pythonrobotics PATH/dynamic_window_approach.py --peer-count 30
 """
 
 from __future__ import annotations
@@ -40,12 +48,21 @@ def full_speed_time(sc: Scenario) -> float:
     return res.length / sc.vehicle.v_max if res.found else float("nan")
 
 
-def table(rows: list[dict], ideal: dict[str, float]) -> str:
+def table(runs: dict[str, list[dict]], ideal: dict[str, float]) -> str:
+    """One row per method and difficulty; ``runs``: method -> batch rows."""
+    head = "| method | difficulty | worlds | " + " | ".join(OUTCOMES)
+    head += " | time / full-speed time |"
+    lines = [head, "|" + "---|" * (len(OUTCOMES) + 4)]
+    for method, rows in runs.items():
+        lines += _rows(method, rows, ideal)
+    return "\n".join(lines)
+
+
+def _rows(method: str, rows: list[dict], ideal: dict[str, float]) -> list[str]:
     groups = collections.defaultdict(list)
     for r in rows:
         groups[r["difficulty"]].append(r)
-    head = "| difficulty | worlds | " + " | ".join(OUTCOMES) + " | time / full-speed time |"
-    lines = [head, "|" + "---|" * (len(OUTCOMES) + 3)]
+    lines = []
     for name in (*ORDER, "all"):
         group = rows if name == "all" else groups.get(name, [])
         if not group:
@@ -56,8 +73,10 @@ def table(rows: list[dict], ideal: dict[str, float]) -> str:
             r["time_to_goal_s"] / ideal[r["scenario"]] for r in group if r["outcome"] == "reached"
         ]
         mean = f"{statistics.mean(ratio):.2f}" if ratio else "-"
-        lines.append(f"| {name} | {n} | " + " | ".join(f"{v:.3f}" for v in rates) + f" | {mean} |")
-    return "\n".join(lines)
+        lines.append(
+            f"| {method} | {name} | {n} | " + " | ".join(f"{v:.3f}" for v in rates) + f" | {mean} |"
+        )
+    return lines
 
 
 def main() -> None:
@@ -66,18 +85,31 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--out", type=Path, required=True, help="folder for worlds and results.csv")
+    ap.add_argument("--pythonrobotics", type=Path, help="path of dynamic_window_approach.py")
+    ap.add_argument("--peer-count", type=int, help="worlds the peer runs (default: all)")
     args = ap.parse_args()
     paths = write_worlds("clutter", args.count, args.seed, args.out)
     jobs = [job_from_path(p) for p in paths]
-    rows = run_jobs(jobs, args.jobs, out=args.out / "results.csv", progress=True)
+    runs = {"usvplan": run_jobs(jobs, args.jobs, out=args.out / "results.csv", progress=True)}
+    if args.pythonrobotics:
+        from _pythonrobotics import run_peer
+
+        peer_paths = paths[: args.peer_count or len(paths)]
+        runs["PythonRobotics"] = run_peer(
+            peer_paths, args.pythonrobotics, args.jobs, args.out / "pythonrobotics.csv"
+        )
+        if len(peer_paths) < len(paths):  # usvplan on the same worlds, for a like-for-like row
+            same = {str(p) for p in peer_paths}
+            runs["usvplan, same worlds"] = [r for r in runs["usvplan"] if r["scenario"] in same]
     ideal = {str(p): full_speed_time(Scenario.from_yaml(p)) for p in paths}
     print(f"{args.count} clutter worlds, seed {args.seed}, usvplan defaults:\n")
-    print(table(rows, ideal))
-    details = collections.Counter(
-        r["detail"].split(" (")[0] for r in rows if r["outcome"] != "reached"
-    )
-    for what, n in details.most_common(5):
-        print(f"  {n} x {what}")
+    print(table(runs, ideal))
+    for method, rows in runs.items():
+        details = collections.Counter(
+            r["detail"].split(" (")[0] for r in rows if r["outcome"] != "reached"
+        )
+        for what, n in details.most_common(5):
+            print(f"  {method}: {n} x {what}")
 
 
 if __name__ == "__main__":

@@ -8,8 +8,11 @@ can be solved at all. Prints a markdown table by difficulty: success / collision
 timeout rates of usvplan's defaults, the oracle's solvable share, the share of the
 oracle-solvable arenas usvplan solves and its collision rate on them.
 
-PythonRobotics' DWA is not in the table: driving it through the simulator needs
-the controller registry (``control/``), which is being built separately.
+With ``--pythonrobotics PATH`` (its ``dynamic_window_approach.py``, not a
+dependency) PythonRobotics' DWA drives the same simulator on the first
+``--peer-count`` arenas (``benchmarks/_pythonrobotics.py``; it sees the discs at
+their present positions and does not predict) and gets its own table, next to
+usvplan's on the same arenas.
 
 Run::
 
@@ -65,6 +68,8 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--out", type=Path, required=True, help="folder for arenas and results.csv")
+    ap.add_argument("--pythonrobotics", type=Path, help="path of dynamic_window_approach.py")
+    ap.add_argument("--peer-count", type=int, help="arenas the peer runs (default: all)")
     args = ap.parse_args()
     paths = write_worlds("dynamic", args.count, args.seed, args.out)
     rows = run_jobs([job_from_path(p) for p in paths], args.jobs, out=args.out / "results.csv",
@@ -77,6 +82,15 @@ def main() -> None:
     print(f"{args.count} arenas, seed {args.seed}, usvplan defaults vs the SIPP oracle:\n")
     print(table(rows, solvable))
     print(f"\noracle: median {statistics.median(times) * 1e3:.0f} ms per arena")
+    if args.pythonrobotics:  # PythonRobotics' DWA on the same arenas: benchmarks/_pythonrobotics.py
+        from _pythonrobotics import run_peer
+
+        some = paths[: args.peer_count or len(paths)]
+        peer = run_peer(some, args.pythonrobotics, args.jobs, args.out / "pythonrobotics.csv")
+        same = [r for r in rows if r["scenario"] in {str(p) for p in some}]
+        for who, got in (("PythonRobotics' DWA", peer), ("usvplan on the same arenas", same)):
+            print(f"\n{who}, {len(some)} arenas:\n")
+            print(table(got, solvable).replace("usvplan solves", "solved"))
 
 
 if __name__ == "__main__":

@@ -39,7 +39,7 @@ import json
 import math
 import multiprocessing
 import os
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -281,6 +281,8 @@ def run_jobs(
     workers: int = 1,
     out: str | os.PathLike[str] | None = None,
     progress: bool = False,
+    initializer: Callable[..., Any] | None = None,
+    initargs: tuple[Any, ...] = (),
 ) -> list[dict[str, Any]]:
     """Run ``jobs`` in ``workers`` processes; one row per job, in the jobs' order.
 
@@ -295,6 +297,10 @@ def run_jobs(
         ``(scenario, hash)`` are reused instead of running again (resume).
     progress : bool
         A tqdm progress bar on stderr.
+    initializer, initargs : callable, tuple, optional
+        ``initializer(*initargs)`` runs once in every worker before its first job
+        (here, with ``workers == 1``): e.g. registering a plug-in component, since
+        ``spawn`` workers start from a fresh interpreter. Both must pickle.
 
     Raises
     ------
@@ -320,10 +326,12 @@ def run_jobs(
 
     try:
         if workers == 1 or len(todo) <= 1:
+            if initializer is not None and todo:
+                initializer(*initargs)
             for i in todo:
                 finish(i, _run_job(jobs[i]))
         else:
-            _run_pool(jobs, todo, workers, finish)
+            _run_pool(jobs, todo, workers, finish, (initializer, initargs))
     finally:
         bar.close()
         if appender is not None:
@@ -331,12 +339,16 @@ def run_jobs(
     return [r for r in rows if r is not None]
 
 
-def _run_pool(jobs: Sequence[BatchJob], todo: list[int], workers: int, finish: Any) -> None:
+def _run_pool(
+    jobs: Sequence[BatchJob], todo: list[int], workers: int, finish: Any, init: tuple = (None, ())
+) -> None:
     """Keep at most ``2 * workers`` jobs in flight (memory stays bounded)."""
     context = multiprocessing.get_context("spawn")
     pending: dict[concurrent.futures.Future, int] = {}
     queue = iter(todo)
-    with concurrent.futures.ProcessPoolExecutor(workers, mp_context=context) as pool:
+    with concurrent.futures.ProcessPoolExecutor(
+        workers, mp_context=context, initializer=init[0], initargs=init[1]
+    ) as pool:
         try:
             for i in queue:
                 pending[pool.submit(_run_job, _light(jobs[i]))] = i
