@@ -31,6 +31,9 @@ and makes the weights scale-free) and adds them with the critics' weights:
 * ``progress`` — how much closer the end point is to the look-ahead point than the
   start, shifted to ``[0, 1]`` (DWB's path/goal-distance critics in one).
 * ``smoothness`` — closeness of the yaw rate to the present one (against chatter).
+* ``path_dist``, ``path_align``, ``path_progress`` — distance to the global path,
+  alignment with it and progress along it (DWB's PathDist, PathAlign, GoalDist;
+  :mod:`usvplan.control.critics_path`; not in the default set).
 
 Examples
 --------
@@ -258,6 +261,9 @@ CRITICS = Registry(
         "clearance": "usvplan.control.critics:ClearanceCritic",
         "colregs": "usvplan.control.critics_colregs:ColregsCritic",
         "heading": "usvplan.control.critics:HeadingCritic",
+        "path_align": "usvplan.control.critics_path:PathAlignCritic",
+        "path_dist": "usvplan.control.critics_path:PathDistCritic",
+        "path_progress": "usvplan.control.critics_path:PathProgressCritic",
         "progress": "usvplan.control.critics:ProgressCritic",
         "smoothness": "usvplan.control.critics:SmoothnessCritic",
         "time": "usvplan.control.critics:TimeCritic",
