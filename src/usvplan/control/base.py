@@ -34,6 +34,7 @@ class CommandStatus(enum.StrEnum):
     EVADING = "evading"  # no collision-free sample: the one that keeps out of the way longest
     BRAKING = "braking"  # nothing better than braking
     GOAL = "goal"  # within the goal tolerance: stop
+    BACKING_OFF = "backing_off"  # stuck facing an obstacle: going astern (control.recovery)
 
 
 @dataclasses.dataclass(frozen=True)

@@ -7,7 +7,8 @@ Each end point is projected on the path's polyline near the USV: the segments fr
 ``reach`` metres (arc length) behind the path point nearest to the USV to
 ``reach`` metres beyond the look-ahead point (the nearest point is searched up to
 the look-ahead point only, so a path that comes back near itself cannot confuse
-it). Scores are ``>= 0``, higher is better (:mod:`usvplan.control.critics`):
+it; at most 96 segments, every k-th path point). Scores are ``>= 0``, higher is
+better (:mod:`usvplan.control.critics`):
 
 * ``path_dist`` — ``1 - min(d, cap) / cap``, ``d`` [m] the end point's distance
   to the path (DWB PathDist).
@@ -56,15 +57,19 @@ __all__ = ["PathAlignCritic", "PathDistCritic", "PathProgressCritic", "project_o
 
 
 def project_on_path(ctx: CriticContext, points: np.ndarray) -> tuple[np.ndarray, ...]:
-    """Distance [m], arc length [m] and tangent [rad] of ``points`` (n, 2) on ``ctx.path``,
-    and the arc length of the USV's own projection (a 0-d array).
+    """Distance [m], arc length [m] and tangent [rad] of ``points`` on ``ctx.path``, and
+    the arc length of the USV's own projection (a 0-d array).
+
+    ``points``: (n, 2) or (n, 3) (poses: the first two columns are used).
 
     The window of segments is that of the module docs. Without a path (or one of
     a single point) the distances are those to ``ctx.target``, arc lengths 0 and
     tangents the bearing from the USV to the target.
     """
+    if _CACHE and _CACHE[0] is ctx and _CACHE[1] is points:  # the other path critics' call
+        return _CACHE[2]
     path = ctx.path
-    pts = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
+    pts = np.ascontiguousarray(np.asarray(points, dtype=np.float64)[:, :2])
     if path is None or len(path) < 2:
         tx, ty = float(ctx.target[0]), float(ctx.target[1])
         d = np.hypot(pts[:, 0] - tx, pts[:, 1] - ty)
@@ -73,9 +78,17 @@ def project_on_path(ctx: CriticContext, points: np.ndarray) -> tuple[np.ndarray,
     path = np.ascontiguousarray(path, dtype=np.float64)
     d, s, tangent, s0 = _project(
         path, pts, float(ctx.x), float(ctx.y), float(ctx.target[0]), float(ctx.target[1]),
-        float(ctx.reach),
+        float(ctx.reach), _MAX_SEGMENTS,
     )  # fmt: skip
-    return d, s, tangent, np.asarray(s0)
+    out = (d, s, tangent, np.asarray(s0))
+    _CACHE[:] = [ctx, points, out]  # holds both, so neither id can be reused meanwhile
+    return out
+
+
+_MAX_SEGMENTS = 96
+"""Most polyline segments the end points are projected on (every k-th path point of
+the window: the tracker's path has a point every quarter cell)."""
+_CACHE: list = []  # (ctx, points, result) of the last call: three critics, one projection
 
 
 @numba.njit(cache=True)
@@ -92,7 +105,14 @@ def _segment(px: float, py: float, ax: float, ay: float, bx: float, by: float):
 
 @numba.njit(cache=True)
 def _project(
-    path: np.ndarray, pts: np.ndarray, x: float, y: float, tx: float, ty: float, reach: float
+    path: np.ndarray,
+    pts: np.ndarray,
+    x: float,
+    y: float,
+    tx: float,
+    ty: float,
+    reach: float,
+    max_segments: int,
 ):
     n = path.shape[0]
     arc = np.zeros(n)
@@ -112,18 +132,21 @@ def _project(
     lo = int(np.searchsorted(arc, s0 - reach, side="right")) - 1
     hi = int(np.searchsorted(arc, arc[target] + reach, side="left"))
     lo, hi = max(lo, 0), min(max(hi, lo + 1), n - 1)
+    stride = max(1, -(-(hi - lo) // max_segments))  # ceil
+    idx = np.append(np.arange(lo, hi, stride), hi)
     m = pts.shape[0]
     dist, s, tangent = np.empty(m), np.empty(m), np.empty(m)
     for i in range(m):
-        best, kb, fb = np.inf, lo, 0.0
-        for k in range(lo, hi):
-            d2, f = _segment(pts[i, 0], pts[i, 1], path[k, 0], path[k, 1],
-                             path[k + 1, 0], path[k + 1, 1])  # fmt: skip
+        best, kb, fb = np.inf, 0, 0.0
+        for q in range(idx.shape[0] - 1):
+            a, b = idx[q], idx[q + 1]
+            d2, f = _segment(pts[i, 0], pts[i, 1], path[a, 0], path[a, 1], path[b, 0], path[b, 1])
             if d2 < best:
-                best, kb, fb = d2, k, f
+                best, kb, fb = d2, q, f
+        a, b = idx[kb], idx[kb + 1]
         dist[i] = math.sqrt(best)
-        s[i] = arc[kb] + fb * (arc[kb + 1] - arc[kb])
-        tangent[i] = math.atan2(path[kb + 1, 1] - path[kb, 1], path[kb + 1, 0] - path[kb, 0])
+        s[i] = arc[a] + fb * (arc[b] - arc[a])
+        tangent[i] = math.atan2(path[b, 1] - path[a, 1], path[b, 0] - path[a, 0])
     return dist, s, tangent, s0
 
 
@@ -140,7 +163,7 @@ class PathDistCritic(Critic):
         )
 
     def score(self, ctx: CriticContext, traj: Trajectories) -> np.ndarray:
-        d = project_on_path(ctx, traj.end_pose[:, :2])[0]
+        d = project_on_path(ctx, traj.end_pose)[0]
         return 1.0 - np.minimum(d, self.params.cap) / self.params.cap
 
 
@@ -150,7 +173,7 @@ class PathAlignCritic(Critic):
     name = "path_align"
 
     def score(self, ctx: CriticContext, traj: Trajectories) -> np.ndarray:
-        tangent = project_on_path(ctx, traj.end_pose[:, :2])[2]
+        tangent = project_on_path(ctx, traj.end_pose)[2]
         err = (traj.end_pose[:, 2] - tangent + math.pi) % (2.0 * math.pi) - math.pi
         return 1.0 - np.abs(err) / math.pi
 
@@ -163,5 +186,5 @@ class PathProgressCritic(Critic):
     def score(self, ctx: CriticContext, traj: Trajectories) -> np.ndarray:
         if ctx.reach <= 0.0:
             return np.full(traj.v.shape, 0.5)
-        _, s, _, s0 = project_on_path(ctx, traj.end_pose[:, :2])
+        _, s, _, s0 = project_on_path(ctx, traj.end_pose)
         return np.clip((s - float(s0) + ctx.reach) / (2.0 * ctx.reach), 0.0, 1.0)

@@ -52,6 +52,10 @@ fallbacks (:mod:`usvplan.control.fallbacks`). One :meth:`DWA.compute` call:
    may veto samples with ``-inf``) and returns the best; ties go to the lowest
    sample index (sample 0 is the current motion).
 
+A vessel that can go astern (``v_min < 0``) is sampled forward only; when it is
+stuck facing an obstacle it backs off (:mod:`usvplan.control.recovery`,
+``backoff_after``, ``backoff_distance``; status ``backing_off``).
+
 A trajectory that enters the goal disc (``goal_tolerance``) ends there when its
 speed can be braked to rest inside the free disc around that point: the run ends
 at the goal, and the rest of a constant-speed rollout, which may run on into a
@@ -85,6 +89,7 @@ from usvplan.control import fallbacks
 from usvplan.control.base import Command, CommandStatus
 from usvplan.control.critics import CRITICS, Critic, CriticContext
 from usvplan.control.predictors import PREDICTORS, Predictor
+from usvplan.control.recovery import BackOff
 from usvplan.control.tracking import PathTracker
 from usvplan.control.trajectories import Rollout, TrajectoryGenerator
 from usvplan.maps.grid import GridMap
@@ -148,6 +153,12 @@ class DWAParams(Params):
         "clearance",
         choices=("clearance", "time_to_contact"),
         doc="no collision-free sample: keep farthest away, or put the first contact off longest",
+    )
+    backoff_after: float = param(
+        0.0, unit="s", low=0.0, high=1e6, doc="v_min < 0: stuck facing an obstacle this long: back"
+    )
+    backoff_distance: float = param(
+        2.0, unit="m", low=0.0, high=1e6, doc="most astern in one back-off (control.recovery)"
     )
 
     def _check(self) -> None:
@@ -261,6 +272,13 @@ class DWA:
     ) -> None:
         self.params = params
         self.current = (float(current[0]), float(current[1]))
+        # the samples go forward only; a vessel that can go astern backs off when stuck
+        self.backoff = None
+        if vehicle.v_min < 0.0:
+            self.backoff = BackOff(
+                vehicle, grid, params.backoff_after, params.backoff_distance, params.safety_margin
+            )
+            vehicle = dataclasses.replace(vehicle, v_min=0.0)
         self.vehicle = vehicle
         self.grid = grid
         self.control_period = float(control_period or params.dt)
@@ -288,6 +306,8 @@ class DWA:
     def reset(self, path: np.ndarray) -> None:
         """Follow a new global ``path`` ((N, 2) world metres, start -> goal)."""
         self.tracker.reset(path)
+        if self.backoff is not None:
+            self.backoff.reset()
 
     @property
     def path(self) -> np.ndarray:
@@ -311,6 +331,12 @@ class DWA:
     # -- control ------------------------------------------------------------------
     def compute(self, state: State, obstacles: ObstacleSnapshot, t: float = 0.0) -> Command:
         """Command for the next control period at time ``t`` [s] (see module docs)."""
+        cmd = self._compute(state, obstacles, t)
+        if self.backoff is None:
+            return cmd
+        return self.backoff.step(state, cmd, cmd.info["target"], obstacles, t) or cmd
+
+    def _compute(self, state: State, obstacles: ObstacleSnapshot, t: float) -> Command:
         p, veh = self.params, self.vehicle
         x, y = float(state.x), float(state.y)
         goal = self.goal

@@ -147,7 +147,9 @@ class VehicleSpec(Params):
     robot_radius: float = param(
         0.1, unit="m", low=0.0, low_open=True, high=MAX_COORDINATE, doc="hull disc radius"
     )
-    v_min: float = param(0.0, unit="m/s", low=0.0, high=MAX_SPEED, doc="minimum surge speed")
+    v_min: float = param(
+        0.0, unit="m/s", low=-MAX_SPEED, high=MAX_SPEED, doc="minimum surge speed (< 0: astern)"
+    )
     v_max: float = param(
         1.0, unit="m/s", low=0.0, low_open=True, high=MAX_SPEED, doc="cruise / max speed"
     )

@@ -70,6 +70,7 @@ FINAL_EVENTS = ("reached", "collision", "gave_up", "no_path", "timeout")
 EPISODES = {
     "braking": "no admissible DWA sample",
     "evading": "no collision-free sample: keeping out of a moving obstacle's way",
+    "backing_off": "stuck facing an obstacle: going astern",
 }
 
 

@@ -42,7 +42,11 @@ class VehicleParams(Params):
         0.1, unit="m", low=0.0, low_open=True, high=MAX_COORDINATE, doc="hull disc radius"
     )
     v_min: float = param(
-        0.0, unit="m/s", low=0.0, high=MAX_SPEED, doc="minimum surge speed (no reversing)"
+        0.0,
+        unit="m/s",
+        low=-MAX_SPEED,
+        high=MAX_SPEED,
+        doc="minimum surge speed (< 0: can go astern, which the DWA does only to back off)",
     )
     v_max: float = param(
         1.0, unit="m/s", low=0.0, low_open=True, high=MAX_SPEED, doc="maximum surge speed"
