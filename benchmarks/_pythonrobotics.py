@@ -17,7 +17,8 @@ What the peer gets each control step (:meth:`PeerDWA.compute`):
   drives straight into the clutter between; the global path is what usvplan's DWA
   is given too, so this is the like-for-like comparison;
 * the obstacles as points, as it expects: the centres of the map's boundary
-  cells (blocked cells with a free 4-neighbour) within ``sensing_range`` of the
+  cells (blocked cells with a free 4-neighbour, and a ring of cells just outside
+  the map: its border is land to usvplan too) within ``sensing_range`` of the
   vessel (default: what it can reach over its horizon plus its radius and 0.1 m;
   never none: the nearest one is always given), plus points every
   ``rim_spacing`` metres round each moving disc's rim at its present position (it
@@ -138,13 +139,15 @@ class PeerDWA:
         edge[:, 1:] |= free[:, :-1]
         edge[:, :-1] |= free[:, 1:]
         rows, cols = np.nonzero(occ & edge)
-        if rows.size:
-            self.points = np.column_stack(
-                [grid.origin[0] + (cols + 0.5) * grid.resolution,
-                 grid.origin[1] + (rows + 0.5) * grid.resolution]
-            )  # fmt: skip
-        else:  # open water: one point far away (the peer takes a minimum over them)
-            self.points = np.array([[1e6, 1e6]])
+        # the map's border counts as land in usvplan (GridMap.clearance): a ring of
+        # blocked cells just outside it
+        h, w = occ.shape
+        ring_x = np.concatenate([np.arange(-1, w + 1), np.arange(-1, w + 1), np.full(h, -1),
+                                 np.full(h, w)])  # fmt: skip
+        ring_y = np.concatenate([np.full(w + 2, -1), np.full(w + 2, h), np.arange(h),
+                                 np.arange(h)])  # fmt: skip
+        cells = np.column_stack([np.concatenate([cols, ring_x]), np.concatenate([rows, ring_y])])
+        self.points = grid.cell_to_world(cells)
         self.tree = cKDTree(self.points)
         self.range = params.sensing_range or (
             vehicle.v_max * params.predict_time + self.config.robot_radius + 0.1
