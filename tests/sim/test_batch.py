@@ -224,3 +224,29 @@ def test_montecarlo_cli_refuses_a_bad_job_count(tmp_path, capsys):
     assert main(argv) == 2
     assert "--jobs: must be in [1, 64]" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()
+
+
+def _register_plugin(name: str) -> None:
+    """A plug-in controller (the DWA under another name), registered once per process."""
+    from usvplan.control.base import CONTROLLERS
+
+    if name not in CONTROLLERS:
+        CONTROLLERS.register(name, "usvplan.control.dwa:DWA")
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_an_initializer_registers_a_plug_in_in_every_worker(workers):
+    from usvplan.control.base import CONTROLLERS
+
+    jobs = [job_from_mapping(k, {**SCENARIOS[k], "controller": {"type": "dwa_plugin"}})
+            for k in ("near", "far")]  # fmt: skip
+    try:
+        rows = run_jobs(jobs, workers, initializer=_register_plugin, initargs=("dwa_plugin",))
+        assert [r["outcome"] for r in rows] == ["reached", "reached"]
+    finally:
+        if "dwa_plugin" in CONTROLLERS:
+            CONTROLLERS.unregister("dwa_plugin")
+    # without it the workers (or this process) do not know the name: error rows
+    rows = run_jobs(jobs, workers)
+    assert [r["outcome"] for r in rows] == ["error", "error"]
+    assert "unknown controller 'dwa_plugin'" in rows[0]["detail"]
