@@ -49,6 +49,9 @@ def test_projection_distances_arc_lengths_and_tangents():
 def test_path_dist():
     got = CRITICS.make({"type": "path_dist", "cap": 0.5}).score(ctx(), traj(ENDS))
     assert got.tolist() == pytest.approx([1.0, 0.4, 0.6, 0.0])
+    # default cap: twice the hull radius (0.4 m)
+    got = CRITICS.make("path_dist").score(ctx(), traj(ENDS))
+    assert got.tolist() == pytest.approx([1.0, 0.25, 0.5, 0.0])
 
 
 def test_path_align():

@@ -11,7 +11,7 @@ it; at most 96 segments, every k-th path point). Scores are ``>= 0``, higher is
 better (:mod:`usvplan.control.critics`):
 
 * ``path_dist`` — ``1 - min(d, cap) / cap``, ``d`` [m] the end point's distance
-  to the path (DWB PathDist).
+  to the path (DWB PathDist); ``cap`` defaults to twice the hull radius.
 * ``path_align`` — ``1 - |psi_end - tangent| / pi``, the end heading against the
   path's direction at the projection (DWB PathAlign, which compares a point ahead
   of the pose; the heading itself is what a vessel can hold).
@@ -159,12 +159,16 @@ class PathDistCritic(Critic):
     class Params(Params):
         weight: float = param(1.0, low=0.0, doc="weight in Eq. 22")
         cap: float = param(
-            0.5, unit="m", low=0.0, low_open=True, doc="distance at and beyond which it scores 0"
+            0.0,
+            unit="m",
+            low=0.0,
+            doc="distance at and beyond which it scores 0 (0: twice the hull radius)",
         )
 
     def score(self, ctx: CriticContext, traj: Trajectories) -> np.ndarray:
         d = project_on_path(ctx, traj.end_pose)[0]
-        return 1.0 - np.minimum(d, self.params.cap) / self.params.cap
+        cap = self.params.cap or 2.0 * ctx.robot_radius
+        return 1.0 - np.minimum(d, cap) / cap
 
 
 class PathAlignCritic(Critic):
