@@ -80,7 +80,7 @@ def clutter(folder: Path, count: int, difficulty: str | None, sets: dict, jobs: 
     report(f"clutter {difficulty or 'all'}", runs)
 
 
-def real_maps(runs_per_map: int, seed: int, sets: dict, jobs: int) -> None:
+def real_maps(runs_per_map: int, seed: int, sets: dict, jobs: int, names: list[str]) -> None:
     from real_maps import DATA, MAPS
     from usvplan.maps.io import load_map
     from usvplan.sim.montecarlo import crossing_scenario, pair_clearance, water_pairs
@@ -88,7 +88,8 @@ def real_maps(runs_per_map: int, seed: int, sets: dict, jobs: int) -> None:
     if not DATA.is_dir():
         print(f"{DATA} not found: real maps skipped")
         return
-    for name, (rel, (base, speeds, radii)) in MAPS.items():
+    for name in names:
+        rel, (base, speeds, radii) = MAPS[name]
         grid = load_map(DATA / rel)
         rng = np.random.default_rng(seed)
         pairs = water_pairs(grid, pair_clearance(grid, base), runs_per_map, rng)
@@ -116,14 +117,20 @@ def main() -> None:
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--weights", type=float, nargs=3, default=(0.3, 0.2, 0.5),
                     metavar=("PATH_DIST", "PATH_ALIGN", "PATH_PROGRESS"))  # fmt: skip
+    ap.add_argument("--maps", nargs="*", help="real maps (default: all of real_maps.py)")
+    ap.add_argument("--skip-default", action="store_true", help="run the path set only")
     args = ap.parse_args()
     sets = critic_sets(tuple(args.weights))
+    if args.skip_default:
+        del sets["default"]
     print("| runs | critics | n | outcomes | mean time to goal | wall median |")
     print("|---|---|---|---|---|---|")
     if args.worlds:
         clutter(args.worlds, args.count, args.difficulty, sets, args.jobs)
     if args.runs:
-        real_maps(args.runs, args.seed, sets, args.jobs)
+        from real_maps import MAPS
+
+        real_maps(args.runs, args.seed, sets, args.jobs, args.maps or list(MAPS))
 
 
 if __name__ == "__main__":
