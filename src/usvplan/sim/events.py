@@ -28,7 +28,7 @@ class EventKind(enum.StrEnum):
 
     Ends of a run (exactly one per run, its ``outcome``): ``reached``, ``collision``,
     ``gave_up``, ``no_path``, ``timeout``. Episodes of the controller (one event at
-    the start of each): ``braking``, ``evading``. On the way: ``stuck``,
+    the start of each): ``braking``, ``evading``, ``backing_off``. On the way: ``stuck``,
     ``replanned``, ``replan_failed``; before the start: ``margin_relaxed`` (the
     plan gave up part of the safety margin), ``start_adjusted``, ``goal_adjusted``
     (planning from/to the nearest free cell).
@@ -41,6 +41,7 @@ class EventKind(enum.StrEnum):
     TIMEOUT = "timeout"
     BRAKING = "braking"
     EVADING = "evading"
+    BACKING_OFF = "backing_off"
     STUCK = "stuck"
     REPLANNED = "replanned"
     REPLAN_FAILED = "replan_failed"
@@ -61,6 +62,7 @@ FINAL_EVENTS = (
 EPISODES = {
     EventKind.BRAKING: "no admissible DWA sample",
     EventKind.EVADING: "no collision-free sample: keeping out of a moving obstacle's way",
+    EventKind.BACKING_OFF: "stuck facing an obstacle: going astern",
 }
 """Controller states whose start is an event, with the event's detail."""
 
