@@ -315,7 +315,7 @@ class DWA:
         x, y = float(state.x), float(state.y)
         goal = self.goal
         d_goal = math.hypot(goal[0] - x, goal[1] - y)
-        target = self.lookahead_point(x, y)
+        target = self.tracker.lookahead_point(x, y, t)
         if d_goal <= p.goal_tolerance:
             return Command(veh.v_min, 0.0, CommandStatus.GOAL, {"target": target, "t": t})
         v_cap = math.sqrt(2.0 * veh.a_v_max * d_goal)
@@ -330,6 +330,7 @@ class DWA:
             v_cap = min(
                 v_cap, (d_goal + p.goal_tolerance) / p.predict_time + math.hypot(*self.current)
             )
+        v_cap = min(v_cap, self.tracker.speed_cap(x, y, t))  # a timed path's pace
         self.predictor.observe(obstacles)
         track = self.predictor.predict(obstacles, p.dt, self.n_steps)
         ro = self.generator.generate(state, v_cap, obstacles, goal, track)

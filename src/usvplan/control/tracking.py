@@ -12,16 +12,20 @@ line keep); if there is none, the far point stays.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 
 import numba
 import numpy as np
 
+from usvplan.control.critics import Critic, CriticContext
+from usvplan.control.trajectories import Trajectories
 from usvplan.maps._distance import clearance_at
 from usvplan.maps.grid import GridMap
+from usvplan.params import Params, param
 
-__all__ = ["PathTracker"]
+__all__ = ["PathTracker", "TimedPathCritic", "TimedTracker"]
 
 
 class PathTracker:
@@ -94,8 +98,13 @@ class PathTracker:
         """Whether the last look-ahead point was the goal."""
         return self.target_index >= len(self.path) - 1
 
-    def lookahead_point(self, x: float, y: float) -> np.ndarray:
-        """Advance the progress index to the nearest path point; return the look-ahead point."""
+    def speed_cap(self, x: float, y: float, t: float) -> float:
+        """Speed [m/s] the path asks for at ``(x, y)`` at time ``t``: none (a timed path's)."""
+        return math.inf
+
+    def lookahead_point(self, x: float, y: float, t: float = 0.0) -> np.ndarray:
+        """Advance the progress index to the nearest path point; return the look-ahead point
+        (``t`` [s] is read by a timed path only)."""
         self.index, j = _lookahead(self.path, self.arc, self.index, self.window, x, y, self.ahead)
         if self.visible:
             # A point far along a path that turns round a wall lies across the wall:
@@ -117,6 +126,133 @@ class PathTracker:
             )
         self.target_index = j
         return self.path[j]
+
+
+class TimedTracker(PathTracker):
+    """Follows a timed path in time: the look-ahead point and the speed it needs.
+
+    After :meth:`reset_timed` (points ``(N, 2)`` [m] at ``times`` (N,) [s], straight
+    at constant speed between them, waits as repeated points) the progress index is
+    still the nearest path point (monotonic), and at time ``t``:
+
+    * the look-ahead point is the farther of the timed path's point at
+      ``t + lead_time`` and the point ``ahead`` metres (arc) beyond the vessel's
+      progress: the DWA steers along the path (also while it waits, so that it faces
+      the way on);
+    * :meth:`speed_cap` is the speed that brings the vessel to the timed path's point
+      at ``t + lead_time`` in ``lead_time``: the arc from the vessel's progress to it
+      (0 if the vessel is ahead of it: it waits) plus the vessel's distance off the
+      path, over ``lead_time``.
+
+    :meth:`reset` (an untimed path) makes it a :class:`PathTracker` again.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from usvplan.maps.grid import GridMap
+    >>> tr = TimedTracker(GridMap(np.zeros((4, 10), bool)), ahead=1.0, visible=False,
+    ...                   need=0.2, lead_time=2.0, window=40)
+    >>> # 1 m/s to x = 3.5, a wait there until t = 6 s, on to x = 6.5
+    >>> tr.reset_timed(np.array([[0.5, 2], [3.5, 2], [3.5, 2], [6.5, 2]]),
+    ...                np.array([0.0, 3.0, 6.0, 9.0]))
+    >>> tr.lookahead_point(0.5, 2.0, 0.0).tolist(), float(tr.speed_cap(0.5, 2.0, 0.0))
+    ([2.5, 2.0], 1.0)
+    >>> tr.lookahead_point(3.5, 2.0, 3.0).tolist(), float(tr.speed_cap(3.5, 2.0, 3.0))
+    ([4.5, 2.0], 0.0)
+    >>> float(tr.speed_cap(3.5, 2.0, 5.0))  # the wait ends at 6 s: 1 m to go by 7 s
+    0.5
+    """
+
+    def __init__(
+        self,
+        grid: GridMap,
+        ahead: float,
+        visible: bool,
+        need: float,
+        lead_time: float,
+        window: int = 8,
+    ) -> None:
+        super().__init__(grid, ahead, visible, need, window)
+        self.lead_time = float(lead_time)
+        self.times: np.ndarray | None = None  # per densified path point [s]
+
+    def reset(self, path: np.ndarray) -> None:
+        super().reset(path)
+        self.times = None
+
+    def reset_timed(self, path: np.ndarray, times: np.ndarray) -> None:
+        """Follow the timed path ``path`` (N, 2) [m] at ``times`` (N,) [s] (nondecreasing)."""
+        path = np.asarray(path, dtype=float).reshape(-1, 2)
+        times = np.asarray(times, dtype=float).reshape(-1)
+        if len(path) == 0 or times.shape != (len(path),) or np.any(np.diff(times) < 0):
+            raise ValueError("reset_timed: expected (N, 2) points at (N,) nondecreasing times")
+        spacing = 0.25 * self.grid.resolution
+        pts, ts = [path[:1]], [times[:1]]
+        for k in range(len(path) - 1):
+            a, b = path[k], path[k + 1]
+            n = max(1, math.ceil(float(np.hypot(*(b - a))) / spacing))
+            f = np.arange(1, n + 1) / n
+            pts.append(a + (b - a) * f[:, None])
+            ts.append(times[k] + (times[k + 1] - times[k]) * f)
+        self.path = np.vstack(pts)
+        self.times = np.concatenate(ts)
+        seg = np.hypot(*np.diff(self.path, axis=0).T) if len(self.path) > 1 else np.zeros(0)
+        self.arc = np.concatenate([[0.0], np.cumsum(seg)])
+        self.index = 0
+        self.target_index = 0
+
+    def _timed_index(self, t: float) -> int:
+        """The last densified point the timed path reaches by ``t``."""
+        assert self.times is not None
+        return int(min(np.searchsorted(self.times, t, side="right") - 1, len(self.times) - 1))
+
+    def lookahead_point(self, x: float, y: float, t: float = 0.0) -> np.ndarray:
+        if self.times is None:
+            return super().lookahead_point(x, y, t)
+        self.index, j = _lookahead(self.path, self.arc, self.index, self.window, x, y, self.ahead)
+        self.target_index = max(j, self._timed_index(t + self.lead_time))
+        return self.path[self.target_index]
+
+    def speed_cap(self, x: float, y: float, t: float) -> float:
+        if self.times is None:
+            return math.inf
+        j = self._timed_index(t + self.lead_time)
+        along = max(0.0, float(self.arc[j] - self.arc[self.index]))
+        off = math.hypot(x - self.path[self.index, 0], y - self.path[self.index, 1])
+        return (along + off) / self.lead_time
+
+
+class TimedPathCritic(Critic):
+    """Closeness in space-time to a :class:`TimedTracker`'s timed path.
+
+    A sample's score is ``1 / (1 + d / scale)``, ``d`` the mean distance [m] over the
+    horizon between its trajectory and the timed path's points at the same times
+    (from the snapshot's time ``ctx.obstacles.t``): it rewards being where the plan
+    is *when* the plan is there, so it slows for a wait and hurries when late. 1 for
+    every sample while the tracker has no timed path. Built by the simulator with
+    the tracker it reads (not from a registry spec).
+    """
+
+    name = "timed_path"
+
+    @dataclasses.dataclass(frozen=True)
+    class Params(Params):
+        weight: float = param(2.0, low=0.0, doc="weight in Eq. 22")
+        scale: float = param(0.2, unit="m", low=0.0, low_open=True, doc="distance scale")
+
+    def __init__(self, params: Params, tracker: TimedTracker) -> None:
+        super().__init__(params)
+        self.tracker = tracker
+
+    def score(self, ctx: CriticContext, traj: Trajectories) -> np.ndarray:
+        tr = self.tracker
+        if tr.times is None or traj.xs is None or ctx.obstacles is None:
+            return np.ones(traj.v.shape)
+        at = ctx.obstacles.t + traj.times
+        px = np.interp(at, tr.times, tr.path[:, 0])
+        py = np.interp(at, tr.times, tr.path[:, 1])
+        d = np.hypot(traj.xs - px[:, None], traj.ys - py[:, None]).mean(axis=0)
+        return 1.0 / (1.0 + d / self.params.scale)
 
 
 def _densify(path: np.ndarray, spacing: float) -> np.ndarray:

@@ -74,6 +74,40 @@ class SIPPParams(Params):
         0.1, unit="s", low=1e-4, high=10.0, doc="later departures tried every this"
     )
     horizon: float = param(600.0, unit="s", low=0.0, low_open=True, doc="latest arrival")
+    # the closed loop of ``planner: {type: sipp}`` (usvplan.sim.timed): there the speed is
+    # ``cruise * v_max`` and the horizon the time left, the two above are the static face's
+    futures: str = param(
+        "predicted",
+        choices=("predicted", "known"),
+        doc="closed loop: movers from the DWA's predictor, or their known (scenario/AIS) tracks",
+    )
+    cruise: float = param(
+        0.9, low=0.05, high=1.0, doc="closed loop: planned speed as a share of v_max"
+    )
+    margin: float = param(
+        0.4, unit="m", low=0.0, high=10.0, doc="closed loop: added to every disc and the hull"
+    )
+    growth: float = param(
+        0.05, unit="m/s", low=0.0, high=10.0, doc="closed loop: predicted discs grow by this * t"
+    )
+    prediction_horizon: float = param(
+        12.0, unit="s", low=0.5, high=600.0, doc="closed loop: predicted movers planned this far"
+    )
+    lead_time: float = param(
+        2.0, unit="s", low=0.1, high=60.0, doc="closed loop: speed from the plan's point this ahead"
+    )
+    track_weight: float = param(
+        12.0, low=0.0, doc="closed loop: weight of the DWA's timed-path critic (Eq. 22)"
+    )
+    replan_period: float = param(
+        3.0, unit="s", low=0.1, high=600.0, doc="closed loop: replan at least this often"
+    )
+    replan_offset: float = param(
+        0.5, unit="m", low=0.0, low_open=True, doc="closed loop: replan when this off the plan"
+    )
+    replan_drift: float = param(
+        0.5, unit="m", low=0.0, low_open=True, doc="closed loop: replan when a mover is this off"
+    )
 
 
 class Movers(NamedTuple):

@@ -43,6 +43,7 @@ from usvplan.errors import ScenarioError
 from usvplan.maps.grid import GridMap
 from usvplan.sim.obstacles import ObstacleSet
 from usvplan.sim.scenario import Scenario
+from usvplan.sim.timed import make_route
 from usvplan.vehicle.model import State, step
 
 __all__ = ["TRACE_COLUMNS", "Event", "SimResult", "run"]
@@ -399,6 +400,7 @@ def run(scenario: Scenario, seed: int | None = None) -> SimResult:
             control_period=st.control_dt, current=st.current, static_margin=margin
         )
         dwa.reset(path)
+        route = make_route(sc, planner.inflated, dwa)  # planner: sipp, a timed path
         cmd_v = cmd_w = 0.0
         episode = ""
         best_goal_dist = math.hypot(goal[0] - state.x, goal[1] - state.y)
@@ -459,6 +461,14 @@ def run(scenario: Scenario, seed: int | None = None) -> SimResult:
                     best_goal_dist = d_goal
                     best_remaining = dwa.remaining
                 snap = obstacles.snapshot(t, rng, st.sensing_noise)
+                if route is not None:
+                    last_progress_t = t  # the timed route replans itself: a wait is no stall
+                    xy = np.array([state.x, state.y])
+                    timed, kind, detail = route.step(t, xy, goal, snap, dwa.tracker)
+                    if kind:
+                        events.append(Event(t, kind, detail))
+                    if timed is not None:
+                        paths.append(timed.path)
                 cmd = dwa.compute(state, snap, t)
                 cmd_v, cmd_w = cmd.surge, cmd.omega
                 if cmd.status in EPISODES and cmd.status != episode:

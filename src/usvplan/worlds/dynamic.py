@@ -51,14 +51,20 @@ DYNAMIC_TASK: dict[str, Any] = {
     # movers up to 4x faster than the vessel, on curves: predict their turn, grow the
     # predicted discs with time, and put the first contact off when nothing is clear
     # (usvplan.control.predictors; opt-in here, the DWA's defaults are unchanged)
+    # the movers' tracks are scheduled (written in the scenario): SIPP plans a timed path
+    # against them and the DWA follows it in time (usvplan.sim.timed); the DWA reads the
+    # same known tracks as its safety layer, whose margin is then the last few centimetres
+    "planner": {"type": "sipp", "futures": "known"},
     "dwa": {
         "predictor": "constant_turn",
-        "prediction_growth": 0.1,
+        "prediction_growth": 0.0,
+        "safety_margin": 0.1,
         "last_resort": "time_to_contact",
     },
 }
-"""The scenario keys every arena shares (planner and margins: defaults; the DWA's
-predictor, prediction growth and last resort for movers faster than the vessel)."""
+"""The scenario keys every arena shares: the timed SIPP route against the movers'
+known tracks, and the DWA's predictor (used with ``futures: predicted``), margin and
+last resort for movers faster than the vessel."""
 
 
 @dataclasses.dataclass(frozen=True)

@@ -1,0 +1,272 @@
+"""The timed route of ``planner: {type: sipp}``: SIPP in the closed loop.
+
+The simulator's planner stage plans a *timed* path (positions with times) from
+the vessel's present cell with :func:`usvplan.planning.sipp.plan_timed` against
+the movers' futures, and the DWA follows it in time
+(:class:`usvplan.control.tracking.TimedTracker`); the DWA's own space-time
+admissibility stays the safety layer. What the planner is told about the movers
+(``planner.futures``):
+
+* ``predicted`` (default): the controller's view. The scenario's DWA predictor
+  (``dwa.predictor``, fed every control step with the same snapshots as the DWA)
+  predicts each mover over ``prediction_horizon`` seconds; beyond it the mover is
+  taken off the plan (the next replan sees it again). The discs grow by
+  ``growth * t`` (a whole-plan bound: the largest growth inside the horizon, so
+  the plan is robust to the prediction's error).
+* ``known``: the movers' tracks as the scenario gives them (sampled trajectories,
+  waypoints, AIS tracks known ahead): the right view for scheduled traffic. It is
+  still the controller's plan, not the oracle (:func:`usvplan.planning.sipp.oracle`):
+  the discs are grown by ``margin`` and the vessel's dynamics, tracking error and
+  the DWA's safety layer are all in the loop.
+
+Every disc is grown by the hull radius plus ``margin``; when no plan keeps that
+much (a mover already close), the margin is halved, then dropped (the hull stays).
+The plan's speed is ``cruise * v_max`` (room to catch up) and its horizon the time
+left. It replans every ``replan_period``, when the vessel is ``replan_offset``
+off the plan's point for the present time (it fell behind or ran ahead), when a
+predicted mover is ``replan_drift`` off where the last plan expected it, and when
+the plan has run out short of the goal. A failed replan keeps the last plan and
+is tried again half a second later.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from usvplan.control.predictors import Predictor
+from usvplan.errors import ScenarioError
+from usvplan.maps.grid import GridMap
+from usvplan.planning.sipp import Movers, SIPPParams, TimedPlan, movers_from_obstacles, plan_timed
+from usvplan.snapshot import ObstacleSnapshot
+
+__all__ = ["KnownTracks", "TimedRoute", "make_route"]
+
+RETRY = 0.5  # [s] after a failed replan
+
+
+class KnownTracks(Predictor):
+    """The movers' known tracks as a DWA predictor (``futures: known``): positions at
+    ``snapshot.t + k dt`` from the scenario's tracks (sampled, waypoints, AIS)."""
+
+    name = "known"
+
+    def __init__(self, obstacles: Any) -> None:
+        super().__init__()
+        self.obstacles = tuple(obstacles)
+
+    def predict(self, snapshot: ObstacleSnapshot, dt: float, n_steps: int) -> np.ndarray:
+        times = snapshot.t + dt * np.arange(n_steps + 1)
+        if not self.obstacles:
+            return np.zeros((n_steps + 1, 0, 2))
+        return np.stack([ob.position(times) for ob in self.obstacles], axis=1)
+
+
+def make_route(sc: Any, grid: GridMap, controller: Any) -> TimedRoute | None:
+    """The timed route of a scenario whose planner is ``sipp`` (None for any other), with
+    the controller's tracker made a :class:`~usvplan.control.tracking.TimedTracker`.
+
+    Raises
+    ------
+    ScenarioError
+        The controller follows no path (only the DWA follows one in time).
+    """
+    from usvplan.control.predictors import PREDICTORS
+    from usvplan.control.tracking import PathTracker, TimedPathCritic, TimedTracker
+    from usvplan.planning.registry import PLANNERS
+
+    spec = sc.planner_spec
+    if (spec.get("type") if isinstance(spec, Mapping) else spec) != "sipp":
+        return None
+    old = getattr(controller, "tracker", None)
+    if not isinstance(old, PathTracker):
+        raise ScenarioError("planner: sipp needs a controller that follows a path (dwa)")
+    params = PLANNERS.make(spec, where="planner").params
+    tracker = TimedTracker(old.grid, old.ahead, old.visible, old.need, params.lead_time, old.window)
+    controller.tracker = tracker
+    critic = TimedPathCritic(TimedPathCritic.Params(weight=params.track_weight), tracker)
+    controller.critics = [*controller.critics, critic]
+    predictor = None
+    if params.futures == "predicted":
+        predictor = PREDICTORS.make(sc.dwa.predictor, where="dwa.predictor")
+    else:  # the DWA's safety layer reads the known tracks too
+        controller.predictor = KnownTracks(sc.obstacles)
+    veh = sc.vehicle
+    return TimedRoute(
+        params, grid, sc.obstacles, veh.robot_radius, veh.v_max, sc.settings.time_limit,
+        predictor,
+    )  # fmt: skip
+
+
+class TimedRoute:
+    """Plans and replans the timed path of one run (see the module docs).
+
+    Parameters
+    ----------
+    params : SIPPParams
+    grid : GridMap
+        The map the route is planned on (inflated by the hull, as every grid plan).
+    obstacles : sequence of MovingObstacle
+        The movers' true tracks (read only with ``futures: known``).
+    hull : float
+        Vessel radius [m]; ``v_max`` [m/s] its top speed; ``time_limit`` [s].
+    predictor : Predictor or None
+        The DWA's predictor kind, a fresh instance (``futures: predicted``).
+    """
+
+    def __init__(
+        self,
+        params: SIPPParams,
+        grid: GridMap,
+        obstacles: Any,
+        hull: float,
+        v_max: float,
+        time_limit: float,
+        predictor: Any = None,
+    ) -> None:
+        self.p = params
+        self.grid = grid
+        self.obstacles = tuple(obstacles)
+        self.hull = float(hull)
+        self.speed = params.cruise * v_max
+        self.time_limit = float(time_limit)
+        self.predictor = predictor
+        self.plan: TimedPlan | None = None  # absolute times
+        self.planned_at = -math.inf
+        self.failed_at = -math.inf
+        self.expected: Movers | None = None  # the predicted movers of the last plan
+        self.planning_s: list[float] = []
+
+    def step(
+        self, t: float, xy: np.ndarray, goal: np.ndarray, snap: ObstacleSnapshot, tracker: Any
+    ) -> tuple[TimedPlan | None, str, str]:
+        """One control step: observe, replan if due and hand a new plan to ``tracker``.
+
+        Returns the new plan (or None) and an event ``(kind, detail)`` ("" for none):
+        ``replanned`` or ``replan_failed``.
+        """
+        if self.predictor is not None:
+            self.predictor.observe(snap)
+        why = self.due(t, xy, snap)
+        if not why:
+            return None, "", ""
+        plan, note = self.replan(t, xy, goal, snap)
+        if plan is None:
+            if self.plan is None:
+                tracker.reset(np.vstack([xy, goal]))  # nothing timed yet: head for the goal
+            return None, "replan_failed", f"timed ({why}): {note}"
+        tracker.reset_timed(plan.path, plan.times)
+        extra = f", {note}" if note else ""
+        return plan, "replanned", f"timed ({why}): {len(plan.path)} points{extra}"
+
+    # -- when -----------------------------------------------------------------------
+    def due(self, t: float, xy: np.ndarray, snap: ObstacleSnapshot) -> str:
+        """Why the route should be replanned now ("" if it need not)."""
+        if t - self.failed_at < RETRY:
+            return ""
+        if self.plan is None:
+            return "no timed path yet"
+        if t - self.planned_at >= self.p.replan_period:
+            return "period"
+        if t > self.plan.times[-1]:
+            return "the timed path ran out"
+        here = _at(self.plan, t)
+        off = math.hypot(xy[0] - here[0], xy[1] - here[1])
+        if off > self.p.replan_offset:
+            return f"{off:.2f} m off the timed path"
+        if self.expected is not None and len(snap):
+            drift = _drift(self.expected, t - self.planned_at, snap.positions)
+            if drift > self.p.replan_drift:
+                return f"a mover {drift:.2f} m off its prediction"
+        return ""
+
+    # -- what -----------------------------------------------------------------------
+    def replan(
+        self, t: float, xy: np.ndarray, goal: np.ndarray, snap: ObstacleSnapshot
+    ) -> tuple[TimedPlan | None, str]:
+        """A new timed path from ``xy`` at ``t`` (absolute times), or None; and a note."""
+        left = self.time_limit - t
+        if left <= 0.0:
+            return None, "no time left"
+        start = _free_cell(self.grid, xy)
+        end = _free_cell(self.grid, goal)
+        if start is None or end is None:
+            self.failed_at = t
+            return None, "no free cell near the " + ("vessel" if start is None else "goal")
+        movers = self._movers(t, snap, left)
+        p = SIPPParams(speed=self.speed, departure_step=self.p.departure_step, horizon=left)
+        note = ""
+        for margin in (self.p.margin, 0.5 * self.p.margin, 0.0):
+            grown = movers._replace(hull_radius=self.hull + margin)
+            res = plan_timed(self.grid, start, end, grown, p)
+            self.planning_s.append(res.planning_time_s)
+            if res.found:
+                note = "" if margin == self.p.margin else f"margin {margin:.2f} m"
+                break
+        else:
+            self.failed_at = t
+            return None, res.reason
+        path = np.vstack([xy[None, :], res.path[1:], goal[None, :]])
+        last = float(np.hypot(*(goal - res.path[-1])) / self.speed)
+        times = np.concatenate([res.times + t, [t + res.times[-1] + max(last, 1e-3)]])
+        self.plan = TimedPlan(
+            res.status, path, times, res.cells, res.expansions, res.planning_time_s
+        )
+        self.planned_at = t
+        return self.plan, note
+
+    def _movers(self, t: float, snap: ObstacleSnapshot, left: float) -> Movers:
+        """The movers' futures from ``t`` on (times from 0), as the planner sees them."""
+        if self.p.futures == "known" or self.predictor is None:
+            mv = movers_from_obstacles(self.obstacles, 0.0, left + 1.0, t0=t)
+            self.expected = None  # the tracks are known: nothing to drift from
+            return mv._replace(times=mv.times - t)
+        dt = 0.25
+        n = max(1, math.ceil(min(self.p.prediction_horizon, left) / dt))
+        track = self.predictor.predict(snap, dt, n)  # (n + 1, m, 2)
+        times = dt * np.arange(n + 1)
+        pos = np.ascontiguousarray(np.moveaxis(track, 0, 1))  # (m, n + 1, 2)
+        radii = np.asarray(snap.radii, dtype=float) + self.p.growth * times[-1]
+        self.expected = Movers(times, pos, radii)
+        # past the horizon each disc leaves the map (straight down, in a millisecond):
+        # the plan beyond it is the next replan's business
+        gone = pos[:, -1:, :].copy()
+        gone[:, 0, 1] = self.grid.origin[1] - 2.0 * radii.max(initial=0.0) - 1.0
+        return Movers(
+            np.concatenate([times, [times[-1] + 1e-3]]),
+            np.concatenate([pos, gone], axis=1),
+            radii,
+        )
+
+
+def _at(plan: TimedPlan, t: float) -> np.ndarray:
+    """The timed path's point at absolute time ``t`` [m]."""
+    return np.array(
+        [np.interp(t, plan.times, plan.path[:, 0]), np.interp(t, plan.times, plan.path[:, 1])]
+    )
+
+
+def _drift(expected: Movers, dt: float, positions: np.ndarray) -> float:
+    """Largest distance [m] between the movers now and where the last plan put them."""
+    pos = expected.positions
+    if pos.shape[0] != len(positions):
+        return math.inf
+    x = np.array([np.interp(dt, expected.times, pos[m, :, 0]) for m in range(pos.shape[0])])
+    y = np.array([np.interp(dt, expected.times, pos[m, :, 1]) for m in range(pos.shape[0])])
+    return float(np.max(np.hypot(x - positions[:, 0], y - positions[:, 1]), initial=0.0))
+
+
+def _free_cell(grid: GridMap, point: np.ndarray) -> tuple[int, int] | None:
+    """The cell of ``point``, or the free cell whose centre is nearest to it."""
+    cell = grid.world_to_cell(point)
+    if grid.in_bounds(cell) and grid.is_free(cell):
+        return int(cell[0]), int(cell[1])
+    free = np.argwhere(~grid.occupancy)
+    if free.size == 0:
+        return None
+    centres = grid.cell_to_world(free[:, ::-1])
+    k = int(np.argmin(np.hypot(centres[:, 0] - point[0], centres[:, 1] - point[1])))
+    return int(free[k, 1]), int(free[k, 0])
