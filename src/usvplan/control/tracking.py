@@ -216,8 +216,8 @@ class TimedTracker(PathTracker):
     def speed_cap(self, x: float, y: float, t: float) -> float:
         if self.times is None:
             return math.inf
-        j = self._timed_index(t + self.lead_time)
-        along = max(0.0, float(self.arc[j] - self.arc[self.index]))
+        lead_arc = float(np.interp(t + self.lead_time, self.times, self.arc))
+        along = max(0.0, lead_arc - float(self.arc[self.index]))
         off = math.hypot(x - self.path[self.index, 0], y - self.path[self.index, 1])
         return (along + off) / self.lead_time
 

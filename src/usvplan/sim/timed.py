@@ -87,7 +87,11 @@ def make_route(sc: Any, grid: GridMap, controller: Any) -> TimedRoute | None:
     params = PLANNERS.make(spec, where="planner").params
     tracker = TimedTracker(old.grid, old.ahead, old.visible, old.need, params.lead_time, old.window)
     controller.tracker = tracker
-    critic = TimedPathCritic(TimedPathCritic.Params(weight=params.track_weight), tracker)
+    # distances count on the map's scale: two cells (a grid path's corners)
+    scale = 2.0 * old.grid.resolution
+    critic = TimedPathCritic(
+        TimedPathCritic.Params(weight=params.track_weight, scale=scale), tracker
+    )
     controller.critics = [*controller.critics, critic]
     predictor = None
     if params.futures == "predicted":
@@ -209,9 +213,13 @@ class TimedRoute:
         else:
             self.failed_at = t
             return None, res.reason
-        path = np.vstack([xy[None, :], res.path[1:], goal[None, :]])
-        last = float(np.hypot(*(goal - res.path[-1])) / self.speed)
-        times = np.concatenate([res.times + t, [t + res.times[-1] + max(last, 1e-3)]])
+        # from the vessel itself, and on to the goal point beyond the goal's cell centre
+        path = np.vstack([xy[None, :], res.path[1:]])
+        times = t + res.times
+        last = float(np.hypot(*(goal - res.path[-1])))
+        if last > 1e-9:
+            path = np.vstack([path, goal[None, :]])
+            times = np.append(times, times[-1] + last / self.speed)
         self.plan = TimedPlan(
             res.status, path, times, res.cells, res.expansions, res.planning_time_s
         )

@@ -1,0 +1,121 @@
+"""planner: sipp in the closed loop: a timed path the DWA follows in time (usvplan.sim.timed)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from usvplan.control.tracking import TimedTracker
+from usvplan.errors import ParameterError
+from usvplan.maps.grid import GridMap
+from usvplan.planning.sipp import SIPPParams
+from usvplan.sim.api import simulate
+from usvplan.sim.obstacles import MovingObstacle
+from usvplan.sim.timed import KnownTracks, TimedRoute
+from usvplan.snapshot import ObstacleSnapshot
+
+VESSEL = {"robot_radius": 0.2, "v_max": 0.5, "max_yaw_rate_deg": 90.0, "max_yaw_accel_deg": 360.0}
+
+
+def _sweeper(x: float, speed: float, phase: float) -> dict:
+    """A 0.5 m disc sweeping up and down across y = 4 at ``x`` (between y = 1 and 7)."""
+    period = 2 * 6.0 / speed
+    ts = np.linspace(0.0, period, 49)
+    ys = 4.0 + 3.0 * np.sin(2 * math.pi * (ts / period) + phase)
+    # a triangle wave is the same sweep at constant speed; a sine is smooth enough here
+    return {
+        "name": f"sweeper{x:g}",
+        "radius": 0.5,
+        "trajectory": [[float(t), x, float(y)] for t, y in zip(ts, ys, strict=True)],
+        "loop": True,
+    }
+
+
+def _crossing(planner, phases=(0.0, 2.0)) -> dict:
+    return {
+        "map": {"rows": ["." * 120] * 80, "resolution": 0.1},
+        "start": [1.05, 4.05, 0.0],
+        "goal": [11.05, 4.05],
+        "goal_tolerance": 0.5,
+        "time_limit": 90.0,
+        "vehicle": VESSEL,
+        "planner": planner,
+        "dwa": {"safety_margin": 0.1},
+        "obstacles": [_sweeper(4.0, 1.5, phases[0]), _sweeper(8.0, 2.0, phases[1])],
+    }
+
+
+@pytest.mark.parametrize("phases", [(0.0, 2.0), (1.0, 4.0), (3.0, 0.5)])
+def test_the_vessel_times_its_crossings_of_two_sweeping_discs(phases):
+    # Two discs 3 and 4 times faster than the vessel sweep across its route; with their
+    # tracks known the timed path waits for each gap, and the vessel follows it in time.
+    result = simulate(_crossing({"type": "sipp", "futures": "known"}, phases))
+    s = result.summary()
+    assert s["outcome"] == "reached"
+    assert s["min_dist_moving_m"] > 0.0
+    assert any(e.kind == "replanned" and e.detail.startswith("timed") for e in result.events)
+
+
+def test_the_speed_asked_for_is_zero_in_a_wait_and_the_pace_after_it():
+    # A straight timed path with a 4 s wait in the middle.
+    grid = GridMap(np.zeros((40, 120), bool), resolution=0.1)
+    tr = TimedTracker(grid, 1.0, False, 0.3, 2.0, window=10_000)
+    tr.reset_timed(np.array([[1.05, 2.0], [4.05, 2.0], [4.05, 2.0], [8.05, 2.0]]),
+                   np.array([0.0, 7.5, 11.5, 21.5]))  # fmt: skip
+    # it faces the way on: the point 1 m (arc) on, to a densified point (a quarter cell)
+    assert tr.lookahead_point(4.05, 2.0, 7.5) == pytest.approx([5.05, 2.0], abs=0.025)
+    assert tr.speed_cap(4.05, 2.0, 7.5) == pytest.approx(0.0)
+    assert tr.speed_cap(4.05, 2.0, 10.5) == pytest.approx(0.5 * 0.4)  # 0.5 m/s for 1 s of 2
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    speed=st.floats(0.1, 3.0),
+    heading=st.floats(-math.pi, math.pi),
+    t=st.floats(0.0, 4.0),
+    lead=st.floats(0.5, 3.0),
+)
+def test_on_schedule_the_speed_asked_for_is_the_plans(speed, heading, t, lead):
+    grid = GridMap(np.zeros((200, 200), bool), resolution=0.1)
+    tr = TimedTracker(grid, 1.0, False, 0.3, lead, window=10_000)
+    a = np.array([10.0, 10.0])
+    d = np.array([math.cos(heading), math.sin(heading)])
+    length = speed * 8.0
+    tr.reset_timed(np.stack([a, a + length * d]), np.array([0.0, 8.0]))
+    here = a + speed * t * d
+    tr.lookahead_point(*here, t)
+    # the densified point nearest to the vessel is at most a quarter cell off
+    assert tr.speed_cap(*here, t) == pytest.approx(speed, abs=0.075 / lead)
+
+
+def test_known_tracks_are_the_obstacles_true_future():
+    ob = MovingObstacle.along_waypoints([(0, 0), (4, 0), (4, 3)], speed=2.0, radius=0.5)
+    snap = ObstacleSnapshot(np.zeros((1, 2)), np.zeros((1, 2)), np.array([0.5]), t=1.0)
+    pred = KnownTracks([ob]).predict(snap, 0.5, 4)
+    assert pred[:, 0].tolist() == [[2.0, 0.0], [3.0, 0.0], [4.0, 0.0], [4.0, 1.0], [4.0, 2.0]]
+
+
+def test_replans_when_off_the_plan_and_at_the_period():
+    grid = GridMap(np.zeros((60, 60), bool), resolution=0.1)
+    p = SIPPParams(futures="known", replan_period=3.0, replan_offset=0.5)
+    route = TimedRoute(p, grid, [], 0.2, 0.5, 60.0)
+    snap = ObstacleSnapshot.empty()
+    start, goal = np.array([0.55, 3.05]), np.array([5.55, 3.05])
+    assert route.due(0.0, start, snap) == "no timed path yet"
+    plan, note = route.replan(0.0, start, goal, snap)
+    assert plan is not None and note == ""
+    assert plan.times[-1] == pytest.approx(5.0 / 0.45)  # a straight row at 0.9 v_max
+    assert route.due(1.0, start + np.array([0.45, 0.0]), snap) == ""
+    assert route.due(1.0, start + np.array([0.45, 0.6]), snap) == "0.60 m off the timed path"
+    assert route.due(3.0, start + np.array([1.35, 0.0]), snap) == "period"
+
+
+def test_closed_loop_parameters_are_checked():
+    with pytest.raises(ParameterError, match="futures"):
+        SIPPParams(futures="psychic")
+    with pytest.raises(ParameterError, match="cruise"):
+        SIPPParams(cruise=1.5)
