@@ -85,7 +85,7 @@ class SIPPParams(Params):
         0.9, low=0.05, high=1.0, doc="closed loop: planned speed as a share of v_max"
     )
     margin: float = param(
-        0.4, unit="m", low=0.0, high=10.0, doc="closed loop: added to every disc and the hull"
+        0.4, unit="m", low=0.0, high=1e4, doc="closed loop: added to every disc and the hull"
     )
     growth: float = param(
         0.05, unit="m/s", low=0.0, high=10.0, doc="closed loop: predicted discs grow by this * t"
@@ -94,7 +94,7 @@ class SIPPParams(Params):
         12.0, unit="s", low=0.5, high=600.0, doc="closed loop: predicted movers planned this far"
     )
     lead_time: float = param(
-        2.0, unit="s", low=0.1, high=60.0, doc="closed loop: speed from the plan's point this ahead"
+        2.0, unit="s", low=0.1, high=600.0, doc="closed loop: speed from the plan's point this ahead"
     )
     track_weight: float = param(
         12.0, low=0.0, doc="closed loop: weight of the DWA's timed-path critic (Eq. 22)"

@@ -43,7 +43,7 @@ from usvplan.errors import ScenarioError
 from usvplan.maps.grid import GridMap
 from usvplan.sim.obstacles import ObstacleSet
 from usvplan.sim.scenario import Scenario
-from usvplan.sim.timed import make_route
+from usvplan.sim.timed import make_route, sipp_static
 from usvplan.vehicle.model import State, step
 
 __all__ = ["TRACE_COLUMNS", "Event", "SimResult", "run"]
@@ -210,7 +210,7 @@ class _Planner:
         from usvplan.planning.registry import PLANNERS
 
         self.sc = scenario
-        self.planner = scenario.make_planner()
+        self.planner = sipp_static(scenario) or scenario.make_planner()
         radius = scenario.vehicle.robot_radius + scenario.settings.inflation_margin
         self.inflated = scenario.grid.inflate(radius)
         self.radius = radius

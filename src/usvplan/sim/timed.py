@@ -26,7 +26,7 @@ left. It replans every ``replan_period``, when the vessel is ``replan_offset``
 off the plan's point for the present time (it fell behind or ran ahead), when a
 predicted mover is ``replan_drift`` off where the last plan expected it, and when
 the plan has run out short of the goal. A failed replan keeps the last plan and
-is tried again half a second later.
+is tried again a ``replan_period`` later.
 """
 
 from __future__ import annotations
@@ -43,9 +43,8 @@ from usvplan.maps.grid import GridMap
 from usvplan.planning.sipp import Movers, SIPPParams, TimedPlan, movers_from_obstacles, plan_timed
 from usvplan.snapshot import ObstacleSnapshot
 
-__all__ = ["KnownTracks", "TimedRoute", "make_route"]
+__all__ = ["KnownTracks", "TimedRoute", "make_route", "sipp_static"]
 
-RETRY = 0.5  # [s] after a failed replan
 
 
 class KnownTracks(Predictor):
@@ -65,6 +64,26 @@ class KnownTracks(Predictor):
         return np.stack([ob.position(times) for ob in self.obstacles], axis=1)
 
 
+def _sipp_spec(sc: Any) -> dict[str, Any] | None:
+    spec = sc.planner_spec
+    if (spec.get("type") if isinstance(spec, Mapping) else spec) != "sipp":
+        return None
+    return dict(spec) if isinstance(spec, Mapping) else {"type": "sipp"}
+
+
+def sipp_static(sc: Any) -> Any:
+    """The static ``sipp`` planner of a scenario (None for any other planner): at the
+    vessel's ``v_max`` with the run's ``time_limit`` as horizon, unless the spec says."""
+    from usvplan.planning.registry import PLANNERS
+
+    spec = _sipp_spec(sc)
+    if spec is None:
+        return None
+    spec.setdefault("speed", sc.vehicle.v_max)
+    spec.setdefault("horizon", sc.settings.time_limit)
+    return PLANNERS.make(spec, where="planner")
+
+
 def make_route(sc: Any, grid: GridMap, controller: Any) -> TimedRoute | None:
     """The timed route of a scenario whose planner is ``sipp`` (None for any other), with
     the controller's tracker made a :class:`~usvplan.control.tracking.TimedTracker`.
@@ -78,8 +97,8 @@ def make_route(sc: Any, grid: GridMap, controller: Any) -> TimedRoute | None:
     from usvplan.control.tracking import PathTracker, TimedPathCritic, TimedTracker
     from usvplan.planning.registry import PLANNERS
 
-    spec = sc.planner_spec
-    if (spec.get("type") if isinstance(spec, Mapping) else spec) != "sipp":
+    spec = _sipp_spec(sc)
+    if spec is None:
         return None
     old = getattr(controller, "tracker", None)
     if not isinstance(old, PathTracker):
@@ -169,7 +188,7 @@ class TimedRoute:
     # -- when -----------------------------------------------------------------------
     def due(self, t: float, xy: np.ndarray, snap: ObstacleSnapshot) -> str:
         """Why the route should be replanned now ("" if it need not)."""
-        if t - self.failed_at < RETRY:
+        if t - self.failed_at < self.p.replan_period:
             return ""
         if self.plan is None:
             return "no timed path yet"
