@@ -94,7 +94,7 @@ class SIPPParams(Params):
         12.0, unit="s", low=0.5, high=600.0, doc="closed loop: predicted movers planned this far"
     )
     lead_time: float = param(
-        2.0, unit="s", low=0.1, high=600.0, doc="closed loop: speed from the plan's point this ahead"
+        2.0, unit="s", low=0.1, high=600.0, doc="closed loop: pace from the plan's point this ahead"
     )
     track_weight: float = param(
         12.0, low=0.0, doc="closed loop: weight of the DWA's timed-path critic (Eq. 22)"
