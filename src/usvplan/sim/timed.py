@@ -46,7 +46,6 @@ from usvplan.snapshot import ObstacleSnapshot
 __all__ = ["KnownTracks", "TimedRoute", "make_route", "sipp_static"]
 
 
-
 class KnownTracks(Predictor):
     """The movers' known tracks as a DWA predictor (``futures: known``): positions at
     ``snapshot.t + k dt`` from the scenario's tracks (sampled, waypoints, AIS)."""
