@@ -119,3 +119,15 @@ def test_closed_loop_parameters_are_checked():
         SIPPParams(futures="psychic")
     with pytest.raises(ParameterError, match="cruise"):
         SIPPParams(cruise=1.5)
+
+
+def test_a_generated_arena_as_written_is_crossed_on_its_timed_path():
+    # 14 discs at up to 4x the vessel's speed (medium): the arena's own keys (sipp on the
+    # known tracks) cross it without touching a disc
+    from usvplan.worlds.dynamic import dynamic_world
+
+    w = dynamic_world(np.random.default_rng(1))
+    assert (w.meta["difficulty"], w.meta["movers"]) == ("medium", 14)
+    result = simulate({**w.scenario, "map": w.grid})
+    assert result.outcome == "reached"
+    assert result.summary()["min_dist_moving_m"] > 0.0
