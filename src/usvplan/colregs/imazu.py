@@ -170,6 +170,7 @@ def encounter_scenario(
         "description": description,
         "map": grid,
         "start": [half, half - run, 90.0],
+        "start_speed": sc.own_speed,  # under way, as every ship of the set: equal time to the point
         "goal": [half, half + run],
         "goal_tolerance": 5.0,
         "time_limit": 4 * sc.tcpa,

@@ -105,6 +105,9 @@ class SimSettings(Params):
     current: tuple[float, float] = param(
         (0.0, 0.0), unit="m/s", low=-MAX_SPEED, high=MAX_SPEED, doc="uniform water current"
     )
+    start_speed: float = param(
+        0.0, unit="m/s", low=0.0, high=MAX_SPEED, doc="own surge speed at t = 0 (under way)"
+    )
     stuck_time: float = param(
         30.0,
         unit="s",
@@ -307,6 +310,11 @@ class Scenario:
         gx, gy = numbers(data["goal"], "goal", 2, MAX_COORDINATE)
         vehicle_spec = _wrap(lambda: from_mapping(VehicleSpec, _hull_free(data), "vehicle"))
         vehicle = _wrap(lambda: vehicle_spec.to_params())
+        if settings.start_speed > vehicle.v_max:
+            raise ScenarioError(
+                f"start_speed: must be <= vehicle.v_max ({vehicle.v_max:g}) [m/s], "
+                f"got {settings.start_speed:g}"
+            )
         dwa_map = dict(data.get("dwa") or {}) if isinstance(data.get("dwa"), Mapping) else None
         if dwa_map is None and data.get("dwa") is not None:
             raise ScenarioError(f"dwa: expected a mapping, got {shown(data['dwa'])}")

@@ -351,7 +351,7 @@ def run(scenario: Scenario, seed: int | None = None) -> SimResult:
     n_physics = math.ceil(st.time_limit / st.physics_dt - 1e-9)
     cols: dict[str, list[float]] = {c: [] for c in TRACE_COLUMNS}
     tracks: list[np.ndarray] = []
-    state = State(float(start[0]), float(start[1]), float(sc.start[2]))
+    state = State(float(start[0]), float(start[1]), float(sc.start[2]), u=st.start_speed)
     paths: list[np.ndarray] = []
 
     def record(t: float, s: State, cmd_v: float, cmd_w: float) -> tuple[float, float]:
