@@ -5,7 +5,9 @@ and not: the same encounters, only the critic differs), simulates every one with
 ``usvplan.simulate`` (``--jobs`` processes), judges each run with the independent judge
 (:func:`usvplan.colregs.judge.judge` through :func:`usvplan.colregs.imazu.judge_run`)
 and prints per encounter type (crossings by own role): runs, collisions, domain
-intrusions, goal reached, compliant. ``--out`` keeps the worlds and ``runs.csv``.
+intrusions, goal reached, compliant. ``--out`` keeps the worlds and ``runs.csv``; run
+again with the same ``--out``, ``--count`` and ``--seed`` it resumes (runs only the
+worlds not in ``runs.csv`` yet).
 
     python benchmarks/colregs_encounters.py --count 167 --seed 0 --jobs 2 --out enc
 """
@@ -98,18 +100,25 @@ def main() -> None:
                 )  # fmt: skip
     # world i of every type, on and off side by side: a run cut short still compares
     paths.sort(key=lambda p: (Path(p).stem.rsplit("_", 1)[-1], Path(p).stem, p))
+    # Resumable: the rows of an earlier (interrupted) run in --out are kept and their
+    # worlds not run again (the worlds are the same for the same --count and --seed).
+    runs_csv = out / "runs.csv"
+    rows = read_rows(runs_csv, both_ways=False) if runs_csv.exists() else []
+    done = {(r["world"], r["colregs"]) for r in rows}
+    todo = [p for p in paths if (Path(p).stem, "colregs_on" in Path(p).parent.name) not in done]
+    print(f"{len(rows)} runs kept from {runs_csv}, {len(todo)} to run", flush=True)
     start = time.perf_counter()
-    rows = []
     with (
         multiprocessing.Pool(args.jobs) as pool,
-        (out / "runs.csv").open("w", newline="", encoding="utf-8") as fh,
+        runs_csv.open("a", newline="", encoding="utf-8") as fh,
     ):
         writer = None
-        for row in pool.imap(run_world, paths, chunksize=1):
+        for row in pool.imap(run_world, todo, chunksize=1):
             row["kind"] = kinds[row["world"]]
             if writer is None:
                 writer = csv.DictWriter(fh, fieldnames=list(row))
-                writer.writeheader()
+                if not rows:
+                    writer.writeheader()
             writer.writerow(row)
             fh.flush()  # the rows so far survive an interrupted run (--table reads them)
             rows.append(row)
@@ -118,8 +127,8 @@ def main() -> None:
     print(f"\n{len(rows)} runs, {wall:.0f} s wall, {args.jobs} jobs: {out / 'runs.csv'}")
 
 
-def read_rows(path: Path) -> list[dict]:
-    """The rows of a ``runs.csv``, only worlds run both ways."""
+def read_rows(path: Path, both_ways: bool = True) -> list[dict]:
+    """The rows of a ``runs.csv`` (with ``both_ways``: only worlds run both ways)."""
     with path.open(encoding="utf-8") as fh:
         rows = list(csv.DictReader(fh))
     for r in rows:
@@ -127,7 +136,7 @@ def read_rows(path: Path) -> list[dict]:
         r["compliant"] = r["compliant"] == "True"
         r["domain_intrusion_m"] = float(r["domain_intrusion_m"])
     both = collections.Counter(r["world"] for r in rows)
-    return [r for r in rows if both[r["world"]] == 2]
+    return [r for r in rows if both[r["world"]] == 2 or not both_ways]
 
 
 if __name__ == "__main__":

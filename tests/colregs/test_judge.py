@@ -144,3 +144,17 @@ def test_turning_back_after_crossing_astern_is_free():
     x, y, psi = drive((0.0, -300.0), NORTH, 2.0, [*turns, (100, 104, math.radians(70))])
     (v,) = judge(T, x, y, psi, [slow], JudgeParams(domain_scale=0.1))
     assert any("port" in r for r in v.reasons), v.reasons
+
+
+def test_crossing_astern_of_the_first_sample_counts_as_astern():
+    # the same manoeuvre, but own ship crosses the target's line just behind the point
+    # where its recorded track begins: still astern of it (the line it came along), so
+    # the turn back toward the route after that is free
+    turns = [(10, 16, -math.radians(45)), (60, 66, math.radians(45))]
+    x, y, psi = drive((0.0, -300.0), NORTH, 2.0, [*turns, (165, 169, math.radians(70))])
+    k = int(np.argmax(y >= 0.0))  # own ship crosses y = 0 here
+    slow = straight_target("S", (x[k] - 5.0, 0.0), math.pi, 0.5)
+    (v,) = judge(T, x, y, psi, [slow], JudgeParams(domain_scale=0.1))
+    assert v.rule == "crossing-give-way" and v.crossed_ahead is False
+    assert v.compliant, v.reasons
+    assert v.course_change_deg == pytest.approx(45.0, abs=1e-6)

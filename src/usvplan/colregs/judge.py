@@ -233,7 +233,14 @@ def _judge_one(t, own, heading, tr: TargetTrack, ps: JudgeParams) -> Verdict:  #
     t_cpa = float(t[k_cpa])
     side = "port" if _cross(v_own[k_cpa], tgt[k_cpa] - own[k_cpa]) > 0 else "starboard"
     step = max(1, len(t) // 800)  # track crossing on at most ~800 segments per ship
-    order = _first_track_crossing(t[::step], own[::step], tgt[::step])
+    # The target's track before its first sample is the line it came along: own ship
+    # crossing it there crosses astern of the target (a run that starts with the
+    # target already past that point is still judged by the side own ship crossed on).
+    back = float(t[-1] - t[0])
+    t_ext = np.r_[t[0] - back, t[::step]]
+    tgt_ext = np.r_[tgt[:1] - back * v_tgt[:1], tgt[::step]]
+    own_ext = np.r_[own[:1], own[::step]]  # (own ship waits at its start: no own segment)
+    order = _first_track_crossing(t_ext, own_ext, tgt_ext)
     crossed_ahead = None if order is None else order[0] < order[1]
 
     dev = -(heading[k0 : k_cpa + 1] - heading[k0])  # + = starboard (clockwise)
