@@ -5,6 +5,7 @@ map:
   resolution: 10.0
   origin: [0.0, 0.0]
 start: [400.0, 100.0, 90.0]
+start_speed: 2.0
 goal: [400.0, 700.0]
 goal_tolerance: 5.0
 time_limit: 600.0

@@ -107,6 +107,26 @@ def test_stand_on_keeps_course_until_the_give_way_vessel_fails_to_act():
     assert terms["keep"].max() == 0.0 and terms["cpa"][i] < terms["cpa"][12]
 
 
+def test_acting_stand_on_slackens_speed_and_drops_keeping_for_another():
+    speeds = (1.5, 2.0)
+    far = targets((-300.0, 0.0, EAST, 2.0))  # stand on, 150 s to collision: not acting
+    enc = encounters_for((0.0, -300.0, NORTH, 2.0), far)
+    _, terms, u, _ = best((0.0, -300.0, NORTH, 2.0), far, enc, speeds=speeds)
+    assert terms["slow"].max() == 0.0 and terms["keep"][u == 1.5].min() > 0.0
+    # 40 s to collision, the give-way vessel has not acted: slower costs less (rule 8(e))
+    own = (0.0, -80.0, NORTH, 2.0)
+    near = targets((-80.0, 0.0, EAST, 2.0))
+    _, terms, u, _ = best(own, near, enc, speeds=speeds)
+    assert terms["slow"][u == 1.5] == pytest.approx(np.full(25, 0.75), abs=1e-3)  # chord speed
+    assert terms["slow"][u == 2.0] == pytest.approx(np.ones(25), abs=1e-3)
+    # a second stand-on vessel, far off: acting for the first drops its keep term
+    both = targets((-80.0, 0.0, EAST, 2.0), (-300.0, -220.0, EAST, 2.0))
+    enc2 = Encounters(np.full(2, Encounter.CROSSING), np.full(2, Role.STAND_ON),
+                      np.full(2, NORTH))  # fmt: skip
+    _, terms, _, _ = best(own, both, enc2, speeds=speeds)
+    assert terms["keep"].max() == 0.0 and terms["slow"].min() == pytest.approx(0.75, abs=1e-3)
+
+
 def test_overtaking_keeps_clear_and_never_enters_the_domain():
     own = (0.0, 0.0, NORTH, 3.0)
     tg = targets((0.0, 40.0, NORTH, 0.5))  # slow vessel ahead

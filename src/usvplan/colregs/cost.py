@@ -121,6 +121,7 @@ class CostParams(Params):
     w_astern: float = param(1.0, low=0.0, doc="weight of crossing ahead")
     w_side: float = param(1.0, low=0.0, doc="weight of starboard-to-starboard head-on")
     w_keep: float = param(1.0, low=0.0, doc="weight of the stand-on course and speed")
+    w_slow: float = param(1.0, low=0.0, doc="weight of the acting stand-on vessel's speed")
 
 
 def _check_shapes(traj_xy: np.ndarray, traj_heading: np.ndarray, times: np.ndarray) -> None:
@@ -197,7 +198,8 @@ def colregs_cost(
     course = np.asarray(targets.course, dtype=float)
     speed = np.asarray(targets.speed, dtype=float)
     out: dict[str, np.ndarray] = {
-        k: np.zeros(n) for k in ("domain", "cpa", "apparent", "port", "astern", "side", "keep")
+        k: np.zeros(n)
+        for k in ("domain", "cpa", "apparent", "port", "astern", "side", "keep", "slow")
     }
     if len(course) == 0:
         return (np.zeros(n), out) if terms else np.zeros(n)
@@ -287,11 +289,21 @@ def colregs_cost(
     out["side"] = (side * side_on).sum(axis=1)
     # Rule 17 is written for two vessels: while own ship gives way to one, standing on
     # for another must not hold it on course (the port veto of 17(c) still holds).
-    keep_on = stand & ~acting & before_cpa & ~(give & before_cpa).any()
+    # Acting for one stand-on vessel (below) supersedes keeping course and speed for
+    # another the same way.
+    keep_on = (stand & ~acting & before_cpa & ~(give & before_cpa).any()
+               & ~(stand & acting).any())  # fmt: skip
     du = np.abs(speed_end - u0) / max(u0, 1e-6)
     keep = 0.5 * ps.w_keep * (np.minimum(1.0, np.abs(dpsi) / ps.keep_tolerance)
                               + np.minimum(1.0, du)[:, None])  # fmt: skip
     out["keep"] = (keep * keep_on).sum(axis=1)
+    # Acting in a crossing (the give-way vessel on own port side not keeping out of the
+    # way), own ship also slackens speed (rule 8(e); 17(c) leaves no turn to port): a
+    # starboard turn alone can bring own ship onto the other's course at its speed,
+    # ahead of it with no way back to the route (Imazu 4, 16).
+    slow_on = stand & acting & (kind == Encounter.CROSSING)
+    slow = ps.w_slow * np.minimum(1.0, speed_end / max(u0, 1e-6))
+    out["slow"] = slow * slow_on.any()
 
     cost = sum(out.values())
     cost = np.where(enters.any(axis=1), np.inf, cost)
