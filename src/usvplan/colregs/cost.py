@@ -61,7 +61,14 @@ from typing import NamedTuple
 
 import numpy as np
 
-from usvplan.colregs.domain import DomainParams, domain_axes, domain_distance, hull_points
+from usvplan.colregs._domain_kernel import HullTrack, VesselDomains, hull_domain_gaps
+from usvplan.colregs.domain import (
+    DomainParams,
+    domain_axes,
+    domain_distance,
+    hull_local,
+    hull_points,
+)
 from usvplan.colregs.encounter import Encounter, Role
 from usvplan.colregs.geometry import cpa_tcpa, velocity, wrap_pi
 from usvplan.errors import ParameterError
@@ -225,13 +232,14 @@ def colregs_cost(
     near = inside | (bound < max(ps.domain_buffer, ps.domain_margin))
     least = np.broadcast_to(bound, (n, len(course))).copy()  # (S, K)
     centre_least = least.copy()
-    if near.any():
-        hull = hull_points(traj_xy, traj_heading, ps.own_length, ps.own_beam)  # (S, T, 7, 2)
-        gaps = domain_distance(
-            hull[:, :, :, None, :], centres[None, :, None][..., near, :], course[near], axes[near]
-        )  # (S, T, 7, K near)
-        least[:, near] = gaps.min(axis=(1, 2))
-        centre_least[:, near] = gaps[:, :, -1].min(axis=1)
+    if near.any():  # the (S, T, 7, K near) hull-against-domain test, in a numba kernel
+        hull = HullTrack(traj_xy[..., 0], traj_xy[..., 1], np.cos(traj_heading),
+                         np.sin(traj_heading), hull_local(ps.own_length, ps.own_beam))  # fmt: skip
+        domains = VesselDomains(centres[..., 0], centres[..., 1], np.cos(course), np.sin(course),
+                                axes)  # fmt: skip
+        gaps, centre_gaps = hull_domain_gaps(hull, domains, near)
+        least[:, near] = gaps[:, near]
+        centre_least[:, near] = centre_gaps[:, near]
     enters = np.where(inside[None], centre_least < now[-1][None] - 1e-9, least < ps.domain_margin)
     out["domain"] = ps.w_domain * np.clip(1.0 - least / ps.domain_buffer, 0.0, 1.0).sum(axis=1)
 

@@ -141,6 +141,19 @@ def domain_distance(
     return np.where(rho > 0.0, r - r / safe, -inner)
 
 
+def hull_local(length: float, beam: float) -> np.ndarray:
+    """The seven points of :func:`hull_points` in the hull frame (x forward, y to port) [m], (7, 2).
+
+    >>> hull_local(4.0, 2.0)[[0, 2, 6]].tolist()
+    [[2.0, 0.0], [2.0, 1.0], [0.0, 0.0]]
+    """
+    half_l, half_b = 0.5 * float(length), 0.5 * float(beam)
+    return np.array(
+        [[half_l, 0], [-half_l, 0], [half_l, half_b], [half_l, -half_b],
+         [-half_l, half_b], [-half_l, -half_b], [0, 0]], dtype=float,
+    )  # fmt: skip
+
+
 def hull_points(
     xy: np.ndarray, heading: np.ndarray | float, length: float, beam: float
 ) -> np.ndarray:
@@ -154,11 +167,7 @@ def hull_points(
     >>> hull_points(np.zeros(2), 0.0, 4.0, 2.0).round(6).tolist()
     [[2.0, 0.0], [-2.0, 0.0], [2.0, 1.0], [2.0, -1.0], [-2.0, 1.0], [-2.0, -1.0], [0.0, 0.0]]
     """
-    half_l, half_b = 0.5 * float(length), 0.5 * float(beam)
-    local = np.array(
-        [[half_l, 0], [-half_l, 0], [half_l, half_b], [half_l, -half_b],
-         [-half_l, half_b], [-half_l, -half_b], [0, 0]], dtype=float,
-    )  # fmt: skip
+    local = hull_local(length, beam)
     heading = np.asarray(heading, dtype=float)[..., None]
     c, s = np.cos(heading), np.sin(heading)
     x = np.asarray(xy, dtype=float)[..., None, :]
