@@ -46,7 +46,11 @@ marks an inadmissible candidate. The terms, per target, are:
     The stand-on vessel **acts** (rule 17(a)(ii), (b)) when the present DCPA is below
     ``act_dcpa`` and the CPA is less than ``act_tcpa`` ahead: the give-way vessel is
     not keeping out of the way. Acting, ``keep`` is replaced by ``cpa`` (+ ``port`` in a
-    crossing).
+    crossing), and acting for one vessel drops ``keep`` for the others.
+``slow`` (stand-on in a crossing, acting)
+    ``w_slow * min(1, end speed / u)``: slacken speed (rule 8(e)); with the give-way
+    vessel on own port side a starboard turn alone can put own ship on its course at
+    its speed, ahead of it, with no way back to the route.
 
 Being overtaken (``Encounter.OVERTAKEN``) is stand-on without a side rule; overtaking
 (``OVERTAKING``) is give-way with ``cpa`` and ``domain`` only (rule 13: keep out of the

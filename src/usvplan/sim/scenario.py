@@ -11,7 +11,7 @@ ranges and defaults in ``docs/simulation.md``):
     World coordinates [m]; heading counter-clockwise from east [deg].
 ``goal_tolerance``, ``time_limit``, ``physics_dt``, ``control_dt``,
 ``inflation_margin``, ``seed``, ``sensing_noise``, ``max_replans``,
-``stamp_obstacles``, ``current: [cx, cy]``
+``stamp_obstacles``, ``current: [cx, cy]``, ``start_speed``
     See :class:`SimSettings`.
 ``vehicle``
     :class:`VehicleSpec` (yaw limits in degrees, converted here).
