@@ -50,7 +50,9 @@ marks an inadmissible candidate. The terms, per target, are:
 ``slow`` (stand-on in a crossing, acting)
     ``w_slow * min(1, end speed / u)``: slacken speed (rule 8(e)); with the give-way
     vessel on own port side a starboard turn alone can put own ship on its course at
-    its speed, ahead of it, with no way back to the route.
+    its speed, ahead of it, with no way back to the route. Only where own ship is off
+    the other's track to its starboard side by more than the domain's starboard
+    semi-axis plus ``domain_buffer`` (a ship slowed nearer is run over by the domain).
 
 Being overtaken (``Encounter.OVERTAKEN``) is stand-on without a side rule; overtaking
 (``OVERTAKING``) is give-way with ``cpa`` and ``domain`` only (rule 13: keep out of the
@@ -313,7 +315,15 @@ def colregs_cost(
     # way), own ship also slackens speed (rule 8(e); 17(c) leaves no turn to port): a
     # starboard turn alone can bring own ship onto the other's course at its speed,
     # ahead of it with no way back to the route (Imazu 4, 16).
-    slow_on = stand & acting & (kind == Encounter.CROSSING)
+    # Only where own ship, even stopped here, stays clear of the domain sweeping along the
+    # other's track: its offset to the track's starboard side beyond the domain's
+    # starboard semi-axis and the soft gap (else a big vessel's domain runs over the
+    # slowed ship; the turn of the cpa term is the way then).
+    unit_now = np.stack([np.cos(course), np.sin(course)], axis=-1)
+    rel_now = np.array([x0, y0])[None] - tg_xy
+    off_starboard = rel_now[:, 0] * unit_now[:, 1] - rel_now[:, 1] * unit_now[:, 0]
+    clear = off_starboard > axes[:, 2] + ps.domain_buffer
+    slow_on = stand & acting & (kind == Encounter.CROSSING) & clear
     slow = ps.w_slow * np.minimum(1.0, speed_end / max(u0, 1e-6))
     out["slow"] = slow * slow_on.any()
 
