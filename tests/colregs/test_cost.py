@@ -125,6 +125,11 @@ def test_acting_stand_on_slackens_speed_and_drops_keeping_for_another():
                       np.full(2, NORTH))  # fmt: skip
     _, terms, _, _ = best(own, both, enc2, speeds=speeds)
     assert terms["keep"].max() == 0.0 and terms["slow"].min() == pytest.approx(0.75, abs=1e-3)
+    # acting, but only 20 m off the other's track: stopped here its domain would run over
+    # own ship, so no slowing down
+    close = targets((-40.0, -60.0, EAST, 2.0))
+    _, terms, _, _ = best(own, close, enc, speeds=speeds)
+    assert terms["slow"].max() == 0.0 and terms["cpa"].max() > 0.0
 
 
 def test_overtaking_keeps_clear_and_never_enters_the_domain():
