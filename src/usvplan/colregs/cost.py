@@ -46,7 +46,13 @@ marks an inadmissible candidate. The terms, per target, are:
     The stand-on vessel **acts** (rule 17(a)(ii), (b)) when the present DCPA is below
     ``act_dcpa`` and the CPA is less than ``act_tcpa`` ahead: the give-way vessel is
     not keeping out of the way. Acting, ``keep`` is replaced by ``cpa`` (+ ``port`` in a
-    crossing).
+    crossing), and acting for one vessel drops ``keep`` for the others.
+``slow`` (stand-on in a crossing, acting)
+    ``w_slow * min(1, end speed / u)``: slacken speed (rule 8(e)); with the give-way
+    vessel on own port side a starboard turn alone can put own ship on its course at
+    its speed, ahead of it, with no way back to the route. Only where own ship is off
+    the other's track to its starboard side by more than the domain's starboard
+    semi-axis plus ``domain_buffer`` (a ship slowed nearer is run over by the domain).
 
 Being overtaken (``Encounter.OVERTAKEN``) is stand-on without a side rule; overtaking
 (``OVERTAKING``) is give-way with ``cpa`` and ``domain`` only (rule 13: keep out of the
@@ -61,7 +67,14 @@ from typing import NamedTuple
 
 import numpy as np
 
-from usvplan.colregs.domain import DomainParams, domain_axes, domain_distance, hull_points
+from usvplan.colregs._domain_kernel import HullTrack, VesselDomains, hull_domain_gaps
+from usvplan.colregs.domain import (
+    DomainParams,
+    domain_axes,
+    domain_distance,
+    hull_local,
+    hull_points,
+)
 from usvplan.colregs.encounter import Encounter, Role
 from usvplan.colregs.geometry import cpa_tcpa, velocity, wrap_pi
 from usvplan.errors import ParameterError
@@ -121,6 +134,7 @@ class CostParams(Params):
     w_astern: float = param(1.0, low=0.0, doc="weight of crossing ahead")
     w_side: float = param(1.0, low=0.0, doc="weight of starboard-to-starboard head-on")
     w_keep: float = param(1.0, low=0.0, doc="weight of the stand-on course and speed")
+    w_slow: float = param(1.0, low=0.0, doc="weight of the acting stand-on vessel's speed")
 
 
 def _check_shapes(traj_xy: np.ndarray, traj_heading: np.ndarray, times: np.ndarray) -> None:
@@ -197,7 +211,8 @@ def colregs_cost(
     course = np.asarray(targets.course, dtype=float)
     speed = np.asarray(targets.speed, dtype=float)
     out: dict[str, np.ndarray] = {
-        k: np.zeros(n) for k in ("domain", "cpa", "apparent", "port", "astern", "side", "keep")
+        k: np.zeros(n)
+        for k in ("domain", "cpa", "apparent", "port", "astern", "side", "keep", "slow")
     }
     if len(course) == 0:
         return (np.zeros(n), out) if terms else np.zeros(n)
@@ -223,13 +238,14 @@ def colregs_cost(
     near = inside | (bound < max(ps.domain_buffer, ps.domain_margin))
     least = np.broadcast_to(bound, (n, len(course))).copy()  # (S, K)
     centre_least = least.copy()
-    if near.any():
-        hull = hull_points(traj_xy, traj_heading, ps.own_length, ps.own_beam)  # (S, T, 7, 2)
-        gaps = domain_distance(
-            hull[:, :, :, None, :], centres[None, :, None][..., near, :], course[near], axes[near]
-        )  # (S, T, 7, K near)
-        least[:, near] = gaps.min(axis=(1, 2))
-        centre_least[:, near] = gaps[:, :, -1].min(axis=1)
+    if near.any():  # the (S, T, 7, K near) hull-against-domain test, in a numba kernel
+        hull = HullTrack(traj_xy[..., 0], traj_xy[..., 1], np.cos(traj_heading),
+                         np.sin(traj_heading), hull_local(ps.own_length, ps.own_beam))  # fmt: skip
+        domains = VesselDomains(centres[..., 0], centres[..., 1], np.cos(course), np.sin(course),
+                                axes)  # fmt: skip
+        gaps, centre_gaps = hull_domain_gaps(hull, domains, near)
+        least[:, near] = gaps[:, near]
+        centre_least[:, near] = centre_gaps[:, near]
     enters = np.where(inside[None], centre_least < now[-1][None] - 1e-9, least < ps.domain_margin)
     out["domain"] = ps.w_domain * np.clip(1.0 - least / ps.domain_buffer, 0.0, 1.0).sum(axis=1)
 
@@ -287,11 +303,29 @@ def colregs_cost(
     out["side"] = (side * side_on).sum(axis=1)
     # Rule 17 is written for two vessels: while own ship gives way to one, standing on
     # for another must not hold it on course (the port veto of 17(c) still holds).
-    keep_on = stand & ~acting & before_cpa & ~(give & before_cpa).any()
+    # Acting for one stand-on vessel (below) supersedes keeping course and speed for
+    # another the same way.
+    keep_on = (stand & ~acting & before_cpa & ~(give & before_cpa).any()
+               & ~(stand & acting).any())  # fmt: skip
     du = np.abs(speed_end - u0) / max(u0, 1e-6)
     keep = 0.5 * ps.w_keep * (np.minimum(1.0, np.abs(dpsi) / ps.keep_tolerance)
                               + np.minimum(1.0, du)[:, None])  # fmt: skip
     out["keep"] = (keep * keep_on).sum(axis=1)
+    # Acting in a crossing (the give-way vessel on own port side not keeping out of the
+    # way), own ship also slackens speed (rule 8(e); 17(c) leaves no turn to port): a
+    # starboard turn alone can bring own ship onto the other's course at its speed,
+    # ahead of it with no way back to the route (Imazu 4, 16).
+    # Only where own ship, even stopped here, stays clear of the domain sweeping along the
+    # other's track: its offset to the track's starboard side beyond the domain's
+    # starboard semi-axis and the soft gap (else a big vessel's domain runs over the
+    # slowed ship; the turn of the cpa term is the way then).
+    unit_now = np.stack([np.cos(course), np.sin(course)], axis=-1)
+    rel_now = np.array([x0, y0])[None] - tg_xy
+    off_starboard = rel_now[:, 0] * unit_now[:, 1] - rel_now[:, 1] * unit_now[:, 0]
+    clear = off_starboard > axes[:, 2] + ps.domain_buffer
+    slow_on = stand & acting & (kind == Encounter.CROSSING) & clear
+    slow = ps.w_slow * np.minimum(1.0, speed_end / max(u0, 1e-6))
+    out["slow"] = slow * slow_on.any()
 
     cost = sum(out.values())
     cost = np.where(enters.any(axis=1), np.inf, cost)
