@@ -1,37 +1,36 @@
-"""Ocean routes: usvplan on a coarse global coast grid against searoute, for 20 port pairs.
+"""Ocean routes: usvplan's multi-resolution ocean route against searoute, 20 port pairs.
 
 Run::
 
-    python benchmarks/ocean.py [--resolution 5000] [--land-fraction 0.9] [--planner theta_star]
+    python benchmarks/ocean.py [--coarse-deg 0.05] [--levels 3] [--pairs 20]
 
-For each pair: a box around both ports (12 degrees of latitude and up to 20 of longitude
-of margin; the shorter way round in
-longitude, so Pacific crossings cross the antimeridian), the OpenStreetMap coast of
-roaring-landmask rasterised on an equidistant cylindrical grid (``--resolution`` m at the
-equator; a cell blocked when more than ``--land-fraction`` of it is land, so canals and
-straits narrower than a cell can stay open), ports snapped to the nearest water cell,
-planned with ``--planner``; the route is converted back to latitude/longitude and its
-length measured on the WGS-84 ellipsoid (pyproj.Geod). The peer is ``searoute`` (a
-Dijkstra on a maritime network). Both routes are sampled every 10 m on the
-full-resolution OSM land mask; the table gives the land samples of each. Times: ours =
-rasterise + plan (coast polygons loaded once per process, not counted), theirs = the
-searoute call. One process, pairs in turn.
+Ours: :func:`usvplan.planning.ocean.ocean_route` (a coarse lattice of ``--coarse-deg``
+degrees where only all-land cells are blocked, refined ten times per level in
+corridors around the unclean stretches down to ``--levels`` levels, the finest
+blocking any land, then pulled taut along WGS-84 geodesics checked every 10 m on the
+full-resolution OSM mask). The peer is ``searoute`` (a Dijkstra on a maritime
+network). Both routes are measured on the WGS-84 ellipsoid (pyproj.Geod) and sampled
+every 10 m on the full-resolution OSM land mask (roaring-landmask); the table gives the
+land samples of each. Ports on land (a quay) are moved to the nearest water cell by
+ours (the offset column); searoute snaps to its own network. Times: the one-off loads
+(polygons, tiles, point mask) once per process, not counted; ours = the whole call
+(coarse / refine / prune), theirs = the searoute call. One process, pairs in turn.
 """
 
 from __future__ import annotations
 
 import argparse
-import math
 import statistics
 import time
 
 import numpy as np
 from pyproj import Geod
-from scipy import ndimage
 
 import usvplan
 from usvplan.geo import wrap_lon
-from usvplan.maps.coast import _polygon_index, coast_grid, land_samples
+from usvplan.maps.coast import _point_mask, _polygon_index, land_samples
+from usvplan.maps.landtiles import land_pieces
+from usvplan.planning.ocean import OceanParams, ocean_route
 
 PORTS = {
     "Rotterdam": (51.95, 4.05),
@@ -93,55 +92,8 @@ PAIRS = [
 GEOD = Geod(ellps="WGS84")
 
 
-def pair_box(a, b, margin=12.0, lon_margin=20.0):
-    """(south, west, north, east) around both ports, the shorter way round in longitude."""
-    (lat_a, lon_a), (lat_b, lon_b) = a, b
-    east_span = (lon_b - lon_a) % 360.0
-    west, span = (lon_a, east_span) if east_span <= 180 else (lon_b, 360.0 - east_span)
-    south = max(-80.0, min(lat_a, lat_b) - margin)
-    north = min(80.0, max(lat_a, lat_b) + margin)
-    extra = min(lon_margin, 0.5 * (180.0 - span))
-    span += 2 * extra
-    west = float(wrap_lon(west - extra))
-    return south, west, north, float(wrap_lon(west + span))
-
-
-def snap(grid, cell):
-    """The nearest water cell of ``cell``."""
-    _, (iy, ix) = ndimage.distance_transform_edt(grid.occupancy, return_indices=True)
-    x, y = cell
-    return int(ix[y, x]), int(iy[y, x])
-
-
 def geodesic_length(lat, lon):
     return float(GEOD.line_length(np.asarray(lon), np.asarray(lat)))
-
-
-def ours(a, b, args):
-    t = time.perf_counter()
-    box = pair_box(a, b)
-    grid, frame = coast_grid(
-        box, args.resolution, land_fraction=args.land_fraction, projection="eqc"
-    )
-    cells = []
-    for lat, lon in (a, b):
-        x, y = frame.to_local(np.array([lat]), np.array([lon]))
-        c = grid.world_to_cell(np.array([[x[0], y[0]]]))[0]
-        c = (min(max(int(c[0]), 0), grid.width - 1), min(max(int(c[1]), 0), grid.height - 1))
-        cells.append(snap(grid, c))
-    t_grid = time.perf_counter() - t
-    result = usvplan.plan(grid, cells[0], cells[1], planner=args.planner)
-    elapsed = time.perf_counter() - t
-    if not result.found:
-        return None, elapsed, t_grid, grid
-    # the boat follows the grid's straight legs: densify them to a cell before converting
-    dense = [result.path[0]]
-    for p, q in zip(result.path[:-1], result.path[1:], strict=True):
-        n = max(1, math.ceil(float(np.hypot(*(q - p))) / grid.resolution))
-        dense.extend(p + (q - p) * (np.arange(1, n + 1)[:, None] / n))
-    dense = np.asarray(dense)
-    lat, lon = frame.to_geodetic(dense[:, 0], dense[:, 1])
-    return (lat, lon), elapsed, t_grid, grid
 
 
 def theirs(a, b):
@@ -156,45 +108,52 @@ def theirs(a, b):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--resolution", type=float, default=5000.0, help="cell side [m]")
-    ap.add_argument("--land-fraction", type=float, default=1.0)
-    ap.add_argument("--planner", default="theta_star")
+    ap.add_argument("--coarse-deg", type=float, default=0.05, help="coarse cell [deg]")
+    ap.add_argument("--levels", type=int, default=3)
     ap.add_argument("--pairs", type=int, default=len(PAIRS))
     args = ap.parse_args()
+    params = OceanParams(coarse_deg=args.coarse_deg, levels=args.levels)
     t = time.perf_counter()
     _polygon_index("Osm")
-    print(f"OSM coast polygons loaded once: {time.perf_counter() - t:.1f} s")
-    usvplan.plan(usvplan.GridMap(np.zeros((4, 4), bool)), (0, 0), (3, 3), planner=args.planner)
+    land_pieces("Osm")
+    _point_mask("Osm").contains(0.0, 0.0)
+    print(f"OSM polygons, their tiles and the point mask loaded once: "
+          f"{time.perf_counter() - t:.1f} s")  # fmt: skip
+    usvplan.plan(usvplan.GridMap(np.zeros((4, 4), bool)), (0, 0), (3, 3), planner="astar")
     print(
-        "| pair | cells | ours [km] | searoute [km] | ratio | ours land pts | searoute land pts "
-        "| ours [s] (grid) | searoute [s] |"
+        "| pair | ours [km] | searoute [km] | ratio | ours land pts | searoute land pts "
+        "| ours [s] (coarse / refine / prune) | searoute [s] | port offsets [m] |"
     )
     print("|---|---|---|---|---|---|---|---|---|")
-    ratios, times = [], []
+    ratios, times, clean = [], [], 0
     for name_a, name_b in PAIRS[: args.pairs]:
         a, b = PORTS[name_a], PORTS[name_b]
-        route, t_ours, t_grid, grid = ours(a, b, args)
+        t = time.perf_counter()
+        route = ocean_route(a, b, params)
+        t_ours = time.perf_counter() - t
         (slat, slon), t_sr = theirs(a, b)
         sr_len = geodesic_length(slat, slon) / 1000
         sr_land = land_samples(slat, slon, 10.0)[0]
-        if route is None:
-            print(f"| {name_a} - {name_b} | {grid.width}x{grid.height} | no path | "
-                  f"{sr_len:.0f} | - | - | {sr_land} | {t_ours:.1f} | {t_sr:.2f} |")  # fmt: skip
+        stages = " / ".join(f"{route.times.get(k, 0.0):.1f}" for k in ("coarse", "refine", "prune"))
+        if not route.found:
+            print(f"| {name_a} - {name_b} | no path | {sr_len:.0f} | - | - | {sr_land} "
+                  f"| {t_ours:.1f} ({stages}) | {t_sr:.2f} | - |")  # fmt: skip
             continue
-        our_len = geodesic_length(*route) / 1000
-        our_land, _ = land_samples(*route, 10.0)
+        our_len = route.length / 1000
+        our_land, _ = land_samples(route.lat, route.lon, 10.0)
+        clean += our_land == 0
         ratios.append(our_len / sr_len)
         times.append(t_ours)
         print(
-            f"| {name_a} - {name_b} | {grid.width}x{grid.height} | {our_len:.0f} | {sr_len:.0f} "
-            f"| {our_len / sr_len:.3f} | {our_land} | {sr_land} | {t_ours:.1f} ({t_grid:.1f}) "
-            f"| {t_sr:.2f} |"
+            f"| {name_a} - {name_b} | {our_len:.0f} | {sr_len:.0f} | {our_len / sr_len:.3f} "
+            f"| {our_land} | {sr_land} | {t_ours:.1f} ({stages}) | {t_sr:.2f} "
+            f"| {route.start_offset:.0f}, {route.goal_offset:.0f} |"
         )
     if ratios:
         print(
             f"\nlength ratio ours/searoute: median {statistics.median(ratios):.3f}, "
             f"max {max(ratios):.3f}; within 2 % or shorter: "
-            f"{sum(r <= 1.02 for r in ratios)} of {len(ratios)}; "
+            f"{sum(r <= 1.02 for r in ratios)} of {len(ratios)}; no land sample: {clean}; "
             f"median time ours {statistics.median(times):.1f} s"
         )
 

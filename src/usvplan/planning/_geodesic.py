@@ -7,6 +7,9 @@ a route :func:`prune_geodesic` accepts has no land sample in that check.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
+
 import numpy as np
 
 __all__ = ["geodesic_length", "leg_is_clear", "prune_geodesic"]
@@ -30,7 +33,7 @@ def geodesic_length(lat: np.ndarray, lon: np.ndarray) -> float:
 
 
 def leg_is_clear(
-    lat1: float, lon1: float, lat2: float, lon2: float, spacing: float, mask
+    lat1: float, lon1: float, lat2: float, lon2: float, spacing: float, mask: Any
 ) -> bool:
     """Whether no sample of the geodesic leg (every ``spacing`` m) is on land in
     ``mask`` (a ``roaring_landmask.RoaringLandmask``)."""
@@ -51,8 +54,8 @@ def prune_geodesic(lat: np.ndarray, lon: np.ndarray, spacing: float = 10.0,
     """Indices of a taut sub-polyline of ``(lat, lon)``: from each kept vertex, the
     farthest later vertex found (doubling, then bisection) whose geodesic leg is clear
     of land every ``50 * spacing`` m, then confirmed every ``spacing`` m (searched
-    again with both checks below it when it is not). Where not even the next vertex is clear it is kept anyway (the
-    input leg itself touches land)."""
+    again with both checks below it when it is not). Where not even the next vertex
+    is clear it is kept anyway (the input leg itself touches land)."""
     from usvplan.maps.coast import _point_mask
 
     mask = _point_mask(provider)
@@ -77,7 +80,7 @@ def prune_geodesic(lat: np.ndarray, lon: np.ndarray, spacing: float = 10.0,
     return np.asarray(keep)
 
 
-def _farthest(i: int, last: int, clear) -> int:
+def _farthest(i: int, last: int, clear: Callable[[int, int], bool]) -> int:
     """A vertex in ``(i, last]`` as far as doubling then bisection finds with
     ``clear(i, j)`` (``i + 1`` when none is clear)."""
     good, step = i + 1, 1

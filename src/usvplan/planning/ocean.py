@@ -62,8 +62,13 @@ class OceanParams:
     def __post_init__(self) -> None:
         if not (0.001 <= self.coarse_deg <= 1.0):
             raise ParameterError(f"coarse_deg: must be in [0.001, 1], got {self.coarse_deg}")
-        for key, lo in (("refine", 2), ("levels", 1), ("margin", 1), ("max_run", 10),
-                        ("max_repairs", 1)):
+        for key, lo in (
+            ("refine", 2),
+            ("levels", 1),
+            ("margin", 1),
+            ("max_run", 10),
+            ("max_repairs", 1),
+        ):
             if int(getattr(self, key)) != getattr(self, key) or getattr(self, key) < lo:
                 raise ParameterError(f"{key}: must be an integer >= {lo}")
         if not self.spacing > 0:
@@ -124,7 +129,7 @@ class _Lattice:
     def cell(self, level: int, lat: float, lon: float) -> tuple[int, int]:
         dlon, dlat = self.size(level)
         x = ((lon - self.west) % 360.0) / dlon
-        return int(math.floor(x)), int(math.floor((lat - self.south) / dlat))
+        return math.floor(x), math.floor((lat - self.south) / dlat)
 
     def centres(self, level: int, cells: np.ndarray) -> np.ndarray:
         """(lat, lon) rows of the centres of cells (x, y) (lon may exceed 180)."""
@@ -215,7 +220,7 @@ class _Planner:
         raise _NoPath
 
     def _refine_once(self, w: _Window, path: np.ndarray, a: np.ndarray, b: np.ndarray):
-        pts = self.lat.centres(w.level, path + (w.x0, w.y0))
+        pts = self.lat.centres(w.level, path + np.array([w.x0, w.y0]))
         if w.finest:
             return pts
         dirty = ndimage.binary_dilation(w.any_land, np.ones((3, 3), dtype=bool))
@@ -250,7 +255,7 @@ class _Planner:
         """Plan from point ``a`` to ``b`` one level below ``w``, near ``cells``
         (window ``w``'s coordinates); raises :class:`_Barrier` naming the cell of
         ``w`` to block when no way is found."""
-        cells = cells + (w.x0, w.y0)
+        cells = cells + np.array([w.x0, w.y0])
         for margin in (self.p.margin, 4 * self.p.margin):
             x0, y0, corridor = _corridor(cells, margin, self.p.refine)
             fine = self.window(w.level + 1, x0, y0, corridor)
