@@ -1,18 +1,19 @@
 """WGS-84 geodesic legs checked against the full-resolution land mask.
 
-A leg is sampled as :func:`usvplan.maps.coast.land_samples` samples it (``pyproj``
-``Geod.npts``: ``floor(d / spacing)`` evenly spaced inner points plus both ends), so
-a route :func:`prune_geodesic` accepts has no land sample in that check.
+A leg is sampled every ``spacing`` m or closer along its WGS-84 geodesic and every
+sample tested on the full-resolution point mask of ``roaring-landmask`` (as
+:func:`usvplan.maps.coast.land_samples` checks a route, on its own samples).
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
-__all__ = ["geodesic_length", "leg_is_clear", "prune_geodesic"]
+__all__ = ["geodesic_length", "leg_is_clear", "leg_samples", "prune_geodesic"]
 
 
 def _geod():
@@ -32,21 +33,34 @@ def geodesic_length(lat: np.ndarray, lon: np.ndarray) -> float:
     return float(_geod().line_length(np.asarray(lon, float), np.asarray(lat, float)))
 
 
+def leg_samples(
+    lat1: float, lon1: float, lat2: float, lon2: float, spacing: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(lat, lon)`` [deg] along the geodesic leg, at most ``spacing`` m apart, both
+    ends included: exact geodesic points (``pyproj`` ``Geod.fwd``) every 1 km, and
+    linear steps in latitude/longitude between them, which stay within a few
+    centimetres of the geodesic (its deviation from a chord of 1 km)."""
+    geod = _geod()
+    az, _, dist = geod.inv(lon1, lat1, lon2, lat2)
+    n_exact = max(1, math.ceil(dist / 1000.0))
+    d = np.linspace(0.0, dist, n_exact + 1)
+    lons, lats, _ = geod.fwd(np.full_like(d, lon1), np.full_like(d, lat1), np.full_like(d, az), d)
+    lons = np.unwrap(np.radians(lons))  # no jump where the leg crosses 180 degrees
+    per = max(1, math.ceil(dist / n_exact / spacing))
+    t = np.arange(per) / per
+    lat = (lats[:-1, None] + np.diff(lats)[:, None] * t).ravel()
+    lon = np.degrees((lons[:-1, None] + np.diff(lons)[:, None] * t).ravel())
+    return np.append(lat, lat2), np.append(lon, lon2)
+
+
 def leg_is_clear(
     lat1: float, lon1: float, lat2: float, lon2: float, spacing: float, mask: Any
 ) -> bool:
-    """Whether no sample of the geodesic leg (every ``spacing`` m) is on land in
-    ``mask`` (a ``roaring_landmask.RoaringLandmask``)."""
-    geod = _geod()
-    dist = geod.inv(lon1, lat1, lon2, lat2)[2]
-    n = int(dist // spacing)
-    lons, lats = [lon1, lon2], [lat1, lat2]
-    if n > 0:
-        inner = np.asarray(geod.npts(lon1, lat1, lon2, lat2, n))
-        lons.extend(inner[:, 0])
-        lats.extend(inner[:, 1])
-    lon_arr = (np.asarray(lons, float) + 180.0) % 360.0 - 180.0
-    return not bool(np.any(mask.contains_many(lon_arr, np.asarray(lats, float))))
+    """Whether no sample of the geodesic leg (:func:`leg_samples`, every ``spacing``
+    m) is on land in ``mask`` (a ``roaring_landmask.RoaringLandmask``)."""
+    lat, lon = leg_samples(lat1, lon1, lat2, lon2, spacing)
+    lon = (lon + 180.0) % 360.0 - 180.0
+    return not bool(np.any(mask.contains_many(lon, lat)))
 
 
 def prune_geodesic(lat: np.ndarray, lon: np.ndarray, spacing: float = 10.0,
