@@ -2,7 +2,9 @@
 
 A leg is sampled every ``spacing`` m or closer along its WGS-84 geodesic and every
 sample tested on the full-resolution point mask of ``roaring-landmask`` (as
-:func:`usvplan.maps.coast.land_samples` checks a route, on its own samples).
+:func:`usvplan.maps.coast.land_samples` checks a route, on its own samples), and
+tested exactly against the land polygons (shapely), so a sliver of land between two
+samples is found too.
 """
 
 from __future__ import annotations
@@ -13,7 +15,13 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["geodesic_length", "leg_is_clear", "leg_samples", "prune_geodesic"]
+__all__ = [
+    "geodesic_length",
+    "leg_is_clear",
+    "leg_meets_land",
+    "leg_samples",
+    "prune_geodesic",
+]
 
 
 def _geod():
@@ -33,24 +41,52 @@ def geodesic_length(lat: np.ndarray, lon: np.ndarray) -> float:
     return float(_geod().line_length(np.asarray(lon, float), np.asarray(lat, float)))
 
 
+def _geodesic_points(
+    lat1: float, lon1: float, lat2: float, lon2: float, step: float
+) -> tuple[np.ndarray, np.ndarray, float]:
+    """Exact geodesic points (``pyproj`` ``Geod.fwd``) at most ``step`` m apart, both
+    ends included; longitudes unwrapped (they may pass 180), and the leg's length."""
+    geod = _geod()
+    az, _, dist = geod.inv(lon1, lat1, lon2, lat2)
+    n = max(1, math.ceil(dist / step))
+    d = np.linspace(0.0, dist, n + 1)
+    lons, lats, _ = geod.fwd(np.full_like(d, lon1), np.full_like(d, lat1), np.full_like(d, az), d)
+    return lats, np.degrees(np.unwrap(np.radians(lons))), float(dist)
+
+
+def leg_meets_land(lat1: float, lon1: float, lat2: float, lon2: float, pieces: Any) -> bool:
+    """Whether the geodesic leg meets a land polygon (exactly, by shapely): the leg
+    is taken as chords of at most 1 km between exact geodesic points (a chord leaves
+    the geodesic by under 2 cm), each tested against the polygon pieces of
+    :func:`usvplan.maps.landtiles.land_pieces` with their STRtree."""
+    import shapely
+
+    lat, lon, _ = _geodesic_points(lat1, lon1, lat2, lon2, 1000.0)
+    ends = np.column_stack([lon, lat])
+    chords = shapely.linestrings(np.stack([ends[:-1], ends[1:]], axis=1))
+    for shift in (0.0, -360.0, 360.0):  # the parts past 180 degrees, shifted back
+        if shift and not ((lon + shift >= -180.0) & (lon + shift <= 180.0)).any():
+            continue
+        offset = np.array([shift, 0.0])
+        moved = shapely.transform(chords, lambda c, o=offset: c + o) if shift else chords
+        if pieces.polygon_tree.query(moved, predicate="intersects").size:
+            return True
+    return False
+
+
 def leg_samples(
     lat1: float, lon1: float, lat2: float, lon2: float, spacing: float
 ) -> tuple[np.ndarray, np.ndarray]:
     """``(lat, lon)`` [deg] along the geodesic leg, at most ``spacing`` m apart, both
-    ends included: exact geodesic points (``pyproj`` ``Geod.fwd``) every 1 km, and
-    linear steps in latitude/longitude between them, which stay within a few
-    centimetres of the geodesic (its deviation from a chord of 1 km)."""
-    geod = _geod()
-    az, _, dist = geod.inv(lon1, lat1, lon2, lat2)
-    n_exact = max(1, math.ceil(dist / 1000.0))
-    d = np.linspace(0.0, dist, n_exact + 1)
-    lons, lats, _ = geod.fwd(np.full_like(d, lon1), np.full_like(d, lat1), np.full_like(d, az), d)
-    lons = np.unwrap(np.radians(lons))  # no jump where the leg crosses 180 degrees
+    ends included: exact geodesic points every 1 km and linear steps in
+    latitude/longitude between them (within centimetres of the geodesic)."""
+    lats, lons, dist = _geodesic_points(lat1, lon1, lat2, lon2, 1000.0)
+    n_exact = len(lats) - 1
     per = max(1, math.ceil(dist / n_exact / spacing))
     t = np.arange(per) / per
     lat = (lats[:-1, None] + np.diff(lats)[:, None] * t).ravel()
-    lon = np.degrees((lons[:-1, None] + np.diff(lons)[:, None] * t).ravel())
-    return np.append(lat, lat2), np.append(lon, lon2)
+    lon = (lons[:-1, None] + np.diff(lons)[:, None] * t).ravel()
+    return np.append(lat, lat2), np.append(lon, lons[-1])
 
 
 def leg_is_clear(
@@ -67,22 +103,25 @@ def prune_geodesic(lat: np.ndarray, lon: np.ndarray, spacing: float = 10.0,
                    provider: str = "Osm") -> np.ndarray:  # fmt: skip
     """Indices of a taut sub-polyline of ``(lat, lon)``: from each kept vertex, the
     farthest later vertex found (doubling, then bisection) whose geodesic leg is clear
-    of land every ``50 * spacing`` m, then confirmed every ``spacing`` m (searched
-    again with both checks below it when it is not). Where not even the next vertex
-    is clear it is kept anyway (the input leg itself touches land)."""
+    of land every ``50 * spacing`` m, then confirmed every ``spacing`` m and exactly
+    (:func:`leg_meets_land`), searched again with all checks below it when it is not.
+    Where not even the next vertex is clear it is kept anyway (the input leg itself
+    touches land)."""
     from usvplan.maps.coast import _point_mask
+    from usvplan.maps.landtiles import land_pieces
 
-    mask = _point_mask(provider)
+    mask, pieces = _point_mask(provider), land_pieces(provider)
     n = len(lat)
 
-    def check(every: float):
-        def clear(i: int, j: int) -> bool:
-            args = (float(lat[i]), float(lon[i]), float(lat[j]), float(lon[j]))
-            return leg_is_clear(*args, every, mask)
+    def ends(i: int, j: int) -> tuple[float, float, float, float]:
+        return float(lat[i]), float(lon[i]), float(lat[j]), float(lon[j])
 
-        return clear
+    def quick(i: int, j: int) -> bool:
+        return leg_is_clear(*ends(i, j), 50.0 * spacing, mask)
 
-    quick, full = check(50.0 * spacing), check(spacing)
+    def full(i: int, j: int) -> bool:
+        return leg_is_clear(*ends(i, j), spacing, mask) and not leg_meets_land(*ends(i, j), pieces)
+
     keep = [0]
     i = 0
     while i < n - 1:

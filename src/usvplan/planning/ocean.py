@@ -53,7 +53,7 @@ class OceanParams:
     levels: int = 3
     margin: int = 3
     max_run: int = 150
-    max_repairs: int = 30
+    max_repairs: int = 12
     spacing: float = 10.0
     lat_margin_deg: float = 12.0
     lon_margin_deg: float = 20.0
@@ -158,15 +158,41 @@ class _Window:
 
     def snap(self, lat: float, lon: float) -> tuple[int, int]:
         """The free cell (window coordinates) nearest the point's cell."""
-        x, y = self.lat.cell(self.level, lat, lon)
-        ny, nx = self.blocked.shape
-        x, y = min(max(x - self.x0, 0), nx - 1), min(max(y - self.y0, 0), ny - 1)
+        x, y = self._own_cell(np.array([lat, lon]))
         if not self.blocked[y, x]:
             return x, y
         if self._nearest is None:
             _, self._nearest = ndimage.distance_transform_edt(self.blocked, return_indices=True)
         iy, ix = self._nearest[:, y, x]
         return int(ix), int(iy)
+
+    def resnap(
+        self, a: np.ndarray, b: np.ndarray, sa: tuple[int, int], sb: tuple[int, int]
+    ) -> tuple[tuple[int, int], tuple[int, int]] | None:
+        """Ends moved into one water component when a moved end (a point on land)
+        fell into a pocket (a basin, a lake): the moved end goes to the nearest cell
+        of the other end's component (of the larger one when both moved); ``None``
+        when both ends are on water in different components (a real barrier)."""
+        labels, _ = ndimage.label(~self.blocked)  # 4-connected, as A* moves
+        la, lb = labels[sa[1], sa[0]], labels[sb[1], sb[0]]
+        moved_a = self._own_cell(a) != sa
+        moved_b = self._own_cell(b) != sb
+        if la == lb or not (moved_a or moved_b):
+            return None
+        if moved_a and moved_b:
+            sizes = np.bincount(labels.ravel())
+            moved_a = sizes[la] < sizes[lb]
+            moved_b = not moved_a
+        keep = lb if moved_a else la
+        _, (iy, ix) = ndimage.distance_transform_edt(labels != keep, return_indices=True)
+        x, y = self._own_cell(a if moved_a else b)
+        cell = (int(ix[y, x]), int(iy[y, x]))
+        return (cell, sb) if moved_a else (sa, cell)
+
+    def _own_cell(self, p: np.ndarray) -> tuple[int, int]:
+        x, y = self.lat.cell(self.level, float(p[0]), float(p[1]))
+        ny, nx = self.blocked.shape
+        return min(max(x - self.x0, 0), nx - 1), min(max(y - self.y0, 0), ny - 1)
 
     def search(self, a: tuple[int, int], b: tuple[int, int]) -> np.ndarray | None:
         from usvplan.maps.grid import GridMap
@@ -225,6 +251,9 @@ class _Planner:
             return pts
         dirty = ndimage.binary_dilation(w.any_land, np.ones((3, 3), dtype=bool))
         unclean = dirty[path[:, 1], path[:, 0]]
+        # an end in a clean cell is on water and sees the next cell's centre: keep it
+        pts[0] = pts[0] if unclean[0] else a
+        pts[-1] = pts[-1] if unclean[-1] else b
         out: list[np.ndarray] = []
         i, n, prev_end = 0, len(path), -1
         while i < n:
@@ -261,6 +290,9 @@ class _Planner:
             fine = self.window(w.level + 1, x0, y0, corridor)
             sa, sb = fine.snap(*a), fine.snap(*b)
             path = fine.search(sa, sb)
+            if path is None and (ends := fine.resnap(a, b, sa, sb)) is not None:
+                sa, sb = ends
+                path = fine.search(sa, sb)
             if path is not None:
                 try:
                     return self.refine(fine, path, a, b)
@@ -272,7 +304,7 @@ class _Planner:
 def _barrier(fine: _Window, sa: tuple[int, int], cells: np.ndarray, refine: int) -> _Barrier:
     """The first interior cell of ``cells`` (one level above ``fine``) holding no
     free fine cell connected to ``sa``: where the way is cut."""
-    labels, _ = ndimage.label(~fine.blocked, np.ones((3, 3), dtype=bool))
+    labels, _ = ndimage.label(~fine.blocked)  # 4-connected, as A* moves
     reach = labels == labels[sa[1], sa[0]]
     ny, nx = reach.shape
     pad = np.zeros(((ny + refine - 1) // refine * refine, (nx + refine - 1) // refine * refine),
@@ -325,7 +357,10 @@ def ocean_route(
     planner = _Planner(lattice)
     a, b = np.array(start, float), np.array(goal, float)
     coarse = planner.window(0, 0, 0, np.ones((ny, nx), dtype=bool))
-    path = coarse.search(coarse.snap(*a), coarse.snap(*b))
+    sa, sb = coarse.snap(*a), coarse.snap(*b)
+    path = coarse.search(sa, sb)
+    if path is None and (ends := coarse.resnap(a, b, sa, sb)) is not None:
+        path = coarse.search(*ends)
     times = {"coarse": time.perf_counter() - t0}
     if path is None:
         return _failed(p, times, planner.cells)

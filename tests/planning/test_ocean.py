@@ -1,0 +1,98 @@
+"""Multi-resolution ocean routes (usvplan.planning.ocean) on the OSM coastline.
+
+Ground truth: the full-resolution OSM point mask of roaring-landmask, sampled every
+10 m along each leg's geodesic by pyproj's ``Geod.npts`` (``land_samples``, an
+independent sampler), and pyproj's geodesic distance between the ends (a lower bound
+on any route's length).
+"""
+
+import numpy as np
+import pytest
+
+pytest.importorskip("roaring_landmask", reason="optional dependency usvplan[geo] not installed")
+pytest.importorskip("shapely", reason="optional dependency usvplan[geo] not installed")
+
+from usvplan.errors import ParameterError
+from usvplan.maps.coast import _point_mask, land_samples
+from usvplan.planning._geodesic import geodesic_length
+from usvplan.planning.ocean import OceanParams, ocean_route, route_box
+
+SMALL = OceanParams(lat_margin_deg=1.0, lon_margin_deg=1.0)
+
+
+def direct(a, b):
+    return geodesic_length(np.array([a[0], b[0]]), np.array([a[1], b[1]]))
+
+
+@pytest.mark.parametrize(
+    ("name", "a", "b", "most"),
+    [
+        ("Strait of Gibraltar", (36.0, -6.3), (36.1, -5.0), 1.02),
+        ("Suez Canal", (31.35, 32.35), (29.85, 32.55), 1.10),
+        ("across the antimeridian", (-15.0, 179.0), (-15.0, -178.0), 1.0001),
+    ],
+)
+def test_routes_are_on_water_and_near_the_geodesic(name, a, b, most):
+    mask = _point_mask("Osm")
+    assert not mask.contains(a[1], a[0]) and not mask.contains(b[1], b[0])
+    route = ocean_route(a, b, SMALL)
+    assert route.found, name
+    land, total = land_samples(route.lat, route.lon, 10.0)
+    assert land == 0 and total > route.length / 10.0 - 1
+    assert (route.lat[0], route.lon[0], route.lat[-1], route.lon[-1]) == pytest.approx(
+        (a[0], a[1], b[0], b[1])
+    )  # water ends are kept exactly
+    assert route.start_offset == 0.0 and route.goal_offset == 0.0
+    assert direct(a, b) - 1e-6 <= route.length <= most * direct(a, b)
+    assert route.length == pytest.approx(geodesic_length(route.lat, route.lon))
+    assert np.all((route.lon >= -180.0) & (route.lon <= 180.0))
+
+
+def test_suez_route_goes_through_the_canal():
+    route = ocean_route((31.35, 32.35), (29.85, 32.55), SMALL)
+    # every waypoint within the canal's few kilometres of longitude, north to south
+    assert np.all((route.lon > 32.25) & (route.lon < 32.65))
+    assert np.all(np.diff(route.lat) < 0.05)
+
+
+def test_a_start_on_land_moves_to_the_nearest_water():
+    quay = (36.1405, -5.3530)  # on the Rock of Gibraltar's western shore, on land
+    assert _point_mask("Osm").contains(quay[1], quay[0])
+    route = ocean_route(quay, (36.0, -6.3), SMALL)
+    assert route.found
+    assert 0.0 < route.start_offset < 2000.0
+    assert land_samples(route.lat, route.lon, 10.0)[0] == 0
+
+
+@pytest.mark.parametrize(
+    ("name", "a", "b"),
+    [
+        # 24 m wide: narrower than the finest 0.0005-degree (~55 m) cells
+        ("Corinth Canal", (38.05, 22.85), (37.93, 23.0)),
+        # the OSM coastline ends at the locks: Gatun Lake is not sea
+        ("Panama Canal", (8.85, -79.5), (9.45, -79.95)),
+    ],
+)
+def test_closed_canals_give_no_path(name, a, b):
+    route = ocean_route(a, b, SMALL)
+    assert route.status == "no_path", name
+    assert not route.found and route.length == float("inf")
+
+
+def test_route_box_takes_the_shorter_way_round():
+    assert route_box((0.0, 170.0), (0.0, -170.0), 1.0, 1.0) == (-1.0, 169.0, 1.0, -169.0)
+    assert route_box((0.0, -10.0), (0.0, 10.0), 1.0, 1.0) == (-1.0, -11.0, 1.0, 11.0)
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [{"coarse_deg": 5.0}, {"refine": 1}, {"levels": 0}, {"margin": 2.5}, {"spacing": 0.0}],
+)
+def test_bad_parameters_are_refused(kwargs):
+    with pytest.raises(ParameterError):
+        OceanParams(**kwargs)
+
+
+def test_bad_points_are_refused():
+    with pytest.raises(ParameterError, match="start"):
+        ocean_route((95.0, 0.0), (0.0, 1.0))
