@@ -2,7 +2,7 @@
 
 Run::
 
-    python benchmarks/ocean.py [--coarse-deg 0.05] [--levels 3] [--pairs 20]
+    python benchmarks/ocean.py [--coarse-deg 0.05] [--levels 4] [--pairs 20]
 
 Ours: :func:`usvplan.planning.ocean.ocean_route` (a coarse lattice of ``--coarse-deg``
 degrees where only all-land cells are blocked, refined ten times per level in
@@ -11,10 +11,12 @@ blocking any land, then pulled taut along WGS-84 geodesics checked every 10 m on
 full-resolution OSM mask). The peer is ``searoute`` (a Dijkstra on a maritime
 network). Both routes are measured on the WGS-84 ellipsoid (pyproj.Geod) and sampled
 every 10 m on the full-resolution OSM land mask (roaring-landmask); the table gives the
-land samples of each. Ports on land (a quay) are moved to the nearest water cell by
-ours (the offset column); searoute snaps to its own network. Times: the one-off loads
-(polygons, tiles, point mask) once per process, not counted; ours = the whole call
-(coarse / refine / prune), theirs = the searoute call. One process, pairs in turn.
+land samples of each, and in brackets its legs that meet a land polygon exactly
+(shapely, on 1 km chords of the geodesic). Ports on land (a quay) are moved to the
+nearest water cell by ours (the offset column); searoute snaps to its own network.
+Times: the one-off loads (polygons, tiles, point mask) once per process, not counted;
+ours = the whole call (coarse / refine / prune), theirs = the searoute call. One
+process, pairs in turn.
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ import usvplan
 from usvplan.geo import wrap_lon
 from usvplan.maps.coast import _point_mask, _polygon_index, land_samples
 from usvplan.maps.landtiles import land_pieces
+from usvplan.planning._geodesic import leg_meets_land
 from usvplan.planning.ocean import OceanParams, ocean_route
 
 PORTS = {
@@ -92,6 +95,14 @@ PAIRS = [
 GEOD = Geod(ellps="WGS84")
 
 
+def crossings(lat, lon):
+    """Legs of the route that meet a land polygon exactly (shapely)."""
+    pieces = land_pieces("Osm")
+    return sum(
+        leg_meets_land(lat[k], lon[k], lat[k + 1], lon[k + 1], pieces) for k in range(len(lat) - 1)
+    )
+
+
 def geodesic_length(lat, lon):
     return float(GEOD.line_length(np.asarray(lon), np.asarray(lat)))
 
@@ -109,7 +120,7 @@ def theirs(a, b):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--coarse-deg", type=float, default=0.05, help="coarse cell [deg]")
-    ap.add_argument("--levels", type=int, default=3)
+    ap.add_argument("--levels", type=int, default=4)
     ap.add_argument("--pairs", type=int, default=len(PAIRS))
     args = ap.parse_args()
     params = OceanParams(coarse_deg=args.coarse_deg, levels=args.levels)
@@ -121,8 +132,9 @@ def main():
           f"{time.perf_counter() - t:.1f} s")  # fmt: skip
     usvplan.plan(usvplan.GridMap(np.zeros((4, 4), bool)), (0, 0), (3, 3), planner="astar")
     print(
-        "| pair | ours [km] | searoute [km] | ratio | ours land pts | searoute land pts "
-        "| ours [s] (coarse / refine / prune) | searoute [s] | port offsets [m] |"
+        "| pair | ours [km] | searoute [km] | ratio | ours land pts (legs) "
+        "| searoute land pts (legs) | ours [s] (coarse / refine / prune) | searoute [s] "
+        "| port offsets [m] |"
     )
     print("|---|---|---|---|---|---|---|---|---|")
     ratios, times, clean = [], [], 0
@@ -133,7 +145,7 @@ def main():
         t_ours = time.perf_counter() - t
         (slat, slon), t_sr = theirs(a, b)
         sr_len = geodesic_length(slat, slon) / 1000
-        sr_land = land_samples(slat, slon, 10.0)[0]
+        sr_land = f"{land_samples(slat, slon, 10.0)[0]} ({crossings(slat, slon)})"
         stages = " / ".join(f"{route.times.get(k, 0.0):.1f}" for k in ("coarse", "refine", "prune"))
         if not route.found:
             print(f"| {name_a} - {name_b} | no path | {sr_len:.0f} | - | - | {sr_land} "
@@ -141,12 +153,13 @@ def main():
             continue
         our_len = route.length / 1000
         our_land, _ = land_samples(route.lat, route.lon, 10.0)
-        clean += our_land == 0
+        our_legs = crossings(route.lat, route.lon)
+        clean += our_land == 0 and our_legs == 0
         ratios.append(our_len / sr_len)
         times.append(t_ours)
         print(
             f"| {name_a} - {name_b} | {our_len:.0f} | {sr_len:.0f} | {our_len / sr_len:.3f} "
-            f"| {our_land} | {sr_land} | {t_ours:.1f} ({stages}) | {t_sr:.2f} "
+            f"| {our_land} ({our_legs}) | {sr_land} | {t_ours:.1f} ({stages}) | {t_sr:.2f} "
             f"| {route.start_offset:.0f}, {route.goal_offset:.0f} |"
         )
     if ratios:

@@ -50,7 +50,7 @@ class OceanParams:
 
     coarse_deg: float = 0.05
     refine: int = 10
-    levels: int = 3
+    levels: int = 4
     margin: int = 3
     max_run: int = 150
     max_repairs: int = 12
