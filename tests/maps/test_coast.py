@@ -60,6 +60,7 @@ def test_cli_writes_map_and_georeference(tmp_path, capsys):
     assert main([*argv, "--resolution", "1000", str(out)]) == 0
     geo = json.loads((tmp_path / "atlantic.geo.json").read_text())
     assert geo["frame"]["lat0"] == pytest.approx(30.05)
+    assert geo["data_licence"] == "ODbL 1.0, (c) OpenStreetMap contributors"  # default osm
     grid = load_map(out)
     assert np.array_equal(grid.occupancy, np.zeros_like(grid.occupancy))
     assert "100.0% water" in capsys.readouterr().out

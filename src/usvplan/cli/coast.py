@@ -56,6 +56,7 @@ def run(args: argparse.Namespace) -> int:
         "bounds_deg": dict(zip(("south", "west", "north", "east"), bounds, strict=True)),
         "resolution_m": args.resolution,
         "source": LAND_SOURCES[args.source].description,
+        "data_licence": LAND_SOURCES[args.source].licence,
         "land_fraction": args.land_fraction,
     }
     save_geo_map(grid, frame, args.out, **meta)

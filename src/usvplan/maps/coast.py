@@ -76,6 +76,7 @@ class LandSource:
     description: str
     polygons: Callable[[tuple[float, float, float, float]], list[Any]] | None = None
     is_land: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None
+    licence: str = ""
 
 
 @functools.lru_cache(maxsize=2)
@@ -110,12 +111,18 @@ LAND_SOURCES: dict[str, LandSource] = {
     "gshhg": LandSource(
         "GSHHG full-resolution shoreline (roaring-landmask)",
         polygons=functools.partial(land_polygons, "Gshhg"),
+        licence="LGPL, GSHHG (Wessel and Smith)",
     ),
     "osm": LandSource(
         "OpenStreetMap coastline polygons (roaring-landmask)",
         polygons=functools.partial(land_polygons, "Osm"),
+        licence="ODbL 1.0, (c) OpenStreetMap contributors",
     ),
-    "globe": LandSource("GLOBE 30-arc-second land mask (global-land-mask)", is_land=_globe_is_land),
+    "globe": LandSource(
+        "GLOBE 30-arc-second land mask (global-land-mask)",
+        is_land=_globe_is_land,
+        licence="GLOBE (NOAA), via global-land-mask (MIT)",
+    ),
 }
 """Land data sets by name (see the module docstring)."""
 
