@@ -64,18 +64,26 @@ def test_a_start_on_land_moves_to_the_nearest_water():
     assert land_samples(route.lat, route.lon, 10.0)[0] == 0
 
 
-@pytest.mark.parametrize(
-    ("name", "a", "b"),
-    [
-        # 24 m wide: narrower than the finest 0.0005-degree (~55 m) cells
-        ("Corinth Canal", (38.05, 22.85), (37.93, 23.0)),
-        # the OSM coastline ends at the locks: Gatun Lake is not sea
-        ("Panama Canal", (8.85, -79.5), (9.45, -79.95)),
-    ],
-)
-def test_closed_canals_give_no_path(name, a, b):
-    route = ocean_route(a, b, SMALL)
-    assert route.status == "no_path", name
+CORINTH = ((38.05, 22.85), (37.93, 23.0))  # the Gulf of Corinth to the Saronic Gulf
+
+
+def test_the_corinth_canal_opens_only_at_the_fourth_level():
+    # 24 m wide: closed in 0.0005-degree (~55 m) cells, open in 0.00005-degree ones
+    assert (
+        ocean_route(*CORINTH, OceanParams(lat_margin_deg=1.0, lon_margin_deg=1.0, levels=3)).status
+        == "no_path"
+    )
+    route = ocean_route(*CORINTH, SMALL)
+    assert route.found
+    assert land_samples(route.lat, route.lon, 10.0)[0] == 0
+    assert route.length < 1.3 * direct(*CORINTH)  # through the canal, not round the Peloponnese
+
+
+def test_the_panama_canal_is_land_in_the_osm_coastline():
+    # the coastline ends at the locks: Gatun Lake and the Culebra Cut are not sea
+    assert _point_mask("Osm").contains(-79.9, 9.2) and _point_mask("Osm").contains(-79.65, 9.05)
+    route = ocean_route((8.85, -79.5), (9.45, -79.95), SMALL)
+    assert route.status == "no_path"
     assert not route.found and route.length == float("inf")
 
 
