@@ -101,6 +101,12 @@ def test_bad_parameters_are_refused(kwargs):
         OceanParams(**kwargs)
 
 
-def test_bad_points_are_refused():
+@pytest.mark.parametrize("start", [(95.0, 0.0), (0.0, 200.0), ("x", 0.0), (1.0,), None])
+def test_bad_points_are_refused(start):
     with pytest.raises(ParameterError, match="start"):
-        ocean_route((95.0, 0.0), (0.0, 1.0))
+        ocean_route(start, (0.0, 1.0))
+
+
+def test_the_coarse_lattice_is_bounded_before_it_is_built():
+    with pytest.raises(ParameterError, match="MAX_COARSE_CELLS"):
+        ocean_route((0.0, -100.0), (0.0, 60.0), OceanParams(coarse_deg=0.001))

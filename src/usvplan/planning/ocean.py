@@ -41,7 +41,11 @@ from scipy import ndimage
 from usvplan.errors import ParameterError
 from usvplan.geo import wrap_lon
 
-__all__ = ["OceanParams", "OceanRoute", "ocean_route", "route_box"]
+__all__ = ["MAX_COARSE_CELLS", "OceanParams", "OceanRoute", "ocean_route", "route_box"]
+
+MAX_COARSE_CELLS = 25_000_000
+"""Most cells of the coarse lattice (the finer levels are bounded by their corridors:
+``max_run`` parent cells long, ``margin`` wide, ``refine**2`` cells each)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -344,8 +348,12 @@ def ocean_route(
     """
     p = params or OceanParams()
     for name, pt in (("start", start), ("goal", goal)):
-        if len(pt) != 2 or not (-85 < pt[0] < 85 and -180 <= pt[1] <= 360):
-            raise ParameterError(f"{name}: expected (lat, lon) [deg] within +-85 N, got {pt}")
+        try:
+            lat_pt, lon_pt = (float(v) for v in pt)
+        except (TypeError, ValueError):
+            lat_pt = lon_pt = math.nan
+        if not (-85.0 < lat_pt < 85.0 and -180.0 <= lon_pt <= 180.0):
+            raise ParameterError(f"{name}: expected (lat, lon) [deg] within 85 S-85 N, got {pt!r}")
     t0 = time.perf_counter()
     south, west, north, east = route_box(start, goal, p.lat_margin_deg, p.lon_margin_deg)
     mid = 0.5 * (south + north)
@@ -354,6 +362,11 @@ def ocean_route(
     lattice = _Lattice(west, south, dlon, dlat, p)
     nx = math.ceil(((east - west) % 360.0) / dlon)
     ny = math.ceil((north - south) / dlat)
+    if nx * ny > MAX_COARSE_CELLS:
+        raise ParameterError(
+            f"coarse_deg: {nx} x {ny} coarse cells exceed MAX_COARSE_CELLS = "
+            f"{MAX_COARSE_CELLS}; choose a coarser coarse_deg or smaller margins"
+        )
     planner = _Planner(lattice)
     a, b = np.array(start, float), np.array(goal, float)
     coarse = planner.window(0, 0, 0, np.ones((ny, nx), dtype=bool))
