@@ -155,14 +155,18 @@ class _Window:
             lat.west + x0 * dlon, lat.south + y0 * dlat, dlon, dlat, corridor.shape,
             lat.p.provider,
         )  # fmt: skip
-        self.finest = level == lat.p.levels - 1
-        self.any_land = any_land
-        self.blocked = (any_land if self.finest else all_land) | ~corridor
+        self.any_land, self._all_land, self._outside = any_land, all_land, ~corridor
+        self.use_rule(finest=level == lat.p.levels - 1)
+
+    def use_rule(self, finest: bool) -> None:
+        """Block any land and refine no further (``finest``), or only all-land cells."""
+        self.finest = finest
+        self.blocked = (self.any_land if finest else self._all_land) | self._outside
         self._nearest: np.ndarray | None = None
 
     def snap(self, lat: float, lon: float) -> tuple[int, int]:
         """The free cell (window coordinates) nearest the point's cell."""
-        x, y = self._own_cell(np.array([lat, lon]))
+        x, y = self.own_cell(np.array([lat, lon]))
         if not self.blocked[y, x]:
             return x, y
         if self._nearest is None:
@@ -179,8 +183,8 @@ class _Window:
         when both ends are on water in different components (a real barrier)."""
         labels, _ = ndimage.label(~self.blocked)  # 4-connected, as A* moves
         la, lb = labels[sa[1], sa[0]], labels[sb[1], sb[0]]
-        moved_a = self._own_cell(a) != sa
-        moved_b = self._own_cell(b) != sb
+        moved_a = self.own_cell(a) != sa
+        moved_b = self.own_cell(b) != sb
         if la == lb or not (moved_a or moved_b):
             return None
         if moved_a and moved_b:
@@ -189,11 +193,11 @@ class _Window:
             moved_b = not moved_a
         keep = lb if moved_a else la
         _, (iy, ix) = ndimage.distance_transform_edt(labels != keep, return_indices=True)
-        x, y = self._own_cell(a if moved_a else b)
+        x, y = self.own_cell(a if moved_a else b)
         cell = (int(ix[y, x]), int(iy[y, x]))
         return (cell, sb) if moved_a else (sa, cell)
 
-    def _own_cell(self, p: np.ndarray) -> tuple[int, int]:
+    def own_cell(self, p: np.ndarray) -> tuple[int, int]:
         x, y = self.lat.cell(self.level, float(p[0]), float(p[1]))
         ny, nx = self.blocked.shape
         return min(max(x - self.x0, 0), nx - 1), min(max(y - self.y0, 0), ny - 1)
@@ -292,17 +296,30 @@ class _Planner:
         for margin in (self.p.margin, 4 * self.p.margin):
             x0, y0, corridor = _corridor(cells, margin, self.p.refine)
             fine = self.window(w.level + 1, x0, y0, corridor)
-            sa, sb = fine.snap(*a), fine.snap(*b)
-            path = fine.search(sa, sb)
-            if path is None and (ends := fine.resnap(a, b, sa, sb)) is not None:
-                sa, sb = ends
-                path = fine.search(sa, sb)
+            if fine.level == self.p.levels - 2:  # the finest level only where needed:
+                fine.use_rule(finest=True)  # first a way through cells free of any land
+                ends = fine.own_cell(a), fine.own_cell(b)  # between the ends themselves
+                path = fine.search(*ends) if not any(fine.blocked[y, x] for x, y in ends) else None
+                if path is not None:
+                    return self.refine(fine, path, a, b)
+                fine.use_rule(finest=False)
+            path, sa, _ = self._search(fine, a, b)
             if path is not None:
                 try:
                     return self.refine(fine, path, a, b)
                 except _NoPath:
                     pass
         raise _barrier(fine, sa, cells, self.p.refine)
+
+    @staticmethod
+    def _search(fine: _Window, a: np.ndarray, b: np.ndarray):
+        """Path between the snapped ends (moved out of a pocket if need be)."""
+        sa, sb = fine.snap(*a), fine.snap(*b)
+        path = fine.search(sa, sb)
+        if path is None and (ends := fine.resnap(a, b, sa, sb)) is not None:
+            sa, sb = ends
+            path = fine.search(sa, sb)
+        return path, sa, sb
 
 
 def _barrier(fine: _Window, sa: tuple[int, int], cells: np.ndarray, refine: int) -> _Barrier:
