@@ -12,16 +12,22 @@ finer than the one above:
    hold no land at all (a straight leg between clean cells' centres is on water);
    every run of other cells (cut into pieces of at most ``max_run`` cells) is
    planned again one level finer, inside a corridor of ``margin`` parent cells
-   around it, and its own unclean runs again, down to ``levels`` levels (0.0005
-   degrees ~ 55 m by default). The finest level blocks every cell with *any* land,
-   so its cells are water; the levels above block only all-land cells. Where a
-   corridor holds no path it is widened ``4 x`` once.
+   around it, and its own unclean runs again, down to ``levels`` levels (0.00005
+   degrees ~ 5.5 m by default). The finest level blocks every cell with *any* land,
+   so its cells are water; the levels above block only all-land cells, except that
+   the second finest first tries cells free of any land and stops there when they
+   give a way (so the finest level is only used where the passage is narrow). Where
+   a corridor holds no path it is widened ``4 x`` once; where a level finds no way
+   at all (an isthmus thinner than the parent's cells), the parent cell where the
+   way is cut is blocked and the parent path searched again (``max_repairs``).
 3. **Pruning**: the joined polyline is pulled taut along WGS-84 geodesics: from each
-   waypoint, the farthest later vertex whose geodesic is clear of land (sampled
-   every ``spacing`` m on the full-resolution point mask of ``roaring-landmask``,
-   first every 50 ``spacing`` to reject quickly) found by doubling then bisection.
+   waypoint, the farthest later vertex whose geodesic leg is clear of land (sampled
+   every 50 ``spacing`` m to reject quickly, then every ``spacing`` m on the
+   full-resolution point mask of ``roaring-landmask`` and exactly against the
+   polygons), found by doubling then bisection.
 
-Points on land (a port's quay) are moved to the nearest finest-level water cell;
+Points on land (a port's quay) are moved to the nearest water cell connected to the
+other end;
 the route reports how far (``start_offset``, ``goal_offset``). The lattice's cells
 are ``coarse_deg`` of latitude by ``coarse_deg / cos(mid-latitude)`` of longitude,
 square in metres at the box's middle; the grid search treats them as squares, the
