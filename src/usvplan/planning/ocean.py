@@ -232,8 +232,8 @@ def _corridor(cells: np.ndarray, margin: int, refine: int) -> tuple[int, int, np
 
 
 class _Planner:
-    def __init__(self, lattice: _Lattice):
-        self.lat = lattice
+    def __init__(self, lattice: _Lattice, start: np.ndarray):
+        self.lat, self.start = lattice, start
         self.p = lattice.p
         self.cells = [0] * self.p.levels
 
@@ -304,8 +304,11 @@ class _Planner:
             fine = self.window(w.level + 1, x0, y0, corridor)
             if fine.level == self.p.levels - 2:  # the finest level only where needed:
                 fine.use_rule(finest=True)  # first a way through cells free of any land
-                ends = fine.own_cell(a), fine.own_cell(b)  # between the ends themselves
-                path = fine.search(*ends) if not any(fine.blocked[y, x] for x, y in ends) else None
+                # from the start itself (the previous piece ends there) unless it is
+                # the route's own start; the goal may move (the next piece starts there)
+                x, y = fine.own_cell(a)
+                moves = fine.blocked[y, x] and not np.array_equal(a, self.start)
+                path = None if moves else self._search(fine, a, b)[0]
                 if path is not None:
                     return self.refine(fine, path, a, b)
                 fine.use_rule(finest=False)
@@ -390,8 +393,8 @@ def ocean_route(
             f"coarse_deg: {nx} x {ny} coarse cells exceed MAX_COARSE_CELLS = "
             f"{MAX_COARSE_CELLS}; choose a coarser coarse_deg or smaller margins"
         )
-    planner = _Planner(lattice)
     a, b = np.array(start, float), np.array(goal, float)
+    planner = _Planner(lattice, a)
     coarse = planner.window(0, 0, 0, np.ones((ny, nx), dtype=bool))
     sa, sb = coarse.snap(*a), coarse.snap(*b)
     path = coarse.search(sa, sb)
