@@ -265,9 +265,11 @@ class _Planner:
             return pts
         dirty = ndimage.binary_dilation(w.any_land, np.ones((3, 3), dtype=bool))
         unclean = dirty[path[:, 1], path[:, 0]]
-        # an end in a clean cell is on water and sees the next cell's centre: keep it
-        pts[0] = pts[0] if unclean[0] else a
-        pts[-1] = pts[-1] if unclean[-1] else b
+        # an end in its own clean cell is on water and sees the next centre: keep it
+        if not unclean[0] and tuple(path[0]) == w.own_cell(a):
+            pts[0] = a
+        if not unclean[-1] and tuple(path[-1]) == w.own_cell(b):
+            pts[-1] = b
         out: list[np.ndarray] = []
         i, n, prev_end = 0, len(path), -1
         while i < n:
