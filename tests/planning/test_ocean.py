@@ -39,6 +39,7 @@ def test_routes_are_on_water_and_near_the_geodesic(name, a, b, most):
     assert route.found, name
     land, total = land_samples(route.lat, route.lon, 10.0)
     assert land == 0 and total > route.length / 10.0 - 1
+    assert route.land_legs == ()
     assert (route.lat[0], route.lon[0], route.lat[-1], route.lon[-1]) == pytest.approx(
         (a[0], a[1], b[0], b[1])
     )  # water ends are kept exactly

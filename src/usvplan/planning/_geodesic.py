@@ -100,13 +100,14 @@ def leg_is_clear(
 
 
 def prune_geodesic(lat: np.ndarray, lon: np.ndarray, spacing: float = 10.0,
-                   provider: str = "Osm") -> np.ndarray:  # fmt: skip
+                   provider: str = "Osm") -> tuple[np.ndarray, list[int]]:  # fmt: skip
     """Indices of a taut sub-polyline of ``(lat, lon)``: from each kept vertex, the
     farthest later vertex found (doubling, then bisection) whose geodesic leg is clear
     of land every ``50 * spacing`` m, then confirmed every ``spacing`` m and exactly
     (:func:`leg_meets_land`), searched again with all checks below it when it is not.
     Where not even the next vertex is clear it is kept anyway (the input leg itself
-    touches land)."""
+    touches land); the second result lists those legs (index of their first kept
+    vertex)."""
     from usvplan.maps.coast import _point_mask
     from usvplan.maps.landtiles import land_pieces
 
@@ -122,15 +123,17 @@ def prune_geodesic(lat: np.ndarray, lon: np.ndarray, spacing: float = 10.0,
     def full(i: int, j: int) -> bool:
         return leg_is_clear(*ends(i, j), spacing, mask) and not leg_meets_land(*ends(i, j), pieces)
 
-    keep = [0]
+    keep, forced = [0], []
     i = 0
     while i < n - 1:
         good = _farthest(i, n - 1, quick)
         if good > i + 1 and not full(i, good):  # a sliver of land between the samples
             good = _farthest(i, good - 1, lambda a, b: quick(a, b) and full(a, b))
+        if good == i + 1 and not full(i, good):
+            forced.append(len(keep) - 1)  # the input's own leg meets land
         keep.append(good)
         i = good
-    return np.asarray(keep)
+    return np.asarray(keep), forced
 
 
 def _farthest(i: int, last: int, clear: Callable[[int, int], bool]) -> int:

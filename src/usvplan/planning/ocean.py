@@ -89,7 +89,9 @@ class OceanParams:
 class OceanRoute:
     """A route: ``status`` "found" or "no_path"; ``lat``, ``lon`` [deg] of its
     waypoints; ``length`` [m] on WGS-84; offsets [m] of the ends moved onto water;
-    ``cells`` searched per level; ``times`` [s] per stage."""
+    ``cells`` searched per level; ``times`` [s] per stage; ``land_legs``: legs (index
+    of their first waypoint) that meet land, kept because the refined path itself
+    crossed there (reported, never hidden)."""
 
     status: str
     lat: np.ndarray
@@ -99,6 +101,7 @@ class OceanRoute:
     goal_offset: float
     cells: tuple[int, ...]
     times: dict[str, float]
+    land_legs: tuple[int, ...] = ()
 
     @property
     def found(self) -> bool:
@@ -414,14 +417,14 @@ def ocean_route(
     t1 = time.perf_counter()
     from usvplan.planning._geodesic import geodesic_length, prune_geodesic
 
-    keep = prune_geodesic(pts[:, 0], wrap_lon(pts[:, 1]), p.spacing, p.provider)
+    keep, land_legs = prune_geodesic(pts[:, 0], wrap_lon(pts[:, 1]), p.spacing, p.provider)
     lat, lon = pts[keep, 0], np.asarray(wrap_lon(pts[keep, 1]))
     times["prune"] = time.perf_counter() - t1
     offsets = [geodesic_length(np.array([q[0], r[0]]), np.array([q[1], r[1]]))
                for q, r in ((a, pts[0]), (b, pts[-1]))]  # fmt: skip
     return OceanRoute(
         "found", lat, lon, geodesic_length(lat, lon), offsets[0], offsets[1],
-        tuple(planner.cells), times,
+        tuple(planner.cells), times, tuple(land_legs),
     )  # fmt: skip
 
 
