@@ -65,10 +65,11 @@ def test_a_start_on_land_moves_to_the_nearest_water():
     assert land_samples(route.lat, route.lon, 10.0)[0] == 0
 
 
-CORINTH = ((38.05, 22.85), (37.93, 23.0))  # the Gulf of Corinth to the Saronic Gulf
+CORINTH = ((38.05, 22.85), (37.90, 23.03))  # the Gulf of Corinth to the Saronic Gulf
 
 
 def test_the_corinth_canal_opens_only_at_the_fourth_level():
+    assert not any(_point_mask("Osm").contains(p[1], p[0]) for p in CORINTH)  # both on water
     # 24 m wide: closed in 0.0005-degree (~55 m) cells, open in 0.00005-degree ones
     assert (
         ocean_route(*CORINTH, OceanParams(lat_margin_deg=1.0, lon_margin_deg=1.0, levels=3)).status
