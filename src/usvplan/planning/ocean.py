@@ -115,7 +115,7 @@ def route_box(
     shorter way round in longitude (``west > east`` across 180), margins added.
 
     >>> route_box((10.0, 170.0), (20.0, -170.0))
-    (-2.0, 160.0, 32.0, -160.0)
+    (-2.0, 150.0, 32.0, -150.0)
     """
     (lat_a, lon_a), (lat_b, lon_b) = a, b
     east_span = (lon_b - lon_a) % 360.0
