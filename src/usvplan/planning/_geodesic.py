@@ -1,0 +1,157 @@
+"""WGS-84 geodesic legs checked against the full-resolution land mask.
+
+A leg is sampled every ``spacing`` m or closer along its WGS-84 geodesic and every
+sample tested on the full-resolution point mask of ``roaring-landmask`` (as
+:func:`usvplan.maps.coast.land_samples` checks a route, on its own samples), and
+tested exactly against the land polygons (shapely), so a sliver of land between two
+samples is found too.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "geodesic_length",
+    "leg_is_clear",
+    "leg_meets_land",
+    "leg_samples",
+    "prune_geodesic",
+]
+
+
+def _geod():
+    from pyproj import Geod
+
+    return Geod(ellps="WGS84")
+
+
+def geodesic_length(lat: np.ndarray, lon: np.ndarray) -> float:
+    """Length [m] of the polyline of geodesics through ``(lat, lon)`` [deg].
+
+    >>> round(geodesic_length(np.array([0.0, 0.0]), np.array([0.0, 1.0])))
+    111319
+    """
+    if len(lat) < 2:
+        return 0.0
+    return float(_geod().line_length(np.asarray(lon, float), np.asarray(lat, float)))
+
+
+def _geodesic_points(
+    lat1: float, lon1: float, lat2: float, lon2: float, step: float
+) -> tuple[np.ndarray, np.ndarray, float]:
+    """Exact geodesic points (``pyproj`` ``Geod.fwd``) at most ``step`` m apart, both
+    ends included; longitudes unwrapped (they may pass 180), and the leg's length."""
+    geod = _geod()
+    az, _, dist = geod.inv(lon1, lat1, lon2, lat2)
+    n = max(1, math.ceil(dist / step))
+    d = np.linspace(0.0, dist, n + 1)
+    lons, lats, _ = geod.fwd(np.full_like(d, lon1), np.full_like(d, lat1), np.full_like(d, az), d)
+    return lats, np.degrees(np.unwrap(np.radians(lons))), float(dist)
+
+
+def leg_meets_land(lat1: float, lon1: float, lat2: float, lon2: float, pieces: Any) -> bool:
+    """Whether the geodesic leg meets a land polygon (exactly, by shapely): the leg
+    is taken as chords of at most 1 km between exact geodesic points (a chord leaves
+    the geodesic by under 2 cm), each tested against the polygon pieces of
+    :func:`usvplan.maps.landtiles.land_pieces` with their STRtree."""
+    import shapely
+
+    lat, lon, _ = _geodesic_points(lat1, lon1, lat2, lon2, 1000.0)
+    ends = np.column_stack([lon, lat])
+    chords = shapely.linestrings(np.stack([ends[:-1], ends[1:]], axis=1))
+    for shift in (0.0, -360.0, 360.0):  # the parts past 180 degrees, shifted back
+        if shift and not ((lon + shift >= -180.0) & (lon + shift <= 180.0)).any():
+            continue
+        offset = np.array([shift, 0.0])
+        moved = shapely.transform(chords, lambda c, o=offset: c + o) if shift else chords
+        if pieces.polygon_tree.query(moved, predicate="intersects").size:
+            return True
+    return False
+
+
+def leg_samples(
+    lat1: float, lon1: float, lat2: float, lon2: float, spacing: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(lat, lon)`` [deg] along the geodesic leg, at most ``spacing`` m apart, both
+    ends included: exact geodesic points every 1 km and linear steps in
+    latitude/longitude between them (within centimetres of the geodesic)."""
+    lats, lons, dist = _geodesic_points(lat1, lon1, lat2, lon2, 1000.0)
+    n_exact = len(lats) - 1
+    per = max(1, math.ceil(dist / n_exact / spacing))
+    t = np.arange(per) / per
+    lat = (lats[:-1, None] + np.diff(lats)[:, None] * t).ravel()
+    lon = (lons[:-1, None] + np.diff(lons)[:, None] * t).ravel()
+    return np.append(lat, lat2), np.append(lon, lons[-1])
+
+
+def leg_is_clear(
+    lat1: float, lon1: float, lat2: float, lon2: float, spacing: float, mask: Any
+) -> bool:
+    """Whether no sample of the geodesic leg (:func:`leg_samples`, every ``spacing``
+    m) is on land in ``mask`` (a ``roaring_landmask.RoaringLandmask``)."""
+    lat, lon = leg_samples(lat1, lon1, lat2, lon2, spacing)
+    lon = (lon + 180.0) % 360.0 - 180.0
+    return not bool(np.any(mask.contains_many(lon, lat)))
+
+
+def prune_geodesic(lat: np.ndarray, lon: np.ndarray, spacing: float = 10.0,
+                   provider: str = "Osm") -> tuple[np.ndarray, list[int]]:  # fmt: skip
+    """Indices of a taut sub-polyline of ``(lat, lon)``: from each kept vertex, the
+    farthest later vertex found (doubling, then bisection) whose geodesic leg is clear
+    of land every ``50 * spacing`` m, then confirmed every ``spacing`` m and exactly
+    (:func:`leg_meets_land`), searched again with all checks below it when it is not.
+    Where not even the next vertex is clear it is kept anyway (the input leg itself
+    touches land); the second result lists those legs (index of their first kept
+    vertex)."""
+    from usvplan.maps.coast import _point_mask
+    from usvplan.maps.landtiles import land_pieces
+
+    mask, pieces = _point_mask(provider), land_pieces(provider)
+    n = len(lat)
+
+    def ends(i: int, j: int) -> tuple[float, float, float, float]:
+        return float(lat[i]), float(lon[i]), float(lat[j]), float(lon[j])
+
+    def quick(i: int, j: int) -> bool:
+        return leg_is_clear(*ends(i, j), 50.0 * spacing, mask)
+
+    def full(i: int, j: int) -> bool:
+        return leg_is_clear(*ends(i, j), spacing, mask) and not leg_meets_land(*ends(i, j), pieces)
+
+    keep, forced = [0], []
+    i = 0
+    while i < n - 1:
+        good = _farthest(i, n - 1, quick)
+        if good > i + 1 and not full(i, good):  # a sliver of land between the samples
+            good = _farthest(i, good - 1, lambda a, b: quick(a, b) and full(a, b))
+        if good == i + 1 and not full(i, good):
+            forced.append(len(keep) - 1)  # the input's own leg meets land
+        keep.append(good)
+        i = good
+    return np.asarray(keep), forced
+
+
+def _farthest(i: int, last: int, clear: Callable[[int, int], bool]) -> int:
+    """A vertex in ``(i, last]`` as far as doubling then bisection finds with
+    ``clear(i, j)`` (``i + 1`` when none is clear)."""
+    good, step = i + 1, 1
+    while good + step <= last and clear(i, good + step):
+        good += step
+        step *= 2
+    bad = good + step  # the first index found not clear
+    if bad > last:
+        bad = last
+        if bad > good and clear(i, bad):
+            return bad
+    while bad - good > 1:
+        mid = (good + bad) // 2
+        if clear(i, mid):
+            good = mid
+        else:
+            bad = mid
+    return good
