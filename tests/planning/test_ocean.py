@@ -112,3 +112,27 @@ def test_bad_points_are_refused(start):
 def test_the_coarse_lattice_is_bounded_before_it_is_built():
     with pytest.raises(ParameterError, match="MAX_COARSE_CELLS"):
         ocean_route((0.0, -100.0), (0.0, 60.0), OceanParams(coarse_deg=0.001))
+
+
+def test_lattice_land_agrees_with_point_queries_in_every_cell():
+    """The lattice's any/all-land masks against the full-resolution point mask.
+
+    The Strait of Gibraltar at Tarifa in 0.05-degree cells, each sampled at 20 x 20
+    points: a cell with a land sample must be ``any_land``, an ``all_land`` cell
+    must have only land samples, and the strait itself (the lower rows) is water.
+    """
+    from usvplan.maps.landtiles import lattice_land
+
+    west, south, step, n = -5.75, 35.85, 0.05, 4
+    any_land, all_land = lattice_land(west, south, step, step, (n, n))
+    assert any_land.shape == all_land.shape == (n, n)
+    mask = _point_mask("Osm")
+    frac = (np.arange(20) + 0.5) / 20
+    for row in range(n):
+        for col in range(n):
+            lon, lat = np.meshgrid(west + (col + frac) * step, south + (row + frac) * step)
+            hits = mask.contains_many(lon.ravel(), lat.ravel())
+            assert not hits.any() or any_land[row, col], (row, col)
+            assert not all_land[row, col] or hits.all(), (row, col)
+    assert not any_land[:3].any()  # 35.85-36.0 N: open water between Spain and Morocco
+    assert any_land[3, 2:].all() and not all_land.any()  # Tarifa's point: partly land

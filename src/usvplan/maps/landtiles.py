@@ -122,10 +122,12 @@ def lattice_land(
 
     Examples
     --------
-    The Strait of Gibraltar in 0.05-degree cells: no cell across it is all land,
-    while the Rock's cells are partly land.
+    The Strait of Gibraltar at Tarifa in 0.05-degree cells: no cell is all land,
+    while Tarifa's cells are partly land. Not a doctest, because the first call
+    loads the coastline polygons (seconds); ``tests/planning/test_ocean.py`` runs
+    such calls::
 
-    >>> any_land, all_land = lattice_land(-5.75, 35.85, 0.05, 0.05, (4, 4))  # doctest: +SKIP
+        any_land, all_land = lattice_land(-5.75, 35.85, 0.05, 0.05, (4, 4))
     """
     import shapely
     from rasterio import features
