@@ -11,27 +11,27 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-__all__ = ["register", "run"]
+__all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
 
 
-def register(sub: argparse._SubParsersAction) -> None:
-    """Add the ``batch`` sub-command."""
-    p = sub.add_parser(
-        "batch",
-        help="run many scenarios in parallel into one CSV (resumable)",
-        description="Simulate every SCENARIO (a YAML file, or a folder: its *.yaml scenario "
-        "files) in --jobs processes with a progress bar, append one row per run to --out "
-        "(scenario, hash, outcome, time to goal, path length, least clearance to the map and "
-        "to moving obstacles, replans, events, difficulty from the scenario's meta:), and "
-        "print the success/collision/timeout/no_path rates by difficulty. Scenarios that "
-        "already have a row in --out (same path and content) are not run again. Exit status "
-        "0 when every run ended with an outcome, 1 if a run raised, 2 on bad input.",
-    )
+HELP = "run many scenarios in parallel into one CSV (resumable)"
+DESCRIPTION = (
+    "Simulate every SCENARIO (a YAML file, or a folder: its *.yaml scenario "
+    "files) in --jobs processes with a progress bar, append one row per run to --out "
+    "(scenario, hash, outcome, time to goal, path length, least clearance to the map and "
+    "to moving obstacles, replans, events, difficulty from the scenario's meta:), and "
+    "print the success/collision/timeout/no_path rates by difficulty. Scenarios that "
+    "already have a row in --out (same path and content) are not run again. Exit status "
+    "0 when every run ended with an outcome, 1 if a run raised, 2 on bad input."
+)
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The arguments of ``usvplan batch``."""
     p.add_argument("scenarios", type=Path, nargs="+", metavar="SCENARIO", help="YAML or folder")
     p.add_argument("--out", type=Path, required=True, help="results CSV (appended to)")
     p.add_argument("--jobs", type=int, default=1, help="worker processes (default 1)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.set_defaults(func=run)
 
 
 def _scenario_files(paths: list[Path]) -> list[tuple[Path, dict | None]]:

@@ -27,7 +27,7 @@ from typing import Any
 
 from usvplan.cli.plan import add_planner_options, planner_params
 
-__all__ = ["printed_tolerances", "register", "run"]
+__all__ = ["DESCRIPTION", "HELP", "add_arguments", "printed_tolerances", "run"]
 
 
 def _significant_digits(text: str) -> int:
@@ -64,21 +64,21 @@ def _optimal_fields(path: str) -> list[str]:
     return [line.split("\t")[8].strip() for line in lines[1:] if line.strip()]
 
 
-def register(sub: argparse._SubParsersAction) -> None:
-    """Add the ``bench`` sub-command."""
-    p = sub.add_parser(
-        "bench",
-        help="run Moving AI scenarios and compare lengths with the optimal ones",
-        description="Run the scenarios of a Moving AI .scen file with a planner and compare "
-        "the lengths found with the file's optimal lengths. Start and goal are printed in "
-        "usvplan cells (y up). Exit 0 if all match, 1 otherwise.",
-    )
+HELP = "run Moving AI scenarios and compare lengths with the optimal ones"
+DESCRIPTION = (
+    "Run the scenarios of a Moving AI .scen file with a planner and compare "
+    "the lengths found with the file's optimal lengths. Start and goal are printed in "
+    "usvplan cells (y up). Exit 0 if all match, 1 otherwise."
+)
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The arguments of ``usvplan bench``."""
     p.add_argument("map", help="Moving AI .map file")
     p.add_argument("--scen", required=True, help="Moving AI .scen file of that map")
     add_planner_options(p)
     p.add_argument("--limit", type=int, metavar="N", help="run only the first N scenarios")
     p.add_argument("--json", action="store_true", help="print one JSON object")
-    p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:

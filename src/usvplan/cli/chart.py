@@ -5,26 +5,26 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-__all__ = ["register", "run"]
+__all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
 
 
-def register(sub: argparse._SubParsersAction) -> None:
-    """Add the ``chart`` sub-command."""
-    p = sub.add_parser(
-        "chart",
-        help="rasterise a vector chart (land and depth areas) into a map",
-        description="Read land (LNDARE) and depth areas (DEPARE/DRGARE with DRVAL1) from a "
-        "GeoJSON, Shapefile, GeoPackage or S-57 ENC cell (.000) through GDAL and rasterise "
-        "them on a metric grid; with --min-depth, water shallower than D metres (and water "
-        "no depth area covers) is blocked. The frame goes to MAP's stem + '.geo.json'.",
-    )
+HELP = "rasterise a vector chart (land and depth areas) into a map"
+DESCRIPTION = (
+    "Read land (LNDARE) and depth areas (DEPARE/DRGARE with DRVAL1) from a "
+    "GeoJSON, Shapefile, GeoPackage or S-57 ENC cell (.000) through GDAL and rasterise "
+    "them on a metric grid; with --min-depth, water shallower than D metres (and water "
+    "no depth area covers) is blocked. The frame goes to MAP's stem + '.geo.json'."
+)
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The arguments of ``usvplan chart``."""
     p.add_argument("chart", type=Path, help="vector chart file")
     p.add_argument("--out", type=Path, required=True, help="map file to write (.yaml, .tif, ...)")
     p.add_argument("--resolution", type=float, default=50.0, help="cell side [m] (default 50)")
     p.add_argument("--min-depth", type=float, help="least depth the vessel needs [m]")
     p.add_argument("--land-fraction", type=float, default=0.0, help="0 = any part (default)")
     p.add_argument("--projection", default="auto", help="auto, tmerc, utm or eqc")
-    p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:

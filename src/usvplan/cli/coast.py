@@ -5,23 +5,24 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-__all__ = ["register"]
+__all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
 
 
-def register(sub: argparse._SubParsersAction) -> None:
-    """Add the ``coast`` sub-command."""
+HELP = "build a land/water map of any place from a coastline data set"
+DESCRIPTION = (
+    "Rasterise a coastline (default: the OpenStreetMap polygons shipped by "
+    "roaring-landmask) on a metric grid over a latitude/longitude box (west > east crosses "
+    "the antimeridian; at most 180 degrees wide) and save it in any map format. A cell is "
+    "blocked when more than --land-fraction of it is land (0: any part). The frame goes "
+    "to OUT's stem + '.geo.json' (and into a ROS YAML or GeoTIFF itself)."
+)
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The arguments of ``usvplan coast``."""
     from usvplan.geo import PROJECTIONS
     from usvplan.maps.coast import LAND_SOURCES
 
-    p = sub.add_parser(
-        "coast",
-        help="build a land/water map of any place from a coastline data set",
-        description="Rasterise a coastline (default: the OpenStreetMap polygons shipped by "
-        "roaring-landmask) on a metric grid over a latitude/longitude box (west > east crosses "
-        "the antimeridian; at most 180 degrees wide) and save it in any map format. A cell is "
-        "blocked when more than --land-fraction of it is land (0: any part). The frame goes "
-        "to OUT's stem + '.geo.json' (and into a ROS YAML or GeoTIFF itself).",
-    )
     for side in ("south", "west", "north", "east"):
         p.add_argument(f"--{side}", type=float, required=True, help=f"{side} bound [deg]")
     p.add_argument("--resolution", type=float, required=True, help="cell side [m]")
@@ -30,7 +31,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--samples", type=int, default=4, help="sub-samples per cell side (1-16)")
     p.add_argument("--projection", default="auto", help=f"auto, {', '.join(PROJECTIONS)}")
     p.add_argument("out", type=Path, help="map file to write (.yaml, .tif, .map, .png, .npy)")
-    p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:

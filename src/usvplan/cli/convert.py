@@ -7,23 +7,23 @@ from pathlib import Path
 
 from usvplan.cli.info import add_load_options, load_options
 
-__all__ = ["register", "run"]
+__all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
 
 
-def register(sub: argparse._SubParsersAction) -> None:
-    """Add the ``convert`` sub-command."""
-    p = sub.add_parser(
-        "convert",
-        help="convert a map between formats",
-        description="Read MAP and write it as OUT; both formats follow from the extensions "
-        "(.map Moving AI, .yaml ROS map_server + .pgm, .png/.pgm image, .txt text grid, "
-        ".npy). The output is written atomically.",
-    )
+HELP = "convert a map between formats"
+DESCRIPTION = (
+    "Read MAP and write it as OUT; both formats follow from the extensions "
+    "(.map Moving AI, .yaml ROS map_server + .pgm, .png/.pgm image, .txt text grid, "
+    ".npy). The output is written atomically."
+)
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The arguments of ``usvplan convert``."""
     p.add_argument("map", help="input map file")
     p.add_argument("out", help="output file (.map, .yaml, .png, .pgm, .txt, .npy)")
     add_load_options(p)
     p.add_argument("--to", dest="out_format", help="output format, instead of the extension")
-    p.set_defaults(func=run)
 
 
 def _check_outputs(source: Path, in_format: str, out: Path, out_format: str) -> None:

@@ -6,7 +6,15 @@ import argparse
 import json
 from typing import Any
 
-__all__ = ["add_load_options", "load_options", "map_summary", "register", "run"]
+__all__ = [
+    "DESCRIPTION",
+    "HELP",
+    "add_arguments",
+    "add_load_options",
+    "load_options",
+    "map_summary",
+    "run",
+]
 
 
 def _origin_arg(text: str) -> tuple[float, float]:
@@ -101,18 +109,18 @@ def map_summary(grid: Any) -> dict[str, Any]:
     }
 
 
-def register(sub: argparse._SubParsersAction) -> None:
-    """Add the ``info`` sub-command."""
-    p = sub.add_parser(
-        "info",
-        help="print size, resolution, free fraction and water regions of a map",
-        description="Print a map's size, resolution, origin, world extent, free and blocked "
-        "cells and its connected water regions (4-connected: moves without corner cutting).",
-    )
+HELP = "print size, resolution, free fraction and water regions of a map"
+DESCRIPTION = (
+    "Print a map's size, resolution, origin, world extent, free and blocked "
+    "cells and its connected water regions (4-connected: moves without corner cutting)."
+)
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The arguments of ``usvplan info``."""
     p.add_argument("map", help="map file (.map, .yaml, .png/.pgm, .txt, .npy)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead")
     add_load_options(p)
-    p.set_defaults(func=run)
 
 
 def _num(value: float) -> str:

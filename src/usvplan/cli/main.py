@@ -1,8 +1,9 @@
 """Entry point of the ``usvplan`` command.
 
-Each sub-command lives in its own module with a ``register(subparsers)`` function
-listed in :data:`COMMANDS`; this module only wires them and turns every input
-error into one line on stderr and exit status 2.
+Each sub-command lives in its own module, listed in :data:`COMMANDS` and named as
+the command: its ``HELP`` line and ``DESCRIPTION``, ``add_arguments(parser)`` and
+``run(args)`` (the exit status). This module alone makes the parsers, wires them
+and turns every input error into one line on stderr and exit status 2.
 """
 
 from __future__ import annotations
@@ -56,8 +57,13 @@ def build_parser(modules: Sequence[str] = COMMANDS) -> argparse.ArgumentParser:
     parser = _Parser(prog="usvplan", description="Path planning for unmanned surface vehicles.")
     parser.add_argument("--version", action="version", version=f"usvplan {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-    for module in modules:
-        importlib.import_module(module).register(sub)
+    for name in modules:
+        module = importlib.import_module(name)
+        p = sub.add_parser(
+            name.rpartition(".")[2], help=module.HELP, description=module.DESCRIPTION
+        )
+        module.add_arguments(p)
+        p.set_defaults(func=module.run)
     return parser
 
 

@@ -14,7 +14,7 @@ from typing import Any
 
 from usvplan.cli._args import number_pair
 
-__all__ = ["register", "run"]
+__all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
 
 PRESETS = ("harbour", "small")
 MAX_RUNS = 100_000
@@ -25,19 +25,20 @@ MAX_DISCS = 1000
 DISCS = {"harbour": ((2.0, 4.0), (20.0, 60.0)), "small": ((0.2, 0.5), (0.2, 0.4))}
 
 
-def register(sub: argparse._SubParsersAction) -> None:
-    """Add the ``montecarlo`` sub-command."""
-    p = sub.add_parser(
-        "montecarlo",
-        help="random closed-loop runs on a map (start/goal in open water, crossing discs)",
-        description="Draw --runs start/goal pairs far apart in the largest stretch of water "
-        "of MAP, add 0..--max-discs moving discs aimed at each route, simulate each run (global "
-        "plan + DWA + USV model) and write runs.csv and summary.json into --out (both or "
-        "neither; files of other names in --out stay). The vehicle, DWA and rates come from "
-        "--preset (harbour: a 6 m USV at 5 m/s for 10-500 m cells; "
-        "small: 0.25 m at 0.8 m/s for ROS maps of 3-5 cm cells) or from --base, a scenario "
-        "YAML without map, start, goal and obstacles.",
-    )
+HELP = "random closed-loop runs on a map (start/goal in open water, crossing discs)"
+DESCRIPTION = (
+    "Draw --runs start/goal pairs far apart in the largest stretch of water "
+    "of MAP, add 0..--max-discs moving discs aimed at each route, simulate each run (global "
+    "plan + DWA + USV model) and write runs.csv and summary.json into --out (both or "
+    "neither; files of other names in --out stay). The vehicle, DWA and rates come from "
+    "--preset (harbour: a 6 m USV at 5 m/s for 10-500 m cells; "
+    "small: 0.25 m at 0.8 m/s for ROS maps of 3-5 cm cells) or from --base, a scenario "
+    "YAML without map, start, goal and obstacles."
+)
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The arguments of ``usvplan montecarlo``."""
     p.add_argument("map", type=Path, help="map file (any format usvplan reads)")
     p.add_argument("--out", type=Path, required=True, help="output folder")
     p.add_argument("--runs", type=int, default=10, help="number of runs (default 10)")
@@ -51,7 +52,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=0, help="seed of the draws (default 0)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--jobs", type=int, default=1, help="worker processes (same runs, default 1)")
-    p.set_defaults(func=run)
 
 
 def _check_range(option: str, value: tuple[float, float], positive: bool) -> None:

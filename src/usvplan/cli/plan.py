@@ -20,7 +20,7 @@ from typing import Any
 
 from usvplan.cli._args import bounded_float, split_pair
 
-__all__ = ["cell_arg", "param_arg", "register", "run"]
+__all__ = ["DESCRIPTION", "HELP", "add_arguments", "cell_arg", "param_arg", "run"]
 
 MAX_SECONDS = 1e6
 """Largest --max-seconds [s] (11.6 days): a finite deadline; no option means no limit."""
@@ -78,15 +78,16 @@ def planner_params(args: argparse.Namespace) -> dict[str, Any]:
     return params
 
 
-def register(sub: argparse._SubParsersAction) -> None:
-    """Add the ``plan`` sub-command."""
-    p = sub.add_parser(
-        "plan",
-        help="plan a path between two cells of a map",
-        description="Plan a path from --start to --goal (cells X,Y; 0-based, y up: row 0 is "
-        "the bottom row of the map) with a registered planner. Exit 0 found, 1 no path or "
-        "budget spent, 2 bad input.",
-    )
+HELP = "plan a path between two cells of a map"
+DESCRIPTION = (
+    "Plan a path from --start to --goal (cells X,Y; 0-based, y up: row 0 is "
+    "the bottom row of the map) with a registered planner. Exit 0 found, 1 no path or "
+    "budget spent, 2 bad input."
+)
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The arguments of ``usvplan plan``."""
     p.add_argument("map", help="map file (any format usvplan reads)")
     p.add_argument("--start", type=cell_arg, metavar="X,Y", help="start cell")
     p.add_argument("--goal", type=cell_arg, metavar="X,Y", help="goal cell")
@@ -101,7 +102,6 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "(omit for no limit)")  # fmt: skip
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--plot", metavar="OUT.png", help="write a figure of the result")
-    p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:

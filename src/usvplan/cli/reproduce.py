@@ -6,7 +6,7 @@ import argparse
 import importlib
 from pathlib import Path
 
-__all__ = ["register"]
+__all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
 
 # experiment name -> module with run(out: Path, *, quick: bool, progress: bool) -> list[Path]
 EXPERIMENTS = {
@@ -19,24 +19,24 @@ EXPERIMENTS = {
 PAPER = ("global", "dynamic")
 
 
-def register(sub: argparse._SubParsersAction) -> None:
-    """Add the ``reproduce`` sub-command."""
-    p = sub.add_parser(
-        "reproduce",
-        help="reproduce the paper's tables and figures",
-        description="Reproduce the paper's experiments: Tables 1, 3, 4 and Figs. 2, 5, 8, 12, "
-        "13 (global), Figs. 14-15 (dynamic); the 22 Imazu encounters with COLREGs on/off "
-        "(imazu). With no experiment named, runs the paper's (global and dynamic); all adds "
-        "imazu. The files are written as a set: all of them replace their namesakes under "
-        "--out (other files stay), or, if one fails, none is written.",
-    )
+HELP = "reproduce the paper's tables and figures"
+DESCRIPTION = (
+    "Reproduce the paper's experiments: Tables 1, 3, 4 and Figs. 2, 5, 8, 12, "
+    "13 (global), Figs. 14-15 (dynamic); the 22 Imazu encounters with COLREGs on/off "
+    "(imazu). With no experiment named, runs the paper's (global and dynamic); all adds "
+    "imazu. The files are written as a set: all of them replace their namesakes under "
+    "--out (other files stay), or, if one fails, none is written."
+)
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The arguments of ``usvplan reproduce``."""
     p.add_argument("experiment", nargs="?", choices=[*EXPERIMENTS, "paper", "all"], default="paper")
     p.add_argument("--out", type=Path, default=Path("results"), help="output folder")
     p.add_argument(
         "--quick", action="store_true", help="fewer timing repetitions (for smoke tests)"
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
-    p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:

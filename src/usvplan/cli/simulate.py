@@ -5,20 +5,21 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-__all__ = ["register", "run"]
+__all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
 
 
-def register(sub: argparse._SubParsersAction) -> None:
-    """Add the ``simulate`` sub-command."""
-    p = sub.add_parser(
-        "simulate",
-        help="simulate a scenario (global plan + DWA + USV model)",
-        description="Run a scenario YAML in closed loop and write trace.csv, summary.json, "
-        "fig14.png (map and tracks), fig15.png (attitude, velocities, distance to the moving "
-        "obstacle) and, with --animate, run.gif, as a set: all of them replace their namesakes "
-        "in --out (other files there stay), or none is written. Exit status 0 when the goal "
-        "is reached, 1 otherwise (collision, timeout, stuck, no path), 2 on bad input.",
-    )
+HELP = "simulate a scenario (global plan + DWA + USV model)"
+DESCRIPTION = (
+    "Run a scenario YAML in closed loop and write trace.csv, summary.json, "
+    "fig14.png (map and tracks), fig15.png (attitude, velocities, distance to the moving "
+    "obstacle) and, with --animate, run.gif, as a set: all of them replace their namesakes "
+    "in --out (other files there stay), or none is written. Exit status 0 when the goal "
+    "is reached, 1 otherwise (collision, timeout, stuck, no path), 2 on bad input."
+)
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The arguments of ``usvplan simulate``."""
     p.add_argument("scenario", type=Path, help="scenario YAML file")
     p.add_argument("--out", type=Path, required=True, help="output folder")
     p.add_argument("--animate", action="store_true", help="also write run.gif")
@@ -26,7 +27,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     from usvplan.cli import _geo
 
     _geo.add_export_option(p)  # --export: the global route as GPX / GeoJSON / mission
-    p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -9,20 +9,21 @@ from pathlib import Path
 
 from usvplan.cli._args import number_pair
 
-__all__ = ["register"]
+__all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
 
 
-def register(sub: argparse._SubParsersAction) -> None:
-    """Add the ``traffic`` sub-command."""
-    p = sub.add_parser(
-        "traffic",
-        help="convert AIS vessel reports into scenario moving obstacles",
-        description="Read a MarineCadastre AIS CSV or a raw AIVDM/AIVDO NMEA log (decoded by "
-        "pyais; times from NMEA 4 tag blocks or a time column; by suffix or --format), "
-        "project it on a local frame at --origin and "
-        "write a YAML file with `frame` and `obstacles` (trajectory obstacles, times in s from "
-        "--start, positions in m east/north of the origin) to paste into a scenario.",
-    )
+HELP = "convert AIS vessel reports into scenario moving obstacles"
+DESCRIPTION = (
+    "Read a MarineCadastre AIS CSV or a raw AIVDM/AIVDO NMEA log (decoded by "
+    "pyais; times from NMEA 4 tag blocks or a time column; by suffix or --format), "
+    "project it on a local frame at --origin and "
+    "write a YAML file with `frame` and `obstacles` (trajectory obstacles, times in s from "
+    "--start, positions in m east/north of the origin) to paste into a scenario."
+)
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The arguments of ``usvplan traffic``."""
     p.add_argument("ais", type=Path, help="MarineCadastre CSV file or NMEA log")
     p.add_argument("--format", choices=("csv", "nmea"), default=None,
                    help="input format (default: csv for .csv, nmea otherwise)")  # fmt: skip
@@ -34,7 +35,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--start", default=None, metavar="ISO",
                    help="UTC time that becomes t = 0 (default: the first report)")  # fmt: skip
     p.add_argument("--margin", type=float, default=0.0, help="added to every radius [m]")
-    p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -5,23 +5,24 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-__all__ = ["register", "run"]
+__all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
 
 
-def register(sub: argparse._SubParsersAction) -> None:
-    """Add the ``worlds`` sub-command."""
-    p = sub.add_parser(
-        "worlds",
-        help="generate benchmark worlds (post clutter, arenas of moving discs)",
-        description="Write --count worlds (a map PNG and a scenario YAML each, with the "
-        "difficulty in its meta:) into --out. clutter: a 4.5 m field of 0.15 m posts "
-        "(10-35 %% fill, cellular-automaton smoothing) that a 0.4 m-wide hull can cross, "
-        "10 m start to goal. dynamic: a walled 22 m arena with 5-25 looping discs of "
-        "0.5 m at 0.5-2 m/s, 20 m start to goal. encounters: random head-on, crossing and "
-        "overtaking situations with one vessel each, within the rules' definitions "
-        "(--colregs turns the COLREGs critic on). The same --seed gives the same worlds. "
-        "Run them with `usvplan batch DIR --out results.csv`.",
-    )
+HELP = "generate benchmark worlds (post clutter, arenas of moving discs)"
+DESCRIPTION = (
+    "Write --count worlds (a map PNG and a scenario YAML each, with the "
+    "difficulty in its meta:) into --out. clutter: a 4.5 m field of 0.15 m posts "
+    "(10-35 % fill, cellular-automaton smoothing) that a 0.4 m-wide hull can cross, "
+    "10 m start to goal. dynamic: a walled 22 m arena with 5-25 looping discs of "
+    "0.5 m at 0.5-2 m/s, 20 m start to goal. encounters: random head-on, crossing and "
+    "overtaking situations with one vessel each, within the rules' definitions "
+    "(--colregs turns the COLREGs critic on). The same --seed gives the same worlds. "
+    "Run them with `usvplan batch DIR --out results.csv`."
+)
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The arguments of ``usvplan worlds``."""
     p.add_argument("kind", choices=("clutter", "dynamic", "encounters"), help="kind of world")
     p.add_argument("--count", type=int, default=10, help="number of worlds (default 10)")
     p.add_argument("--seed", type=int, default=0, help="seed (default 0)")
@@ -29,7 +30,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--colregs", action="store_true", help="encounters: scenarios with colregs: true"
     )
-    p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
