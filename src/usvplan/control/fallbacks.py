@@ -107,17 +107,11 @@ def evasion(
     the moving obstacles wins (ties: the lower index). -1 when there is no
     candidate or the winner is a braking sample. ``horizon`` [s]: the DWA's.
     """
-    s, r, setup = ro.samples, ro.result, ro.setup
+    s, setup = ro.samples, ro.setup
     vs, ws, accs, v_top = s.surge, s.yaw_rate, s.accel, s.v_top
-    never = setup.n_steps + 1
-    v_peak = np.where(accs > 0.0, np.minimum(v_top, vs + accs * horizon), vs)
-    static_gap = np.maximum(r.min_static - vehicle.robot_radius, 0.0)
-    clear = (r.static_step == never) & (
-        v_peak <= np.sqrt(2.0 * static_gap * vehicle.a_v_max) + 1e-12
-    )
-    if not clear.any() or len(obstacles) == 0:
+    idx = _stoppable(ro, vehicle, horizon)
+    if idx.size == 0 or len(obstacles) == 0:
         return -1
-    idx = np.flatnonzero(clear)
     xy = positions(
         state.x,
         state.y,
@@ -152,18 +146,11 @@ def latest_contact(ro: Rollout, vehicle: VehicleParams, obstacles: ObstacleSnaps
     the horizon, then to the lower index. -1 when there is no candidate or no
     obstacle.
     """
-    s, r, setup, obs = ro.samples, ro.result, ro.setup, ro.obstacles
+    r, setup, obs = ro.result, ro.setup, ro.obstacles
     never = setup.n_steps + 1
-    v_peak = np.where(
-        s.accel > 0.0, np.minimum(s.v_top, s.surge + s.accel * setup.horizon), s.surge
-    )
-    static_gap = np.maximum(r.min_static - vehicle.robot_radius, 0.0)
-    clear = (r.static_step == never) & (
-        v_peak <= np.sqrt(2.0 * static_gap * vehicle.a_v_max) + 1e-12
-    )
-    if not clear.any() or len(obstacles) == 0:
+    idx = _stoppable(ro, vehicle, setup.horizon)
+    if idx.size == 0 or len(obstacles) == 0:
         return -1
-    idx = np.flatnonzero(clear)
     t = setup.dt * np.arange(setup.n_steps + 1)
     # (K + 1, n, m) hull-rim distances along every candidate [m]; bounded by the
     # rollout's own sample and step counts
@@ -244,3 +231,17 @@ def positions(
     step_x = speed * sinc[:, None] * np.cos(mid) + current[0] * dt
     step_y = speed * sinc[:, None] * np.sin(mid) + current[1] * dt
     return np.stack([x + np.cumsum(step_x, axis=1), y + np.cumsum(step_y, axis=1)], axis=-1)
+
+
+def _stoppable(ro: Rollout, vehicle: VehicleParams, horizon: float) -> np.ndarray:
+    """Indices of the samples clear of the map over the rollout that can still stop
+    within their gap to it at the speed they reach within ``horizon`` [s] (V_a of
+    Eq. 18 on the map alone): the candidates of :func:`evasion` and
+    :func:`latest_contact`, which keep the map as safe as braking does."""
+    s, r = ro.samples, ro.result
+    v_peak = np.where(s.accel > 0.0, np.minimum(s.v_top, s.surge + s.accel * horizon), s.surge)
+    static_gap = np.maximum(r.min_static - vehicle.robot_radius, 0.0)
+    clear = (r.static_step == ro.setup.n_steps + 1) & (
+        v_peak <= np.sqrt(2.0 * static_gap * vehicle.a_v_max) + 1e-12
+    )
+    return np.flatnonzero(clear)
