@@ -206,3 +206,13 @@ def test_the_last_resort_moves_out_of_a_faster_movers_way_instead_of_braking_in_
     assert first_contact(brake) == 17  # 1.65 s, step 0.1 s
     assert ro.samples.surge[k] > 0.0 or ro.samples.accel[k] > 0.0  # it moves
     assert first_contact(k) > first_contact(brake)
+
+
+def test_a_predictor_registered_from_outside_can_be_chosen_by_name():
+    PREDICTORS.register("standing_still", ConstantVelocity)
+    try:
+        assert DWAParams(predictor="standing_still").predictor == "standing_still"
+    finally:
+        PREDICTORS.unregister("standing_still")
+    with pytest.raises(ParameterError, match="standing_still"):
+        DWAParams(predictor="standing_still")

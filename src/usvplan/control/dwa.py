@@ -143,8 +143,7 @@ class DWAParams(Params):
     )
     predictor: str = param(
         "constant_velocity",
-        choices=("constant_velocity", "constant_turn"),
-        doc="how the moving obstacles are predicted (usvplan.control.predictors.PREDICTORS)",
+        doc="how the moving obstacles are predicted: a name in control.predictors.PREDICTORS",
     )
     prediction_growth: float = param(
         0.0, unit="m/s", low=0.0, high=10.0, doc="predicted discs' radii grow by this times t"
@@ -164,6 +163,10 @@ class DWAParams(Params):
     def _check(self) -> None:
         from usvplan.errors import ParameterError
 
+        if self.predictor not in PREDICTORS.names():  # the registry, so a plug-in is choosable
+            raise ParameterError(
+                f"predictor: unknown {self.predictor!r} (known: {', '.join(PREDICTORS.names())})"
+            )
         steps = self.predict_time / self.dt
         if not math.isfinite(steps) or abs(steps - round(steps)) > 1e-6 or round(steps) < 1:
             raise ParameterError(
