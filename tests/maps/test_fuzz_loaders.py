@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 from PIL import Image
 
@@ -97,12 +97,14 @@ def test_damaged_valid_files(folder, suffix, data):
     st.integers(-1, 9),
     st.sampled_from(["octile", "Octile", "", "octile extra"]),
 )
+@example(rows=["0\r"], height=1, width=1, kind="octile")  # a CRLF row (seed 31934)
 def test_movingai_text(folder, rows, height, width, kind):
     header = f"type {kind}\nheight {height}\nwidth {width}\nmap\n"
     grid = _load(folder, "text.map", (header + "\n".join(rows)).encode())
     if grid is not None:  # accepted: the figures are those of the header and the rows
         assert grid.shape == (height, width)
-        top_down = [r.rstrip(" \t") for r in rows[:height]]
+        lines = "\n".join(rows).splitlines()  # a "\r" ends a line too (CRLF files)
+        top_down = [r.rstrip(" \t") for r in lines[:height]]
         expected = np.array([[ch not in ".GS" for ch in r] for r in top_down], dtype=bool)
         assert np.array_equal(grid.occupancy[::-1], expected)
 
