@@ -347,18 +347,20 @@ def _parser_running(func):
 
 
 def test_every_command_describes_itself_and_its_help_prints_as_written(capsys):
-    """Each sub-command module gives HELP, DESCRIPTION and add_arguments; no '%%' in the
-    printed help (argparse does not %-format a parser's description)."""
+    """Each sub-command module gives HELP, a description (its docstring after the first
+    line) and add_arguments; the description is printed whole; no '%%' in the printed
+    help (argparse does not %-format a parser's description)."""
     import importlib
 
-    from usvplan.cli.main import COMMANDS, build_parser
+    from usvplan.cli.main import COMMANDS, build_parser, description
 
     for name in COMMANDS:
         module = importlib.import_module(name)
-        assert module.HELP and module.DESCRIPTION and callable(module.add_arguments)
+        assert module.HELP and description(module) and callable(module.add_arguments)
         command = name.rpartition(".")[2]
         with pytest.raises(SystemExit) as stop:
             build_parser((name,)).parse_args([command, "--help"])
         assert stop.value.code == 0
         text = capsys.readouterr().out
         assert f"usage: usvplan {command}" in text and "%%" not in text, command
+        assert description(module) in text, command

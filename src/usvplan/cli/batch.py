@@ -1,9 +1,12 @@
 """``usvplan batch SCENARIO... --jobs N --out results.csv``: many closed-loop runs.
 
-Runs every scenario YAML (a folder stands for the ``*.yaml`` scenarios in it) in
-``--jobs`` processes (:mod:`usvplan.sim.batch`), appends one CSV row per run to
-``--out`` as it ends, skips scenarios already there (same path and content hash:
-an interrupted batch resumes), and prints the outcome rates by difficulty.
+Simulate every SCENARIO (a YAML file, or a folder: its *.yaml scenario files) in --jobs
+processes (usvplan.sim.batch) with a progress bar, append one row per run to --out as it
+ends (scenario, hash, outcome, time to goal, path length, least clearance to the map and to
+moving obstacles, replans, events, difficulty from the scenario's meta:), and print the
+success/collision/timeout/no_path rates by difficulty. Scenarios that already have a row in
+--out (same path and content hash) are not run again, so an interrupted batch resumes. Exit
+status 0 when every run ended with an outcome, 1 if a run raised, 2 on bad input.
 """
 
 from __future__ import annotations
@@ -11,19 +14,10 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-__all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
+__all__ = ["HELP", "add_arguments", "run"]
 
 
 HELP = "run many scenarios in parallel into one CSV (resumable)"
-DESCRIPTION = (
-    "Simulate every SCENARIO (a YAML file, or a folder: its *.yaml scenario "
-    "files) in --jobs processes with a progress bar, append one row per run to --out "
-    "(scenario, hash, outcome, time to goal, path length, least clearance to the map and "
-    "to moving obstacles, replans, events, difficulty from the scenario's meta:), and "
-    "print the success/collision/timeout/no_path rates by difficulty. Scenarios that "
-    "already have a row in --out (same path and content) are not run again. Exit status "
-    "0 when every run ended with an outcome, 1 if a run raised, 2 on bad input."
-)
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

@@ -1,18 +1,17 @@
 """``usvplan bench MAP.map --scen FILE.scen --planner NAME``: Moving AI check of a planner.
 
-Runs every scenario of a Moving AI ``.scen`` file (or the first ``--limit``) and
-compares the length found with the file's optimal length (8-connected, diagonal
-sqrt(2), no corner cutting). Starts and goals are printed in usvplan cells (y up:
-the file's ``(x, y)`` is the cell ``(x, H-1-y)``, converted by the reader).
+Run every scenario of a Moving AI .scen file (or the first --limit) with a planner and
+compare the length found with the file's optimal length (8-connected, diagonal sqrt(2), no
+corner cutting). Starts and goals are printed in usvplan cells (y up: the file's (x, y) is
+the cell (x, H-1-y), converted by the reader).
 
-A length matches when it is within ``max(1e-6 * optimal, rounding)`` of the
-file's value, where ``rounding`` is one unit of the last digit the file prints
-(half a unit for the rounding itself, and as much again for the float error of
-the program that wrote the file: ``lak304d.map.scen`` prints 265.764 for the
-exact 265.7645020): files written with a fixed number of decimals
-(``2.00000000``) give ``1e-8``; files written with 6 significant digits (``%g``:
-``62.1543``, ``1``) give one unit of the sixth digit. Exit status 0 when every scenario
-matches, 1 otherwise, 2 on bad input.
+A length matches when it is within max(1e-6 * optimal, rounding) of the file's value, where
+rounding is one unit of the last digit the file prints (half a unit for the rounding
+itself, and as much again for the float error of the program that wrote the file:
+lak304d.map.scen prints 265.764 for the exact 265.7645020): files written with a fixed
+number of decimals (2.00000000) give 1e-8; files written with 6 significant digits (%g:
+62.1543, 1) give one unit of the sixth digit. Exit status 0 when every scenario matches, 1
+otherwise, 2 on bad input.
 """
 
 from __future__ import annotations
@@ -27,7 +26,7 @@ from typing import Any
 
 from usvplan.cli.plan import add_planner_options, planner_params
 
-__all__ = ["DESCRIPTION", "HELP", "add_arguments", "printed_tolerances", "run"]
+__all__ = ["HELP", "add_arguments", "printed_tolerances", "run"]
 
 
 def _significant_digits(text: str) -> int:
@@ -65,11 +64,6 @@ def _optimal_fields(path: str) -> list[str]:
 
 
 HELP = "run Moving AI scenarios and compare lengths with the optimal ones"
-DESCRIPTION = (
-    "Run the scenarios of a Moving AI .scen file with a planner and compare "
-    "the lengths found with the file's optimal lengths. Start and goal are printed in "
-    "usvplan cells (y up). Exit 0 if all match, 1 otherwise."
-)
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

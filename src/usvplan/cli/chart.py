@@ -1,20 +1,20 @@
-"""``usvplan chart FILE --out MAP [--resolution M] [--min-depth D]``: a vector chart to a map."""
+"""``usvplan chart FILE --out MAP [--resolution M] [--min-depth D]``: a vector chart to a map.
+
+Read land (LNDARE) and depth areas (DEPARE/DRGARE with DRVAL1) from a GeoJSON, Shapefile,
+GeoPackage or S-57 ENC cell (.000) through GDAL and rasterise them on a metric grid; with
+--min-depth, water shallower than D metres (and water no depth area covers) is blocked. The
+frame goes to MAP's stem + '.geo.json'.
+"""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
 
-__all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
+__all__ = ["HELP", "add_arguments", "run"]
 
 
 HELP = "rasterise a vector chart (land and depth areas) into a map"
-DESCRIPTION = (
-    "Read land (LNDARE) and depth areas (DEPARE/DRGARE with DRVAL1) from a "
-    "GeoJSON, Shapefile, GeoPackage or S-57 ENC cell (.000) through GDAL and rasterise "
-    "them on a metric grid; with --min-depth, water shallower than D metres (and water "
-    "no depth area covers) is blocked. The frame goes to MAP's stem + '.geo.json'."
-)
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

@@ -1,21 +1,21 @@
-"""``usvplan coast --south S --west W --north N --east E --resolution M OUT``."""
+"""``usvplan coast --south S --west W --north N --east E --resolution M OUT``.
+
+Rasterise a coastline (default: the OpenStreetMap polygons shipped by roaring-landmask) on a
+metric grid over a latitude/longitude box (west > east crosses the antimeridian; at most 180
+degrees wide) and save it in any map format. A cell is blocked when more than
+--land-fraction of it is land (0: any part). The frame goes to OUT's stem + '.geo.json' (and
+into a ROS YAML or GeoTIFF itself).
+"""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
 
-__all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
+__all__ = ["HELP", "add_arguments", "run"]
 
 
 HELP = "build a land/water map of any place from a coastline data set"
-DESCRIPTION = (
-    "Rasterise a coastline (default: the OpenStreetMap polygons shipped by "
-    "roaring-landmask) on a metric grid over a latitude/longitude box (west > east crosses "
-    "the antimeridian; at most 180 degrees wide) and save it in any map format. A cell is "
-    "blocked when more than --land-fraction of it is land (0: any part). The frame goes "
-    "to OUT's stem + '.geo.json' (and into a ROS YAML or GeoTIFF itself)."
-)
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

@@ -1,4 +1,9 @@
-"""``usvplan convert MAP OUT``: convert a map between formats (chosen by extension)."""
+"""``usvplan convert MAP OUT``: convert a map between formats (chosen by extension).
+
+Read MAP and write it as OUT; both formats follow from the extensions (.map Moving AI, .yaml
+ROS map_server + .pgm, .png/.pgm image, .txt text grid, .npy). The output is written
+atomically.
+"""
 
 from __future__ import annotations
 
@@ -7,15 +12,10 @@ from pathlib import Path
 
 from usvplan.cli.info import add_load_options, load_options
 
-__all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
+__all__ = ["HELP", "add_arguments", "run"]
 
 
 HELP = "convert a map between formats"
-DESCRIPTION = (
-    "Read MAP and write it as OUT; both formats follow from the extensions "
-    "(.map Moving AI, .yaml ROS map_server + .pgm, .png/.pgm image, .txt text grid, "
-    ".npy). The output is written atomically."
-)
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

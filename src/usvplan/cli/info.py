@@ -1,4 +1,8 @@
-"""``usvplan info MAP [--json]``: size, geometry and water regions of a map."""
+"""``usvplan info MAP [--json]``: size, geometry and water regions of a map.
+
+Print a map's size, resolution, origin, world extent, free and blocked cells and its
+connected water regions (4-connected: moves without corner cutting).
+"""
 
 from __future__ import annotations
 
@@ -7,7 +11,6 @@ import json
 from typing import Any
 
 __all__ = [
-    "DESCRIPTION",
     "HELP",
     "add_arguments",
     "add_load_options",
@@ -110,10 +113,6 @@ def map_summary(grid: Any) -> dict[str, Any]:
 
 
 HELP = "print size, resolution, free fraction and water regions of a map"
-DESCRIPTION = (
-    "Print a map's size, resolution, origin, world extent, free and blocked "
-    "cells and its connected water regions (4-connected: moves without corner cutting)."
-)
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

@@ -1,9 +1,10 @@
 """Entry point of the ``usvplan`` command.
 
 Each sub-command lives in its own module, listed in :data:`COMMANDS` and named as
-the command: its ``HELP`` line and ``DESCRIPTION``, ``add_arguments(parser)`` and
-``run(args)`` (the exit status). This module alone makes the parsers, wires them
-and turns every input error into one line on stderr and exit status 2.
+the command: its ``HELP`` line, ``add_arguments(parser)`` and ``run(args)`` (the exit
+status); its module docstring, after the first line, is the command's ``--help``
+description. This module alone makes the parsers, wires them and turns every input
+error into one line on stderr and exit status 2.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ import argparse
 import importlib
 import sys
 from collections.abc import Sequence
+from types import ModuleType
 
 from usvplan import __version__
 
@@ -52,6 +54,18 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(EXIT_USAGE)
 
 
+def description(module: ModuleType) -> str:
+    """A sub-command's ``--help`` text: its module docstring after the first line.
+
+    One text serves the reader of the code and the user of the command.
+
+    >>> import usvplan.cli.convert as convert
+    >>> description(convert).split()[:4]
+    ['Read', 'MAP', 'and', 'write']
+    """
+    return (module.__doc__ or "").partition("\n\n")[2].strip()  # module docstrings: no indent
+
+
 def build_parser(modules: Sequence[str] = COMMANDS) -> argparse.ArgumentParser:
     """The argument parser with the sub-commands of ``modules`` (default: all of them)."""
     parser = _Parser(prog="usvplan", description="Path planning for unmanned surface vehicles.")
@@ -60,7 +74,10 @@ def build_parser(modules: Sequence[str] = COMMANDS) -> argparse.ArgumentParser:
     for name in modules:
         module = importlib.import_module(name)
         p = sub.add_parser(
-            name.rpartition(".")[2], help=module.HELP, description=module.DESCRIPTION
+            name.rpartition(".")[2],
+            help=module.HELP,
+            description=description(module),
+            formatter_class=argparse.RawDescriptionHelpFormatter,  # keep the paragraphs
         )
         module.add_arguments(p)
         p.set_defaults(func=module.run)

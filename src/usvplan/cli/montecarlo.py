@@ -1,8 +1,12 @@
 """``usvplan montecarlo MAP --out DIR``: random closed-loop runs on any map.
 
-Start/goal pairs far apart in open water, 0..``--max-discs`` moving discs aimed at
-each route (:mod:`usvplan.sim.montecarlo`); writes ``runs.csv`` (one row per run)
-and ``summary.json`` (outcome counts, least gaps), both atomically.
+Draw --runs start/goal pairs far apart in the largest stretch of water of MAP, add
+0..--max-discs moving discs aimed at each route (usvplan.sim.montecarlo), simulate each run
+(global plan + DWA + USV model) and write runs.csv (one row per run) and summary.json
+(outcome counts, least gaps) into --out, both or neither (files of other names in --out
+stay). The vehicle, DWA and rates come from --preset (harbour: a 6 m USV at 5 m/s for
+10-500 m cells; small: 0.25 m at 0.8 m/s for ROS maps of 3-5 cm cells) or from --base, a
+scenario YAML without map, start, goal and obstacles.
 """
 
 from __future__ import annotations
@@ -14,7 +18,7 @@ from typing import Any
 
 from usvplan.cli._args import number_pair
 
-__all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
+__all__ = ["HELP", "add_arguments", "run"]
 
 PRESETS = ("harbour", "small")
 MAX_RUNS = 100_000
@@ -26,15 +30,6 @@ DISCS = {"harbour": ((2.0, 4.0), (20.0, 60.0)), "small": ((0.2, 0.5), (0.2, 0.4)
 
 
 HELP = "random closed-loop runs on a map (start/goal in open water, crossing discs)"
-DESCRIPTION = (
-    "Draw --runs start/goal pairs far apart in the largest stretch of water "
-    "of MAP, add 0..--max-discs moving discs aimed at each route, simulate each run (global "
-    "plan + DWA + USV model) and write runs.csv and summary.json into --out (both or "
-    "neither; files of other names in --out stay). The vehicle, DWA and rates come from "
-    "--preset (harbour: a 6 m USV at 5 m/s for 10-500 m cells; "
-    "small: 0.25 m at 0.8 m/s for ROS maps of 3-5 cm cells) or from --base, a scenario "
-    "YAML without map, start, goal and obstacles."
-)
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

@@ -1,13 +1,12 @@
 """``usvplan plan MAP --start X,Y --goal X,Y --planner NAME``: one planning query.
 
-``--start``/``--goal`` are cells ``(x, y)`` in usvplan's convention (0-based,
-y up: row 0 is the bottom of the map, SPEC section 1). Planner parameters given
-as options (``--heuristic``, ``--weight``, ``--corner``, ``--seed``) or as
-``--param KEY=VALUE`` go to the planner's parameter class; one the planner does
-not have is an error naming it. A warm-up query (start to start) runs first, so
-``planning_time_s`` measures the search, not the loading of the compiled
-kernels. Exit status: 0 path found, 1 no path or budget spent (said on stderr),
-2 bad input.
+Plan a path from --start to --goal with a registered planner. Start and goal are cells
+X,Y in usvplan's convention (0-based, y up: row 0 is the bottom row of the map, SPEC
+section 1). Planner parameters given as options (--heuristic, --weight, --corner, --seed)
+or as --param KEY=VALUE go to the planner's parameter class; one the planner does not have
+is an error naming it. A warm-up query (start to start) runs first, so planning_time_s
+measures the search, not the loading of the compiled kernels. Exit status: 0 path found, 1
+no path or budget spent (said on stderr), 2 bad input.
 """
 
 from __future__ import annotations
@@ -20,7 +19,7 @@ from typing import Any
 
 from usvplan.cli._args import bounded_float, split_pair
 
-__all__ = ["DESCRIPTION", "HELP", "add_arguments", "cell_arg", "param_arg", "run"]
+__all__ = ["HELP", "add_arguments", "cell_arg", "param_arg", "run"]
 
 MAX_SECONDS = 1e6
 """Largest --max-seconds [s] (11.6 days): a finite deadline; no option means no limit."""
@@ -79,11 +78,6 @@ def planner_params(args: argparse.Namespace) -> dict[str, Any]:
 
 
 HELP = "plan a path between two cells of a map"
-DESCRIPTION = (
-    "Plan a path from --start to --goal (cells X,Y; 0-based, y up: row 0 is "
-    "the bottom row of the map) with a registered planner. Exit 0 found, 1 no path or "
-    "budget spent, 2 bad input."
-)
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

@@ -1,4 +1,11 @@
-"""``usvplan reproduce [global|dynamic|imazu] --out DIR``: the paper's experiments (and Imazu)."""
+"""``usvplan reproduce [global|dynamic|imazu] --out DIR``: the paper's experiments (and Imazu).
+
+Reproduce the paper's experiments: Tables 1, 3, 4 and Figs. 2, 5, 8, 12, 13 (global), Figs.
+14-15 (dynamic); the 22 Imazu encounters with COLREGs on/off (imazu). With no experiment
+named, runs the paper's (global and dynamic); all adds imazu. The files are written as a
+set: all of them replace their namesakes under --out (other files stay), or, if one fails,
+none is written.
+"""
 
 from __future__ import annotations
 
@@ -6,7 +13,7 @@ import argparse
 import importlib
 from pathlib import Path
 
-__all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
+__all__ = ["HELP", "add_arguments", "run"]
 
 # experiment name -> module with run(out: Path, *, quick: bool, progress: bool) -> list[Path]
 EXPERIMENTS = {
@@ -20,13 +27,6 @@ PAPER = ("global", "dynamic")
 
 
 HELP = "reproduce the paper's tables and figures"
-DESCRIPTION = (
-    "Reproduce the paper's experiments: Tables 1, 3, 4 and Figs. 2, 5, 8, 12, "
-    "13 (global), Figs. 14-15 (dynamic); the 22 Imazu encounters with COLREGs on/off "
-    "(imazu). With no experiment named, runs the paper's (global and dynamic); all adds "
-    "imazu. The files are written as a set: all of them replace their namesakes under "
-    "--out (other files stay), or, if one fails, none is written."
-)
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

@@ -1,21 +1,21 @@
-"""``usvplan simulate SCENARIO --out DIR [--animate] [--seed N]``: one closed-loop run."""
+"""``usvplan simulate SCENARIO --out DIR [--animate] [--seed N]``: one closed-loop run.
+
+Run a scenario YAML in closed loop and write trace.csv, summary.json, fig14.png (map and
+tracks), fig15.png (attitude, velocities, distance to the moving obstacle) and, with
+--animate, run.gif, as a set: all of them replace their namesakes in --out (other files
+there stay), or none is written. Exit status 0 when the goal is reached, 1 otherwise
+(collision, timeout, stuck, no path), 2 on bad input.
+"""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
 
-__all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
+__all__ = ["HELP", "add_arguments", "run"]
 
 
 HELP = "simulate a scenario (global plan + DWA + USV model)"
-DESCRIPTION = (
-    "Run a scenario YAML in closed loop and write trace.csv, summary.json, "
-    "fig14.png (map and tracks), fig15.png (attitude, velocities, distance to the moving "
-    "obstacle) and, with --animate, run.gif, as a set: all of them replace their namesakes "
-    "in --out (other files there stay), or none is written. Exit status 0 when the goal "
-    "is reached, 1 otherwise (collision, timeout, stuck, no path), 2 on bad input."
-)
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

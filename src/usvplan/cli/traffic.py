@@ -1,4 +1,10 @@
-"""``usvplan traffic AIS.csv --origin LAT,LON --out OBSTACLES.yaml``: AIS -> moving obstacles."""
+"""``usvplan traffic AIS.csv --origin LAT,LON --out OBSTACLES.yaml``: AIS -> moving obstacles.
+
+Read a MarineCadastre AIS CSV or a raw AIVDM/AIVDO NMEA log (decoded by pyais; times from
+NMEA 4 tag blocks or a time column; by suffix or --format), project it on a local frame at
+--origin and write a YAML file with `frame` and `obstacles` (trajectory obstacles, times in
+s from --start, positions in m east/north of the origin) to paste into a scenario.
+"""
 
 from __future__ import annotations
 
@@ -9,17 +15,10 @@ from pathlib import Path
 
 from usvplan.cli._args import number_pair
 
-__all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
+__all__ = ["HELP", "add_arguments", "run"]
 
 
 HELP = "convert AIS vessel reports into scenario moving obstacles"
-DESCRIPTION = (
-    "Read a MarineCadastre AIS CSV or a raw AIVDM/AIVDO NMEA log (decoded by "
-    "pyais; times from NMEA 4 tag blocks or a time column; by suffix or --format), "
-    "project it on a local frame at --origin and "
-    "write a YAML file with `frame` and `obstacles` (trajectory obstacles, times in s from "
-    "--start, positions in m east/north of the origin) to paste into a scenario."
-)
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

@@ -1,24 +1,23 @@
-"""``usvplan worlds clutter|dynamic|encounters --count N --seed S --out DIR``: generated worlds."""
+"""``usvplan worlds clutter|dynamic|encounters --count N --seed S --out DIR``: generated worlds.
+
+Write --count worlds (a map PNG and a scenario YAML each, with the difficulty in its meta:)
+into --out. clutter: a 4.5 m field of 0.15 m posts (10-35 % fill, cellular-automaton
+smoothing) that a 0.4 m-wide hull can cross, 10 m start to goal. dynamic: a walled 22 m
+arena with 5-25 looping discs of 0.5 m at 0.5-2 m/s, 20 m start to goal. encounters: random
+head-on, crossing and overtaking situations with one vessel each, within the rules'
+definitions (--colregs turns the COLREGs critic on). The same --seed gives the same worlds.
+Run them with `usvplan batch DIR --out results.csv`.
+"""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
 
-__all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
+__all__ = ["HELP", "add_arguments", "run"]
 
 
 HELP = "generate benchmark worlds (post clutter, arenas of moving discs)"
-DESCRIPTION = (
-    "Write --count worlds (a map PNG and a scenario YAML each, with the "
-    "difficulty in its meta:) into --out. clutter: a 4.5 m field of 0.15 m posts "
-    "(10-35 % fill, cellular-automaton smoothing) that a 0.4 m-wide hull can cross, "
-    "10 m start to goal. dynamic: a walled 22 m arena with 5-25 looping discs of "
-    "0.5 m at 0.5-2 m/s, 20 m start to goal. encounters: random head-on, crossing and "
-    "overtaking situations with one vessel each, within the rules' definitions "
-    "(--colregs turns the COLREGs critic on). The same --seed gives the same worlds. "
-    "Run them with `usvplan batch DIR --out results.csv`."
-)
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
