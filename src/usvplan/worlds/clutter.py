@@ -37,19 +37,13 @@ from scipy import ndimage
 from usvplan.errors import ParameterError
 from usvplan.maps.grid import GridMap
 from usvplan.params import Params, param
+from usvplan.worlds._common import SMALL_VESSEL_TASK, grade, scenario_of
 from usvplan.worlds._passage import route_clearance
 
 __all__ = ["CLUTTER_TASK", "ClutterParams", "World", "clutter_difficulty", "clutter_world"]
 
 CLUTTER_TASK: dict[str, Any] = {
-    "goal_tolerance": 1.0,
-    "time_limit": 100.0,
-    "vehicle": {
-        "robot_radius": 0.2,
-        "v_max": 0.5,
-        "max_yaw_rate_deg": 90.0,
-        "max_yaw_accel_deg": 360.0,  # full yaw rate in 0.25 s: turns on the spot
-    },
+    **SMALL_VESSEL_TASK,
 }
 """The scenario keys every clutter world shares (planner, DWA and margins: defaults)."""
 
@@ -122,11 +116,7 @@ def clutter_difficulty(passage_width: float) -> str:
     """Difficulty class of a clutter world by its narrowest passage [m] (hull 0.4 m wide)."""
     # passages come in steps of the lattice: ~0.40 m (three free lattice cells, the
     # narrowest that fits), ~0.5-0.58 m (diagonal gaps), >= 0.6 m (four cells and more)
-    if passage_width < 0.45:
-        return "hard"
-    if passage_width < 0.6:
-        return "medium"
-    return "easy"
+    return grade(passage_width, (0.45, 0.6), ("hard", "medium", "easy"))
 
 
 def clutter_world(rng: np.random.Generator, params: ClutterParams | None = None) -> World:
@@ -164,12 +154,7 @@ def clutter_world(rng: np.random.Generator, params: ClutterParams | None = None)
             "difficulty": clutter_difficulty(width),
             "draws": tries,
         }
-        scenario = {
-            **CLUTTER_TASK,
-            "start": [float(start[0]), float(start[1]), 0.0],
-            "goal": [float(goal[0]), float(goal[1])],
-        }
-        return World(grid, scenario, meta)
+        return World(grid, scenario_of(CLUTTER_TASK, start, goal), meta)
     raise ParameterError(
         f"max_tries: no clutter world met fill {p.fill_low}-{p.fill_high} and a "
         f"{2 * p.crossing_radius} m passage in {p.max_tries} draws"

@@ -35,19 +35,13 @@ import numpy as np
 from usvplan.errors import ParameterError
 from usvplan.maps.grid import GridMap
 from usvplan.params import Params, param
+from usvplan.worlds._common import SMALL_VESSEL_TASK, grade, scenario_of
 from usvplan.worlds.clutter import World
 
 __all__ = ["DYNAMIC_TASK", "DynamicParams", "dynamic_difficulty", "dynamic_world"]
 
 DYNAMIC_TASK: dict[str, Any] = {
-    "goal_tolerance": 1.0,
-    "time_limit": 100.0,
-    "vehicle": {
-        "robot_radius": 0.2,
-        "v_max": 0.5,
-        "max_yaw_rate_deg": 90.0,
-        "max_yaw_accel_deg": 360.0,
-    },
+    **SMALL_VESSEL_TASK,
     # movers up to 4x faster than the vessel, on curves: predict their turn, grow the
     # predicted discs with time, and put the first contact off when nothing is clear
     # (usvplan.control.predictors; opt-in here, the DWA's defaults are unchanged)
@@ -91,11 +85,7 @@ class DynamicParams(Params):
 
 def dynamic_difficulty(flux: float) -> str:
     """Difficulty class of an arena by the sum of its movers' speeds [m/s]."""
-    if flux < 12.0:
-        return "easy"
-    if flux < 22.0:
-        return "medium"
-    return "hard"
+    return grade(flux, (12.0, 22.0), ("easy", "medium", "hard"))
 
 
 def _curve(rng: np.random.Generator, p: DynamicParams) -> np.ndarray:
@@ -205,10 +195,4 @@ def dynamic_world(rng: np.random.Generator, params: DynamicParams | None = None)
         "flux_mps": round(flux, 4),
         "difficulty": dynamic_difficulty(flux),
     }
-    scenario = {
-        **DYNAMIC_TASK,
-        "start": [float(start[0]), float(start[1]), 0.0],
-        "goal": [float(goal[0]), float(goal[1])],
-        "obstacles": obstacles,
-    }
-    return World(grid, scenario, meta)
+    return World(grid, scenario_of(DYNAMIC_TASK, start, goal, obstacles=obstacles), meta)
