@@ -53,6 +53,7 @@ __all__ = [
 ]
 
 FOUND, NO_PATH, MORE, GROW = 0, 1, 2, 3
+EXPAND = 4  # pop_open's code for "a node to expand", never returned by a search
 BLOCKED, CLOSED, SEEN = np.uint8(1), np.uint8(2), np.uint8(4)
 #: Tie-breaking weight of ``g`` in the heap key (see the module docstring).
 TIE_EPS = 2.0**-36
@@ -195,6 +196,28 @@ def heap_pop(hk, hn, size):  # noqa: ANN001
 
 
 @tiered(cache=True, inline="always")
+def pop_open(state, hk, hn, size, expansions, quota):  # noqa: ANN001
+    """Pop the next node to expand and close it: ``(EXPAND, node, size)``.
+
+    Stale entries (nodes closed since they were pushed) are dropped. Before each pop
+    the search may have to stop: ``(MORE, -1, size)`` when ``expansions`` reached
+    ``quota``, ``(GROW, -1, size)`` when the heap has less than 8 free slots (room for
+    one expansion's pushes), ``(NO_PATH, -1, 0)`` when the heap is empty. One loop
+    head for every best-first grid search, so they stop and resume alike.
+    """
+    while size > 0:
+        if expansions >= quota:
+            return MORE, -1, size
+        if size + 8 > hk.shape[0]:
+            return GROW, -1, size
+        p, size = heap_pop(hk, hn, size)
+        if not state[p] & CLOSED:
+            state[p] |= CLOSED
+            return EXPAND, p, size
+    return NO_PATH, -1, size
+
+
+@tiered(cache=True, inline="always")
 def neighbour_mask(state, p: int, wp: int) -> int:  # noqa: ANN001
     """8-bit mask of the blocked neighbours of padded node ``p`` (bit ``k - 1`` = paper's k)."""
     return (
@@ -242,16 +265,10 @@ def search(
     gx = goal - gy * wp
     tie = 1.0 - TIE_EPS  # key = f - eps g = tie * g + weight * h
     expansions = 0
-    cap = hk.shape[0] - 8
-    while size > 0:
-        if expansions >= quota:
-            return MORE, size, expansions
-        if size > cap:
-            return GROW, size, expansions
-        p, size = heap_pop(hk, hn, size)
-        if state[p] & CLOSED:
-            continue  # stale entry
-        state[p] |= CLOSED
+    while True:
+        code, p, size = pop_open(state, hk, hn, size, expansions, quota)
+        if code != EXPAND:
+            return code, size, expansions
         gp = g[p]
         expansions += 1
         if p == goal:
@@ -277,7 +294,6 @@ def search(
                 parent[n] = p
                 h = heuristic(hkind, px + ddx[d] - gx, py + ddy[d] - gy)
                 size = heap_push(hk, hn, size, tie * ng + weight * h, n)
-    return NO_PATH, size, expansions
 
 
 @tiered(cache=True)

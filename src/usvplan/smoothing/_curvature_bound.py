@@ -132,30 +132,17 @@ def _cross_and_speed(dxy: np.ndarray, binom: np.ndarray) -> tuple[np.ndarray, np
 
 
 @tiered(cache=True)
-def _split_vec(f: np.ndarray, left: np.ndarray, right: np.ndarray) -> None:
-    """De Casteljau at 1/2 of vector coefficients (rows of ``f``)."""
+def _split(f: np.ndarray, left: np.ndarray, right: np.ndarray) -> None:
+    """De Casteljau at 1/2 of Bernstein coefficients, the rows of ``f`` (any columns):
+    the halves' coefficients go to ``left`` and ``right``, shaped like ``f``."""
     d = f.shape[0] - 1
     work = f.copy()
     left[0] = work[0]
     right[d] = work[d]
     for r in range(1, d + 1):
         for k in range(d - r + 1):
-            work[k, 0] = 0.5 * (work[k, 0] + work[k + 1, 0])
-            work[k, 1] = 0.5 * (work[k, 1] + work[k + 1, 1])
-        left[r] = work[0]
-        right[d - r] = work[d - r]
-
-
-@tiered(cache=True)
-def _split_scalar(f: np.ndarray, left: np.ndarray, right: np.ndarray) -> None:
-    """De Casteljau at 1/2 of scalar Bernstein coefficients."""
-    d = f.shape[0] - 1
-    work = f.copy()
-    left[0] = work[0]
-    right[d] = work[d]
-    for r in range(1, d + 1):
-        for k in range(d - r + 1):
-            work[k] = 0.5 * (work[k] + work[k + 1])
+            for col in range(f.shape[1]):
+                work[k, col] = 0.5 * (work[k, col] + work[k + 1, col])
         left[r] = work[0]
         right[d - r] = work[d - r]
 
@@ -365,8 +352,8 @@ def _prove(
                 return 1, found, t
         if level >= MAX_DEPTH:
             return 2, 0.0, 0.0
-        _split_vec(f, left, right)
-        _split_scalar(c, left_c, right_c)
+        _split(f, left, right)
+        _split(c.reshape(nc, 1), left_c.reshape(nc, 1), right_c.reshape(nc, 1))  # views
         stack[top], stack_c[top] = right, right_c
         lo[top] = a + 0.5 * width
         wide[top] = 0.5 * width
