@@ -196,25 +196,26 @@ def heap_pop(hk, hn, size):  # noqa: ANN001
 
 
 @tiered(cache=True, inline="always")
-def pop_open(state, hk, hn, size, expansions, quota):  # noqa: ANN001
-    """Pop the next node to expand and close it: ``(EXPAND, node, size)``.
+def pop_open(state, hk, hn, size, expansions, quota, goal):  # noqa: ANN001
+    """Pop the next node to expand, close it and count it.
 
-    Stale entries (nodes closed since they were pushed) are dropped. Before each pop
-    the search may have to stop: ``(MORE, -1, size)`` when ``expansions`` reached
-    ``quota``, ``(GROW, -1, size)`` when the heap has less than 8 free slots (room for
-    one expansion's pushes), ``(NO_PATH, -1, 0)`` when the heap is empty. One loop
-    head for every best-first grid search, so they stop and resume alike.
+    Returns ``(code, node, size, expansions)``: ``EXPAND`` with the node to expand,
+    ``FOUND`` when that node is ``goal``. Stale entries (nodes closed since they were
+    pushed) are dropped. Before each pop the search may have to stop: ``MORE`` when
+    ``expansions`` reached ``quota``, ``GROW`` when the heap has less than 8 free
+    slots (room for one expansion's pushes), ``NO_PATH`` when it is empty (node -1).
+    One loop head for every best-first grid search, so they stop and resume alike.
     """
     while size > 0:
         if expansions >= quota:
-            return MORE, -1, size
+            return MORE, -1, size, expansions
         if size + 8 > hk.shape[0]:
-            return GROW, -1, size
+            return GROW, -1, size, expansions
         p, size = heap_pop(hk, hn, size)
         if not state[p] & CLOSED:
             state[p] |= CLOSED
-            return EXPAND, p, size
-    return NO_PATH, -1, size
+            return (FOUND if p == goal else EXPAND), p, size, expansions + 1
+    return NO_PATH, -1, size, expansions
 
 
 @tiered(cache=True, inline="always")
@@ -266,13 +267,10 @@ def search(
     tie = 1.0 - TIE_EPS  # key = f - eps g = tie * g + weight * h
     expansions = 0
     while True:
-        code, p, size = pop_open(state, hk, hn, size, expansions, quota)
+        code, p, size, expansions = pop_open(state, hk, hn, size, expansions, quota, goal)
         if code != EXPAND:
             return code, size, expansions
         gp = g[p]
-        expansions += 1
-        if p == goal:
-            return FOUND, size, expansions
         blocked = neighbour_mask(state, p, wp)
         allowed = start_table[blocked] if p == start else table[blocked]
         py = p // wp

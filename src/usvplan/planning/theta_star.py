@@ -139,12 +139,9 @@ def theta_search(
     tie = 1.0 - _kernels.TIE_EPS  # heap key = f - eps g: ties to the larger g
     expansions = 0
     while True:
-        code, p, size = _kernels.pop_open(state, hk, hn, size, expansions, quota)
+        code, p, size, expansions = _kernels.pop_open(state, hk, hn, size, expansions, quota, goal)
         if code != _kernels.EXPAND:
             return code, size, expansions
-        expansions += 1
-        if p == goal:
-            return FOUND, size, expansions
         blocked = _kernels.neighbour_mask(state, p, wp)
         allowed = table[blocked]
         q = parent[p]
