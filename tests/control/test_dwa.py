@@ -94,6 +94,18 @@ def test_never_chooses_a_colliding_sample(seed):
     if cmd.status == "goal":
         return
     need_static = min(VEH.robot_radius + PARAMS.static_margin, static0)
+    if "manoeuvre" in cmd.info:
+        # an escape manoeuvre (every sample trapped, or none collision-free): its own
+        # setpoints keep the margins over two horizons (exact geometry on its path)
+        assert cmd.status == "evading"
+        path, h = cmd.info["manoeuvre"].path, cmd.info["manoeuvre"].substep
+        assert grid.clearance(path).min() >= need_static - 1e-9
+        t = h * np.arange(1, len(path) + 1)[:, None]
+        for j in range(len(snap)):
+            at = snap.positions[j] + t * snap.velocities[j]
+            gap = np.hypot(*(path - at).T) - snap.radii[j]
+            assert gap.min() >= min(VEH.robot_radius + PARAMS.safety_margin, d0[j]) - 1e-9
+        return
     static, moving = fine_min_gaps(
         grid,
         state,

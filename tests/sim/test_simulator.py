@@ -298,6 +298,29 @@ def test_monte_carlo_no_static_collision_and_clear_endings():
     assert outcomes.count("reached") >= 0.98 * len(outcomes), outcomes
 
 
+# Seeds of the 1000-seed Monte Carlo (benchmarks/monte_carlo.py) the escape manoeuvres
+# fixed: 227 and 741 ran along the southern map edge into converging discs, slowed down
+# with every sample trapped (no sample can turn round within the 4 s horizon from a
+# straight run) and were hit standing still; 455 gave up in a pocket it had stopped in.
+# With ``escape_manoeuvres`` the USV turns hard out of the discs' way (an ``evading``
+# episode) and reaches the goal.
+@pytest.mark.parametrize("seed", [227, 455, 741])
+def test_monte_carlo_seeds_fixed_by_the_escape_manoeuvres(seed):
+    res = simulate(_random_scenario(seed))
+    assert res.outcome == "reached", (seed, [(e.t, str(e.kind)) for e in res.events])
+    assert not any(e.kind == "collision" for e in res.events)
+    assert res.trace["dist_moving"].min() > 0.0
+    assert res.trace["dist_static"].min() >= FAST["dwa"].get("static_margin", 0.1) - 1e-3
+    assert any(e.kind == "evading" for e in res.events)
+
+
+@pytest.mark.parametrize("seed", [227, 741])
+def test_without_escape_manoeuvres_the_monte_carlo_seeds_collide(seed):
+    sc = _random_scenario(seed)
+    sc["dwa"] = {**sc["dwa"], "escape_manoeuvres": False}
+    assert simulate(sc).outcome == "collision"
+
+
 def test_paper_scenario_reaches_goal_safely():
     from usvplan.experiments._paths import scenario_path
 

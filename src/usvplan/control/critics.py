@@ -58,7 +58,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import ClassVar
+from collections.abc import Mapping, Sequence
+from typing import Any, ClassVar
 
 import numba
 import numpy as np
@@ -77,6 +78,9 @@ __all__ = [
     "SmoothnessCritic",
     "TimeCritic",
     "VelocityCritic",
+    "add_normalised",
+    "best_sample",
+    "build_critics",
 ]
 
 
@@ -270,3 +274,38 @@ CRITICS = Registry(
         "velocity": "usvplan.control.critics:VelocityCritic",
     },
 )
+
+
+def build_critics(
+    specs: Sequence[Mapping[str, Any] | str | Critic], where: str = "dwa.critics"
+) -> list[Critic]:
+    """Critics from :data:`~usvplan.control.critics.CRITICS` specs (or ready instances)."""
+    return [
+        spec if isinstance(spec, Critic) else CRITICS.make(spec, where=f"{where}[{i}]")
+        for i, spec in enumerate(specs)
+    ]
+
+
+@numba.njit(cache=True)
+def add_normalised(total: np.ndarray, raw: np.ndarray, weight: float, keep: np.ndarray) -> None:
+    """``total += weight * raw / sum(raw)`` over the ``keep`` samples (Eq. 22's
+    normalisation); nothing if the sum is 0."""
+    s = 0.0
+    for i in range(raw.shape[0]):
+        if keep[i]:
+            s += raw[i]
+    if s > 0.0:
+        f = weight / s
+        for i in range(raw.shape[0]):
+            if keep[i]:
+                total[i] += f * raw[i]
+
+
+@numba.njit(cache=True)
+def best_sample(total: np.ndarray, keep: np.ndarray) -> int:
+    """Index of the highest ``total`` among ``keep`` (first maximum: lowest index)."""
+    best, best_v = -1, -np.inf
+    for i in range(total.shape[0]):
+        if keep[i] and (best < 0 or total[i] > best_v):
+            best, best_v = i, total[i]
+    return best

@@ -82,12 +82,18 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any, ClassVar
 
-import numba
 import numpy as np
 
 from usvplan.control import fallbacks
 from usvplan.control.base import Command, CommandStatus
-from usvplan.control.critics import CRITICS, Critic, CriticContext
+from usvplan.control.critics import (
+    Critic,
+    CriticContext,
+    add_normalised,
+    best_sample,
+    build_critics,
+)
+from usvplan.control.manoeuvres import escape_manoeuvre
 from usvplan.control.predictors import PREDICTORS, Predictor
 from usvplan.control.recovery import BackOff
 from usvplan.control.tracking import PathTracker
@@ -153,6 +159,10 @@ class DWAParams(Params):
         choices=("clearance", "time_to_contact"),
         doc="no collision-free sample: keep farthest away, or put the first contact off longest",
     )
+    escape_manoeuvres: bool = param(
+        True,
+        doc="every sample trapped or none collision-free: turn hard onto a clean heading",
+    )
     backoff_after: float = param(
         0.0, unit="s", low=0.0, high=1e6, doc="v_min < 0: stuck facing an obstacle this long: back"
     )
@@ -191,41 +201,6 @@ def paper_critics(params: DWAParams) -> list[dict[str, Any]]:
         {"type": "progress", "weight": p.progress_weight},
         {"type": "smoothness", "weight": p.smoothness_weight},
     ]
-
-
-def build_critics(
-    specs: Sequence[Mapping[str, Any] | str | Critic], where: str = "dwa.critics"
-) -> list[Critic]:
-    """Critics from :data:`~usvplan.control.critics.CRITICS` specs (or ready instances)."""
-    return [
-        spec if isinstance(spec, Critic) else CRITICS.make(spec, where=f"{where}[{i}]")
-        for i, spec in enumerate(specs)
-    ]
-
-
-@numba.njit(cache=True)
-def _add_normalised(total: np.ndarray, raw: np.ndarray, weight: float, keep: np.ndarray) -> None:
-    """``total += weight * raw / sum(raw)`` over the ``keep`` samples (Eq. 22's
-    normalisation); nothing if the sum is 0."""
-    s = 0.0
-    for i in range(raw.shape[0]):
-        if keep[i]:
-            s += raw[i]
-    if s > 0.0:
-        f = weight / s
-        for i in range(raw.shape[0]):
-            if keep[i]:
-                total[i] += f * raw[i]
-
-
-@numba.njit(cache=True)
-def _best(total: np.ndarray, keep: np.ndarray) -> int:
-    """Index of the highest ``total`` among ``keep`` (first maximum: lowest index)."""
-    best, best_v = -1, -np.inf
-    for i in range(total.shape[0]):
-        if keep[i] and (best < 0 or total[i] > best_v):
-            best, best_v = i, total[i]
-    return best
 
 
 class DWA:
@@ -304,6 +279,7 @@ class DWA:
         if predictor is None or isinstance(predictor, (str, Mapping)):
             predictor = PREDICTORS.make(predictor or params.predictor, where="dwa.predictor")
         self.predictor: Predictor = predictor
+        self._escape_prev: tuple[float, float] | None = None
 
     # -- path -------------------------------------------------------------------
     def reset(self, path: np.ndarray) -> None:
@@ -384,17 +360,53 @@ class DWA:
         # the horizon and still leave the USV (slow, or stopped) in a closing disc's
         # way just beyond it — the DWA's horizon myopia that ends in a head-on hit.
         if n_feasible and triggered.any():
+            n_before = int(np.count_nonzero(admissible))
             admissible, info["trapped"] = fallbacks.prefer_ways_out(
                 ro, admissible, veh, p.safety_margin, p.static_margin, p.predict_time
             )
+            if info["trapped"] == n_before:  # every end trapped: turn out of the way?
+                if (cmd := self._escape(state, target, obstacles, info)) is not None:
+                    return cmd
         k = -1
         if n_feasible:
             k, score = self._choose(state, target, obstacles, ro, admissible)
             if k >= 0:
                 info.update(score=score, sample=k)
         if k < 0:
+            if len(obstacles) and (cmd := self._escape(state, target, obstacles, info)) is not None:
+                return cmd
             return self._fallback(state, target, obstacles, ro, info)
+        self._escape_prev = None
         return self._command(ro, k, CommandStatus.OK, info)
+
+    def _escape(
+        self, state: State, target: np.ndarray, obstacles: ObstacleSnapshot, info: dict[str, Any]
+    ) -> Command | None:
+        """Every sample trapped or none collision-free: a clean escape manoeuvre, if any
+        (:mod:`usvplan.control.manoeuvres`; ``status="evading"``)."""
+        p = self.params
+        if not p.escape_manoeuvres:
+            return None
+        m = escape_manoeuvre(
+            state,
+            self.vehicle,
+            self.grid,
+            obstacles,
+            target,
+            self.control_period,
+            2.0 * p.predict_time,
+            p.static_margin,
+            p.safety_margin,
+            p.prediction_growth,
+            self.current,
+            self._escape_prev,
+        )
+        if m is None:
+            self._escape_prev = None
+            return None
+        self._escape_prev = (m.heading, m.speed)
+        info.update(manoeuvre=m, gap=m.gap)
+        return Command(m.surge, m.omega, CommandStatus.EVADING, info)
 
     def _choose(
         self,
@@ -437,8 +449,8 @@ class DWA:
             scores.append((raw, critic.weight))
         total = np.zeros(traj.v.size)
         for raw, weight in scores:
-            _add_normalised(total, raw, weight, keep)
-        k = _best(total, keep)
+            add_normalised(total, raw, weight, keep)
+        k = best_sample(total, keep)
         return k, (float(total[k]) if k >= 0 else -math.inf)
 
     def _fallback(

@@ -1,0 +1,195 @@
+"""Escape manoeuvres: turn hard onto a new heading, then hold it, over two horizons.
+
+The DWA's samples hold one yaw rate from the dynamic window over the whole horizon,
+so from a straight run (``r = 0``) they turn at most ``a_omega_max * control_period``
+[rad/s]: a 4 s horizon with ``a_omega_max = 50 deg/s^2`` and a 0.2 s control period
+sees turns of at most 40 degrees. A vessel running along a shore with a disc closing
+head-on then has no sample that gets out of the disc's way (every end is *trapped*,
+:func:`usvplan.control.fallbacks.prefer_ways_out`), although turning round would:
+it slows down, stops in the disc's path and is hit (Monte Carlo seeds 227 and 741).
+
+:func:`escape_manoeuvre` rolls out manoeuvres the samples cannot express: for each
+of ``n_headings`` headings evenly round the compass and a few speeds, the yaw rate
+ramps at ``a_omega_max`` (up to ``omega_max``) toward the heading and the surge speed
+at ``a_v_max`` toward the speed, both held per control period as the simulator holds
+a command (the same acceleration-limited tracking and exact arcs as
+:func:`usvplan.vehicle.model.step`). Over ``horizon`` seconds (the DWA gives two of
+its horizons) each manoeuvre must keep the hull ``static_margin`` from the map
+(no closer than now where it is closer already) and ``safety_margin`` from every
+moving disc predicted at constant velocity (radius grown by ``growth * t``; no
+closer than now where it is inside already). Among those that do (*clean*), the one
+with the largest least gap to the discs (capped at ``gap_cap``) wins, ties within
+5 cm going to the previous manoeuvre if it is still clean, then to the end nearest
+the look-ahead point. The command is the manoeuvre's first setpoint.
+
+Examples
+--------
+A vessel heading east along the southern shore, a disc closing head-on: the
+manoeuvre turns to port (north), away from the shore and the disc's path.
+
+>>> import numpy as np
+>>> from usvplan.maps.grid import GridMap
+>>> from usvplan.snapshot import ObstacleSnapshot
+>>> from usvplan.vehicle.model import State, VehicleParams
+>>> grid = GridMap(np.zeros((10, 14), bool))
+>>> veh = VehicleParams(robot_radius=0.25, v_max=1.0, omega_max=0.785)
+>>> disc = ObstacleSnapshot(np.array([[6.0, 0.6]]), np.array([[-0.4, 0.0]]), np.array([0.5]))
+>>> m = escape_manoeuvre(State(2.0, 0.5, 0.0, 0.3), veh, grid, disc, target=np.array([9.0, 1.0]),
+...     control_period=0.2, horizon=8.0, static_margin=0.1, safety_margin=0.3)
+>>> bool(m.omega > 0.0), m.path.shape
+(True, (80, 2))
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from usvplan.maps.grid import GridMap
+from usvplan.snapshot import ObstacleSnapshot
+from usvplan.vehicle.model import State, VehicleParams
+
+__all__ = ["Manoeuvre", "escape_manoeuvre"]
+
+_SUBSTEP = 0.1  # [s] the physics step the manoeuvres are checked at (at most)
+_TIE = 0.05  # [m] gaps closer than this tie
+
+
+class Manoeuvre(NamedTuple):
+    """The chosen manoeuvre: first setpoint ``(surge [m/s], omega [rad/s])``, its heading
+    [rad] and speed [m/s], its least hull gap to the discs [m] (at most the cap), the
+    setpoints per control period ``commands`` (P, 2) and the positions ``path`` (P n, 2)
+    [m] at every substep of ``substep`` [s]."""
+
+    surge: float
+    omega: float
+    heading: float
+    speed: float
+    gap: float
+    commands: np.ndarray
+    path: np.ndarray
+    substep: float
+
+
+def _wrap(a: np.ndarray) -> np.ndarray:
+    return (a + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def escape_manoeuvre(
+    state: State,
+    vehicle: VehicleParams,
+    grid: GridMap,
+    obstacles: ObstacleSnapshot,
+    target: np.ndarray,
+    control_period: float,
+    horizon: float,
+    static_margin: float,
+    safety_margin: float,
+    growth: float = 0.0,
+    current: tuple[float, float] = (0.0, 0.0),
+    previous: tuple[float, float] | None = None,
+    n_headings: int = 16,
+    speed_fractions: tuple[float, ...] = (1.0, 0.5, 0.25),
+    gap_cap: float = 1.0,
+) -> Manoeuvre | None:
+    """The best escape manoeuvre (module docs), or ``None`` if none is clean.
+
+    Parameters
+    ----------
+    state : State
+        Present pose and speeds (SI units, radians).
+    target : (2,) array
+        The look-ahead point [m] (ties go to the end nearest it).
+    control_period : float
+        Seconds [s] each setpoint is held.
+    horizon : float
+        Seconds [s] every manoeuvre is checked over.
+    static_margin, safety_margin : float
+        Metres [m] kept between the hull and the map / a moving disc.
+    growth : float
+        The predicted discs' radii grow by ``growth * t`` [m].
+    previous : (heading [rad], speed [m/s]), optional
+        The manoeuvre of the last control period (it wins ties).
+    """
+    n_sub = max(1, math.ceil(control_period / _SUBSTEP - 1e-9))
+    h = control_period / n_sub
+    n_periods = max(1, math.ceil(horizon / control_period - 1e-9))
+    heads = state.psi + 2.0 * np.pi * np.arange(n_headings) / n_headings
+    speeds = vehicle.v_max * np.asarray(speed_fractions, dtype=float)
+    heading = np.repeat(heads, speeds.size)
+    speed = np.tile(speeds, n_headings)
+    c = heading.size
+    x, y, psi = np.full(c, state.x), np.full(c, state.y), np.full(c, state.psi)
+    u, r = np.full(c, state.u), np.full(c, state.r)
+    du, dr = vehicle.a_v_max * h, vehicle.a_omega_max * h
+    pts = np.empty((n_periods * n_sub, c, 2))
+    r_cmds = np.empty((n_periods, c))
+    for p in range(n_periods):
+        err = _wrap(heading - psi)
+        # ramp down in time to stop on the heading: |r| <= sqrt(2 a |err|), <= |err| / period
+        mag = np.minimum(vehicle.omega_max, np.sqrt(2.0 * vehicle.a_omega_max * np.abs(err)))
+        r_cmd = np.sign(err) * np.minimum(mag, np.abs(err) / control_period)
+        r_cmds[p] = r_cmd
+        for s in range(n_sub):
+            u = np.clip(u + np.clip(speed - u, -du, du), max(vehicle.v_min, 0.0), vehicle.v_max)
+            r = np.clip(r + np.clip(r_cmd - r, -dr, dr), -vehicle.omega_max, vehicle.omega_max)
+            k = h * np.sinc(r * h / (2.0 * np.pi))  # numpy's sinc is sin(pi x) / (pi x)
+            mid = psi + 0.5 * r * h
+            x = x + k * u * np.cos(mid) + current[0] * h
+            y = y + k * u * np.sin(mid) + current[1] * h
+            psi = psi + r * h
+            pts[p * n_sub + s] = np.column_stack([x, y])
+    n_pts = pts.shape[0]
+    flat = pts.reshape(-1, 2)
+    hull = vehicle.robot_radius
+    # the map: static_margin (no closer than now) at every substep (the physics step)
+    here = float(grid.clearance([state.x, state.y])) - hull
+    need_static = min(static_margin, max(here, 0.0)) - 1e-9
+    cap = hull + need_static + 1.0
+    static = grid.clearance(flat, cap=cap).reshape(n_pts, c) - hull
+    clean = (static >= need_static).all(axis=0)
+    gap = np.full(c, gap_cap)
+    if len(obstacles):
+        t = h * np.arange(1, n_pts + 1)
+        centres = obstacles.positions[None] + t[:, None, None] * obstacles.velocities[None]
+        radii = obstacles.radii[None, :] + growth * t[:, None]  # (K, m)
+        d = (
+            np.hypot(
+                pts[:, :, None, 0] - centres[:, None, :, 0],
+                pts[:, :, None, 1] - centres[:, None, :, 1],
+            )
+            - radii[:, None, :]
+            - hull
+        )  # (K, C, m)
+        now = np.hypot(*(np.array([state.x, state.y]) - obstacles.positions).T) - obstacles.radii
+        need = np.minimum(safety_margin, np.maximum(now - hull, 0.0)) - 1e-9  # (m,)
+        clean &= (d >= need[None, None, :]).all(axis=(0, 2))
+        gap = np.minimum(d.min(axis=(0, 2)), gap_cap)
+    if not clean.any():
+        return None
+    end = pts[-1]
+    to_target = np.hypot(end[:, 0] - target[0], end[:, 1] - target[1])
+    best_gap = gap[clean].max()
+    tied = clean & (gap >= best_gap - _TIE)
+    pick = -1
+    if previous is not None:
+        same = tied & (np.abs(_wrap(heading - previous[0])) < np.pi / n_headings + 1e-9)
+        same &= np.abs(speed - previous[1]) < 1e-9
+        if same.any():
+            pick = int(np.flatnonzero(same)[0])
+    if pick < 0:
+        cand = np.flatnonzero(tied)
+        pick = int(cand[np.argmin(to_target[cand])])
+    commands = np.column_stack([np.full(n_periods, speed[pick]), r_cmds[:, pick]])
+    return Manoeuvre(
+        float(speed[pick]),
+        float(r_cmds[0, pick]),
+        float(_wrap(heading[pick : pick + 1])[0]),
+        float(speed[pick]),
+        float(gap[pick]),
+        commands,
+        pts[:, pick].copy(),
+        h,
+    )
