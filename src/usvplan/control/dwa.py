@@ -46,8 +46,10 @@ fallbacks (:mod:`usvplan.control.fallbacks`). One :meth:`DWA.compute` call:
    way just beyond it. Over one more horizon the USV stops or holds course, the
    triggered discs go on; if one of the two keeps ``robot_radius + safety_margin``
    (and holding course stays clear of the map) the end has a way out. When no
-   admissible sample has one, the samples within 5 cm of the largest margin are
-   kept (an early evasion);
+   admissible sample has one, an escape manoeuvre (turn hard onto a heading that
+   stays clear over two horizons, :mod:`usvplan.control.manoeuvres`;
+   ``escape_manoeuvres``) is commanded if one is clean, else the samples within 5 cm
+   of the largest margin are kept (an early evasion);
 7. scores the admissible samples with the normalised critics of Eq. 22 (a critic
    may veto samples with ``-inf``) and returns the best; ties go to the lowest
    sample index (sample 0 is the current motion).
@@ -64,15 +66,15 @@ wall just behind the goal, never happens.
 If V_a rejects every collision-free sample (it can, when a moving obstacle closes
 in and only a fast escape is free), V_a is relaxed for that step
 (``info["va_relaxed"]``): stopping in the obstacle's way would be worse. When no
-sample is collision-free and ``last_resort`` is ``time_to_contact``, it takes the
-map-safe sample whose first contact with a predicted disc comes latest (moving out
-of a faster mover's way rather than braking in it; ``status="evading"``). Else it
-brakes, ``v -> v_min`` at full deceleration, reported
-as ``status="braking"``; the yaw rate is that of the hardest-braking sample whose
-collision comes latest (dodging a moving obstacle), or, if that makes no
-difference and the USV is at rest, a turn in place (a disc turning in place cannot
-hit anything) toward an escape across the nearest closing obstacle's course, or
-toward the look-ahead point when nothing is closing.
+sample is collision-free, a clean escape manoeuvre is taken if there is one; else,
+with ``last_resort: time_to_contact``, it takes the map-safe sample whose first
+contact with a predicted disc comes latest (moving out of a faster mover's way
+rather than braking in it; ``status="evading"``). Else it brakes, ``v -> v_min`` at
+full deceleration, reported as ``status="braking"``; the yaw rate is that of the
+hardest-braking sample whose collision comes latest (dodging a moving obstacle),
+or, if that makes no difference and the USV is at rest, a turn in place (a disc
+turning in place cannot hit anything) toward an escape across the nearest closing
+obstacle's course, or toward the look-ahead point when nothing is closing.
 """
 
 from __future__ import annotations
