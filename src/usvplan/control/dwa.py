@@ -387,8 +387,8 @@ class DWA:
         """Every sample trapped or none collision-free: a clean escape manoeuvre, if any
         (:mod:`usvplan.control.manoeuvres`; ``status="evading"``)."""
         p = self.params
-        if not p.escape_manoeuvres:
-            return None
+        if not p.escape_manoeuvres or getattr(self.tracker, "times", None) is not None:
+            return None  # (a timed path is a space-time plan already: it is followed)
         m = escape_manoeuvre(
             state,
             self.vehicle,
