@@ -301,9 +301,10 @@ def test_monte_carlo_no_static_collision_and_clear_endings():
 # Seeds of the 1000-seed Monte Carlo (benchmarks/monte_carlo.py) the escape manoeuvres
 # fixed: 227 and 741 ran along the southern map edge into converging discs, slowed down
 # with every sample trapped (no sample can turn round within the 4 s horizon from a
-# straight run) and were hit standing still; 455 gave up in a pocket it had stopped in.
-# With ``escape_manoeuvres`` the USV turns hard out of the discs' way (an ``evading``
-# episode) and reaches the goal.
+# straight run) and were hit standing still; with ``escape_manoeuvres`` the USV turns
+# hard out of the discs' way (an ``evading`` episode). 455 stopped beside a block's
+# corner, the samples from rest (one yaw rate each) all grazing it, and gave up; at rest
+# for 2 s it now swings clear with a manoeuvre.
 @pytest.mark.parametrize("seed", [227, 455, 741])
 def test_monte_carlo_seeds_fixed_by_the_escape_manoeuvres(seed):
     res = simulate(_random_scenario(seed))
@@ -311,14 +312,17 @@ def test_monte_carlo_seeds_fixed_by_the_escape_manoeuvres(seed):
     assert not any(e.kind == "collision" for e in res.events)
     assert res.trace["dist_moving"].min() > 0.0
     assert res.trace["dist_static"].min() >= FAST["dwa"].get("static_margin", 0.1) - 1e-3
-    assert any(e.kind == "evading" for e in res.events)
+    if seed != 455:
+        assert any(e.kind == "evading" for e in res.events)
 
 
-@pytest.mark.parametrize("seed", [227, 741])
-def test_without_escape_manoeuvres_the_monte_carlo_seeds_collide(seed):
+@pytest.mark.parametrize(
+    ("seed", "outcome"), [(227, "collision"), (455, "gave_up"), (741, "collision")]
+)
+def test_without_escape_manoeuvres_the_monte_carlo_seeds_fail(seed, outcome):
     sc = _random_scenario(seed)
     sc["dwa"] = {**sc["dwa"], "escape_manoeuvres": False}
-    assert simulate(sc).outcome == "collision"
+    assert simulate(sc).outcome == outcome
 
 
 def test_paper_scenario_reaches_goal_safely():

@@ -107,6 +107,13 @@ from usvplan.vehicle.model import State, VehicleParams
 
 __all__ = ["DWA", "Command", "DWAParams", "paper_critics"]
 
+# Control steps in a row with every admissible end trapped before an escape manoeuvre:
+# a disc at the edge of the trigger traps the ends on single steps, and turning hard
+# for those costs a detour (Monte Carlo seed 737 timed out so); a real trap persists.
+_TRAPPED_STEPS = 2
+_AT_REST = 0.02  # [m/s] slower than this counts as at rest
+_STALL_TIME = 2.0  # [s] at rest, told to stay so, before a manoeuvre gets the USV going
+
 
 @dataclasses.dataclass(frozen=True)
 class DWAParams(Params):
@@ -282,11 +289,14 @@ class DWA:
             predictor = PREDICTORS.make(predictor or params.predictor, where="dwa.predictor")
         self.predictor: Predictor = predictor
         self._escape_prev: tuple[float, float] | None = None
+        self._trapped_steps = 0  # control steps in a row with every admissible end trapped
+        self._rest_since: float | None = None  # at rest, told to stay so, since [s]
 
     # -- path -------------------------------------------------------------------
     def reset(self, path: np.ndarray) -> None:
         """Follow a new global ``path`` ((N, 2) world metres, start -> goal)."""
         self.tracker.reset(path)
+        self._escape_prev, self._trapped_steps, self._rest_since = None, 0, None
         if self.backoff is not None:
             self.backoff.reset()
 
@@ -361,14 +371,19 @@ class DWA:
         # Prefer samples that end with a way out: a sample may be collision-free over
         # the horizon and still leave the USV (slow, or stopped) in a closing disc's
         # way just beyond it — the DWA's horizon myopia that ends in a head-on hit.
+        all_trapped = False
         if n_feasible and triggered.any():
             n_before = int(np.count_nonzero(admissible))
             admissible, info["trapped"] = fallbacks.prefer_ways_out(
                 ro, admissible, veh, p.safety_margin, p.static_margin, p.predict_time
             )
-            if info["trapped"] == n_before:  # every end trapped: turn out of the way?
-                if (cmd := self._escape(state, target, obstacles, info)) is not None:
-                    return cmd
+            all_trapped = info["trapped"] == n_before
+        # every end trapped for a while (not a disc flickering at the trigger's edge):
+        # turn out of the way, if a manoeuvre can
+        self._trapped_steps = self._trapped_steps + 1 if all_trapped else 0
+        if self._trapped_steps >= _TRAPPED_STEPS:
+            if (cmd := self._escape(state, target, obstacles, info)) is not None:
+                return cmd
         k = -1
         if n_feasible:
             k, score = self._choose(state, target, obstacles, ro, admissible)
@@ -378,11 +393,29 @@ class DWA:
             if len(obstacles) and (cmd := self._escape(state, target, obstacles, info)) is not None:
                 return cmd
             return self._fallback(state, target, obstacles, ro, info)
+        if self._stalled(state, float(ro.samples.surge[k]), t):
+            # at rest for a while and the samples offer no way on (a sample holds its yaw
+            # rate, so none swings clear of a corner from rest): a manoeuvre can
+            if (cmd := self._escape(state, target, obstacles, info, CommandStatus.OK)) is not None:
+                return cmd
         self._escape_prev = None
         return self._command(ro, k, CommandStatus.OK, info)
 
+    def _stalled(self, state: State, surge: float, t: float) -> bool:
+        """Whether the USV has been at rest with a command to stay so for ``_STALL_TIME``."""
+        if self.backoff is not None or surge > _AT_REST or abs(float(state.u)) > _AT_REST:
+            self._rest_since = None  # (a vessel that can go astern backs off instead)
+            return False
+        self._rest_since = t if self._rest_since is None else self._rest_since
+        return t - self._rest_since >= _STALL_TIME - 1e-9
+
     def _escape(
-        self, state: State, target: np.ndarray, obstacles: ObstacleSnapshot, info: dict[str, Any]
+        self,
+        state: State,
+        target: np.ndarray,
+        obstacles: ObstacleSnapshot,
+        info: dict[str, Any],
+        status: CommandStatus = CommandStatus.EVADING,
     ) -> Command | None:
         """Every sample trapped or none collision-free: a clean escape manoeuvre, if any
         (:mod:`usvplan.control.manoeuvres`; ``status="evading"``)."""
@@ -408,7 +441,7 @@ class DWA:
             return None
         self._escape_prev = (m.heading, m.speed)
         info.update(manoeuvre=m, gap=m.gap)
-        return Command(m.surge, m.omega, CommandStatus.EVADING, info)
+        return Command(m.surge, m.omega, status, info)
 
     def _choose(
         self,
