@@ -46,10 +46,12 @@ fallbacks (:mod:`usvplan.control.fallbacks`). One :meth:`DWA.compute` call:
    way just beyond it. Over one more horizon the USV stops or holds course, the
    triggered discs go on; if one of the two keeps ``robot_radius + safety_margin``
    (and holding course stays clear of the map) the end has a way out. When no
-   admissible sample has one, an escape manoeuvre (turn hard onto a heading that
-   stays clear over two horizons, :mod:`usvplan.control.manoeuvres`;
-   ``escape_manoeuvres``) is commanded if one is clean, else the samples within 5 cm
-   of the largest margin are kept (an early evasion);
+   admissible sample has had one for two control steps in a row, an escape
+   manoeuvre (turn hard onto a heading that stays clear over two horizons,
+   :mod:`usvplan.control.manoeuvres`; ``escape_manoeuvres``, not while following a
+   timed path) is commanded if one is clean, else the samples within 5 cm of the
+   largest margin are kept (an early evasion). A USV at rest for 2 s whose best
+   sample keeps it so gets going by a manoeuvre too (not one that can back off);
 7. scores the admissible samples with the normalised critics of Eq. 22 (a critic
    may veto samples with ``-inf``) and returns the best; ties go to the lowest
    sample index (sample 0 is the current motion).
@@ -170,7 +172,7 @@ class DWAParams(Params):
     )
     escape_manoeuvres: bool = param(
         True,
-        doc="every sample trapped or none collision-free: turn hard onto a clean heading",
+        doc="samples trapped, none collision-free, or stalled at rest: turn onto a clean heading",
     )
     backoff_after: float = param(
         0.0, unit="s", low=0.0, high=1e6, doc="v_min < 0: stuck facing an obstacle this long: back"
@@ -417,7 +419,7 @@ class DWA:
         info: dict[str, Any],
         status: CommandStatus = CommandStatus.EVADING,
     ) -> Command | None:
-        """Every sample trapped or none collision-free: a clean escape manoeuvre, if any
+        """Trapped, nothing collision-free, or stalled: a clean escape manoeuvre, if any
         (:mod:`usvplan.control.manoeuvres`; ``status="evading"``)."""
         p = self.params
         if not p.escape_manoeuvres or getattr(self.tracker, "times", None) is not None:
