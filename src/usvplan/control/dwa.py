@@ -113,7 +113,7 @@ __all__ = ["DWA", "Command", "DWAParams", "paper_critics"]
 # a disc at the edge of the trigger traps the ends on single steps, and turning hard
 # for those costs a detour (Monte Carlo seed 737 timed out so); a real trap persists.
 _TRAPPED_STEPS = 2
-_AT_REST = 0.02  # [m/s] slower than this counts as at rest
+_AT_REST = 0.02  # slower than this fraction of v_max counts as at rest
 _STALL_TIME = 2.0  # [s] at rest, told to stay so, before a manoeuvre gets the USV going
 
 
@@ -405,7 +405,8 @@ class DWA:
 
     def _stalled(self, state: State, surge: float, t: float) -> bool:
         """Whether the USV has been at rest with a command to stay so for ``_STALL_TIME``."""
-        if self.backoff is not None or surge > _AT_REST or abs(float(state.u)) > _AT_REST:
+        rest = _AT_REST * self.vehicle.v_max
+        if self.backoff is not None or surge > rest or abs(float(state.u)) > rest:
             self._rest_since = None  # (a vessel that can go astern backs off instead)
             return False
         self._rest_since = t if self._rest_since is None else self._rest_since
