@@ -95,9 +95,9 @@ def test_never_chooses_a_colliding_sample(seed):
         return
     need_static = min(VEH.robot_radius + PARAMS.static_margin, static0)
     if "manoeuvre" in cmd.info:
-        # an escape manoeuvre (every sample trapped, or none collision-free): its own
+        # an escape manoeuvre (samples trapped, none collision-free, or stalled): its own
         # setpoints keep the margins over two horizons (exact geometry on its path)
-        assert cmd.status == "evading"
+        assert cmd.status in ("evading", "ok")
         path, h = cmd.info["manoeuvre"].path, cmd.info["manoeuvre"].substep
         assert grid.clearance(path).min() >= need_static - 1e-9
         t = h * np.arange(1, len(path) + 1)[:, None]
