@@ -46,8 +46,12 @@ fallbacks (:mod:`usvplan.control.fallbacks`). One :meth:`DWA.compute` call:
    way just beyond it. Over one more horizon the USV stops or holds course, the
    triggered discs go on; if one of the two keeps ``robot_radius + safety_margin``
    (and holding course stays clear of the map) the end has a way out. When no
-   admissible sample has one, the samples within 5 cm of the largest margin are
-   kept (an early evasion);
+   admissible sample has had one for two control steps in a row, an escape
+   manoeuvre (turn hard onto a heading that stays clear over two horizons,
+   :mod:`usvplan.control.manoeuvres`; ``escape_manoeuvres``, not while following a
+   timed path) is commanded if one is clean, else the samples within 5 cm of the
+   largest margin are kept (an early evasion). A USV at rest for 2 s whose best
+   sample keeps it so gets going by a manoeuvre too (not one that can back off);
 7. scores the admissible samples with the normalised critics of Eq. 22 (a critic
    may veto samples with ``-inf``) and returns the best; ties go to the lowest
    sample index (sample 0 is the current motion).
@@ -64,15 +68,15 @@ wall just behind the goal, never happens.
 If V_a rejects every collision-free sample (it can, when a moving obstacle closes
 in and only a fast escape is free), V_a is relaxed for that step
 (``info["va_relaxed"]``): stopping in the obstacle's way would be worse. When no
-sample is collision-free and ``last_resort`` is ``time_to_contact``, it takes the
-map-safe sample whose first contact with a predicted disc comes latest (moving out
-of a faster mover's way rather than braking in it; ``status="evading"``). Else it
-brakes, ``v -> v_min`` at full deceleration, reported
-as ``status="braking"``; the yaw rate is that of the hardest-braking sample whose
-collision comes latest (dodging a moving obstacle), or, if that makes no
-difference and the USV is at rest, a turn in place (a disc turning in place cannot
-hit anything) toward an escape across the nearest closing obstacle's course, or
-toward the look-ahead point when nothing is closing.
+sample is collision-free, a clean escape manoeuvre is taken if there is one; else,
+with ``last_resort: time_to_contact``, it takes the map-safe sample whose first
+contact with a predicted disc comes latest (moving out of a faster mover's way
+rather than braking in it; ``status="evading"``). Else it brakes, ``v -> v_min`` at
+full deceleration, reported as ``status="braking"``; the yaw rate is that of the
+hardest-braking sample whose collision comes latest (dodging a moving obstacle),
+or, if that makes no difference and the USV is at rest, a turn in place (a disc
+turning in place cannot hit anything) toward an escape across the nearest closing
+obstacle's course, or toward the look-ahead point when nothing is closing.
 """
 
 from __future__ import annotations
@@ -82,12 +86,18 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any, ClassVar
 
-import numba
 import numpy as np
 
 from usvplan.control import fallbacks
 from usvplan.control.base import Command, CommandStatus
-from usvplan.control.critics import CRITICS, Critic, CriticContext
+from usvplan.control.critics import (
+    Critic,
+    CriticContext,
+    add_normalised,
+    best_sample,
+    build_critics,
+)
+from usvplan.control.manoeuvres import escape_manoeuvre
 from usvplan.control.predictors import PREDICTORS, Predictor
 from usvplan.control.recovery import BackOff
 from usvplan.control.tracking import PathTracker
@@ -98,6 +108,13 @@ from usvplan.snapshot import ObstacleSnapshot
 from usvplan.vehicle.model import State, VehicleParams
 
 __all__ = ["DWA", "Command", "DWAParams", "paper_critics"]
+
+# Control steps in a row with every admissible end trapped before an escape manoeuvre:
+# a disc at the edge of the trigger traps the ends on single steps, and turning hard
+# for those costs a detour (Monte Carlo seed 737 timed out so); a real trap persists.
+_TRAPPED_STEPS = 2
+_AT_REST = 0.02  # slower than this fraction of v_max counts as at rest
+_STALL_TIME = 2.0  # [s] at rest, told to stay so, before a manoeuvre gets the USV going
 
 
 @dataclasses.dataclass(frozen=True)
@@ -153,6 +170,10 @@ class DWAParams(Params):
         choices=("clearance", "time_to_contact"),
         doc="no collision-free sample: keep farthest away, or put the first contact off longest",
     )
+    escape_manoeuvres: bool = param(
+        True,
+        doc="samples trapped, none collision-free, or stalled at rest: turn onto a clean heading",
+    )
     backoff_after: float = param(
         0.0, unit="s", low=0.0, high=1e6, doc="v_min < 0: stuck facing an obstacle this long: back"
     )
@@ -191,41 +212,6 @@ def paper_critics(params: DWAParams) -> list[dict[str, Any]]:
         {"type": "progress", "weight": p.progress_weight},
         {"type": "smoothness", "weight": p.smoothness_weight},
     ]
-
-
-def build_critics(
-    specs: Sequence[Mapping[str, Any] | str | Critic], where: str = "dwa.critics"
-) -> list[Critic]:
-    """Critics from :data:`~usvplan.control.critics.CRITICS` specs (or ready instances)."""
-    return [
-        spec if isinstance(spec, Critic) else CRITICS.make(spec, where=f"{where}[{i}]")
-        for i, spec in enumerate(specs)
-    ]
-
-
-@numba.njit(cache=True)
-def _add_normalised(total: np.ndarray, raw: np.ndarray, weight: float, keep: np.ndarray) -> None:
-    """``total += weight * raw / sum(raw)`` over the ``keep`` samples (Eq. 22's
-    normalisation); nothing if the sum is 0."""
-    s = 0.0
-    for i in range(raw.shape[0]):
-        if keep[i]:
-            s += raw[i]
-    if s > 0.0:
-        f = weight / s
-        for i in range(raw.shape[0]):
-            if keep[i]:
-                total[i] += f * raw[i]
-
-
-@numba.njit(cache=True)
-def _best(total: np.ndarray, keep: np.ndarray) -> int:
-    """Index of the highest ``total`` among ``keep`` (first maximum: lowest index)."""
-    best, best_v = -1, -np.inf
-    for i in range(total.shape[0]):
-        if keep[i] and (best < 0 or total[i] > best_v):
-            best, best_v = i, total[i]
-    return best
 
 
 class DWA:
@@ -304,11 +290,15 @@ class DWA:
         if predictor is None or isinstance(predictor, (str, Mapping)):
             predictor = PREDICTORS.make(predictor or params.predictor, where="dwa.predictor")
         self.predictor: Predictor = predictor
+        self._escape_prev: tuple[float, float] | None = None
+        self._trapped_steps = 0  # control steps in a row with every admissible end trapped
+        self._rest_since: float | None = None  # at rest, told to stay so, since [s]
 
     # -- path -------------------------------------------------------------------
     def reset(self, path: np.ndarray) -> None:
         """Follow a new global ``path`` ((N, 2) world metres, start -> goal)."""
         self.tracker.reset(path)
+        self._escape_prev, self._trapped_steps, self._rest_since = None, 0, None
         if self.backoff is not None:
             self.backoff.reset()
 
@@ -383,18 +373,78 @@ class DWA:
         # Prefer samples that end with a way out: a sample may be collision-free over
         # the horizon and still leave the USV (slow, or stopped) in a closing disc's
         # way just beyond it — the DWA's horizon myopia that ends in a head-on hit.
+        all_trapped = False
         if n_feasible and triggered.any():
+            n_before = int(np.count_nonzero(admissible))
             admissible, info["trapped"] = fallbacks.prefer_ways_out(
                 ro, admissible, veh, p.safety_margin, p.static_margin, p.predict_time
             )
+            all_trapped = info["trapped"] == n_before
+        # every end trapped for a while (not a disc flickering at the trigger's edge):
+        # turn out of the way, if a manoeuvre can
+        self._trapped_steps = self._trapped_steps + 1 if all_trapped else 0
+        if self._trapped_steps >= _TRAPPED_STEPS:
+            if (cmd := self._escape(state, target, obstacles, info)) is not None:
+                return cmd
         k = -1
         if n_feasible:
             k, score = self._choose(state, target, obstacles, ro, admissible)
             if k >= 0:
                 info.update(score=score, sample=k)
         if k < 0:
+            if len(obstacles) and (cmd := self._escape(state, target, obstacles, info)) is not None:
+                return cmd
             return self._fallback(state, target, obstacles, ro, info)
+        if self._stalled(state, float(ro.samples.surge[k]), t):
+            # at rest for a while and the samples offer no way on (a sample holds its yaw
+            # rate, so none swings clear of a corner from rest): a manoeuvre can
+            if (cmd := self._escape(state, target, obstacles, info, CommandStatus.OK)) is not None:
+                return cmd
+        self._escape_prev = None
         return self._command(ro, k, CommandStatus.OK, info)
+
+    def _stalled(self, state: State, surge: float, t: float) -> bool:
+        """Whether the USV has been at rest with a command to stay so for ``_STALL_TIME``."""
+        rest = _AT_REST * self.vehicle.v_max
+        if self.backoff is not None or surge > rest or abs(float(state.u)) > rest:
+            self._rest_since = None  # (a vessel that can go astern backs off instead)
+            return False
+        self._rest_since = t if self._rest_since is None else self._rest_since
+        return t - self._rest_since >= _STALL_TIME - 1e-9
+
+    def _escape(
+        self,
+        state: State,
+        target: np.ndarray,
+        obstacles: ObstacleSnapshot,
+        info: dict[str, Any],
+        status: CommandStatus = CommandStatus.EVADING,
+    ) -> Command | None:
+        """Trapped, nothing collision-free, or stalled: a clean escape manoeuvre, if any
+        (:mod:`usvplan.control.manoeuvres`; ``status="evading"``)."""
+        p = self.params
+        if not p.escape_manoeuvres or getattr(self.tracker, "times", None) is not None:
+            return None  # (a timed path is a space-time plan already: it is followed)
+        m = escape_manoeuvre(
+            state,
+            self.vehicle,
+            self.grid,
+            obstacles,
+            target,
+            self.control_period,
+            2.0 * p.predict_time,
+            p.static_margin,
+            p.safety_margin,
+            p.prediction_growth,
+            self.current,
+            self._escape_prev,
+        )
+        if m is None:
+            self._escape_prev = None
+            return None
+        self._escape_prev = (m.heading, m.speed)
+        info.update(manoeuvre=m, gap=m.gap)
+        return Command(m.surge, m.omega, status, info)
 
     def _choose(
         self,
@@ -437,8 +487,8 @@ class DWA:
             scores.append((raw, critic.weight))
         total = np.zeros(traj.v.size)
         for raw, weight in scores:
-            _add_normalised(total, raw, weight, keep)
-        k = _best(total, keep)
+            add_normalised(total, raw, weight, keep)
+        k = best_sample(total, keep)
         return k, (float(total[k]) if k >= 0 else -math.inf)
 
     def _fallback(
