@@ -81,6 +81,7 @@ __all__ = [
     "add_normalised",
     "best_sample",
     "build_critics",
+    "choose_sample",
 ]
 
 
@@ -309,3 +310,27 @@ def best_sample(total: np.ndarray, keep: np.ndarray) -> int:
         if keep[i] and (best < 0 or total[i] > best_v):
             best, best_v = i, total[i]
     return best
+
+
+def choose_sample(
+    critics: Sequence[Critic], ctx: CriticContext, traj: Any, admissible: np.ndarray
+) -> tuple[int, float]:
+    """Eq. 22: the best ``admissible`` trajectory of ``traj`` by the weighted critics,
+    each normalised by its sum over the samples kept; a critic that may veto drops
+    the samples it scores ``-inf``. Returns ``(index, score)``, ``(-1, -inf)`` when
+    every sample is vetoed; ties go to the lowest index."""
+    scores = []
+    keep = admissible
+    for critic in critics:
+        if critic.weight == 0.0:
+            continue
+        critic.prepare(ctx)
+        raw = np.asarray(critic.score(ctx, traj), dtype=np.float64)
+        if critic.may_veto:
+            keep = keep & (raw > -np.inf)
+        scores.append((raw, critic.weight))
+    total = np.zeros(traj.v.size)
+    for raw, weight in scores:
+        add_normalised(total, raw, weight, keep)
+    k = best_sample(total, keep)
+    return k, (float(total[k]) if k >= 0 else -math.inf)

@@ -46,12 +46,10 @@ fallbacks (:mod:`usvplan.control.fallbacks`). One :meth:`DWA.compute` call:
    way just beyond it. Over one more horizon the USV stops or holds course, the
    triggered discs go on; if one of the two keeps ``robot_radius + safety_margin``
    (and holding course stays clear of the map) the end has a way out. When no
-   admissible sample has had one for two control steps in a row, an escape
-   manoeuvre (turn hard onto a heading that stays clear over two horizons,
-   :mod:`usvplan.control.manoeuvres`; ``escape_manoeuvres``, not while following a
-   timed path) is commanded if one is clean, else the samples within 5 cm of the
-   largest margin are kept (an early evasion). A USV at rest for 2 s whose best
-   sample keeps it so gets going by a manoeuvre too (not one that can back off);
+   admissible sample has had one for a while, a clean escape manoeuvre is
+   commanded (:mod:`usvplan.control.manoeuvres`, which also gets a stalled USV
+   going; ``escape_manoeuvres``, not on a timed path), else the samples within
+   5 cm of the largest margin are kept (an early evasion);
 7. scores the admissible samples with the normalised critics of Eq. 22 (a critic
    may veto samples with ``-inf``) and returns the best; ties go to the lowest
    sample index (sample 0 is the current motion).
@@ -90,128 +88,18 @@ import numpy as np
 
 from usvplan.control import fallbacks
 from usvplan.control.base import Command, CommandStatus
-from usvplan.control.critics import (
-    Critic,
-    CriticContext,
-    add_normalised,
-    best_sample,
-    build_critics,
-)
-from usvplan.control.manoeuvres import escape_manoeuvre
+from usvplan.control.critics import Critic, CriticContext, build_critics, choose_sample
+from usvplan.control.dwa_params import DWAParams, paper_critics
+from usvplan.control.manoeuvres import Escapes
 from usvplan.control.predictors import PREDICTORS, Predictor
 from usvplan.control.recovery import BackOff
 from usvplan.control.tracking import PathTracker
 from usvplan.control.trajectories import Rollout, TrajectoryGenerator
 from usvplan.maps.grid import GridMap
-from usvplan.params import Params, param
 from usvplan.snapshot import ObstacleSnapshot
 from usvplan.vehicle.model import State, VehicleParams
 
 __all__ = ["DWA", "Command", "DWAParams", "paper_critics"]
-
-# Control steps in a row with every admissible end trapped before an escape manoeuvre:
-# a disc at the edge of the trigger traps the ends on single steps, and turning hard
-# for those costs a detour (Monte Carlo seed 737 timed out so); a real trap persists.
-_TRAPPED_STEPS = 2
-_AT_REST = 0.02  # slower than this fraction of v_max counts as at rest
-_STALL_TIME = 2.0  # [s] at rest, told to stay so, before a manoeuvre gets the USV going
-
-
-@dataclasses.dataclass(frozen=True)
-class DWAParams(Params):
-    """Parameters of the DWA controller (SI units)."""
-
-    # bounded so that predict_time / dt is finite; the rollout's memory is bounded where the
-    # sample count is known too (usvplan.limits.MAX_ROLLOUT_POINTS, checked by the scenario)
-    dt: float = param(
-        0.1, unit="s", low=0.0, low_open=True, high=60.0, doc="rollout step (paper T)"
-    )
-    predict_time: float = param(3.0, unit="s", low=0.0, low_open=True, high=1e6, doc="horizon")
-    v_samples: int = param(20, low=1, high=200, doc="speed samples across the window")
-    omega_samples: int = param(
-        18, low=1, high=200, doc="yaw-rate samples across the window (+ 0 and the present one)"
-    )
-    alpha: float = param(1.0, low=0.0, doc="weight of the heading critic")
-    beta: float = param(0.3, low=0.0, doc="weight of the clearance critic")
-    gamma: float = param(0.4, low=0.0, doc="weight of the velocity critic")
-    delta: float = param(0.3, low=0.0, doc="weight of the time (to collision) critic")
-    progress_weight: float = param(0.5, low=0.0, doc="weight of the progress critic")
-    smoothness_weight: float = param(0.2, low=0.0, doc="weight of the smoothness critic")
-    clearance_cap: float = param(1.0, unit="m", low=0.0, low_open=True, doc="clearance cap")
-    sensing_range: float = param(5.0, unit="m", low=0.0, doc="moving obstacles trigger range")
-    safety_margin: float = param(
-        0.4, unit="m", low=0.0, doc="kept between hull and moving obstacles (paper safe radius)"
-    )
-    static_margin: float = param(0.1, unit="m", low=0.0, doc="kept between hull and the map")
-    caution_margin: float = param(
-        0.5, unit="m", low=0.0, doc="beyond the margins: distance that counts for the time critic"
-    )
-    lookahead: float = param(2.0, unit="m", low=0.0, low_open=True, doc="look-ahead distance")
-    lookahead_visible: bool = param(
-        True, doc="pull the look-ahead point back until the hull can drive straight to it"
-    )
-    goal_tolerance: float = param(0.3, unit="m", low=0.0, low_open=True, doc="goal reached")
-    va_static_only: bool = param(
-        True,
-        doc="V_a (Eq. 18-19) counts the map only: braking is no defence from a moving disc",
-    )
-    accelerating_samples: bool = param(
-        True, doc="add samples whose rollouts keep accelerating to the top speed"
-    )
-    predictor: str = param(
-        "constant_velocity",
-        doc="how the moving obstacles are predicted: a name in control.predictors.PREDICTORS",
-    )
-    prediction_growth: float = param(
-        0.0, unit="m/s", low=0.0, high=10.0, doc="predicted discs' radii grow by this times t"
-    )
-    last_resort: str = param(
-        "clearance",
-        choices=("clearance", "time_to_contact"),
-        doc="no collision-free sample: keep farthest away, or put the first contact off longest",
-    )
-    escape_manoeuvres: bool = param(
-        True,
-        doc="samples trapped, none collision-free, or stalled at rest: turn onto a clean heading",
-    )
-    backoff_after: float = param(
-        0.0, unit="s", low=0.0, high=1e6, doc="v_min < 0: stuck facing an obstacle this long: back"
-    )
-    backoff_distance: float = param(
-        2.0, unit="m", low=0.0, high=1e6, doc="most astern in one back-off (control.recovery)"
-    )
-
-    def _check(self) -> None:
-        from usvplan.errors import ParameterError
-
-        if self.predictor not in PREDICTORS.names():  # the registry, so a plug-in is choosable
-            raise ParameterError(
-                f"predictor: unknown {self.predictor!r} (known: {', '.join(PREDICTORS.names())})"
-            )
-        steps = self.predict_time / self.dt
-        if not math.isfinite(steps) or abs(steps - round(steps)) > 1e-6 or round(steps) < 1:
-            raise ParameterError(
-                f"predict_time: must be a whole multiple of dt ({self.dt}), got {self.predict_time}"
-            )
-
-
-def paper_critics(params: DWAParams) -> list[dict[str, Any]]:
-    """The default critic list: Eq. 22's four plus progress and smoothness, weights from
-    ``params`` (``alpha``, ``beta``, ``gamma``, ``delta``, ``progress_weight``,
-    ``smoothness_weight``; the clearance cap ``clearance_cap``).
-
-    >>> [c["type"] for c in paper_critics(DWAParams())]
-    ['heading', 'clearance', 'velocity', 'time', 'progress', 'smoothness']
-    """
-    p = params
-    return [
-        {"type": "heading", "weight": p.alpha},
-        {"type": "clearance", "weight": p.beta, "cap": p.clearance_cap},
-        {"type": "velocity", "weight": p.gamma},
-        {"type": "time", "weight": p.delta},
-        {"type": "progress", "weight": p.progress_weight},
-        {"type": "smoothness", "weight": p.smoothness_weight},
-    ]
 
 
 class DWA:
@@ -290,9 +178,9 @@ class DWA:
         if predictor is None or isinstance(predictor, (str, Mapping)):
             predictor = PREDICTORS.make(predictor or params.predictor, where="dwa.predictor")
         self.predictor: Predictor = predictor
-        self._escape_prev: tuple[float, float] | None = None
-        self._trapped_steps = 0  # control steps in a row with every admissible end trapped
-        self._rest_since: float | None = None  # at rest, told to stay so, since [s]
+        self.escapes = Escapes(
+            vehicle, grid, params, self.control_period, self.current, self.backoff is None
+        )
 
     # -- path -------------------------------------------------------------------
     def reset(self, path: np.ndarray) -> None:
@@ -382,8 +270,7 @@ class DWA:
             all_trapped = info["trapped"] == n_before
         # every end trapped for a while (not a disc flickering at the trigger's edge):
         # turn out of the way, if a manoeuvre can
-        self._trapped_steps = self._trapped_steps + 1 if all_trapped else 0
-        if self._trapped_steps >= _TRAPPED_STEPS:
+        if self.escapes.trapped(all_trapped):
             if (cmd := self._escape(state, target, obstacles, info)) is not None:
                 return cmd
         k = -1
@@ -395,22 +282,13 @@ class DWA:
             if len(obstacles) and (cmd := self._escape(state, target, obstacles, info)) is not None:
                 return cmd
             return self._fallback(state, target, obstacles, ro, info)
-        if self._stalled(state, float(ro.samples.surge[k]), t):
+        if self.escapes.stalled(state, float(ro.samples.surge[k]), t):
             # at rest for a while and the samples offer no way on (a sample holds its yaw
             # rate, so none swings clear of a corner from rest): a manoeuvre can
             if (cmd := self._escape(state, target, obstacles, info, CommandStatus.OK)) is not None:
                 return cmd
-        self._escape_prev = None
+        self.escapes.forget()
         return self._command(ro, k, CommandStatus.OK, info)
-
-    def _stalled(self, state: State, surge: float, t: float) -> bool:
-        """Whether the USV has been at rest with a command to stay so for ``_STALL_TIME``."""
-        rest = _AT_REST * self.vehicle.v_max
-        if self.backoff is not None or surge > rest or abs(float(state.u)) > rest:
-            self._rest_since = None  # (a vessel that can go astern backs off instead)
-            return False
-        self._rest_since = t if self._rest_since is None else self._rest_since
-        return t - self._rest_since >= _STALL_TIME - 1e-9
 
     def _escape(
         self,
@@ -420,29 +298,11 @@ class DWA:
         info: dict[str, Any],
         status: CommandStatus = CommandStatus.EVADING,
     ) -> Command | None:
-        """Trapped, nothing collision-free, or stalled: a clean escape manoeuvre, if any
-        (:mod:`usvplan.control.manoeuvres`; ``status="evading"``)."""
-        p = self.params
-        if not p.escape_manoeuvres or getattr(self.tracker, "times", None) is not None:
-            return None  # (a timed path is a space-time plan already: it is followed)
-        m = escape_manoeuvre(
-            state,
-            self.vehicle,
-            self.grid,
-            obstacles,
-            target,
-            self.control_period,
-            2.0 * p.predict_time,
-            p.static_margin,
-            p.safety_margin,
-            p.prediction_growth,
-            self.current,
-            self._escape_prev,
-        )
-        if m is None:
-            self._escape_prev = None
+        """A clean escape manoeuvre as the command, if there is one (``status``)."""
+        timed = getattr(self.tracker, "times", None) is not None
+        m = None if timed else self.escapes.manoeuvre(state, obstacles, target)
+        if m is None:  # (a timed path is a space-time plan already: it is followed)
             return None
-        self._escape_prev = (m.heading, m.speed)
         info.update(manoeuvre=m, gap=m.gap)
         return Command(m.surge, m.omega, status, info)
 
@@ -474,22 +334,7 @@ class DWA:
             obstacles,
             ro.result.triggered,
         )
-        traj = ro.trajectories()
-        scores = []
-        keep = admissible
-        for critic in self.critics:
-            if critic.weight == 0.0:
-                continue
-            critic.prepare(ctx)
-            raw = np.asarray(critic.score(ctx, traj), dtype=np.float64)
-            if critic.may_veto:
-                keep = keep & (raw > -np.inf)
-            scores.append((raw, critic.weight))
-        total = np.zeros(traj.v.size)
-        for raw, weight in scores:
-            add_normalised(total, raw, weight, keep)
-        k = best_sample(total, keep)
-        return k, (float(total[k]) if k >= 0 else -math.inf)
+        return choose_sample(self.critics, ctx, ro.trajectories(), admissible)
 
     def _fallback(
         self,

@@ -47,11 +47,12 @@ from typing import NamedTuple
 
 import numpy as np
 
+from usvplan.control.dwa_params import DWAParams
 from usvplan.maps.grid import GridMap
 from usvplan.snapshot import ObstacleSnapshot
 from usvplan.vehicle.model import State, VehicleParams
 
-__all__ = ["Manoeuvre", "escape_manoeuvre"]
+__all__ = ["Escapes", "Manoeuvre", "escape_manoeuvre"]
 
 _SUBSTEP = 0.1  # [s] the physics step the manoeuvres are checked at (at most)
 _TIE = 0.05  # [m] gaps closer than this tie
@@ -193,3 +194,80 @@ def escape_manoeuvre(
         pts[:, pick].copy(),
         h,
     )
+
+
+# Control steps in a row with every admissible end trapped before an escape manoeuvre:
+# a disc at the edge of the trigger traps the ends on single steps, and turning hard
+# for those costs a detour (Monte Carlo seed 737 timed out so); a real trap persists.
+_TRAPPED_STEPS = 2
+_AT_REST = 0.02  # slower than this fraction of v_max counts as at rest
+_STALL_TIME = 2.0  # [s] at rest, told to stay so, before a manoeuvre gets the USV going
+
+
+class Escapes:
+    """When the DWA turns to an escape manoeuvre, and which one (its state per run).
+
+    Trapped: every admissible end without a way out for ``_TRAPPED_STEPS`` control
+    steps in a row. Stalled: at rest (below 2 % of ``v_max``) with the best sample
+    keeping it so for 2 s; only for a vessel that cannot back off (``may_stall``).
+    ``params`` is the DWA's (``escape_manoeuvres``, ``predict_time``, the margins,
+    ``prediction_growth``); manoeuvres are checked over two of its horizons.
+    """
+
+    def __init__(
+        self,
+        vehicle: VehicleParams,
+        grid: GridMap,
+        params: DWAParams,
+        control_period: float,
+        current: tuple[float, float],
+        may_stall: bool,
+    ) -> None:
+        self.vehicle, self.grid, self.params = vehicle, grid, params
+        self.control_period, self.current, self.may_stall = control_period, current, may_stall
+        self._previous: tuple[float, float] | None = None  # last manoeuvre (heading, speed)
+        self._trapped_steps = 0
+        self._rest_since: float | None = None  # at rest, told to stay so, since [s]
+
+    def trapped(self, all_trapped: bool) -> bool:
+        """Count this step; whether every end has been trapped long enough to escape."""
+        self._trapped_steps = self._trapped_steps + 1 if all_trapped else 0
+        return self._trapped_steps >= _TRAPPED_STEPS
+
+    def stalled(self, state: State, surge: float, t: float) -> bool:
+        """Whether the USV has been at rest, told by ``surge`` to stay so, for 2 s."""
+        rest = _AT_REST * self.vehicle.v_max
+        if not self.may_stall or surge > rest or abs(float(state.u)) > rest:
+            self._rest_since = None
+            return False
+        self._rest_since = t if self._rest_since is None else self._rest_since
+        return t - self._rest_since >= _STALL_TIME - 1e-9
+
+    def forget(self) -> None:
+        """A sample was commanded: the next manoeuvre starts afresh."""
+        self._previous = None
+
+    def manoeuvre(
+        self, state: State, obstacles: ObstacleSnapshot, target: np.ndarray
+    ) -> Manoeuvre | None:
+        """The clean manoeuvre to command now (:func:`escape_manoeuvre`), or ``None``
+        (also when ``escape_manoeuvres`` is off)."""
+        p = self.params
+        if not p.escape_manoeuvres:
+            return None
+        m = escape_manoeuvre(
+            state,
+            self.vehicle,
+            self.grid,
+            obstacles,
+            target,
+            self.control_period,
+            2.0 * p.predict_time,
+            p.static_margin,
+            p.safety_margin,
+            p.prediction_growth,
+            self.current,
+            self._previous,
+        )
+        self._previous = None if m is None else (m.heading, m.speed)
+        return m
