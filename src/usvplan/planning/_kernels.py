@@ -53,7 +53,6 @@ __all__ = [
 ]
 
 FOUND, NO_PATH, MORE, GROW = 0, 1, 2, 3
-EXPAND = 4  # pop_open's code for "a node to expand", never returned by a search
 BLOCKED, CLOSED, SEEN = np.uint8(1), np.uint8(2), np.uint8(4)
 #: Tie-breaking weight of ``g`` in the heap key (see the module docstring).
 TIE_EPS = 2.0**-36
@@ -196,29 +195,6 @@ def heap_pop(hk, hn, size):  # noqa: ANN001
 
 
 @tiered(cache=True, inline="always")
-def pop_open(state, hk, hn, size, expansions, quota, goal):  # noqa: ANN001
-    """Pop the next node to expand, close it and count it.
-
-    Returns ``(code, node, size, expansions)``: ``EXPAND`` with the node to expand,
-    ``FOUND`` when that node is ``goal``. Stale entries (nodes closed since they were
-    pushed) are dropped. Before each pop the search may have to stop: ``MORE`` when
-    ``expansions`` reached ``quota``, ``GROW`` when the heap has less than 8 free
-    slots (room for one expansion's pushes), ``NO_PATH`` when it is empty (node -1).
-    One loop head for every best-first grid search, so they stop and resume alike.
-    """
-    while size > 0:
-        if expansions >= quota:
-            return MORE, -1, size, expansions
-        if size + 8 > hk.shape[0]:
-            return GROW, -1, size, expansions
-        p, size = heap_pop(hk, hn, size)
-        if not state[p] & CLOSED:
-            state[p] |= CLOSED
-            return (FOUND if p == goal else EXPAND), p, size, expansions + 1
-    return NO_PATH, -1, size, expansions
-
-
-@tiered(cache=True, inline="always")
 def neighbour_mask(state, p: int, wp: int) -> int:  # noqa: ANN001
     """8-bit mask of the blocked neighbours of padded node ``p`` (bit ``k - 1`` = paper's k)."""
     return (
@@ -266,11 +242,20 @@ def search(
     gx = goal - gy * wp
     tie = 1.0 - TIE_EPS  # key = f - eps g = tie * g + weight * h
     expansions = 0
-    while True:
-        code, p, size, expansions = pop_open(state, hk, hn, size, expansions, quota, goal)
-        if code != EXPAND:
-            return code, size, expansions
+    cap = hk.shape[0] - 8
+    while size > 0:
+        if expansions >= quota:
+            return MORE, size, expansions
+        if size > cap:
+            return GROW, size, expansions
+        p, size = heap_pop(hk, hn, size)
+        if state[p] & CLOSED:
+            continue  # stale entry
+        state[p] |= CLOSED
         gp = g[p]
+        expansions += 1
+        if p == goal:
+            return FOUND, size, expansions
         blocked = neighbour_mask(state, p, wp)
         allowed = start_table[blocked] if p == start else table[blocked]
         py = p // wp
@@ -292,6 +277,7 @@ def search(
                 parent[n] = p
                 h = heuristic(hkind, px + ddx[d] - gx, py + ddy[d] - gy)
                 size = heap_push(hk, hn, size, tie * ng + weight * h, n)
+    return NO_PATH, size, expansions
 
 
 @tiered(cache=True)
