@@ -209,7 +209,7 @@ def check_query(
         (s, "start", StartOutOfBounds, StartOccupied),
         (t, "goal", GoalOutOfBounds, GoalOccupied),
     ):
-        if not g.in_bounds(cell):
+        if not (0 <= cell[0] < g.width and 0 <= cell[1] < g.height):  # ints: no numpy
             raise outside(f"{what} {cell} is outside the {g.width}x{g.height} map")
         if not g.is_free(cell):
             raise occupied(f"{what} {cell} is an obstacle cell")
