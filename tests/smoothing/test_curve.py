@@ -236,3 +236,22 @@ def test_curvature_certificate_at_vanishing_speed():
     assert true_max <= PiecewiseBezier([quarter]).max_curvature() <= true_max * (1 + 1e-9)
     with pytest.raises(ParameterError):
         arc.max_curvature(rtol=0.0)
+
+
+@given(seed=st.integers(0, 2**32 - 1), count=st.integers(2, 8))
+@settings(max_examples=60, deadline=None)
+def test_chain_certificate_bounds_the_largest_piece_tightly(seed, count):
+    # chain_bound proves the pieces below the largest bound so far only against that
+    # bound (not tightly): its result must still bound the chain's true maximum and
+    # stay within RTOL_WORST of it, whichever piece is largest and wherever it stands.
+    from usvplan.smoothing._curvature_bound import chain_bound, piece_bound
+
+    rng = np.random.default_rng(seed)
+    pieces = [_random_smooth_piece(rng) for _ in range(count)]
+    offsets = np.concatenate([[0], np.cumsum([len(p) for p in pieces])]).astype(np.int64)
+    ctrl = np.ascontiguousarray(np.vstack(pieces))
+    cert = chain_bound(ctrl, offsets, 1e-10)
+    true_max = max(_true_max_abs_curvature(p) for p in pieces)
+    tight = max(piece_bound(p, 1e-10) for p in pieces)
+    assert true_max <= cert <= true_max * (1 + RTOL_WORST)
+    assert tight / (1 + RTOL_WORST) <= cert <= tight * (1 + RTOL_WORST)

@@ -367,12 +367,17 @@ def _prove(
 
 
 @tiered(cache=True)
-def piece_bound(c: np.ndarray, rtol: float) -> float:
+def piece_bound(c: np.ndarray, rtol: float, ceiling: float = 0.0) -> float:
     """Certified bound of |curvature| over the piece with ``(n+1, 2)`` control
     points ``c`` (module docstring); 0 for a segment, ``inf`` if unbounded.
 
     The margin starts at ``rtol`` and grows 100-fold (up to :data:`RTOL_WORST`)
     where the coefficients' rounding hides it; past that the bound is ``inf``.
+    With ``ceiling > 0`` (the largest bound of a curve's pieces so far), a piece
+    proven to stay at or below it returns ``ceiling`` itself: a chain's largest
+    bound needs no tight bound of the pieces below it, and the proof at a ceiling
+    well above the piece's maximum takes a few intervals instead of the ~sqrt(rtol)
+    ones a tight bound needs.
     """
     n = c.shape[0] - 1
     if n < 2:
@@ -389,6 +394,13 @@ def piece_bound(c: np.ndarray, rtol: float) -> float:
         return 0.0  # straight (possibly stopping) piece: B' x B'' vanishes identically
     hodo = _hodographs(c)
     k_lo, t_best = _lower_bound(hodo)
+    if k_lo < ceiling:
+        # from [0, 1] whole (t_best -1: no cuts round the maximum), halved where needed
+        status, found, t = _prove(diffs, cross, hodo, ceiling, -1.0, binom)
+        if status == 0:
+            return ceiling
+        if status == 1:  # larger than the ceiling after all: bound it tightly
+            k_lo, t_best = found, t
     margin = rtol
     for _ in range(_MAX_RESTARTS):
         big_k = k_lo * (1.0 + margin)
@@ -409,7 +421,7 @@ def chain_bound(ctrl: np.ndarray, offsets: np.ndarray, rtol: float) -> float:
     """Largest :func:`piece_bound` over the pieces of a packed chain."""
     best = 0.0
     for i in range(offsets.shape[0] - 1):
-        best = max(best, piece_bound(ctrl[offsets[i] : offsets[i + 1]], rtol))
+        best = max(best, piece_bound(ctrl[offsets[i] : offsets[i + 1]], rtol, best))
         if best == math.inf:
             break
     return best
