@@ -12,7 +12,7 @@ import pytest
 pytest.importorskip("roaring_landmask", reason="optional dependency usvplan[geo] not installed")
 pytest.importorskip("shapely", reason="optional dependency usvplan[geo] not installed")
 
-from usvplan.errors import ParameterError
+from usvplan.errors import InvalidQuery, InvalidStart, ParameterError
 from usvplan.maps.coast import _point_mask, land_samples
 from usvplan.planning._geodesic import geodesic_length
 from usvplan.planning.ocean import OceanParams, ocean_route, route_box
@@ -105,7 +105,7 @@ def test_bad_parameters_are_refused(kwargs):
 
 @pytest.mark.parametrize("start", [(95.0, 0.0), (0.0, 200.0), ("x", 0.0), (1.0,), None])
 def test_bad_points_are_refused(start):
-    with pytest.raises(ParameterError, match="start"):
+    with pytest.raises(InvalidStart, match="start"):
         ocean_route(start, (0.0, 1.0))
 
 

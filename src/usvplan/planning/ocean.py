@@ -44,45 +44,77 @@ from collections.abc import Sequence
 import numpy as np
 from scipy import ndimage
 
-from usvplan.errors import ParameterError
+from usvplan.errors import InvalidGoal, InvalidQuery, InvalidStart, ParameterError
 from usvplan.geo import wrap_lon
+from usvplan.params import Params, param
 
-__all__ = ["MAX_COARSE_CELLS", "OceanParams", "OceanRoute", "ocean_route", "route_box"]
+__all__ = [
+    "MAX_COARSE_CELLS",
+    "MAX_WINDOW_CELLS",
+    "OceanParams",
+    "OceanRoute",
+    "ocean_route",
+    "route_box",
+]
 
 MAX_COARSE_CELLS = 25_000_000
 """Most cells of the coarse lattice (the finer levels are bounded by their corridors:
 ``max_run`` parent cells long, ``margin`` wide, ``refine**2`` cells each)."""
 
 
+MAX_WINDOW_CELLS = 25_000_000
+"""Most cells of one refinement window (its corridor's bounding box, widened
+``4 x`` on a retry): ``(max_run + 8 margin + 1)**2 * refine**2`` at most."""
+
+
 @dataclasses.dataclass(frozen=True)
-class OceanParams:
+class OceanParams(Params):
     """Parameters of :func:`ocean_route` (degrees at the edge, metres for lengths)."""
 
-    coarse_deg: float = 0.05
-    refine: int = 10
-    levels: int = 4
-    margin: int = 3
-    max_run: int = 150
-    max_repairs: int = 12
-    spacing: float = 10.0
-    lat_margin_deg: float = 12.0
-    lon_margin_deg: float = 20.0
-    provider: str = "Osm"
+    coarse_deg: float = param(
+        0.05,
+        unit="deg",
+        low=0.001,
+        high=1.0,
+        doc="cell of the coarse lattice (latitude; longitude / cos)",
+    )
+    refine: int = param(10, low=2, high=20, doc="each level's cells are this many times finer")
+    levels: int = param(4, low=1, high=6, doc="lattice levels, the coarse one included")
+    margin: int = param(3, low=1, high=20, doc="corridor half-width [parent cells]")
+    max_run: int = param(150, low=10, high=2000, doc="longest piece refined at once [cells]")
+    max_repairs: int = param(
+        12, low=1, high=1000, doc="parent cells blocked per window where a level finds no way"
+    )
+    spacing: float = param(
+        10.0,
+        unit="m",
+        low=0.0,
+        low_open=True,
+        high=1000.0,
+        doc="land samples along a leg are at most this far apart",
+    )
+    lat_margin_deg: float = param(
+        12.0, unit="deg", low=0.0, high=90.0, doc="latitude added around both points"
+    )
+    lon_margin_deg: float = param(
+        20.0, unit="deg", low=0.0, high=180.0, doc="longitude added around both points"
+    )
+    port_cells: int = param(
+        200,
+        low=10,
+        high=1000,
+        doc="half-width [cells of each level] of the window in which an "
+        "end on land looks for open water, level by level upwards",
+    )
+    provider: str = param("Osm", choices=("Osm", "Gshhg"), doc="roaring-landmask coastline")
 
-    def __post_init__(self) -> None:
-        if not (0.001 <= self.coarse_deg <= 1.0):
-            raise ParameterError(f"coarse_deg: must be in [0.001, 1], got {self.coarse_deg}")
-        for key, lo in (
-            ("refine", 2),
-            ("levels", 1),
-            ("margin", 1),
-            ("max_run", 10),
-            ("max_repairs", 1),
-        ):
-            if int(getattr(self, key)) != getattr(self, key) or getattr(self, key) < lo:
-                raise ParameterError(f"{key}: must be an integer >= {lo}")
-        if not self.spacing > 0:
-            raise ParameterError(f"spacing: must be > 0 [m], got {self.spacing}")
+    def _check(self) -> None:
+        side = (self.max_run + 8 * self.margin + 1) * self.refine
+        if side * side > MAX_WINDOW_CELLS:
+            raise ParameterError(
+                f"max_run: windows of ({self.max_run} + 8 x {self.margin} + 1)**2 x "
+                f"{self.refine}**2 cells exceed MAX_WINDOW_CELLS = {MAX_WINDOW_CELLS}"
+            )  # fmt: skip
 
 
 @dataclasses.dataclass(frozen=True)
@@ -183,28 +215,23 @@ class _Window:
         iy, ix = self._nearest[:, y, x]
         return int(ix), int(iy)
 
-    def resnap(
-        self, a: np.ndarray, b: np.ndarray, sa: tuple[int, int], sb: tuple[int, int]
-    ) -> tuple[tuple[int, int], tuple[int, int]] | None:
-        """Ends moved into one water component when a moved end (a point on land)
-        fell into a pocket (a basin, a lake): the moved end goes to the nearest cell
-        of the other end's component (of the larger one when both moved); ``None``
-        when both ends are on water in different components (a real barrier)."""
-        labels, _ = ndimage.label(~self.blocked)  # 4-connected, as A* moves
-        la, lb = labels[sa[1], sa[0]], labels[sb[1], sb[0]]
-        moved_a = self.own_cell(a) != sa
-        moved_b = self.own_cell(b) != sb
-        if la == lb or not (moved_a or moved_b):
+    def holds(self, p: np.ndarray) -> bool:
+        """Whether the point's own cell is free."""
+        x, y = self.own_cell(p)
+        return not self.blocked[y, x]
+
+    def reach(self, sa: tuple[int, int], b: np.ndarray, radius: int) -> tuple[int, int] | None:
+        """The free cell connected to ``sa`` (4-connected, as A* moves) nearest the
+        cell of point ``b`` and within ``radius`` cells of it; ``None`` if none is."""
+        bx, by = self.own_cell(b)
+        x0, y0 = max(bx - radius, 0), max(by - radius, 0)
+        labels, _ = ndimage.label(~self.blocked)
+        near = labels[y0 : by + radius + 1, x0 : bx + radius + 1] == labels[sa[1], sa[0]]
+        if not near.any():
             return None
-        if moved_a and moved_b:
-            sizes = np.bincount(labels.ravel())
-            moved_a = sizes[la] < sizes[lb]
-            moved_b = not moved_a
-        keep = lb if moved_a else la
-        _, (iy, ix) = ndimage.distance_transform_edt(labels != keep, return_indices=True)
-        x, y = self.own_cell(a if moved_a else b)
-        cell = (int(ix[y, x]), int(iy[y, x]))
-        return (cell, sb) if moved_a else (sa, cell)
+        iy, ix = np.nonzero(near)
+        k = int(np.argmin((ix + x0 - bx) ** 2 + (iy + y0 - by) ** 2))
+        return int(ix[k] + x0), int(iy[k] + y0)
 
     def own_cell(self, p: np.ndarray) -> tuple[int, int]:
         x, y = self.lat.cell(self.level, float(p[0]), float(p[1]))
@@ -235,8 +262,17 @@ def _corridor(cells: np.ndarray, margin: int, refine: int) -> tuple[int, int, np
 
 
 class _Planner:
-    def __init__(self, lattice: _Lattice, start: np.ndarray):
-        self.lat, self.start = lattice, start
+    """The refinement below the coarse path. Every point it outputs is on water in
+    a cell free of any land (a clean cell's centre, a centre of a cell of a level
+    that blocks any land, or an end of the route), so each piece can start exactly
+    where the previous one ended: a piece's start never moves. Its goal is either
+    fixed (a clean cell's centre, the route's goal) or *movable* (a cell centre where
+    a long run is cut into pieces, which may be on land): it moves to the nearest
+    free cell, and when that is cut off from the start, to the nearest cell reached
+    from the start within one parent cell (the next piece starts where it ends)."""
+
+    def __init__(self, lattice: _Lattice):
+        self.lat = lattice
         self.p = lattice.p
         self.cells = [0] * self.p.levels
 
@@ -244,7 +280,8 @@ class _Planner:
         self.cells[level] += corridor.size
         return _Window(self.lat, level, x0, y0, corridor)
 
-    def refine(self, w: _Window, path: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    def refine(self, w: _Window, path: np.ndarray, a: np.ndarray, b: np.ndarray,
+               b_moves: bool) -> np.ndarray:  # fmt: skip
         """(lat, lon) points of window ``w``'s cell path, its unclean runs replanned
         finer; ``a``, ``b`` are the exact ends (points, kept when on water). Where a
         finer level finds no way (an isthmus thinner than this level's cells), the
@@ -252,7 +289,7 @@ class _Planner:
         ``max_repairs`` times."""
         for _ in range(self.p.max_repairs):
             try:
-                return self._refine_once(w, path, a, b)
+                return self._refine_once(w, path, a, b, b_moves)
             except _Barrier as barrier:
                 w.blocked[barrier.y - w.y0, barrier.x - w.x0] = True
                 found = w.search((int(path[0, 0]), int(path[0, 1])),
@@ -262,7 +299,8 @@ class _Planner:
                 path = found
         raise _NoPath
 
-    def _refine_once(self, w: _Window, path: np.ndarray, a: np.ndarray, b: np.ndarray):
+    def _refine_once(self, w: _Window, path: np.ndarray, a: np.ndarray, b: np.ndarray,
+                     b_moves: bool) -> np.ndarray:  # fmt: skip
         pts = self.lat.centres(w.level, path + np.array([w.x0, w.y0]))
         if w.finest:
             return pts
@@ -271,7 +309,8 @@ class _Planner:
         # an end in its own clean cell is on water and sees the next centre: keep it
         if not unclean[0] and tuple(path[0]) == w.own_cell(a):
             pts[0] = a
-        if not unclean[-1] and tuple(path[-1]) == w.own_cell(b):
+        b_here = tuple(path[-1]) == w.own_cell(b)  # else b moved off its cell here
+        if not unclean[-1] and b_here:
             pts[-1] = b
         out: list[np.ndarray] = []
         i, n, prev_end = 0, len(path), -1
@@ -292,53 +331,60 @@ class _Planner:
                     out.pop()  # the run's start cell is replanned with it
             for k in range(lo, hi, self.p.max_run):
                 end_k = min(k + self.p.max_run, hi)
-                goal = b if end_k == n - 1 else pts[end_k]
-                piece = self.deeper(w, path[k : end_k + 1], start, goal)
+                last = end_k == n - 1
+                goal = b if last and b_here else pts[end_k]
+                moves = bool(unclean[end_k]) and (b_moves or not last)
+                piece = self.deeper(w, path[k : end_k + 1], start, goal, moves)
                 out.append(piece)
                 start = piece[-1]
             i, prev_end = hi + 1, hi
         return np.concatenate(out)
 
-    def deeper(self, w: _Window, cells: np.ndarray, a: np.ndarray, b: np.ndarray):
+    def deeper(self, w: _Window, cells: np.ndarray, a: np.ndarray, b: np.ndarray,
+               b_moves: bool) -> np.ndarray:  # fmt: skip
         """Plan from point ``a`` to ``b`` one level below ``w``, near ``cells``
         (window ``w``'s coordinates); raises :class:`_Barrier` naming the cell of
         ``w`` to block when no way is found."""
         cells = cells + np.array([w.x0, w.y0])
+        ends = np.array([self.lat.cell(w.level, *a), self.lat.cell(w.level, *b)])
+        around = np.vstack([cells, ends])  # the corridor always holds both ends
         for margin in (self.p.margin, 4 * self.p.margin):
-            x0, y0, corridor = _corridor(cells, margin, self.p.refine)
+            x0, y0, corridor = _corridor(around, margin, self.p.refine)
             fine = self.window(w.level + 1, x0, y0, corridor)
             if fine.level == self.p.levels - 2:  # the finest level only where needed:
-                fine.use_rule(finest=True)  # first a way through cells free of any land
-                # from the start itself (the previous piece ends there) unless it is
-                # the route's own start; the goal may move (the next piece starts there)
-                x, y = fine.own_cell(a)
-                moves = fine.blocked[y, x] and not np.array_equal(a, self.start)
-                path = None if moves else self._search(fine, a, b)[0]
-                if path is not None:
-                    return self.refine(fine, path, a, b)
+                fine.use_rule(finest=True)  # first a way through cells free of any land,
+                # from the start itself and to the goal itself unless it may move
+                if fine.holds(a) and (b_moves or fine.holds(b)):
+                    path = self._search(fine, a, b, b_moves)
+                    if path is not None:
+                        return self.refine(fine, path, a, b, b_moves)
                 fine.use_rule(finest=False)
-            path, sa, _ = self._search(fine, a, b)
+            path = self._search(fine, a, b, b_moves)
             if path is not None:
                 try:
-                    return self.refine(fine, path, a, b)
+                    return self.refine(fine, path, a, b, b_moves)
                 except _NoPath:
                     pass
-        raise _barrier(fine, sa, cells, self.p.refine)
+        raise _barrier(fine, fine.own_cell(a), cells, self.p.refine)
 
-    @staticmethod
-    def _search(fine: _Window, a: np.ndarray, b: np.ndarray):
-        """Path between the snapped ends (moved out of a pocket if need be)."""
-        sa, sb = fine.snap(*a), fine.snap(*b)
-        path = fine.search(sa, sb)
-        if path is None and (ends := fine.resnap(a, b, sa, sb)) is not None:
-            sa, sb = ends
+    def _search(self, fine: _Window, a: np.ndarray, b: np.ndarray,
+                b_moves: bool) -> np.ndarray | None:  # fmt: skip
+        """Cell path from ``a``'s own cell to ``b``'s (to the nearest free cell when
+        ``b_moves``, or the nearest reached from ``a`` within a parent cell)."""
+        sa = fine.own_cell(a)
+        if not fine.holds(a):
+            return None
+        path = fine.search(sa, fine.snap(*b) if b_moves else fine.own_cell(b))
+        if path is None and b_moves and (sb := fine.reach(sa, b, self.p.refine)) is not None:
             path = fine.search(sa, sb)
-        return path, sa, sb
+        return path
 
 
 def _barrier(fine: _Window, sa: tuple[int, int], cells: np.ndarray, refine: int) -> _Barrier:
     """The first interior cell of ``cells`` (one level above ``fine``) holding no
     free fine cell connected to ``sa``: where the way is cut."""
+    if fine.blocked[sa[1], sa[0]]:
+        raise _NoPath
     labels, _ = ndimage.label(~fine.blocked)  # 4-connected, as A* moves
     reach = labels == labels[sa[1], sa[0]]
     ny, nx = reach.shape
@@ -366,16 +412,83 @@ class _Barrier(Exception):
         self.x, self.y = x, y
 
 
+def _open_water(lattice: _Lattice, point: np.ndarray, name: str) -> np.ndarray:
+    """``point`` itself when its cell of the finest level is free of land and in open
+    water, else the centre of the nearest such cell: *open* is a component of free
+    cells (4-connected, as A* moves) that reaches the rim of a window of
+    ``2 port_cells + 1`` cells around the point, then of one 3 times wider; searched
+    at the finest level first, then one level coarser until found. A cell free of
+    land at a coarser level holds only cells free of land below, so every level of
+    the route keeps the moved point in a free cell."""
+    p = lattice.p
+    h, finest = p.port_cells, p.levels - 1
+    cos = max(math.cos(math.radians(float(point[0]))), 1e-3)
+    for level in range(finest, 0 if finest else -1, -1):
+        for half in (h, 3 * h):  # a wider window at this level before a coarser one
+            found = _nearest_open(lattice, level, point, half, cos)
+            if found is not None:
+                return found
+    far = 3 * h * lattice.size(level)[1] * 111.2
+    error = InvalidStart if name == "start" else InvalidGoal
+    raise error(f"{name}: no open water within {far:.0f} km of {point[0]:g}, {point[1]:g} (lat, "
+                "lon), the end cannot be reached")  # fmt: skip
+
+
+def _nearest_open(lattice: _Lattice, level: int, point: np.ndarray, h: int,
+                  cos: float) -> np.ndarray | None:  # fmt: skip
+    """The nearest open water of :func:`_open_water` in a window of ``2 h + 1`` cells
+    of ``level`` (the point itself at the finest level), or ``None``."""
+    from usvplan.maps.landtiles import lattice_land
+
+    dlon, dlat = lattice.size(level)
+    cx, cy = lattice.cell(level, float(point[0]), float(point[1]))
+    any_land, _ = lattice_land(
+        lattice.west + (cx - h) * dlon, lattice.south + (cy - h) * dlat, dlon, dlat,
+        (2 * h + 1, 2 * h + 1), lattice.p.provider,
+    )  # fmt: skip
+    labels, _ = ndimage.label(~any_land)
+    rim = np.concatenate([labels[0], labels[-1], labels[:, 0], labels[:, -1]])
+    open_water = np.isin(labels, rim[rim > 0])
+    if level == lattice.p.levels - 1 and open_water[h, h]:
+        return point
+    if not open_water.any():
+        return None
+    _, (iy, ix) = ndimage.distance_transform_edt(  # nearest in metres: cells are
+        ~open_water, sampling=(1.0, cos * dlon / dlat), return_indices=True
+    )  # dlat x dlon cos(lat)
+    lat, lon = lattice.centres(level, np.array([[cx - h + ix[h, h], cy - h + iy[h, h]]]))[0]
+    return np.array([lat, float(wrap_lon(lon))])
+
+
+def _same(p: np.ndarray, q: np.ndarray) -> bool:
+    return abs(p[0] - q[0]) < 1e-12 and abs(float(wrap_lon(p[1] - q[1]))) < 1e-12
+
+
 def ocean_route(
     start: Sequence[float], goal: Sequence[float], params: OceanParams | None = None
 ) -> OceanRoute:
     """Route between ``start`` and ``goal`` = (lat, lon) [deg] over water.
+
+    An end on land (a quay), or in water cut off from the open sea at the finest
+    level, moves to the nearest open water (:func:`_open_water`, within ``port_cells``
+    cells of the finest level, normally metres to a few hundred); the route then
+    runs exactly from the moved start to the moved goal.
 
     Returns
     -------
     OceanRoute
         ``status`` "no_path" when no level finds a way (e.g. through a canal the
         land data close).
+
+    Raises
+    ------
+    InvalidStart, InvalidGoal
+        A point that is not a latitude within 85 S-85 N and a longitude in
+        [-180, 180], or with no open water near it.
+    InvalidQuery
+        ``start`` and ``goal`` are the same point (or move onto the same one).
+    ParameterError
+        The coarse lattice would exceed :data:`MAX_COARSE_CELLS`.
     """
     p = params or OceanParams()
     for name, pt in (("start", start), ("goal", goal)):
@@ -384,7 +497,11 @@ def ocean_route(
         except (TypeError, ValueError):
             lat_pt = lon_pt = math.nan
         if not (-85.0 < lat_pt < 85.0 and -180.0 <= lon_pt <= 180.0):
-            raise ParameterError(f"{name}: expected (lat, lon) [deg] within 85 S-85 N, got {pt!r}")
+            error = InvalidStart if name == "start" else InvalidGoal
+            raise error(f"{name}: expected (lat, lon) [deg] within 85 S-85 N, got {pt!r}")
+    a0, b0 = np.array(start, float), np.array(goal, float)
+    if _same(a0, b0):
+        raise InvalidQuery(f"start and goal are the same point ({a0[0]:g}, {a0[1]:g})")
     t0 = time.perf_counter()
     south, west, north, east = route_box(start, goal, p.lat_margin_deg, p.lon_margin_deg)
     mid = 0.5 * (south + north)
@@ -398,21 +515,27 @@ def ocean_route(
             f"coarse_deg: {nx} x {ny} coarse cells exceed MAX_COARSE_CELLS = "
             f"{MAX_COARSE_CELLS}; choose a coarser coarse_deg or smaller margins"
         )
-    a, b = np.array(start, float), np.array(goal, float)
-    planner = _Planner(lattice, a)
+    a, b = _open_water(lattice, a0, "start"), _open_water(lattice, b0, "goal")
+    if _same(a, b):
+        raise InvalidQuery("start and goal move onto the same water point "
+                           f"({a[0]:g}, {a[1]:g})")  # fmt: skip
+    planner = _Planner(lattice)
     coarse = planner.window(0, 0, 0, np.ones((ny, nx), dtype=bool))
-    sa, sb = coarse.snap(*a), coarse.snap(*b)
-    path = coarse.search(sa, sb)
-    if path is None and (ends := coarse.resnap(a, b, sa, sb)) is not None:
-        path = coarse.search(*ends)
+    path = coarse.search(coarse.own_cell(a), coarse.own_cell(b))
     times = {"coarse": time.perf_counter() - t0}
     if path is None:
         return _failed(p, times, planner.cells)
     try:
-        pts = planner.refine(coarse, path, a, b) if p.levels > 1 else lattice.centres(0, path)
+        if p.levels > 1:
+            pts = planner.refine(coarse, path, a, b, False)
+        else:
+            pts = lattice.centres(0, path)
     except (_NoPath, _Barrier):
         times["refine"] = time.perf_counter() - t0 - times["coarse"]
         return _failed(p, times, planner.cells)
+    # the ends exactly (each shares a cell free of land with the next point)
+    pts = np.vstack([a[None, :]] * (not _same(pts[0], a)) + [pts]
+                    + [b[None, :]] * (not _same(pts[-1], b)))  # fmt: skip
     times["refine"] = time.perf_counter() - t0 - times["coarse"]
     t1 = time.perf_counter()
     from usvplan.planning._geodesic import geodesic_length, prune_geodesic
@@ -421,7 +544,7 @@ def ocean_route(
     lat, lon = pts[keep, 0], np.asarray(wrap_lon(pts[keep, 1]))
     times["prune"] = time.perf_counter() - t1
     offsets = [geodesic_length(np.array([q[0], r[0]]), np.array([q[1], r[1]]))
-               for q, r in ((a, pts[0]), (b, pts[-1]))]  # fmt: skip
+               for q, r in ((a0, a), (b0, b))]  # fmt: skip
     return OceanRoute(
         "found", lat, lon, geodesic_length(lat, lon), offsets[0], offsets[1],
         tuple(planner.cells), times, tuple(land_legs),
