@@ -8,13 +8,15 @@ on any route's length).
 
 import numpy as np
 import pytest
+from pyproj import Geod
 
 pytest.importorskip("roaring_landmask", reason="optional dependency usvplan[geo] not installed")
 pytest.importorskip("shapely", reason="optional dependency usvplan[geo] not installed")
 
 from usvplan.errors import InvalidQuery, InvalidStart, ParameterError
 from usvplan.maps.coast import _point_mask, land_samples
-from usvplan.planning._geodesic import geodesic_length
+from usvplan.maps.landtiles import land_pieces
+from usvplan.planning._geodesic import geodesic_length, leg_meets_land
 from usvplan.planning.ocean import OceanParams, ocean_route, route_box
 
 SMALL = OceanParams(lat_margin_deg=1.0, lon_margin_deg=1.0)
@@ -54,6 +56,76 @@ def test_suez_route_goes_through_the_canal():
     # every waypoint within the canal's few kilometres of longitude, north to south
     assert np.all((route.lon > 32.25) & (route.lon < 32.65))
     assert np.all(np.diff(route.lat) < 0.05)
+
+
+def nearest_water(lat, lon, radius, step=4.0):
+    """Distance [m] to the nearest water sample of the point mask on a ``step`` m
+    grid within ``radius`` m (an overestimate by at most ``step / sqrt(2)``)."""
+    d = np.arange(-radius, radius + step, step)
+    dx, dy = np.meshgrid(d, d)
+    lats = lat + dy.ravel() / 111_132.0
+    lons = lon + dx.ravel() / (111_320.0 * np.cos(np.radians(lat)))
+    water = ~_point_mask("Osm").contains_many(lons, lats)
+    n = int(water.sum())
+    _, _, dist = Geod(ellps="WGS84").inv(np.full(n, lon), np.full(n, lat), lons[water], lats[water])
+    return float(dist.min())
+
+
+def exact_crossings(route):
+    pieces = land_pieces("Osm")
+    lat, lon = route.lat, route.lon
+    return [k for k in range(len(lat) - 1)
+            if leg_meets_land(lat[k], lon[k], lat[k + 1], lon[k + 1], pieces)]  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("name", "port", "sea", "margin"),
+    [
+        # Rangitoto Island (Auckland): the Waitemata Harbour is cut from the Manukau by
+        # the isthmus, so the way west goes round Northland (the old code moved the
+        # port 14.6 km across the isthmus instead)
+        ("Auckland", (-36.80, 174.85), (-37.1, 174.4), 3.0),
+        ("Hong Kong", (22.25, 114.20), (22.15, 114.30), 1.0),
+        ("Rotterdam", (51.95, 4.05), (52.0, 3.9), 1.0),
+        ("Gibraltar quay", (36.1405, -5.3530), (36.0, -6.3), 1.0),
+    ],
+)
+def test_an_end_on_land_moves_to_the_nearest_water(name, port, sea, margin):
+    assert _point_mask("Osm").contains(port[1], port[0])  # on land
+    route = ocean_route(port, sea, OceanParams(lat_margin_deg=margin, lon_margin_deg=margin))
+    assert route.found, name
+    truth = nearest_water(*port, route.start_offset + 100.0)
+    # the centre of the nearest 5.5 m cell free of land, on the sea's side
+    assert truth - 3.0 <= route.start_offset <= truth + 15.0, name
+    assert route.start_offset == pytest.approx(direct(port, (route.lat[0], route.lon[0])))
+    assert route.goal_offset == 0.0 and (route.lat[-1], route.lon[-1]) == pytest.approx(sea)
+    assert land_samples(route.lat, route.lon, 10.0)[0] == 0
+    assert exact_crossings(route) == [] and route.land_legs == ()
+    if name == "Auckland":
+        assert route.length > 10 * direct(port, sea)  # round North Cape
+
+
+def test_pieces_join_on_water_along_a_ragged_coast():
+    """The Yemeni Red Sea coast where Rotterdam-Singapore kept a leg across land:
+    a refinement piece's goal fell into a lagoon and was moved 8 km back along the
+    corridor, and the next piece started from it. Every leg is now clear, sampled
+    every 10 m and exactly."""
+    a, b = (14.9, 42.8), (14.1, 43.1)
+    route = ocean_route(a, b, SMALL)
+    assert route.found
+    assert land_samples(route.lat, route.lon, 10.0)[0] == 0
+    assert exact_crossings(route) == [] and route.land_legs == ()
+    assert direct(a, b) <= route.length < 1.05 * direct(a, b)
+
+
+def test_the_same_point_twice_is_refused():
+    with pytest.raises(InvalidQuery, match="same point"):
+        ocean_route((36.0, -6.3), (36.0, -6.3))
+
+
+def test_a_point_far_from_any_sea_is_refused():
+    with pytest.raises(InvalidStart, match="no open water"):
+        ocean_route((23.0, 10.0), (36.0, -6.3), SMALL)  # the middle of the Sahara
 
 
 def test_a_start_on_land_moves_to_the_nearest_water():

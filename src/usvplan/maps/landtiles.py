@@ -32,7 +32,7 @@ import numpy as np
 
 __all__ = ["MAX_PIECE_VERTICES", "LandPieces", "land_pieces", "lattice_land"]
 
-MAX_PIECE_VERTICES = 20_000
+MAX_PIECE_VERTICES = 4000
 """Most vertices of one polygon piece (larger polygons are cut in quadrants)."""
 
 
@@ -166,8 +166,16 @@ def lattice_land(
             mask[iy[ok], ix[ok]] = True
         return geoms[~tiny], mask
 
+    def clip(geoms: np.ndarray) -> np.ndarray:
+        """The parts within a cell of the window: rasterising (and handing rasterio
+        the coordinates of) a 20 000-vertex piece costs far more than the few
+        vertices inside a small window; the cut lines lie outside the window."""
+        cut = shapely.clip_by_rect(geoms, west - dlon, south - dlat, east + dlon, north + dlat)
+        return cut[~shapely.is_empty(cut)]
+
     polys, islets = split_tiny(np.asarray(polys, dtype=object))
     shores, small_shores = split_tiny(np.asarray(shores, dtype=object))
+    polys, shores = clip(polys), clip(shores)
     inside = burn(polys, False)
     shore = burn(shores, True)
     any_land = burn(polys, True) | shore | islets

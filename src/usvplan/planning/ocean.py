@@ -203,17 +203,22 @@ class _Window:
         """Block any land and refine no further (``finest``), or only all-land cells."""
         self.finest = finest
         self.blocked = (self.any_land if finest else self._all_land) | self._outside
-        self._nearest: np.ndarray | None = None
 
     def snap(self, lat: float, lon: float) -> tuple[int, int]:
-        """The free cell (window coordinates) nearest the point's cell."""
+        """The free cell (window coordinates) nearest the point's cell (``own_cell``
+        itself when free): the nearest free cell of a square grown around it, then
+        of the square that holds every cell as near as that one."""
         x, y = self.own_cell(np.array([lat, lon]))
-        if not self.blocked[y, x]:
-            return x, y
-        if self._nearest is None:
-            _, self._nearest = ndimage.distance_transform_edt(self.blocked, return_indices=True)
-        iy, ix = self._nearest[:, y, x]
-        return int(ix), int(iy)
+        ny, nx = self.blocked.shape
+        r = 1
+        while True:
+            near = _nearest_free(self.blocked, x, y, r)
+            if near is not None:
+                best = _nearest_free(self.blocked, x, y, math.ceil(near[2]))
+                return best[0], best[1]  # type: ignore[index]
+            if r > max(nx, ny):
+                return x, y  # nothing free: the caller's search fails on it
+            r *= 2
 
     def holds(self, p: np.ndarray) -> bool:
         """Whether the point's own cell is free."""
@@ -248,6 +253,18 @@ class _Window:
             return np.array([a])
         result = plan(GridMap(self.blocked), a, b, planner="astar")
         return np.asarray(result.cells) if result.found else None
+
+
+def _nearest_free(blocked: np.ndarray, x: int, y: int, r: int):
+    """``(x, y, distance)`` of the free cell nearest ``(x, y)`` within ``r`` cells
+    (a square), or ``None``."""
+    x0, y0 = max(x - r, 0), max(y - r, 0)
+    iy, ix = np.nonzero(~blocked[y0 : y + r + 1, x0 : x + r + 1])
+    if not len(ix):
+        return None
+    d2 = (ix + x0 - x) ** 2 + (iy + y0 - y) ** 2
+    k = int(np.argmin(d2))
+    return int(ix[k] + x0), int(iy[k] + y0), math.sqrt(float(d2[k]))
 
 
 def _corridor(cells: np.ndarray, margin: int, refine: int) -> tuple[int, int, np.ndarray]:
