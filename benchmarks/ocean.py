@@ -13,7 +13,8 @@ network). Both routes are measured on the WGS-84 ellipsoid (pyproj.Geod) and sam
 every 10 m on the full-resolution OSM land mask (roaring-landmask); the table gives the
 land samples of each, and in brackets its legs that meet a land polygon exactly
 (shapely, on 1 km chords of the geodesic). Ports on land (a quay) are moved to the
-nearest water cell by ours (the offset column); searoute snaps to its own network.
+nearest open water by ours (the offset column; in brackets the distance to the nearest
+water sample of the point mask, on a 4 m grid); searoute snaps to its own network.
 Times: the one-off loads (polygons, tiles, point mask) once per process, not counted;
 ours = the whole call (coarse / refine / prune), theirs = the searoute call. One
 process, pairs in turn.
@@ -103,6 +104,23 @@ def crossings(lat, lon):
     )
 
 
+def nearest_water(lat, lon, radius, step=4.0):
+    """Distance [m] to the nearest water sample of the OSM point mask on a ``step`` m
+    grid within ``radius`` m: the ground truth for a port's offset (0 on water)."""
+    if _point_mask("Osm").contains(lon, lat) == 0:
+        return 0.0
+    d = np.arange(-radius, radius + step, step)
+    dx, dy = np.meshgrid(d, d)
+    lats = lat + dy.ravel() / 111_132.0
+    lons = lon + dx.ravel() / (111_320.0 * np.cos(np.radians(lat)))
+    water = ~_point_mask("Osm").contains_many(lons, lats)
+    n = int(water.sum())
+    if not n:
+        return float("nan")
+    _, _, dist = GEOD.inv(np.full(n, lon), np.full(n, lat), lons[water], lats[water])
+    return float(dist.min())
+
+
 def geodesic_length(lat, lon):
     return float(GEOD.line_length(np.asarray(lon), np.asarray(lat)))
 
@@ -134,7 +152,7 @@ def main():
     print(
         "| pair | ours [km] | searoute [km] | ratio | ours land pts (legs) "
         "| searoute land pts (legs) | ours [s] (coarse / refine / prune) | searoute [s] "
-        "| port offsets [m] |"
+        "| port offsets [m] (nearest water) |"
     )
     print("|---|---|---|---|---|---|---|---|---|")
     ratios, times, clean = [], [], 0
@@ -152,6 +170,10 @@ def main():
                   f"| {t_ours:.1f} ({stages}) | {t_sr:.2f} | - |")  # fmt: skip
             continue
         our_len = route.length / 1000
+        truth = ", ".join(
+            f"{nearest_water(*p, off + 100.0):.0f}"
+            for p, off in ((a, route.start_offset), (b, route.goal_offset))
+        )
         our_land, _ = land_samples(route.lat, route.lon, 10.0)
         our_legs = crossings(route.lat, route.lon)
         clean += our_land == 0 and our_legs == 0
@@ -160,7 +182,7 @@ def main():
         print(
             f"| {name_a} - {name_b} | {our_len:.0f} | {sr_len:.0f} | {our_len / sr_len:.3f} "
             f"| {our_land} ({our_legs}) | {sr_land} | {t_ours:.1f} ({stages}) | {t_sr:.2f} "
-            f"| {route.start_offset:.0f}, {route.goal_offset:.0f} |"
+            f"| {route.start_offset:.0f}, {route.goal_offset:.0f} ({truth}) |"
         )
     if ratios:
         print(

@@ -25,6 +25,7 @@ COMMANDS: tuple[str, ...] = (
     "usvplan.cli.bench",
     "usvplan.cli.coast",
     "usvplan.cli.chart",
+    "usvplan.cli.ocean",
     "usvplan.cli.traffic",
     "usvplan.cli.simulate",
     "usvplan.cli.montecarlo",

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 __all__ = [
+    "clearance_bound",
     "geodesic_length",
     "leg_is_clear",
     "leg_meets_land",
@@ -72,6 +73,39 @@ def leg_meets_land(lat1: float, lon1: float, lat2: float, lon2: float, pieces: A
         if pieces.polygon_tree.query(moved, predicate="intersects").size:
             return True
     return False
+
+
+MIN_RADIUS = 6_335_000.0
+"""Smallest radius of curvature of the WGS-84 meridian [m] (at the equator): a
+distance of ``d`` radians of latitude is at least ``MIN_RADIUS * d`` metres."""
+
+
+def clearance_bound(lat: np.ndarray, lon: np.ndarray, pieces: Any) -> float:
+    """A lower bound [m] on the distance from the polyline of geodesics through
+    ``(lat, lon)`` [deg] to the land polygons (``pieces`` of
+    :func:`usvplan.maps.landtiles.land_pieces`); 0 where a leg meets land.
+
+    Each leg is taken as chords of at most 1 km (within 2 cm of the geodesic); the
+    nearest polygon of each chord is found by the STRtree in degrees, ``d``, and
+    counted as ``MIN_RADIUS * radians(d) * cos(|lat| + d)``: in degrees a metre of
+    longitude is longest at the highest latitude the nearest point may have.
+    """
+    import shapely
+
+    best = math.inf
+    for k in range(len(lat) - 1):
+        la, lo, _ = _geodesic_points(lat[k], lon[k], lat[k + 1], lon[k + 1], 1000.0)
+        ends = np.column_stack([lo, la])
+        chords = shapely.linestrings(np.stack([ends[:-1], ends[1:]], axis=1))
+        top = np.maximum(np.abs(la[:-1]), np.abs(la[1:]))
+        for shift in (0.0, -360.0, 360.0):  # the parts past 180 degrees, shifted back
+            if shift and not ((lo + shift >= -180.0) & (lo + shift <= 180.0)).any():
+                continue
+            moved = shapely.transform(chords, lambda c, s=shift: c + np.array([s, 0.0]))
+            (i, _), d = pieces.polygon_tree.query_nearest(moved, return_distance=True)
+            metres = MIN_RADIUS * np.radians(d) * np.cos(np.radians(np.minimum(top[i] + d, 90.0)))
+            best = min(best, float(metres.min()) if len(metres) else math.inf)
+    return best
 
 
 def leg_samples(

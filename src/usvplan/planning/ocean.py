@@ -557,8 +557,10 @@ def ocean_route(
     t1 = time.perf_counter()
     from usvplan.planning._geodesic import geodesic_length, prune_geodesic
 
-    keep, land_legs = prune_geodesic(pts[:, 0], wrap_lon(pts[:, 1]), p.spacing, p.provider)
-    lat, lon = pts[keep, 0], np.asarray(wrap_lon(pts[keep, 1]))
+    lons = pts[:, 1]  # lattice longitudes may pass 180; the others stay exact
+    lons = np.where(np.abs(lons) <= 180.0, lons, np.asarray(wrap_lon(lons)))
+    keep, land_legs = prune_geodesic(pts[:, 0], lons, p.spacing, p.provider)
+    lat, lon = pts[keep, 0], lons[keep]
     times["prune"] = time.perf_counter() - t1
     offsets = [geodesic_length(np.array([q[0], r[0]]), np.array([q[1], r[1]]))
                for q, r in ((a0, a), (b0, b))]  # fmt: skip

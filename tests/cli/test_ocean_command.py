@@ -1,0 +1,162 @@
+"""``usvplan ocean``: output, exports read back by independent readers, one-line errors.
+
+Short routes across the Strait of Dover keep the suite fast (the OSM polygons load
+once per process). Ground truth: the library's own route (the CLI adds nothing to
+it), gpxpy / shapely / pymavlink reading the files, the land polygons (shapely) and
+the full-resolution point mask.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+pytest.importorskip("roaring_landmask", reason="optional dependency usvplan[geo] not installed")
+gpxpy = pytest.importorskip("gpxpy", reason="optional dependency usvplan[geo] not installed")
+shapely = pytest.importorskip("shapely", reason="optional dependency usvplan[geo] not installed")
+mavwp = pytest.importorskip("pymavlink.mavwp", reason="usvplan[geo] not installed")
+
+from usvplan.cli.main import main  # noqa: E402
+from usvplan.maps.coast import _point_mask  # noqa: E402
+from usvplan.maps.landtiles import land_pieces  # noqa: E402
+from usvplan.planning.ocean import ocean_route  # noqa: E402
+
+DOVER, CALAIS = (51.05, 1.45), (50.97, 1.80)  # both on water, the strait between
+ARGS = ("ocean", "--start-geo", "51.05,1.45", "--goal-geo", "50.97,1.80")
+
+
+def run(capsys, *argv):
+    try:
+        code = main([str(a) for a in argv])
+    except SystemExit as exc:  # argparse usage errors
+        code = exc.code
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+@pytest.fixture(scope="module")
+def route():
+    return ocean_route(DOVER, CALAIS)
+
+
+def test_json_is_the_library_route(capsys, route):
+    code, out, err = run(capsys, *ARGS, "--json")
+    assert code == 0 and err == ""
+    data = json.loads(out)
+    assert set(data) == {
+        "status", "length_m", "waypoints", "start_offset_m", "goal_offset_m", "land_samples",
+        "samples", "land_legs", "times_s",
+    }  # fmt: skip
+    assert data["status"] == "found" and data["length_m"] == route.length
+    assert data["waypoints"] == [[a, b] for a, b in zip(route.lat, route.lon, strict=True)]
+    assert data["waypoints"][0] == list(DOVER) and data["waypoints"][-1] == list(CALAIS)
+    assert data["start_offset_m"] == 0.0 and data["goal_offset_m"] == 0.0
+    assert data["land_samples"] == 0 and data["land_legs"] == []
+    assert data["samples"] >= route.length / 10.0
+    assert set(data["times_s"]) == {"total", "coarse", "refine", "prune", "check"}
+
+
+def test_text_names_length_land_check_and_times(capsys, route):
+    code, out, err = run(capsys, *ARGS)
+    assert code == 0 and err == ""
+    lines = out.splitlines()
+    assert (
+        lines[0] == f"ocean: found, length {route.length / 1000:.3f} km, {len(route.lat)} waypoints"
+    )
+    assert lines[1].startswith("  land check: no land (0 of ")
+    assert lines[2] == "  ends moved onto water: start 0 m, goal 0 m"
+    assert lines[3].startswith("  time ")
+
+
+def test_gpx_geojson_and_mission_read_back(tmp_path, capsys, route):
+    for suffix in (".gpx", ".geojson", ".waypoints"):
+        out = tmp_path / f"r{suffix}"
+        code, text, err = run(capsys, *ARGS, "--export", out, "--export-speed", "3",
+                              "--export-radius", "25")  # fmt: skip
+        assert code == 0 and err == "", suffix
+        assert f"exported -> {out} (clearance >= " in text
+
+    points = gpxpy.parse((tmp_path / "r.gpx").read_text()).routes[0].points
+    assert np.allclose([p.latitude for p in points], route.lat, atol=1e-9)
+    assert np.allclose([p.longitude for p in points], route.lon, atol=1e-9)
+
+    feature = json.loads((tmp_path / "r.geojson").read_text())["features"][0]
+    line = shapely.geometry.shape(feature["geometry"])
+    assert line.geom_type == "LineString"
+    assert np.allclose(np.asarray(line.coords), np.column_stack([route.lon, route.lat]))
+    props = feature["properties"]
+    assert props["length"] == route.length and props["planner"] == "ocean"
+    assert props["acceptance_radius"] == 25.0 and props["speed"] == [3.0] * len(route.lat)
+    # the clearance is a lower bound: no land polygon is nearer the line read back
+    # (a degree, either way, is at most 111.7 km: land d degrees away is within
+    # 111.7 d km)
+    near = props["clearance"] / 111_700.0
+    assert 0.0 < near
+    assert land_pieces("Osm").polygon_tree.query(line, "dwithin", distance=near).size == 0
+
+    loader = mavwp.MAVWPLoader()
+    assert loader.load(str(tmp_path / "r.waypoints")) == loader.count()
+    items = [loader.wp(k) for k in range(loader.count())]
+    nav = [w for w in items if w.command == 16]
+    speeds = [w.param2 for w in items if w.command == 178]
+    assert (items[0].command, items[0].current) == (16, 1)
+    assert np.allclose([w.x for w in nav], route.lat, atol=1e-6)
+    assert np.allclose([w.y for w in nav], route.lon, atol=1e-6)
+    assert all(w.param2 == 25.0 for w in nav[1:]) and speeds == [3.0]
+
+
+def test_a_route_through_land_data_that_close_it_exits_1(capsys):
+    # the Panama Canal is land in the OSM coastline (tests/planning/test_ocean.py)
+    code, out, err = run(capsys, "ocean", "--start-geo", "8.85,-79.5", "--goal-geo",
+                         "9.45,-79.95", "--levels", "2")  # fmt: skip
+    assert code == 1 and out == ""
+    assert err == ("usvplan: no path: no way over water between the two points (a canal the "
+                   "coastline closes, a lake)\n")  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (("--start-geo", "86,0", "--goal-geo", "0,1"), "start: expected (lat, lon) [deg] within"),
+        (("--start-geo", "95,0", "--goal-geo", "0,1"), "is not a latitude,longitude"),
+        (("--start-geo", "51.05,1.45", "--goal-geo", "51.05,1.45"), "the same point"),
+        (("--start-geo", "23,10", "--goal-geo", "51.05,1.45"), "start: no open water within"),
+        (
+            ("--start-geo", "51.05,1.45", "--goal-geo", "50.97,1.8", "--coarse-deg", "5"),
+            "coarse_deg: must be <= 1.0",
+        ),
+        (
+            ("--start-geo", "0,-100", "--goal-geo", "0,60", "--coarse-deg", "0.001"),
+            "MAX_COARSE_CELLS",
+        ),
+        (
+            ("--start-geo", "51.05,1.45", "--goal-geo", "50.97,1.8", "--export", "r.kml"),
+            "unknown route format",
+        ),
+        (
+            (
+                "--start-geo",
+                "51.05,1.45",
+                "--goal-geo",
+                "50.97,1.8",
+                "--export",
+                "r.gpx",
+                "--export-speed",
+                "-1",
+            ),
+            "speed: must be > 0.0",
+        ),
+    ],
+)
+def test_bad_input_is_one_line_and_exit_2(tmp_path, monkeypatch, capsys, argv, message):
+    monkeypatch.chdir(tmp_path)
+    code, out, err = run(capsys, "ocean", *argv)
+    assert code == 2 and out == ""
+    assert err.count("\n") == 1 and message in err
+    assert list(tmp_path.iterdir()) == []  # nothing written
+
+
+def test_the_sahara_is_far_from_water():
+    assert _point_mask("Osm").contains(10.0, 23.0)  # the start of the case above is on land
