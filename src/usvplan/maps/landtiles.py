@@ -105,8 +105,10 @@ def lattice_land(
     dlat: float,
     shape: tuple[int, int],
     provider: str = "Osm",
-) -> tuple[np.ndarray, np.ndarray]:
-    """``(any_land, all_land)`` masks ``[row, col]`` (row 0 = south) of a lattice window.
+    all_land: bool = True,
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """``(any_land, all_land)`` masks ``[row, col]`` (row 0 = south) of a lattice window
+    (``all_land`` ``None`` when not asked for: one rasterisation instead of three).
 
     Parameters
     ----------
@@ -176,6 +178,8 @@ def lattice_land(
     polys, islets = split_tiny(np.asarray(polys, dtype=object))
     shores, small_shores = split_tiny(np.asarray(shores, dtype=object))
     polys, shores = clip(polys), clip(shores)
+    if not all_land:
+        return burn(np.concatenate([polys, shores]), True) | islets, None
     inside = burn(polys, False)
     shore = burn(shores, True)
     any_land = burn(polys, True) | shore | islets

@@ -192,17 +192,19 @@ class _Window:
 
         self.lat, self.level, self.x0, self.y0 = lat, level, x0, y0
         dlon, dlat = lat.size(level)
+        finest = level == lat.p.levels - 1  # only ever blocks any land
         any_land, all_land = lattice_land(
             lat.west + x0 * dlon, lat.south + y0 * dlat, dlon, dlat, corridor.shape,
-            lat.p.provider,
+            lat.p.provider, all_land=not finest,
         )  # fmt: skip
         self.any_land, self._all_land, self._outside = any_land, all_land, ~corridor
-        self.use_rule(finest=level == lat.p.levels - 1)
+        self.use_rule(finest=finest)
 
     def use_rule(self, finest: bool) -> None:
         """Block any land and refine no further (``finest``), or only all-land cells."""
         self.finest = finest
-        self.blocked = (self.any_land if finest else self._all_land) | self._outside
+        rule = self.any_land if finest or self._all_land is None else self._all_land
+        self.blocked = rule | self._outside
 
     def snap(self, lat: float, lon: float) -> tuple[int, int]:
         """The free cell (window coordinates) nearest the point's cell (``own_cell``
@@ -321,8 +323,11 @@ class _Planner:
         pts = self.lat.centres(w.level, path + np.array([w.x0, w.y0]))
         if w.finest:
             return pts
-        dirty = ndimage.binary_dilation(w.any_land, np.ones((3, 3), dtype=bool))
-        unclean = dirty[path[:, 1], path[:, 0]]
+        land = np.pad(w.any_land, 1)  # unclean: land in the cell or a neighbour
+        unclean = np.zeros(len(path), dtype=bool)
+        for dx in (0, 1, 2):
+            for dy in (0, 1, 2):
+                unclean |= land[path[:, 1] + dy, path[:, 0] + dx]
         # an end in its own clean cell is on water and sees the next centre: keep it
         if not unclean[0] and tuple(path[0]) == w.own_cell(a):
             pts[0] = a
