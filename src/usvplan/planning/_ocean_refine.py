@@ -171,6 +171,11 @@ class _Planner:
                 return self._refine_once(w, path, a, b, b_moves)
             except _Barrier as barrier:
                 w.blocked[barrier.y - w.y0, barrier.x - w.x0] = True
+                ends = {tuple(path[0]), tuple(path[-1])}
+                ny, nx = w.blocked.shape
+                for x, y in barrier.solid - np.array([w.x0, w.y0]):
+                    if 0 <= x < nx and 0 <= y < ny and (x, y) not in ends:
+                        w.blocked[y, x] = True  # no free cell inside: closed below
                 found = w.search((int(path[0, 0]), int(path[0, 1])),
                                  (int(path[-1, 0]), int(path[-1, 1])))  # fmt: skip
                 if found is None:
@@ -269,19 +274,30 @@ def _barrier(fine: _Window, sa: tuple[int, int], cells: np.ndarray, refine: int)
         raise _NoPath
     labels, _ = ndimage.label(~fine.blocked)  # 4-connected, as A* moves
     reach = labels == labels[sa[1], sa[0]]
-    ny, nx = reach.shape
-    pad = np.zeros(((ny + refine - 1) // refine * refine, (nx + refine - 1) // refine * refine),
-                   dtype=bool)  # fmt: skip
-    pad[:ny, :nx] = reach
-    coarse = pad.reshape(pad.shape[0] // refine, refine, -1, refine).any(axis=(1, 3))
+    coarse = _any_cells(reach, refine)
     ox, oy = fine.x0 // refine, fine.y0 // refine
     if len(cells) < 3 or not reach.any():
         raise _NoPath
+    # parent cells of the corridor with no free fine cell at all (a shoal of rocks a
+    # parent cell wide, open to the parent's all-land rule): blocked with the barrier
+    # at once, rather than found one repair at a time
+    inside = ~_any_cells(fine._outside, refine)
+    iy, ix = np.nonzero(inside & ~_any_cells(~fine.blocked, refine))
+    solid = np.column_stack([ix + ox, iy + oy])
     for x, y in cells[1:-1]:
         if not coarse[y - oy, x - ox]:
-            return _Barrier(int(x), int(y))
+            return _Barrier(int(x), int(y), solid)
     x, y = cells[-2]
-    return _Barrier(int(x), int(y))
+    return _Barrier(int(x), int(y), solid)
+
+
+def _any_cells(fine: np.ndarray, refine: int) -> np.ndarray:
+    """Parent cells (``refine`` x ``refine`` blocks) holding a true fine cell."""
+    ny, nx = fine.shape
+    pad = np.zeros(((ny + refine - 1) // refine * refine, (nx + refine - 1) // refine * refine),
+                   dtype=bool)  # fmt: skip
+    pad[:ny, :nx] = fine
+    return pad.reshape(pad.shape[0] // refine, refine, -1, refine).any(axis=(1, 3))
 
 
 class _NoPath(Exception):
@@ -289,9 +305,12 @@ class _NoPath(Exception):
 
 
 class _Barrier(Exception):
-    def __init__(self, x: int, y: int):
+    """The parent cell ``(x, y)`` where the way is cut, and ``solid`` (k, 2) parent
+    cells with no free cell below them."""
+
+    def __init__(self, x: int, y: int, solid: np.ndarray):
         super().__init__(x, y)
-        self.x, self.y = x, y
+        self.x, self.y, self.solid = x, y, solid
 
 
 def _open_water(lattice: _Lattice, point: np.ndarray, name: str) -> np.ndarray:
