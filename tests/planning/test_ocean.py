@@ -168,7 +168,16 @@ def test_route_box_takes_the_shorter_way_round():
 
 @pytest.mark.parametrize(
     "kwargs",
-    [{"coarse_deg": 5.0}, {"refine": 1}, {"levels": 0}, {"margin": 2.5}, {"spacing": 0.0}],
+    [
+        {"coarse_deg": 5.0},
+        {"refine": 1},
+        {"levels": 0},
+        {"margin": 2.5},
+        {"spacing": 0.0},
+        {"port_cells": 301},
+        {"provider": "Globe"},
+        {"max_run": 2000, "refine": 20},  # windows over MAX_WINDOW_CELLS
+    ],
 )
 def test_bad_parameters_are_refused(kwargs):
     with pytest.raises(ParameterError):

@@ -111,9 +111,9 @@ class OceanParams(Params):
     port_cells: int = param(
         200,
         low=10,
-        high=1000,
-        doc="half-width [cells of each level] of the window in which an "
-        "end on land looks for open water, level by level upwards",
+        high=300,
+        doc="half-width [cells of each level] of the window in which an end looks for "
+        "open water, then 3 times it, level by level upwards (at most 1801**2 cells)",
     )
     provider: str = param("Osm", choices=("Osm", "Gshhg"), doc="roaring-landmask coastline")
 
