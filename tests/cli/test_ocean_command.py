@@ -55,7 +55,7 @@ def test_json_is_the_library_route(capsys, route):
     assert data["start_offset_m"] == 0.0 and data["goal_offset_m"] == 0.0
     assert data["land_samples"] == 0 and data["land_legs"] == []
     assert data["samples"] >= route.length / 10.0
-    assert set(data["times_s"]) == {"total", "coarse", "refine", "prune", "check"}
+    assert set(data["times_s"]) == {"total", "coarse", "refine", "prune", "check", "load"}
 
 
 def test_text_names_length_land_check_and_times(capsys, route):

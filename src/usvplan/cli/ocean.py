@@ -109,14 +109,18 @@ def run(args: argparse.Namespace) -> int:
         export = check_export_path(args.export)
     if args.start_geo == args.goal_geo:
         raise InvalidQuery("--start-geo and --goal-geo are the same point")
-    from usvplan.maps.coast import land_samples
+    from usvplan.maps.coast import _point_mask, land_samples
     from usvplan.maps.landtiles import land_pieces
     from usvplan.planning._geodesic import clearance_bound, leg_meets_land
     from usvplan.planning.ocean import ocean_route
 
+    t0 = time.perf_counter()  # the coastline loads once per process: timed apart
+    land_pieces(params.provider)
+    _point_mask(params.provider).contains(0.0, 0.0)
+    loads = time.perf_counter() - t0
     t0 = time.perf_counter()
     route = ocean_route(args.start_geo, args.goal_geo, params)
-    times = {"total": time.perf_counter() - t0, **route.times}
+    times = {"total": time.perf_counter() - t0, **route.times, "load": loads}
     if not route.found:
         sys.stderr.write("usvplan: no path: no way over water between the two points "
                          "(a canal the coastline closes, a lake)\n")  # fmt: skip
@@ -164,7 +168,8 @@ def _text(s: dict[str, Any]) -> str:
         f"  ends moved onto water: start {s['start_offset_m']:.0f} m, goal "
         f"{s['goal_offset_m']:.0f} m",
         f"  time {t['total']:.2f} s (coarse {t.get('coarse', 0):.2f}, refine "
-        f"{t.get('refine', 0):.2f}, prune {t.get('prune', 0):.2f}), check {t['check']:.2f} s",
+        f"{t.get('refine', 0):.2f}, prune {t.get('prune', 0):.2f}), check {t['check']:.2f} s, "
+        f"coastline loads {t['load']:.2f} s",
     ]
     if "export" in s:
         clear = s["clearance_m"]
