@@ -32,7 +32,7 @@ import numpy as np
 
 __all__ = ["MAX_PIECE_VERTICES", "LandPieces", "land_pieces", "lattice_land"]
 
-MAX_PIECE_VERTICES = 20_000
+MAX_PIECE_VERTICES = 4000
 """Most vertices of one polygon piece (larger polygons are cut in quadrants)."""
 
 
@@ -105,8 +105,10 @@ def lattice_land(
     dlat: float,
     shape: tuple[int, int],
     provider: str = "Osm",
-) -> tuple[np.ndarray, np.ndarray]:
-    """``(any_land, all_land)`` masks ``[row, col]`` (row 0 = south) of a lattice window.
+    all_land: bool = True,
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """``(any_land, all_land)`` masks ``[row, col]`` (row 0 = south) of a lattice window
+    (``all_land`` ``None`` when not asked for: one rasterisation instead of three).
 
     Parameters
     ----------
@@ -166,8 +168,18 @@ def lattice_land(
             mask[iy[ok], ix[ok]] = True
         return geoms[~tiny], mask
 
+    def clip(geoms: np.ndarray) -> np.ndarray:
+        """The parts within a cell of the window: rasterising (and handing rasterio
+        the coordinates of) a 20 000-vertex piece costs far more than the few
+        vertices inside a small window; the cut lines lie outside the window."""
+        cut = shapely.clip_by_rect(geoms, west - dlon, south - dlat, east + dlon, north + dlat)
+        return cut[~shapely.is_empty(cut)]
+
     polys, islets = split_tiny(np.asarray(polys, dtype=object))
     shores, small_shores = split_tiny(np.asarray(shores, dtype=object))
+    polys, shores = clip(polys), clip(shores)
+    if not all_land:
+        return burn(np.concatenate([polys, shores]), True) | islets, None
     inside = burn(polys, False)
     shore = burn(shores, True)
     any_land = burn(polys, True) | shore | islets
