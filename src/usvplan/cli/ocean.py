@@ -1,12 +1,13 @@
 """``usvplan ocean --start-geo LAT,LON --goal-geo LAT,LON``: an ocean route.
 
-Plans with :func:`usvplan.planning.ocean.ocean_route` on the full-resolution
-coastline of ``roaring-landmask`` (no map file: the land data ship with the
-package), checks the route independently (land samples every 10 m on the point
-mask, legs against the land polygons exactly), prints length, land check and
-timings, and writes it with the route exporters of ``usvplan plan --export``
-(GPX, GeoJSON, QGC WPL 110 mission, by suffix). Exit status: 0 found, 1 no path
-(said on stderr), 2 bad input.
+Plan a route from --start-geo to --goal-geo (LAT,LON in degrees, within 85 S-85 N) with
+usvplan.planning.ocean.ocean_route on the full-resolution coastline of roaring-landmask
+(no map file: the land data ship with the package); an end on land moves to the nearest
+open water. The route is checked independently (land samples every 10 m on the point
+mask, legs against the land polygons exactly); length, land check and timings are
+printed, and --export writes the route with the exporters of `usvplan plan --export`
+(GPX, GeoJSON, QGC WPL 110 mission, by suffix). Exit status: 0 found, 1 no path (said on
+stderr), 2 bad input.
 """
 
 from __future__ import annotations
@@ -21,14 +22,9 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
+__all__ = ["HELP", "add_arguments", "run"]
 
 HELP = "plan a route over the oceans between two latitude/longitude points"
-DESCRIPTION = (
-    "Plan a route from --start-geo to --goal-geo (LAT,LON in degrees, within 85 S-85 N) "
-    "on the full-resolution coastline; an end on land moves to the nearest open water. "
-    "Exit 0 found, 1 no path, 2 bad input."
-)
 
 DEFAULT_RADIUS = 10.0
 """Waypoint acceptance radius of an exported mission [m] when none is given."""
