@@ -14,9 +14,18 @@ dependency) PythonRobotics' DWA drives the same simulator on the first
 their present positions and does not predict) and gets its own table, next to
 usvplan's on the same arenas.
 
+The arenas are written with ``planner: {type: sipp, futures: known}``. With
+``--futures predicted`` every scenario is run with ``futures: predicted`` instead
+(the SIPP plan against the DWA predictor's view of the movers), with ``--route dwa``
+without SIPP (the default planner and the DWA's own predictor, the settings of issue
+12 parts 1-2: ``prediction_growth: 0.1``, the default safety margin). The changed
+scenarios are written next to the arenas (``dynamic_0000.<variant>.yaml``) and
+their rows to ``results.<variant>.csv``; ``--first N`` runs the first N arenas only.
+
 Run::
 
     python benchmarks/dynamic.py --count 120 --jobs 2 --out /tmp/dynamic120
+    python benchmarks/dynamic.py --count 40 --jobs 1 --futures predicted --out /tmp/dynamic40
 """
 
 from __future__ import annotations
@@ -26,6 +35,9 @@ import collections
 import statistics
 from pathlib import Path
 
+import yaml
+
+from usvplan._yaml import read_yaml_file
 from usvplan.planning.sipp import oracle
 from usvplan.sim.batch import job_from_path, run_jobs
 from usvplan.sim.scenario import Scenario
@@ -62,6 +74,26 @@ def table(rows: list[dict], solvable: dict[str, bool]) -> str:
     return "\n".join(lines)
 
 
+def variant(paths: list[Path], futures: str, route: str) -> tuple[list[Path], str]:
+    """The arenas' scenarios as run by ``--futures`` / ``--route`` (written beside them)."""
+    if futures == "known" and route == "sipp":
+        return paths, "results.csv"
+    name = "dwa" if route == "dwa" else futures
+    out = []
+    for p in paths:
+        data = dict(read_yaml_file(p))
+        if route == "dwa":
+            data.pop("planner", None)
+            dwa = {k: v for k, v in data.get("dwa", {}).items() if k != "safety_margin"}
+            data["dwa"] = {**dwa, "prediction_growth": 0.1}
+        else:
+            data["planner"] = {**data["planner"], "futures": futures}
+        q = p.with_suffix(f".{name}.yaml")
+        q.write_text(yaml.safe_dump(data, sort_keys=False))
+        out.append(q)
+    return out, f"results.{name}.csv"
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--count", type=int, default=120)
@@ -70,16 +102,23 @@ def main() -> None:
     ap.add_argument("--out", type=Path, required=True, help="folder for arenas and results.csv")
     ap.add_argument("--pythonrobotics", type=Path, help="path of dynamic_window_approach.py")
     ap.add_argument("--peer-count", type=int, help="arenas the peer runs (default: all)")
+    ap.add_argument("--futures", choices=("known", "predicted"), default="known",
+                    help="planner.futures of the SIPP route")  # fmt: skip
+    ap.add_argument("--route", choices=("sipp", "dwa"), default="sipp",
+                    help="sipp: the timed route; dwa: no SIPP")  # fmt: skip
+    ap.add_argument("--first", type=int, help="run the first N arenas only")
     args = ap.parse_args()
-    paths = write_worlds("dynamic", args.count, args.seed, args.out)
-    rows = run_jobs([job_from_path(p) for p in paths], args.jobs, out=args.out / "results.csv",
+    paths = write_worlds("dynamic", args.count, args.seed, args.out)[: args.first]
+    runs, csv_name = variant(paths, args.futures, args.route)
+    rows = run_jobs([job_from_path(p) for p in runs], args.jobs, out=args.out / csv_name,
                     progress=True)  # fmt: skip
     solvable, times = {}, []
-    for p in paths:
+    for p, q in zip(paths, runs, strict=True):
         plan = oracle(Scenario.from_yaml(p))
-        solvable[str(p)] = plan.found
+        solvable[str(p)] = solvable[str(q)] = plan.found
         times.append(plan.planning_time_s)
-    print(f"{args.count} arenas, seed {args.seed}, usvplan defaults vs the SIPP oracle:\n")
+    what = "the DWA with its predictor" if args.route == "dwa" else f"SIPP, {args.futures} futures"
+    print(f"{len(paths)} arenas, seed {args.seed}, {what} vs the SIPP oracle:\n")
     print(table(rows, solvable))
     print(f"\noracle: median {statistics.median(times) * 1e3:.0f} ms per arena")
     if args.pythonrobotics:  # PythonRobotics' DWA on the same arenas: benchmarks/_pythonrobotics.py
@@ -87,7 +126,7 @@ def main() -> None:
 
         some = paths[: args.peer_count or len(paths)]
         peer = run_peer(some, args.pythonrobotics, args.jobs, args.out / "pythonrobotics.csv")
-        same = [r for r in rows if r["scenario"] in {str(p) for p in some}]
+        same = rows[: len(some)]
         for who, got in (("PythonRobotics' DWA", peer), ("usvplan on the same arenas", same)):
             print(f"\n{who}, {len(some)} arenas:\n")
             print(table(got, solvable).replace("usvplan solves", "solved"))
