@@ -14,10 +14,11 @@ from hypothesis import strategies as st
 
 from usvplan.errors import ParameterError, StartOccupied
 from usvplan.maps.grid import GridMap
-from usvplan.planning import PLANNERS, Budget, PlanStatus
+from usvplan.planning import PLANNERS, Budget, PlanStatus, _sipp, sipp
 from usvplan.planning.sipp import (
     Movers,
     SIPPParams,
+    _check_movers,
     movers_from_obstacles,
     oracle,
     plan_timed,
@@ -41,13 +42,23 @@ def _mover_at(times, pos, t):
     if times[k] == t:
         return pos[k]
     u = (t - times[k]) / (times[k + 1] - times[k])
-    return tuple(pos[k][j] + u * (pos[k + 1][j] - pos[k][j]) for j in range(2))
+    return tuple(pos[k][j] + u * (pos[k + 1][j] - pos[k][j]) for j in range(len(pos[k])))
 
 
-def least_gap_squared(path, times, movers: Movers, m: int) -> Fraction:
-    """Exact least squared distance between the timed path and mover m's centre."""
+def _reach_of(movers: Movers, m: int) -> list[Fraction]:
+    """Exact reach (radius + hull) of mover m at its knots, (M,) or (M, K) radii."""
+    radii = np.asarray(movers.radii, dtype=float)
+    row = radii[m] if radii.ndim == 2 else np.full(len(movers.times), radii[m])
+    hull = Fraction(float(movers.hull_radius))
+    return [Fraction(float(r)) + hull for r in row]
+
+
+def least_margin(path, times, movers: Movers, m: int) -> Fraction:
+    """Exact least ``|gap|^2 - reach^2`` between the timed path and mover m's disc, whose
+    centre and reach are linear between the knots (Fractions): below 0 means a contact."""
     kt = [Fraction(float(t)) for t in movers.times]
     kp = [tuple(Fraction(float(v)) for v in p) for p in movers.positions[m]]
+    kr = [(r,) for r in _reach_of(movers, m)]
     best = None
     for i in range(len(times) - 1):
         t0, t1 = Fraction(float(times[i])), Fraction(float(times[i + 1]))
@@ -62,13 +73,19 @@ def least_gap_squared(path, times, movers: Movers, m: int) -> Fraction:
 
             d0 = [vessel(u0)[j] - _mover_at(kt, kp, u0)[j] for j in range(2)]
             d1 = [vessel(u1)[j] - _mover_at(kt, kp, u1)[j] for j in range(2)]
-            w = [(d1[j] - d0[j]) / (u1 - u0) for j in range(2)]
-            ww = w[0] ** 2 + w[1] ** 2
-            s = Fraction(0)
-            if ww:
-                s = min(max(-(d0[0] * w[0] + d0[1] * w[1]) / ww, Fraction(0)), u1 - u0)
-            gap = (d0[0] + s * w[0]) ** 2 + (d0[1] + s * w[1]) ** 2
-            best = gap if best is None else min(best, gap)
+            r0, r1 = _mover_at(kt, kr, u0)[0], _mover_at(kt, kr, u1)[0]
+            span = u1 - u0
+            w = [(d1[j] - d0[j]) / span for j in range(2)]
+            q = (r1 - r0) / span
+            # h(s) = |d0 + s w|^2 - (r0 + s q)^2 on [0, span]: least at an end or the vertex
+            qa = w[0] ** 2 + w[1] ** 2 - q**2
+            qb = 2 * (d0[0] * w[0] + d0[1] * w[1] - r0 * q)
+            qc = d0[0] ** 2 + d0[1] ** 2 - r0**2
+            cands = [Fraction(0), span]
+            if qa > 0:
+                cands.append(min(max(-qb / (2 * qa), Fraction(0)), span))
+            low = min(qa * s * s + qb * s + qc for s in cands)
+            best = low if best is None else min(best, low)
     return best
 
 
@@ -90,11 +107,10 @@ def check_timed_path(grid: GridMap, plan, movers: Movers, speed: float, start, g
         length = math.hypot(dx, dy) * grid.resolution
         assert length <= speed * (tb - ta) * (1 + 1e-12) + 1e-12
     for m in range(len(movers.radii)):
-        reach = Fraction(float(movers.radii[m])) + Fraction(float(movers.hull_radius))
-        assert least_gap_squared(plan.path, plan.times, movers, m) >= reach**2
+        assert least_margin(plan.path, plan.times, movers, m) >= 0
 
 
-def random_world(seed: int, n_movers: int, size: int = 14):
+def random_world(seed: int, n_movers: int, size: int = 14, growing: bool = False):
     rng = np.random.default_rng(seed)
     occ = rng.random((size, size)) < 0.15
     grid = GridMap(occ, resolution=0.5, origin=(-1.0, 2.0))
@@ -106,6 +122,10 @@ def random_world(seed: int, n_movers: int, size: int = 14):
     hi = lo + np.array(grid.shape[::-1]) * grid.resolution
     pos = rng.uniform(lo, hi, size=(n_movers, k, 2))
     radii = rng.uniform(0.1, 0.8, size=n_movers)
+    if growing:  # a prediction's disc: grows at up to 2 m/s from 0.1-0.8 m, capped
+        rate = rng.uniform(0.0, 2.0, size=(n_movers, 1))
+        cap = radii[:, None] + rng.uniform(0.0, 1.5, size=(n_movers, 1))
+        radii = np.minimum(radii[:, None] + rate * (times - times[0]), cap)
     movers = Movers(times, pos, radii, float(rng.uniform(0.0, 0.3)))
     return grid, (int(sx), int(sy)), (int(gx), int(gy)), movers
 
@@ -125,6 +145,61 @@ def test_timed_path_never_meets_a_disc(seed, n_movers, speed):
         assert plan.times[-1] >= static.times[-1] - 1e-9
     else:
         assert plan.status is PlanStatus.NO_PATH and plan.reason
+
+
+@given(seed=st.integers(0, 2**31), n_movers=st.integers(1, 5), speed=st.floats(0.3, 3.0))
+@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+def test_timed_path_never_meets_a_growing_disc(seed, n_movers, speed):
+    grid, start, goal, movers = random_world(seed, n_movers, growing=True)
+    params = SIPPParams(speed=speed, horizon=200.0)
+    try:
+        plan = plan_timed(grid, start, goal, movers, params)
+    except StartOccupied:
+        return
+    if plan.found:
+        check_timed_path(grid, plan, movers, speed, start, goal)
+        # the same discs at their largest radius all along: a harder problem
+        widest = movers._replace(radii=np.max(movers.radii, axis=1))
+        wide = plan_timed(grid, start, goal, widest, params)
+        assert not wide.found or wide.times[-1] >= plan.times[-1] - 1e-9
+    else:
+        assert plan.status is PlanStatus.NO_PATH and plan.reason
+
+
+@given(
+    seed=st.integers(0, 2**31),
+    radius=st.floats(0.0, 1.0),
+    rate=st.floats(-0.5, 3.0),
+    offset=st.floats(-3.0, 3.0),
+)
+@settings(max_examples=200, deadline=None)
+def test_unsafe_times_of_a_cell_under_a_growing_disc_are_exact(seed, radius, rate, offset):
+    """A disc passing by a cell centre (or parked on it) with a radius linear in time:
+    the cell's unsafe span is the exact set where the distance is below the radius."""
+    rng = np.random.default_rng(seed)
+    start = rng.uniform(-3.0, 3.0, size=2)
+    vel = rng.uniform(-2.0, 2.0, size=2) * (rng.random() < 0.8)
+    dur = 4.0
+    r1 = max(0.0, radius + rate * dur)
+    grid = GridMap(np.zeros((1, 1), dtype=bool), resolution=1.0, origin=(offset - 0.5, -0.5))
+    mv = _check_movers(
+        Movers(
+            np.array([0.0, dur]), np.array([[start, start + dur * vel]]), np.array([[radius, r1]])
+        )
+    )
+    gv = _sipp.GridView(~grid.occupancy, *map(float, grid.origin), grid.resolution)
+    cells, lo, hi = _sipp.unsafe_spans(gv, mv, _sipp.span_bound(gv, mv))
+    ts = np.linspace(0.0, dur, 2001)
+    centre = np.array([offset, 0.0])
+    dist = np.hypot(*(start[:, None] + vel[:, None] * ts - centre[:, None]))
+    reach = radius + (r1 - radius) * ts / dur + sipp.PAD
+    inside = dist < reach
+    covered = np.zeros_like(inside)
+    for a, b in zip(lo, hi, strict=True):
+        covered |= (ts > a) & (ts < b)
+    tight = np.abs(dist - reach) < 1e-6  # the boundary itself is round-off territory
+    assert np.array_equal(inside[~tight], covered[~tight])
+    assert len(cells) <= 3  # one span per piece: before, on and after the knots
 
 
 def test_far_movers_change_nothing_and_a_parked_disc_means_a_wait():

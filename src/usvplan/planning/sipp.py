@@ -114,8 +114,10 @@ class Movers(NamedTuple):
     """Moving discs as a structure of arrays (SI units).
 
     ``times`` (K,) strictly increasing [s]; ``positions`` (M, K, 2) disc centres [m]
-    at those times, linear in between; ``radii`` (M,) [m]; ``hull_radius`` [m] of
-    the vessel (added to every radius).
+    at those times, linear in between; ``radii`` (M,) [m], or (M, K) radii at the
+    knots, linear in between too (a predicted disc that grows with the prediction's
+    age; before the first knot and after the last the disc keeps its end radius);
+    ``hull_radius`` [m] of the vessel (added to every radius).
     """
 
     times: np.ndarray
@@ -157,11 +159,16 @@ def _check_movers(movers: Movers) -> _sipp.MoverView:
         raise ParameterError("movers.times: expected (K,) strictly increasing times [s]")
     if pos.ndim != 3 or pos.shape[1:] != (len(times), 2):
         raise ParameterError(f"movers.positions: expected (M, {len(times)}, 2), got {pos.shape}")
-    if radii.shape != (pos.shape[0],) or np.any(radii < 0):
-        raise ParameterError(f"movers.radii: expected ({pos.shape[0]},) radii >= 0 [m]")
+    if radii.shape == (pos.shape[0],):
+        radii = np.repeat(radii[:, None], len(times), axis=1)
+    if radii.shape != pos.shape[:2] or np.any(radii < 0):
+        m, k = pos.shape[:2]
+        raise ParameterError(f"movers.radii: expected ({m},) or ({m}, {k}) radii >= 0 [m]")
     hull = float(movers.hull_radius)
-    if not (np.isfinite(times).all() and np.isfinite(pos).all() and math.isfinite(hull)):
-        raise ParameterError("movers: times, positions and hull_radius must be finite")
+    if not (np.isfinite(times).all() and np.isfinite(pos).all() and np.isfinite(radii).all()):
+        raise ParameterError("movers: times, positions and radii must be finite")
+    if not math.isfinite(hull):
+        raise ParameterError("movers.hull_radius: must be finite")
     if hull < 0:
         raise ParameterError(f"movers.hull_radius: must be >= 0 [m], got {hull}")
     if len(times) > 1 and pos.shape[0]:
@@ -169,7 +176,10 @@ def _check_movers(movers: Movers) -> _sipp.MoverView:
         vmax = steps.max(axis=1)
     else:
         vmax = np.zeros(pos.shape[0])
-    return _sipp.MoverView(times, pos, radii + hull + PAD, np.ascontiguousarray(vmax))
+    reach = np.ascontiguousarray(radii + hull + PAD)
+    return _sipp.MoverView(
+        times, pos, reach, np.ascontiguousarray(vmax), reach.max(axis=1, initial=0.0)
+    )
 
 
 def _intervals(grid: GridMap, gv: _sipp.GridView, mv: _sipp.MoverView) -> _sipp.Intervals:
