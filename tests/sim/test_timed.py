@@ -131,3 +131,67 @@ def test_a_generated_arena_as_written_is_crossed_on_its_timed_path():
     result = simulate({**w.scenario, "map": w.grid})
     assert result.outcome == "reached"
     assert result.summary()["min_dist_moving_m"] > 0.0
+
+
+def _predicted_route(**kw) -> TimedRoute:
+    from usvplan.control.predictors import ConstantVelocity
+
+    grid = GridMap(np.zeros((60, 80), bool), resolution=0.1)
+    p = SIPPParams(futures="predicted", **kw)
+    return TimedRoute(p, grid, [], 0.2, 0.5, 60.0, ConstantVelocity())
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    growth=st.floats(0.0, 1.0),
+    accel=st.floats(0.0, 1.0),
+    cap=st.floats(0.0, 3.0),
+    horizon=st.floats(0.5, 12.0),
+    share=st.sampled_from([1.0, 0.5, 0.0]),
+)
+def test_a_predicted_disc_grows_with_the_prediction_age_up_to_the_cap(
+    growth, accel, cap, horizon, share
+):
+    route = _predicted_route(
+        growth=growth, growth_accel=accel, growth_cap=cap, prediction_horizon=horizon
+    )
+    snap = ObstacleSnapshot(np.array([[3.0, 2.0]]), np.array([[1.0, -0.5]]), np.array([0.5]))
+    route.predictor.observe(snap)
+    mv = route._movers(0.0, snap, 50.0, share)
+    n = math.ceil(horizon / 0.25)
+    t = 0.25 * np.arange(n + 1)
+    np.testing.assert_allclose(mv.times[:-1], t)
+    assert mv.times[-1] == pytest.approx(t[-1] + 1e-3)  # then it leaves the map
+    np.testing.assert_allclose(
+        mv.positions[0, :-1], np.array([3.0, 2.0]) + np.outer(t, [1.0, -0.5])
+    )
+    grown = np.minimum(growth * t + 0.5 * accel * t**2, cap)
+    np.testing.assert_allclose(mv.radii[0], 0.5 + share * np.append(grown, grown[-1]))
+    assert mv.positions[0, -1, 1] < 0.0  # below the map's lower edge
+
+
+def test_a_mover_that_leaves_its_predicted_disc_is_a_replan_and_a_failure_is_retried_soon():
+    route = _predicted_route(growth=1.0, growth_accel=0.0, replan_drift=0.3)
+    start, goal = np.array([0.55, 4.55]), np.array([7.55, 4.55])
+    snap = ObstacleSnapshot(np.array([[7.5, 0.5]]), np.zeros((1, 2)), np.array([0.3]))
+    route.predictor.observe(snap)
+    assert route.replan(0.0, start, goal, snap)[0] is not None
+
+    def due(t, dy):
+        moved = ObstacleSnapshot(np.array([[7.5, 0.5 + dy]]), np.zeros((1, 2)), snap.radii, t=t)
+        return route.due(t, start + np.array([0.45 * t, 0.0]), moved)
+
+    # at 0.2 s the disc has grown by 0.2 m: replan_drift (0.3 m) is the bar
+    assert due(0.2, 0.29) == ""
+    assert due(0.2, 0.31) == "a mover 0.31 m off its prediction"
+    # at 0.8 s it has grown by 0.8 m: the mover is still inside its predicted disc at 0.79
+    assert due(0.8, 0.79) == ""
+    assert due(0.8, 0.81) == "a mover 0.81 m off its prediction"
+    # the period with predicted movers is predicted_period (1 s), not replan_period (3 s)
+    assert due(1.0, 0.0) == "period"
+    # 7 m to go with 3 s left: no plan; tried again after retry_period (0.5 s)
+    fresh = _predicted_route()
+    fresh.predictor.observe(snap)
+    assert fresh.replan(57.0, start, goal, snap)[0] is None
+    assert fresh.due(57.4, start, snap) == ""
+    assert fresh.due(57.5, start, snap) == "no timed path yet"

@@ -9,10 +9,12 @@ admissibility stays the safety layer. What the planner is told about the movers
 
 * ``predicted`` (default): the controller's view. The scenario's DWA predictor
   (``dwa.predictor``, fed every control step with the same snapshots as the DWA)
-  predicts each mover over ``prediction_horizon`` seconds; beyond it the mover is
-  taken off the plan (the next replan sees it again). The discs grow by
-  ``growth * t`` (a whole-plan bound: the largest growth inside the horizon, so
-  the plan is robust to the prediction's error).
+  predicts each mover over ``prediction_horizon`` seconds (short: a constant-turn
+  prediction of a mover on a curve is off by a metre within 2-3 s); each disc
+  grows with the prediction's age ``t``, by ``growth t + growth_accel t^2 / 2`` up
+  to ``growth_cap`` (SIPP keeps the timed path off the grown disc at every instant,
+  exactly), and past the horizon the mover is taken off the plan (the next replan,
+  at least every ``predicted_period``, sees it again).
 * ``known``: the movers' tracks as the scenario gives them (sampled trajectories,
   waypoints, AIS tracks known ahead): the right view for scheduled traffic. It is
   still the controller's plan, not the oracle (:func:`usvplan.planning.sipp.oracle`):
@@ -20,13 +22,16 @@ admissibility stays the safety layer. What the planner is told about the movers
   the DWA's safety layer are all in the loop.
 
 Every disc is grown by the hull radius plus ``margin``; when no plan keeps that
-much (a mover already close), the margin is halved, then dropped (the hull stays).
-The plan's speed is ``cruise * v_max`` (room to catch up) and its horizon the time
-left. It replans every ``replan_period``, when the vessel is ``replan_offset``
-off the plan's point for the present time (it fell behind or ran ahead), when a
-predicted mover is ``replan_drift`` off where the last plan expected it, and when
-the plan has run out short of the goal. A failed replan keeps the last plan and
-is tried again a ``replan_period`` later.
+much (a mover already close), the margin is halved, then dropped (the hull stays),
+and a predicted disc's growth with it (halved, then none). The plan's speed is
+``cruise * v_max`` (room to catch up) and its horizon the time left. It replans
+every ``replan_period`` (``predicted_period`` with predicted movers), when the
+vessel is ``replan_offset`` off the plan's point for the present time (it fell
+behind or ran ahead), when a predicted mover has left its predicted disc (it is
+farther from the predicted centre than the disc's growth at that age, and at least
+``replan_drift``), and when the plan has run out short of the goal. A failed replan
+keeps the last plan and is tried again a ``replan_period`` later
+(``retry_period`` with predicted movers).
 """
 
 from __future__ import annotations
@@ -161,6 +166,9 @@ class TimedRoute:
         self.failed_at = -math.inf
         self.expected: Movers | None = None  # the predicted movers of the last plan
         self.planning_s: list[float] = []
+        predicted = params.futures == "predicted" and predictor is not None
+        self.period = params.predicted_period if predicted else params.replan_period
+        self.retry = params.retry_period if predicted else params.replan_period
 
     def step(
         self, t: float, xy: np.ndarray, goal: np.ndarray, snap: ObstacleSnapshot, tracker: Any
@@ -187,11 +195,11 @@ class TimedRoute:
     # -- when -----------------------------------------------------------------------
     def due(self, t: float, xy: np.ndarray, snap: ObstacleSnapshot) -> str:
         """Why the route should be replanned now ("" if it need not)."""
-        if t - self.failed_at < self.p.replan_period:
+        if t - self.failed_at < self.retry:
             return ""
         if self.plan is None:
             return "no timed path yet"
-        if t - self.planned_at >= self.p.replan_period:
+        if t - self.planned_at >= self.period:
             return "period"
         if t > self.plan.times[-1]:
             return "the timed path ran out"
@@ -200,8 +208,9 @@ class TimedRoute:
         if off > self.p.replan_offset:
             return f"{off:.2f} m off the timed path"
         if self.expected is not None and len(snap):
-            drift = _drift(self.expected, t - self.planned_at, snap.positions)
-            if drift > self.p.replan_drift:
+            age = t - self.planned_at
+            drift = _drift(self.expected, age, snap.positions)
+            if drift > max(self.p.replan_drift, self.grown(age)):
                 return f"a mover {drift:.2f} m off its prediction"
         return ""
 
@@ -218,15 +227,15 @@ class TimedRoute:
         if start is None or end is None:
             self.failed_at = t
             return None, "no free cell near the " + ("vessel" if start is None else "goal")
-        movers = self._movers(t, snap, left)
         p = SIPPParams(speed=self.speed, departure_step=self.p.departure_step, horizon=left)
         note = ""
-        for margin in (self.p.margin, 0.5 * self.p.margin, 0.0):
-            grown = movers._replace(hull_radius=self.hull + margin)
+        for share in (1.0, 0.5, 0.0):
+            margin = share * self.p.margin
+            grown = self._movers(t, snap, left, share)._replace(hull_radius=self.hull + margin)
             res = plan_timed(self.grid, start, end, grown, p)
             self.planning_s.append(res.planning_time_s)
             if res.found:
-                note = "" if margin == self.p.margin else f"margin {margin:.2f} m"
+                note = "" if share == 1.0 else f"margin {margin:.2f} m"
                 break
         else:
             self.failed_at = t
@@ -244,8 +253,14 @@ class TimedRoute:
         self.planned_at = t
         return self.plan, note
 
-    def _movers(self, t: float, snap: ObstacleSnapshot, left: float) -> Movers:
-        """The movers' futures from ``t`` on (times from 0), as the planner sees them."""
+    def grown(self, age: np.ndarray | float) -> np.ndarray | float:
+        """How much a predicted disc is grown at prediction age ``age`` [s] (m)."""
+        p = self.p
+        return np.minimum(p.growth * age + 0.5 * p.growth_accel * age**2, p.growth_cap)
+
+    def _movers(self, t: float, snap: ObstacleSnapshot, left: float, share: float) -> Movers:
+        """The movers' futures from ``t`` on (times from 0), as the planner sees them; a
+        predicted disc's growth is scaled by ``share``."""
         if self.p.futures == "known" or self.predictor is None:
             mv = movers_from_obstacles(self.obstacles, 0.0, left + 1.0, t0=t)
             self.expected = None  # the tracks are known: nothing to drift from
@@ -255,7 +270,7 @@ class TimedRoute:
         track = self.predictor.predict(snap, dt, n)  # (n + 1, m, 2)
         times = dt * np.arange(n + 1)
         pos = np.ascontiguousarray(np.moveaxis(track, 0, 1))  # (m, n + 1, 2)
-        radii = np.asarray(snap.radii, dtype=float) + self.p.growth * times[-1]
+        radii = np.asarray(snap.radii, dtype=float)[:, None] + share * self.grown(times)
         self.expected = Movers(times, pos, radii)
         # past the horizon each disc leaves the map (straight down, in a millisecond):
         # the plan beyond it is the next replan's business
@@ -264,7 +279,7 @@ class TimedRoute:
         return Movers(
             np.concatenate([times, [times[-1] + 1e-3]]),
             np.concatenate([pos, gone], axis=1),
-            radii,
+            np.concatenate([radii, radii[:, -1:]], axis=1),
         )
 
 
