@@ -147,17 +147,14 @@ def _predicted_route(**kw) -> TimedRoute:
     accel=st.floats(0.0, 1.0),
     cap=st.floats(0.0, 3.0),
     horizon=st.floats(0.5, 12.0),
-    share=st.sampled_from([1.0, 0.5, 0.0]),
 )
-def test_a_predicted_disc_grows_with_the_prediction_age_up_to_the_cap(
-    growth, accel, cap, horizon, share
-):
+def test_a_predicted_disc_grows_with_the_prediction_age_up_to_the_cap(growth, accel, cap, horizon):
     route = _predicted_route(
         growth=growth, growth_accel=accel, growth_cap=cap, prediction_horizon=horizon
     )
     snap = ObstacleSnapshot(np.array([[3.0, 2.0]]), np.array([[1.0, -0.5]]), np.array([0.5]))
     route.predictor.observe(snap)
-    mv = route._movers(0.0, snap, 50.0, share)
+    mv = route._movers(0.0, snap, 50.0)
     n = math.ceil(horizon / 0.25)
     t = 0.25 * np.arange(n + 1)
     np.testing.assert_allclose(mv.times[:-1], t)
@@ -166,7 +163,7 @@ def test_a_predicted_disc_grows_with_the_prediction_age_up_to_the_cap(
         mv.positions[0, :-1], np.array([3.0, 2.0]) + np.outer(t, [1.0, -0.5])
     )
     grown = np.minimum(growth * t + 0.5 * accel * t**2, cap)
-    np.testing.assert_allclose(mv.radii[0], 0.5 + share * np.append(grown, grown[-1]))
+    np.testing.assert_allclose(mv.radii[0], 0.5 + np.append(grown, grown[-1]))
     assert mv.positions[0, -1, 1] < 0.0  # below the map's lower edge
 
 

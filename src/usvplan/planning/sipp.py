@@ -4,14 +4,15 @@ The vessel is a point on the cells' centres of ``grid`` (plan on the map inflate
 by the hull, as every grid planner), moving at ``speed`` between 8-neighbours (no
 corner cutting) or waiting on a centre. The movers are discs whose centres are
 piecewise linear in time (:class:`Movers`: knot ``times`` (K,), ``positions``
-(M, K, 2), ``radii`` (M,), plus the hull radius); before the first knot and after
-the last they stand still. Each cell's time line splits into *safe intervals*
-(times at which no disc, grown by the hull, covers its centre: roots of a
-quadratic per knot piece); the search (A* on ``(cell, safe interval)``, cost =
-arrival time, octile-over-speed heuristic) leaves a cell at the earliest time in
-its interval from which the straight move reaches a safe interval of the
-neighbour, checked exactly (least distance of two linear motions per knot piece,
-closed form). Departures later than the earliest are tried every
+(M, K, 2), ``radii`` (M,) or (M, K) -- a radius linear in time between the knots
+too, as a predicted disc that grows with the prediction's age -- plus the hull
+radius); before the first knot and after the last they stand still. Each cell's
+time line splits into *safe intervals* (times at which no disc, grown by the hull,
+covers its centre: roots of a quadratic per knot piece); the search (A* on
+``(cell, safe interval)``, cost = arrival time, octile-over-speed heuristic) leaves
+a cell at the earliest time in its interval from which the straight move reaches a
+safe interval of the neighbour, checked exactly (least of a quadratic per knot
+piece, closed form). Departures later than the earliest are tried every
 ``departure_step`` seconds, so the planner is *sound* (the timed path never meets
 a disc: the gap is at least the radii sum at every instant) and complete up to
 that step.

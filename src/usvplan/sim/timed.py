@@ -22,8 +22,8 @@ admissibility stays the safety layer. What the planner is told about the movers
   the DWA's safety layer are all in the loop.
 
 Every disc is grown by the hull radius plus ``margin``; when no plan keeps that
-much (a mover already close), the margin is halved, then dropped (the hull stays),
-and a predicted disc's growth with it (halved, then none). The plan's speed is
+much (a mover already close), the margin is halved, then dropped (the hull and a
+predicted disc's growth stay). The plan's speed is
 ``cruise * v_max`` (room to catch up) and its horizon the time left. It replans
 every ``replan_period`` (``predicted_period`` with predicted movers), when the
 vessel is ``replan_offset`` off the plan's point for the present time (it fell
@@ -229,9 +229,11 @@ class TimedRoute:
             return None, "no free cell near the " + ("vessel" if start is None else "goal")
         p = SIPPParams(speed=self.speed, departure_step=self.p.departure_step, horizon=left)
         note = ""
+        # a predicted disc keeps its growth (the prediction's error is no margin to give up)
+        movers = self._movers(t, snap, left)
         for share in (1.0, 0.5, 0.0):
             margin = share * self.p.margin
-            grown = self._movers(t, snap, left, share)._replace(hull_radius=self.hull + margin)
+            grown = movers._replace(hull_radius=self.hull + margin)
             res = plan_timed(self.grid, start, end, grown, p)
             self.planning_s.append(res.planning_time_s)
             if res.found:
@@ -258,9 +260,8 @@ class TimedRoute:
         p = self.p
         return np.minimum(p.growth * age + 0.5 * p.growth_accel * age**2, p.growth_cap)
 
-    def _movers(self, t: float, snap: ObstacleSnapshot, left: float, share: float) -> Movers:
-        """The movers' futures from ``t`` on (times from 0), as the planner sees them; a
-        predicted disc's growth is scaled by ``share``."""
+    def _movers(self, t: float, snap: ObstacleSnapshot, left: float) -> Movers:
+        """The movers' futures from ``t`` on (times from 0), as the planner sees them."""
         if self.p.futures == "known" or self.predictor is None:
             mv = movers_from_obstacles(self.obstacles, 0.0, left + 1.0, t0=t)
             self.expected = None  # the tracks are known: nothing to drift from
@@ -270,7 +271,7 @@ class TimedRoute:
         track = self.predictor.predict(snap, dt, n)  # (n + 1, m, 2)
         times = dt * np.arange(n + 1)
         pos = np.ascontiguousarray(np.moveaxis(track, 0, 1))  # (m, n + 1, 2)
-        radii = np.asarray(snap.radii, dtype=float)[:, None] + share * self.grown(times)
+        radii = np.asarray(snap.radii, dtype=float)[:, None] + self.grown(times)
         self.expected = Movers(times, pos, radii)
         # past the horizon each disc leaves the map (straight down, in a millisecond):
         # the plan beyond it is the next replan's business
