@@ -21,6 +21,8 @@ without SIPP (the default planner and the DWA's own predictor, the settings of i
 12 parts 1-2: ``prediction_growth: 0.1``, the default safety margin). The changed
 scenarios are written next to the arenas (``dynamic_0000.<variant>.yaml``) and
 their rows to ``results.<variant>.csv``; ``--first N`` runs the first N arenas only.
+``--prediction-error`` prints the percentiles of the arenas' DWA predictor's error
+by the prediction's age instead (docs/simulation.md, *predicted* futures).
 
 Run::
 
@@ -94,6 +96,39 @@ def variant(paths: list[Path], futures: str, route: str) -> tuple[list[Path], st
     return out, f"results.{name}.csv"
 
 
+def prediction_error(paths: list[Path], name: str = "constant_turn") -> str:
+    """Percentiles of the predictor's error [m] by age on the arenas' true tracks: fed
+    every 0.1 s for 60 s (exact positions and velocities), asked every 2 s."""
+    import numpy as np
+
+    from usvplan.control.predictors import PREDICTORS
+    from usvplan.snapshot import ObstacleSnapshot
+
+    ages = np.array([1.0, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0])
+    errors = []
+    for p in paths:
+        obs = Scenario.from_yaml(p).obstacles
+        pred = PREDICTORS.make(name, where="predictor")
+        radii = np.array([o.radius for o in obs])
+        for step in range(600):
+            t = 0.1 * step
+            pos = np.stack([o.position(np.array([t]))[0] for o in obs])
+            vel = np.stack([o.velocity(t) for o in obs])
+            snap = ObstacleSnapshot(pos, vel, radii, t=t)
+            pred.observe(snap)
+            if step % 20 == 10 and step > 20:
+                guess = pred.predict(snap, 1.0, int(ages[-1]))[ages.astype(int)]
+                true = np.stack([o.position(t + ages) for o in obs], axis=1)
+                errors.append(np.hypot(*np.moveaxis(guess - true, -1, 0)))
+    err = np.concatenate(errors, axis=1)
+    head = "| age [s] | " + " | ".join(f"{a:g}" for a in ages) + " |"
+    lines = [head, "|---|" + "---|" * len(ages)]
+    for q in (50, 90, 99):
+        row = np.percentile(err, q, axis=1)
+        lines.append(f"| p{q} [m] | " + " | ".join(f"{v:.2f}" for v in row) + " |")
+    return "\n".join(lines)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--count", type=int, default=120)
@@ -107,8 +142,14 @@ def main() -> None:
     ap.add_argument("--route", choices=("sipp", "dwa"), default="sipp",
                     help="sipp: the timed route; dwa: no SIPP")  # fmt: skip
     ap.add_argument("--first", type=int, help="run the first N arenas only")
+    ap.add_argument("--prediction-error", action="store_true",
+                    help="only print the DWA predictor's error by age on the arenas")  # fmt: skip
     args = ap.parse_args()
     paths = write_worlds("dynamic", args.count, args.seed, args.out)[: args.first]
+    if args.prediction_error:
+        print(f"{Scenario.from_yaml(paths[0]).dwa.predictor} on {len(paths)} arenas:\n")
+        print(prediction_error(paths, Scenario.from_yaml(paths[0]).dwa.predictor))
+        return
     runs, csv_name = variant(paths, args.futures, args.route)
     rows = run_jobs([job_from_path(p) for p in runs], args.jobs, out=args.out / csv_name,
                     progress=True)  # fmt: skip
