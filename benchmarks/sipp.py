@@ -11,7 +11,8 @@ built for the whole grid, then the search. Each replan is timed alone; the figur
 is the median over the replans (and the best), with the share spent building the
 safe intervals. For scale, the same grid's static A* query (no movers) is timed
 interleaved with it. The oracle query (true futures over the whole 100 s) is
-timed on ``--worlds`` generated arenas.
+timed on ``--worlds`` generated arenas. The same replans are timed once more with
+every disc's radius growing with the prediction's age (``Movers.radii`` (M, K)).
 
 Run::
 
@@ -103,6 +104,22 @@ def main() -> None:
     print(
         f"static A* on the same grid: median {statistics.median(static) * ms:.2f} ms "
         f"(SIPP / A* = {statistics.median(total) / statistics.median(static):.1f})"
+    )
+    # the same replans with predicted-style discs: radii growing with the age, capped
+    grow_times = []
+    for k in range(args.replans):
+        t0 = 0.9 * k
+        x = sc.start[0] + min(t0 * sc.vehicle.v_max, 17.0)
+        start = tuple(int(v) for v in grid.world_to_cell([x, sc.start[1]]))
+        mv = replan_movers(sc, t0, args.horizon)
+        age = mv.times - mv.times[0]
+        grown = mv.radii[:, None] + np.minimum(0.1 * age + 0.1 * age**2, 1.5)
+        tic = time.perf_counter()
+        plan_timed(grid, start, goal, mv._replace(radii=grown), params)
+        grow_times.append(time.perf_counter() - tic)
+    print(
+        f"the same replans, discs growing by min(0.1 t + 0.1 t^2, 1.5) m: median "
+        f"{statistics.median(grow_times) * ms:.1f} ms, best {min(grow_times) * ms:.1f} ms"
     )
     times, solved = [], 0
     for i in range(args.worlds):
