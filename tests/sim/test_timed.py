@@ -168,7 +168,9 @@ def test_a_predicted_disc_grows_with_the_prediction_age_up_to_the_cap(growth, ac
 
 
 def test_a_mover_that_leaves_its_predicted_disc_is_a_replan_and_a_failure_is_retried_soon():
-    route = _predicted_route(growth=1.0, growth_accel=0.0, replan_drift=0.3)
+    route = _predicted_route(
+        growth=1.0, growth_accel=0.0, growth_cap=1.5, replan_drift=0.3, predicted_period=1.0
+    )
     start, goal = np.array([0.55, 4.55]), np.array([7.55, 4.55])
     snap = ObstacleSnapshot(np.array([[7.5, 0.5]]), np.zeros((1, 2)), np.array([0.3]))
     route.predictor.observe(snap)
@@ -184,7 +186,7 @@ def test_a_mover_that_leaves_its_predicted_disc_is_a_replan_and_a_failure_is_ret
     # at 0.8 s it has grown by 0.8 m: the mover is still inside its predicted disc at 0.79
     assert due(0.8, 0.79) == ""
     assert due(0.8, 0.81) == "a mover 0.81 m off its prediction"
-    # the period with predicted movers is predicted_period (1 s), not replan_period (3 s)
+    # the period with predicted movers is predicted_period (here 1 s), not replan_period (3 s)
     assert due(1.0, 0.0) == "period"
     # 7 m to go with 3 s left: no plan; tried again after retry_period (0.5 s)
     fresh = _predicted_route()

@@ -89,20 +89,20 @@ class SIPPParams(Params):
         0.4, unit="m", low=0.0, high=1e4, doc="closed loop: added to every disc and the hull"
     )
     growth: float = param(
-        0.1, unit="m/s", low=0.0, high=10.0, doc="closed loop: predicted discs grow by this * t"
+        0.3, unit="m/s", low=0.0, high=10.0, doc="closed loop: predicted discs grow by this * t"
     )
     growth_accel: float = param(
-        0.2,
+        0.0,
         unit="m/s2",
         low=0.0,
         high=100.0,
         doc="closed loop: and by this * t^2 / 2 (a turn-rate change grows the error as t^2)",
     )
     growth_cap: float = param(
-        1.5, unit="m", low=0.0, high=1e4, doc="closed loop: predicted discs grow by at most this"
+        0.6, unit="m", low=0.0, high=1e4, doc="closed loop: predicted discs grow by at most this"
     )
     prediction_horizon: float = param(
-        6.0, unit="s", low=0.5, high=600.0, doc="closed loop: predicted movers planned this far"
+        12.0, unit="s", low=0.5, high=600.0, doc="closed loop: predicted movers planned this far"
     )
     lead_time: float = param(
         2.0, unit="s", low=0.1, high=600.0, doc="closed loop: pace from the plan's point this ahead"
@@ -114,7 +114,7 @@ class SIPPParams(Params):
         3.0, unit="s", low=0.1, high=600.0, doc="closed loop: replan at least this often"
     )
     predicted_period: float = param(
-        1.0, unit="s", low=0.1, high=600.0, doc="closed loop: the same with predicted movers"
+        3.0, unit="s", low=0.1, high=600.0, doc="closed loop: the same with predicted movers"
     )
     retry_period: float = param(
         0.5, unit="s", low=0.0, high=600.0, doc="closed loop: a failed replan is retried after"

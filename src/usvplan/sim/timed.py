@@ -9,12 +9,13 @@ admissibility stays the safety layer. What the planner is told about the movers
 
 * ``predicted`` (default): the controller's view. The scenario's DWA predictor
   (``dwa.predictor``, fed every control step with the same snapshots as the DWA)
-  predicts each mover over ``prediction_horizon`` seconds (short: a constant-turn
-  prediction of a mover on a curve is off by a metre within 2-3 s); each disc
-  grows with the prediction's age ``t``, by ``growth t + growth_accel t^2 / 2`` up
-  to ``growth_cap`` (SIPP keeps the timed path off the grown disc at every instant,
-  exactly), and past the horizon the mover is taken off the plan (the next replan,
-  at least every ``predicted_period``, sees it again).
+  predicts each mover over ``prediction_horizon`` seconds; each disc grows with
+  the prediction's age ``t``, by ``growth t + growth_accel t^2 / 2`` up to
+  ``growth_cap`` (a cap: a constant-turn prediction of a mover on a curve is off by
+  metres after a few seconds, a disc that covered that would close the map); SIPP
+  keeps the timed path off the grown disc at every instant, exactly. Past the
+  horizon the mover is taken off the plan (the next replan, at least every
+  ``predicted_period``, sees it again).
 * ``known``: the movers' tracks as the scenario gives them (sampled trajectories,
   waypoints, AIS tracks known ahead): the right view for scheduled traffic. It is
   still the controller's plan, not the oracle (:func:`usvplan.planning.sipp.oracle`):
