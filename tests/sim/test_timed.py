@@ -147,10 +147,17 @@ def _predicted_route(**kw) -> TimedRoute:
     accel=st.floats(0.0, 1.0),
     cap=st.floats(0.0, 3.0),
     horizon=st.floats(0.5, 12.0),
+    base=st.sampled_from([0.0, 0.3]),
 )
-def test_a_predicted_disc_grows_with_the_prediction_age_up_to_the_cap(growth, accel, cap, horizon):
+def test_a_predicted_disc_grows_with_the_prediction_age_up_to_the_cap(
+    growth, accel, cap, horizon, base
+):
     route = _predicted_route(
-        growth=growth, growth_accel=accel, growth_cap=cap, prediction_horizon=horizon
+        growth=growth,
+        growth_accel=accel,
+        growth_cap=cap,
+        prediction_horizon=horizon,
+        growth_base=base,
     )
     snap = ObstacleSnapshot(np.array([[3.0, 2.0]]), np.array([[1.0, -0.5]]), np.array([0.5]))
     route.predictor.observe(snap)
@@ -162,7 +169,7 @@ def test_a_predicted_disc_grows_with_the_prediction_age_up_to_the_cap(growth, ac
     np.testing.assert_allclose(
         mv.positions[0, :-1], np.array([3.0, 2.0]) + np.outer(t, [1.0, -0.5])
     )
-    grown = np.minimum(growth * t + 0.5 * accel * t**2, cap)
+    grown = np.minimum(base + growth * t + 0.5 * accel * t**2, max(cap, base))
     np.testing.assert_allclose(mv.radii[0], 0.5 + np.append(grown, grown[-1]))
     assert mv.positions[0, -1, 1] < 0.0  # below the map's lower edge
 
@@ -170,7 +177,7 @@ def test_a_predicted_disc_grows_with_the_prediction_age_up_to_the_cap(growth, ac
 def test_a_mover_that_leaves_its_predicted_disc_is_a_replan_and_a_failure_is_retried_soon():
     route = _predicted_route(
         growth=1.0, growth_accel=0.0, growth_cap=1.5, replan_drift=0.3, predicted_period=1.0
-    )
+    )  # growth_base 0: the disc as observed at first
     start, goal = np.array([0.55, 4.55]), np.array([7.55, 4.55])
     snap = ObstacleSnapshot(np.array([[7.5, 0.5]]), np.zeros((1, 2)), np.array([0.3]))
     route.predictor.observe(snap)

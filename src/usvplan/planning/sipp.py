@@ -88,6 +88,9 @@ class SIPPParams(Params):
     margin: float = param(
         0.4, unit="m", low=0.0, high=1e4, doc="closed loop: added to every disc and the hull"
     )
+    growth_base: float = param(
+        0.0, unit="m", low=0.0, high=1e4, doc="closed loop: predicted discs grown by this at once"
+    )
     growth: float = param(
         0.3, unit="m/s", low=0.0, high=10.0, doc="closed loop: predicted discs grow by this * t"
     )

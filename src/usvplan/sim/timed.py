@@ -10,8 +10,8 @@ admissibility stays the safety layer. What the planner is told about the movers
 * ``predicted`` (default): the controller's view. The scenario's DWA predictor
   (``dwa.predictor``, fed every control step with the same snapshots as the DWA)
   predicts each mover over ``prediction_horizon`` seconds; each disc grows with
-  the prediction's age ``t``, by ``growth t + growth_accel t^2 / 2`` up to
-  ``growth_cap`` (a cap: a constant-turn prediction of a mover on a curve is off by
+  the prediction's age ``t``, by ``growth_base + growth t + growth_accel t^2 / 2``
+  up to ``growth_cap`` (a cap: a constant-turn prediction of a mover on a curve is off by
   metres after a few seconds, a disc that covered that would close the map); SIPP
   keeps the timed path off the grown disc at every instant, exactly. Past the
   horizon the mover is taken off the plan (the next replan, at least every
@@ -259,7 +259,8 @@ class TimedRoute:
     def grown(self, age: np.ndarray | float) -> np.ndarray | float:
         """How much a predicted disc is grown at prediction age ``age`` [s] (m)."""
         p = self.p
-        return np.minimum(p.growth * age + 0.5 * p.growth_accel * age**2, p.growth_cap)
+        grown = p.growth_base + p.growth * age + 0.5 * p.growth_accel * age**2
+        return np.minimum(grown, max(p.growth_cap, p.growth_base))
 
     def _movers(self, t: float, snap: ObstacleSnapshot, left: float) -> Movers:
         """The movers' futures from ``t`` on (times from 0), as the planner sees them."""
