@@ -201,7 +201,15 @@ def unsafe_spans(
                         lo, hi = t0, t1
                     else:
                         b = 2.0 * (dx * vx + dy * vy - r * q)
-                        s_lo, s_hi = _below_zero(a, b, c, dur)
+                        if q == 0.0 and a > 0.0:  # a disc of constant radius: the usual case
+                            disc = b * b - 4.0 * a * c
+                            if disc <= 0.0:
+                                continue
+                            sq = math.sqrt(disc)
+                            s_lo = max((-b - sq) / (2.0 * a), 0.0)
+                            s_hi = min((-b + sq) / (2.0 * a), dur)
+                        else:
+                            s_lo, s_hi = _below_zero(a, b, c, dur)
                         if s_lo >= s_hi:
                             continue
                         lo, hi = t0 + s_lo, t0 + s_hi
