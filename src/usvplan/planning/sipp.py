@@ -4,14 +4,15 @@ The vessel is a point on the cells' centres of ``grid`` (plan on the map inflate
 by the hull, as every grid planner), moving at ``speed`` between 8-neighbours (no
 corner cutting) or waiting on a centre. The movers are discs whose centres are
 piecewise linear in time (:class:`Movers`: knot ``times`` (K,), ``positions``
-(M, K, 2), ``radii`` (M,), plus the hull radius); before the first knot and after
-the last they stand still. Each cell's time line splits into *safe intervals*
-(times at which no disc, grown by the hull, covers its centre: roots of a
-quadratic per knot piece); the search (A* on ``(cell, safe interval)``, cost =
-arrival time, octile-over-speed heuristic) leaves a cell at the earliest time in
-its interval from which the straight move reaches a safe interval of the
-neighbour, checked exactly (least distance of two linear motions per knot piece,
-closed form). Departures later than the earliest are tried every
+(M, K, 2), ``radii`` (M,) or (M, K) -- a radius linear in time between the knots
+too, as a predicted disc that grows with the prediction's age -- plus the hull
+radius); before the first knot and after the last they stand still. Each cell's
+time line splits into *safe intervals* (times at which no disc, grown by the hull,
+covers its centre: roots of a quadratic per knot piece); the search (A* on
+``(cell, safe interval)``, cost = arrival time, octile-over-speed heuristic) leaves
+a cell at the earliest time in its interval from which the straight move reaches a
+safe interval of the neighbour, checked exactly (least of a quadratic per knot
+piece, closed form). Departures later than the earliest are tried every
 ``departure_step`` seconds, so the planner is *sound* (the timed path never meets
 a disc: the gap is at least the radii sum at every instant) and complete up to
 that step.
@@ -87,8 +88,21 @@ class SIPPParams(Params):
     margin: float = param(
         0.4, unit="m", low=0.0, high=1e4, doc="closed loop: added to every disc and the hull"
     )
+    growth_base: float = param(
+        0.0, unit="m", low=0.0, high=1e4, doc="closed loop: predicted discs grown by this at once"
+    )
     growth: float = param(
-        0.05, unit="m/s", low=0.0, high=10.0, doc="closed loop: predicted discs grow by this * t"
+        0.3, unit="m/s", low=0.0, high=10.0, doc="closed loop: predicted discs grow by this * t"
+    )
+    growth_accel: float = param(
+        0.0,
+        unit="m/s2",
+        low=0.0,
+        high=100.0,
+        doc="closed loop: and by this * t^2 / 2 (a turn-rate change grows the error as t^2)",
+    )
+    growth_cap: float = param(
+        0.6, unit="m", low=0.0, high=1e4, doc="closed loop: predicted discs grow by at most this"
     )
     prediction_horizon: float = param(
         12.0, unit="s", low=0.5, high=600.0, doc="closed loop: predicted movers planned this far"
@@ -102,6 +116,12 @@ class SIPPParams(Params):
     replan_period: float = param(
         3.0, unit="s", low=0.1, high=600.0, doc="closed loop: replan at least this often"
     )
+    predicted_period: float = param(
+        3.0, unit="s", low=0.1, high=600.0, doc="closed loop: the same with predicted movers"
+    )
+    retry_period: float = param(
+        0.5, unit="s", low=0.0, high=600.0, doc="closed loop: a failed replan is retried after"
+    )
     replan_offset: float = param(
         0.5, unit="m", low=0.0, low_open=True, doc="closed loop: replan when this off the plan"
     )
@@ -114,8 +134,10 @@ class Movers(NamedTuple):
     """Moving discs as a structure of arrays (SI units).
 
     ``times`` (K,) strictly increasing [s]; ``positions`` (M, K, 2) disc centres [m]
-    at those times, linear in between; ``radii`` (M,) [m]; ``hull_radius`` [m] of
-    the vessel (added to every radius).
+    at those times, linear in between; ``radii`` (M,) [m], or (M, K) radii at the
+    knots, linear in between too (a predicted disc that grows with the prediction's
+    age; before the first knot and after the last the disc keeps its end radius);
+    ``hull_radius`` [m] of the vessel (added to every radius).
     """
 
     times: np.ndarray
@@ -157,11 +179,16 @@ def _check_movers(movers: Movers) -> _sipp.MoverView:
         raise ParameterError("movers.times: expected (K,) strictly increasing times [s]")
     if pos.ndim != 3 or pos.shape[1:] != (len(times), 2):
         raise ParameterError(f"movers.positions: expected (M, {len(times)}, 2), got {pos.shape}")
-    if radii.shape != (pos.shape[0],) or np.any(radii < 0):
-        raise ParameterError(f"movers.radii: expected ({pos.shape[0]},) radii >= 0 [m]")
+    if radii.shape == (pos.shape[0],):
+        radii = np.repeat(radii[:, None], len(times), axis=1)
+    if radii.shape != pos.shape[:2] or np.any(radii < 0):
+        m, k = pos.shape[:2]
+        raise ParameterError(f"movers.radii: expected ({m},) or ({m}, {k}) radii >= 0 [m]")
     hull = float(movers.hull_radius)
-    if not (np.isfinite(times).all() and np.isfinite(pos).all() and math.isfinite(hull)):
-        raise ParameterError("movers: times, positions and hull_radius must be finite")
+    if not (np.isfinite(times).all() and np.isfinite(pos).all() and np.isfinite(radii).all()):
+        raise ParameterError("movers: times, positions and radii must be finite")
+    if not math.isfinite(hull):
+        raise ParameterError("movers.hull_radius: must be finite")
     if hull < 0:
         raise ParameterError(f"movers.hull_radius: must be >= 0 [m], got {hull}")
     if len(times) > 1 and pos.shape[0]:
@@ -169,7 +196,10 @@ def _check_movers(movers: Movers) -> _sipp.MoverView:
         vmax = steps.max(axis=1)
     else:
         vmax = np.zeros(pos.shape[0])
-    return _sipp.MoverView(times, pos, radii + hull + PAD, np.ascontiguousarray(vmax))
+    reach = np.ascontiguousarray(radii + hull + PAD)
+    return _sipp.MoverView(
+        times, pos, reach, np.ascontiguousarray(vmax), reach.max(axis=1, initial=0.0)
+    )
 
 
 def _intervals(grid: GridMap, gv: _sipp.GridView, mv: _sipp.MoverView) -> _sipp.Intervals:
