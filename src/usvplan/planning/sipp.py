@@ -44,7 +44,7 @@ import dataclasses
 import math
 import time
 from collections.abc import Sequence
-from typing import Any, ClassVar, NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -53,6 +53,7 @@ from usvplan.maps.grid import GridMap
 from usvplan.params import Params, param
 from usvplan.planning import _sipp
 from usvplan.planning._paths import BudgetClock, cells_result, failed_result, run_chunks
+from usvplan.planning._planner import GridPlanner, Query
 from usvplan.planning.base import Budget, PlanResult, PlanStatus, check_query
 
 __all__ = ["SIPP", "Movers", "SIPPParams", "TimedPlan", "movers_from_obstacles", "oracle"]
@@ -348,7 +349,7 @@ def _timed_path(
     )
 
 
-class SIPP:
+class SIPP(GridPlanner, name="sipp", params=SIPPParams, optimal=True):
     """``sipp``: the registered, static face of :func:`plan_timed` (no movers).
 
     Without movers every cell has one safe interval and SIPP is A* with time as
@@ -363,31 +364,16 @@ class SIPP:
     ('found', 2.4142, True)
     """
 
-    name: ClassVar[str] = "sipp"
-    optimal: ClassVar[bool] = True
-    any_angle: ClassVar[bool] = False
-    Params: ClassVar[type[SIPPParams]] = SIPPParams
-
-    def __init__(self, params: SIPPParams | None = None) -> None:
-        self.params = params or SIPPParams()
-
-    def plan(
-        self,
-        grid: GridMap | np.ndarray,
-        start: Sequence[int],
-        goal: Sequence[int],
-        *,
-        budget: Budget | None = None,
-    ) -> PlanResult:
+    def _plan(self, query: Query) -> PlanResult:
         """Plan on the static map (see :func:`plan_timed` for moving discs)."""
-        started = time.perf_counter()
-        g, _, _ = check_query(grid, start, goal)
-        res = plan_timed(g, start, goal, NO_MOVERS, self.params, budget)
+        g, start, goal = query.grid, query.start, query.goal
+        res = plan_timed(g, start, goal, NO_MOVERS, self.params, query.budget)
         if not res.found:
             return failed_result(
-                self.name, res.status, res.expansions, started, {"reason": res.reason}
+                self.name, res.status, res.expansions, query.started, {"reason": res.reason}
             )
-        return cells_result(self.name, g, res.cells, res.expansions, started, {"times": res.times})
+        info = {"times": res.times}
+        return cells_result(self.name, g, res.cells, res.expansions, query.started, info)
 
 
 def movers_from_obstacles(
