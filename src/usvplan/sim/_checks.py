@@ -17,7 +17,7 @@ from usvplan.limits import MAX_COORDINATE, MAX_ROLLOUT_POINTS, MAX_SPEED, MAX_TI
 
 if TYPE_CHECKING:
     from usvplan.control.dwa import DWAParams
-    from usvplan.sim.scenario import SimSettings
+    from usvplan.sim.settings import SimSettings
 
 __all__ = [
     "check_work",

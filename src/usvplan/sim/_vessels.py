@@ -14,7 +14,7 @@ from usvplan.sim._checks import positive
 
 if TYPE_CHECKING:
     from usvplan.control.dwa import DWAParams
-    from usvplan.sim.scenario import VehicleSpec
+    from usvplan.sim.settings import VehicleSpec
 
 __all__ = ["_VESSEL_KEYS", "_colregs", "_hull_free", "_own_hull", "_vessel_hull"]
 
