@@ -9,7 +9,7 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from usvplan.errors import ParameterError, StartOccupied
@@ -149,6 +149,7 @@ def test_timed_path_never_meets_a_disc(seed, n_movers, speed):
 
 @given(seed=st.integers(0, 2**31), n_movers=st.integers(1, 5), speed=st.floats(0.3, 3.0))
 @settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@example(seed=234, n_movers=3, speed=1.0)
 def test_timed_path_never_meets_a_growing_disc(seed, n_movers, speed):
     grid, start, goal, movers = random_world(seed, n_movers, growing=True)
     params = SIPPParams(speed=speed, horizon=200.0)
@@ -158,12 +159,20 @@ def test_timed_path_never_meets_a_growing_disc(seed, n_movers, speed):
         return
     if plan.found:
         check_timed_path(grid, plan, movers, speed, start, goal)
-        # the same discs at their largest radius all along: a harder problem
-        widest = movers._replace(radii=np.max(movers.radii, axis=1))
-        wide = plan_timed(grid, start, goal, widest, params)
-        assert not wide.found or wide.times[-1] >= plan.times[-1] - 1e-9
     else:
         assert plan.status is PlanStatus.NO_PATH and plan.reason
+    # The same discs at their largest radius all along contain the growing ones at
+    # every time, so a plan against them is exactly safe against the growing discs
+    # too. (Its arrival is not a bound on the growing plan's: SIPP departs on a
+    # 0.1 s step after an interval opens, so either may arrive up to about a step
+    # later than the other; seed 234 has the growing plan 0.097 s behind.)
+    widest = movers._replace(radii=np.max(movers.radii, axis=1))
+    try:
+        wide = plan_timed(grid, start, goal, widest, params)
+    except StartOccupied:  # the widest disc may cover the start at t = 0
+        return
+    if wide.found:
+        check_timed_path(grid, wide, movers, speed, start, goal)
 
 
 @given(
