@@ -1,0 +1,192 @@
+"""The track-memory predictor, and what every registered predictor must do."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from usvplan.control.predictors import PREDICTORS, ConstantTurn, TrackMemory
+from usvplan.errors import ParameterError
+from usvplan.snapshot import ObstacleSnapshot
+
+
+def circle_snapshot(centre, radius, rate, phase, t):
+    """A disc on a circle (counter-clockwise for ``rate > 0``) at time ``t``."""
+    a = phase + rate * t
+    pos = np.array([[centre[0] + radius * math.cos(a), centre[1] + radius * math.sin(a)]])
+    vel = np.array([[-radius * rate * math.sin(a), radius * rate * math.cos(a)]])
+    return ObstacleSnapshot(pos, vel, np.array([0.5]), t=t)
+
+
+def feed(preds, snapshots):
+    for snap in snapshots:
+        for pred in preds:
+            pred.observe(snap)
+    return snap
+
+
+circles = st.tuples(
+    st.floats(-20, 20),
+    st.floats(-20, 20),
+    st.floats(1.0, 8.0),  # radius [m]
+    st.floats(0.5, 2.0),  # speed [m/s]
+    st.sampled_from([1.0, -1.0]),  # counter-clockwise or clockwise
+    st.floats(-math.pi, math.pi),
+    st.sampled_from([0.1, 0.2, 0.25]),  # control period [s]
+)
+
+
+@settings(max_examples=40, deadline=None)
+@given(circles, st.floats(0.05, 0.95))
+def test_a_disc_on_a_circle_is_predicted_exactly_after_one_lap(c, extra):
+    cx, cy, radius, speed, sense, phase, period = c
+    rate = sense * speed / radius
+    lap = 2.0 * math.pi / abs(rate)
+    pred = TrackMemory()
+    steps = math.ceil((1.0 + extra) * lap / period)  # a lap and a part, off the sampling
+    snap = feed(
+        [pred], [circle_snapshot((cx, cy), radius, rate, phase, k * period) for k in range(steps)]
+    )
+    assert pred.match(snap)[0] is not None
+    dt, n = 0.2, math.ceil(1.5 * lap / 0.2)  # further than one more lap
+    track = pred.predict(snap, dt, n)
+    truth = np.array(
+        [
+            circle_snapshot((cx, cy), radius, rate, phase, snap.t + k * dt).positions[0]
+            for k in range(n + 1)
+        ]
+    )
+    np.testing.assert_allclose(track[:, 0], truth, atol=1e-6)
+
+
+def test_before_its_first_lap_a_disc_on_a_circle_is_predicted_by_constant_turn():
+    memory, turn = TrackMemory(), ConstantTurn()
+    # 3 m radius at 1 m/s: a lap takes 6 pi s, seen for 15 s
+    snap = feed(
+        [memory, turn], [circle_snapshot((0, 0), 3.0, 1 / 3, 0.0, 0.1 * k) for k in range(150)]
+    )
+    assert memory.match(snap) == [None]
+    np.testing.assert_array_equal(memory.predict(snap, 0.25, 40), turn.predict(snap, 0.25, 40))
+
+
+def test_a_straight_mover_falls_back_to_constant_velocity():
+    vel = np.array([[1.0, -0.5], [0.0, 0.3]])
+    start = np.array([[0.0, 0.0], [5.0, 5.0]])
+    pred = TrackMemory()
+    snaps = [
+        ObstacleSnapshot(start + 0.1 * k * vel, vel, np.ones(2), t=0.1 * k) for k in range(400)
+    ]
+    snap = feed([pred], snaps)
+    assert pred.match(snap) == [None, None]
+    np.testing.assert_allclose(pred.predict(snap, 0.2, 50), snap.predict(10.0, 0.2), atol=1e-12)
+
+
+def test_a_mover_that_leaves_its_loop_falls_back_to_constant_turn():
+    # a lap and a half on a circle of 2 m at 1 m/s, then on along the tangent (straight)
+    memory, turn = TrackMemory(), ConstantTurn()
+    rate, t_off = 0.5, 1.5 * 4.0 * math.pi
+    for k in range(round((t_off + 3.0) / 0.1) + 1):
+        t = 0.1 * k
+        snap = circle_snapshot((0, 0), 2.0, rate, 0.0, min(t, t_off))
+        if t > t_off:
+            pos = snap.positions + (t - t_off) * snap.velocities
+            snap = ObstacleSnapshot(pos, snap.velocities, np.array([0.5]), t=t)
+        feed([memory, turn], [snap])
+        if t_off < t < t_off + 0.15:  # still near the circle: replayed
+            assert memory.match(snap)[0] is not None
+    assert memory.match(snap) == [None]  # 3 m down the tangent, 2.1 m off the circle
+    np.testing.assert_array_equal(memory.predict(snap, 0.25, 20), turn.predict(snap, 0.25, 20))
+
+
+def test_the_memory_is_capped_and_a_lap_longer_than_it_is_not_replayed():
+    pred = TrackMemory(TrackMemory.Params(max_samples=50))
+    turn = ConstantTurn()
+    # a lap of 2 pi s seen every 0.1 s: 63 samples a lap, more than 50
+    snap = feed([pred, turn], [circle_snapshot((0, 0), 1.0, 1.0, 0.0, 0.1 * k) for k in range(200)])
+    times, pos, vel = pred.record()
+    assert times.shape == (50,) and pos.shape == (50, 1, 2) and vel.shape == (50, 1, 2)
+    np.testing.assert_allclose(times, 0.1 * np.arange(150, 200))
+    assert pred.match(snap) == [None]
+    np.testing.assert_array_equal(pred.predict(snap, 0.25, 20), turn.predict(snap, 0.25, 20))
+    # with room for a lap it is replayed
+    roomy = TrackMemory(TrackMemory.Params(max_samples=80))
+    feed([roomy], [circle_snapshot((0, 0), 1.0, 1.0, 0.0, 0.1 * k) for k in range(200)])
+    assert roomy.match(snap)[0] is not None
+    with pytest.raises(ParameterError, match="max_samples"):
+        PREDICTORS.make({"type": "track_memory", "max_samples": 1_000_000})
+
+
+def test_a_new_set_of_discs_or_time_going_back_starts_a_new_record():
+    pred = TrackMemory()
+    feed([pred], [circle_snapshot((0, 0), 1.0, 1.0, 0.0, 0.1 * k) for k in range(100)])
+    two = ObstacleSnapshot(np.zeros((2, 2)), np.ones((2, 2)), np.ones(2), t=10.0)
+    pred.observe(two)
+    assert pred.record()[0].tolist() == [10.0]
+    pred.observe(circle_snapshot((0, 0), 1.0, 1.0, 0.0, 5.0))
+    assert pred.record()[0].tolist() == [5.0]
+    pred.observe(circle_snapshot((0, 0), 1.0, 1.0, 0.0, 5.0))  # the same instant again
+    assert pred.record()[0].tolist() == [5.0]
+
+
+@pytest.mark.parametrize("name", PREDICTORS.names())
+def test_every_registered_predictor_keeps_the_protocol(name):
+    # rows of (n_steps + 1, m, 2) from the present positions; a disc at rest stays put;
+    # the same snapshots give the same prediction (deterministic); reset forgets
+    def snaps():
+        out = []
+        for k in range(120):
+            t = 0.1 * k
+            a = circle_snapshot((3.0, 4.0), 2.0, 0.8, 0.3, t)
+            pos = np.vstack([a.positions, [[-1.0, 2.0]], [[0.5 * t, 1.0]]])
+            vel = np.vstack([a.velocities, [[0.0, 0.0]], [[0.5, 0.0]]])
+            out.append(ObstacleSnapshot(pos, vel, np.full(3, 0.5), t=t))
+        return out
+
+    first, second = PREDICTORS.make(name), PREDICTORS.make(name)
+    last = feed([first, second], snaps())
+    track = first.predict(last, 0.25, 16)
+    assert track.shape == (17, 3, 2)
+    np.testing.assert_array_equal(track[0], last.positions)
+    np.testing.assert_array_equal(track[:, 1], np.tile([-1.0, 2.0], (17, 1)))
+    np.testing.assert_array_equal(track, second.predict(last, 0.25, 16))
+    empty = PREDICTORS.make(name)
+    none = ObstacleSnapshot.empty()
+    empty.observe(none)
+    assert empty.predict(none, 0.25, 4).shape == (5, 0, 2)
+    first.reset()
+    fresh = PREDICTORS.make(name)
+    for pred in (first, fresh):
+        pred.observe(last)
+    np.testing.assert_array_equal(first.predict(last, 0.25, 16), fresh.predict(last, 0.25, 16))
+
+
+def racetrack_snapshot(t, side=2.0, speed=1.0):
+    """A disc at ``speed`` on a racetrack: straights of ``side`` joined by half circles
+    of radius ``side / pi`` (each part takes ``side / speed``), from (0, -r) at t = 0."""
+    r = side / math.pi
+    part, u = divmod(speed * t / side, 1.0)
+    part = int(part) % 4
+    if part in (0, 2):
+        sign = 1.0 if part == 0 else -1.0
+        pos = [side * (u if part == 0 else 1.0 - u), -sign * r]
+        vel = [sign * speed, 0.0]
+    else:
+        a = math.pi * u + (-0.5 * math.pi if part == 1 else 0.5 * math.pi)
+        cx = side if part == 1 else 0.0
+        pos = [cx + r * math.cos(a), r * math.sin(a)]
+        vel = [-speed * math.sin(a), speed * math.cos(a)]
+    return ObstacleSnapshot(np.array([pos]), np.array([vel]), np.array([0.5]), t=t)
+
+
+@pytest.mark.parametrize("seen", [100, 113, 137])  # a lap is 8 s, 80 samples
+def test_a_racetrack_is_replayed_exactly_where_constant_turn_is_metres_off(seen):
+    memory, turn = TrackMemory(), ConstantTurn()
+    snap = feed([memory, turn], [racetrack_snapshot(0.1 * k) for k in range(seen)])
+    dt, n = 0.2, 60  # 12 s, a lap and a half
+    truth = np.array([racetrack_snapshot(snap.t + k * dt).positions[0] for k in range(n + 1)])
+    np.testing.assert_allclose(memory.predict(snap, dt, n)[:, 0], truth, atol=1e-6)
+    assert np.max(np.hypot(*(turn.predict(snap, dt, n)[:, 0] - truth).T)) > 1.0
