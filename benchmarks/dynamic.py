@@ -23,6 +23,8 @@ scenarios are written next to the arenas (``dynamic_0000.<variant>.yaml``) and
 their rows to ``results.<variant>.csv``; ``--first N`` runs the first N arenas only.
 ``--prediction-error`` prints the percentiles of the arenas' DWA predictor's error
 by the prediction's age instead (docs/simulation.md, *predicted* futures).
+``--predictor NAME`` sets the arenas' ``dwa.predictor`` for both (the variant is
+named ``<futures>.<NAME>``).
 
 Run::
 
@@ -76,11 +78,14 @@ def table(rows: list[dict], solvable: dict[str, bool]) -> str:
     return "\n".join(lines)
 
 
-def variant(paths: list[Path], futures: str, route: str) -> tuple[list[Path], str]:
-    """The arenas' scenarios as run by ``--futures`` / ``--route`` (written beside them)."""
-    if futures == "known" and route == "sipp":
+def variant(
+    paths: list[Path], futures: str, route: str, predictor: str | None = None
+) -> tuple[list[Path], str]:
+    """The arenas' scenarios as run by ``--futures`` / ``--route`` / ``--predictor``
+    (written beside them)."""
+    if futures == "known" and route == "sipp" and predictor is None:
         return paths, "results.csv"
-    name = "dwa" if route == "dwa" else futures
+    name = ("dwa" if route == "dwa" else futures) + (f".{predictor}" if predictor else "")
     out = []
     for p in paths:
         data = dict(read_yaml_file(p))
@@ -90,6 +95,8 @@ def variant(paths: list[Path], futures: str, route: str) -> tuple[list[Path], st
             data["dwa"] = {**dwa, "prediction_growth": 0.1}
         else:
             data["planner"] = {**data["planner"], "futures": futures}
+        if predictor:
+            data["dwa"] = {**data.get("dwa", {}), "predictor": predictor}
         q = p.with_suffix(f".{name}.yaml")
         q.write_text(yaml.safe_dump(data, sort_keys=False))
         out.append(q)
@@ -144,13 +151,15 @@ def main() -> None:
     ap.add_argument("--first", type=int, help="run the first N arenas only")
     ap.add_argument("--prediction-error", action="store_true",
                     help="only print the DWA predictor's error by age on the arenas")  # fmt: skip
+    ap.add_argument("--predictor", help="the arenas' dwa.predictor (default: theirs)")
     args = ap.parse_args()
     paths = write_worlds("dynamic", args.count, args.seed, args.out)[: args.first]
     if args.prediction_error:
-        print(f"{Scenario.from_yaml(paths[0]).dwa.predictor} on {len(paths)} arenas:\n")
-        print(prediction_error(paths, Scenario.from_yaml(paths[0]).dwa.predictor))
+        name = args.predictor or Scenario.from_yaml(paths[0]).dwa.predictor
+        print(f"{name} on {len(paths)} arenas:\n")
+        print(prediction_error(paths, name))
         return
-    runs, csv_name = variant(paths, args.futures, args.route)
+    runs, csv_name = variant(paths, args.futures, args.route, args.predictor)
     rows = run_jobs([job_from_path(p) for p in runs], args.jobs, out=args.out / csv_name,
                     progress=True)  # fmt: skip
     solvable, times = {}, []
