@@ -1,13 +1,13 @@
 """``usvplan ocean --start-geo LAT,LON --goal-geo LAT,LON``: an ocean route.
 
 Plan a route from --start-geo to --goal-geo (LAT,LON in degrees, within 85 S-85 N) with
-usvplan.planning.ocean.ocean_route on the full-resolution coastline of roaring-landmask
-(no map file: the land data ship with the package); an end on land moves to the nearest
-open water. The route is checked independently (land samples every 10 m on the point
-mask, legs against the land polygons exactly); length, land check and timings are
-printed, and --export writes the route with the exporters of `usvplan plan --export`
-(GPX, GeoJSON, QGC WPL 110 mission, by suffix). Exit status: 0 found, 1 no path (said on
-stderr), 2 bad input.
+usvplan.planning.ocean.ocean_route on the full-resolution coastline of roaring-landmask (no
+map file: the land data ship with the package); an end on land moves to the nearest open
+water. The route is checked again on its own samples every 10 m on the point mask, and every
+leg was tested against the land polygons exactly when the route was pulled taut (a leg that
+meets land is reported); length, land check and timings are printed, and --export writes the
+route with the exporters of `usvplan plan --export` (GPX, GeoJSON, QGC WPL 110 mission, by
+suffix). Exit status: 0 found, 1 no path (said on stderr), 2 bad input.
 """
 
 from __future__ import annotations
@@ -107,7 +107,7 @@ def run(args: argparse.Namespace) -> int:
         raise InvalidQuery("--start-geo and --goal-geo are the same point")
     from usvplan.maps.coast import _point_mask, land_samples
     from usvplan.maps.landtiles import land_pieces
-    from usvplan.planning._geodesic import clearance_bound, leg_meets_land
+    from usvplan.planning._geodesic import clearance_bound
     from usvplan.planning.ocean import ocean_route
 
     t0 = time.perf_counter()  # the coastline loads once per process: timed apart
@@ -126,9 +126,9 @@ def run(args: argparse.Namespace) -> int:
     t1 = time.perf_counter()
     lat, lon = route.lat, route.lon
     samples, count = land_samples(lat, lon, 10.0, params.provider)
-    pieces = land_pieces(params.provider)
-    legs = [k for k in range(len(lat) - 1)
-            if leg_meets_land(lat[k], lon[k], lat[k + 1], lon[k + 1], pieces)]  # fmt: skip
+    # every leg was tested against the land polygons when the route was pulled taut:
+    # those that meet land are the route's own report, not tested again here
+    legs = list(route.land_legs)
     times["check"] = time.perf_counter() - t1
     summary = {
         "status": route.status,
@@ -143,7 +143,7 @@ def run(args: argparse.Namespace) -> int:
     }
     if export is not None:
         t2 = time.perf_counter()
-        clearance = 0.0 if legs else clearance_bound(lat, lon, pieces)
+        clearance = 0.0 if legs else clearance_bound(lat, lon, land_pieces(params.provider))
         export_ocean_route(route, export, export_params, clearance)
         times["export"] = time.perf_counter() - t2
         summary.update(export=str(export), clearance_m=clearance)

@@ -299,8 +299,7 @@ class DWA:
         status: CommandStatus = CommandStatus.EVADING,
     ) -> Command | None:
         """A clean escape manoeuvre as the command, if there is one (``status``)."""
-        timed = getattr(self.tracker, "times", None) is not None
-        m = None if timed else self.escapes.manoeuvre(state, obstacles, target)
+        m = None if self.tracker.timed else self.escapes.manoeuvre(state, obstacles, target)
         if m is None:  # (a timed path is a space-time plan already: it is followed)
             return None
         info.update(manoeuvre=m, gap=m.gap)

@@ -98,6 +98,11 @@ class PathTracker:
         """Whether the last look-ahead point was the goal."""
         return self.target_index >= len(self.path) - 1
 
+    @property
+    def timed(self) -> bool:
+        """Whether the path being followed is a timed one (a space-time plan)."""
+        return False
+
     def speed_cap(self, x: float, y: float, t: float) -> float:
         """Speed [m/s] the path asks for at ``(x, y)`` at time ``t``: none (a timed path's)."""
         return math.inf
@@ -179,6 +184,10 @@ class TimedTracker(PathTracker):
     def reset(self, path: np.ndarray) -> None:
         super().reset(path)
         self.times = None
+
+    @property
+    def timed(self) -> bool:
+        return self.times is not None
 
     def reset_timed(self, path: np.ndarray, times: np.ndarray) -> None:
         """Follow the timed path ``path`` (N, 2) [m] at ``times`` (N,) [s] (nondecreasing)."""
