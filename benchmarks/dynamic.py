@@ -2,7 +2,7 @@
 
 Writes ``--count`` arenas (``usvplan worlds dynamic``, seed ``--seed``) into
 ``--out``, runs them with the batch runner (``usvplan batch``: resumable) and asks
-the SIPP oracle (:func:`usvplan.planning.sipp.oracle`: true futures, a point at the
+the SIPP oracle (:func:`usvplan.experiments.oracle.oracle`: true futures, a point at the
 vessel's top speed that may wait, on the hull-inflated grid) whether each arena
 can be solved at all. Prints a markdown table by difficulty: success / collision /
 timeout rates of usvplan's defaults, the oracle's solvable share, the share of the
@@ -42,7 +42,7 @@ from pathlib import Path
 import yaml
 
 from usvplan._yaml import read_yaml_file
-from usvplan.planning.sipp import oracle
+from usvplan.experiments.oracle import oracle
 from usvplan.sim.batch import job_from_path, run_jobs
 from usvplan.sim.scenario import Scenario
 from usvplan.worlds.io import write_worlds

@@ -28,6 +28,7 @@ import time
 
 import numpy as np
 
+from usvplan.experiments.oracle import oracle
 from usvplan.planning import PLANNERS
 from usvplan.planning import _sipp as kernels
 from usvplan.planning.sipp import (
@@ -36,7 +37,6 @@ from usvplan.planning.sipp import (
     _check_movers,
     _intervals,
     movers_from_obstacles,
-    oracle,
     plan_timed,
 )
 from usvplan.sim.scenario import Scenario

@@ -221,7 +221,7 @@ def polyline_clearance(points: np.ndarray, grid: Any) -> float:
     0.0
     """
     from usvplan.maps.grid import as_gridmap
-    from usvplan.smoothing._geometry import polyline_clearance_cells as _clear
+    from usvplan.smoothing.geometry import polyline_clearance_cells as _clear
 
     g = as_gridmap(grid)
     p = np.asarray(points, dtype=float)

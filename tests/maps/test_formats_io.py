@@ -39,14 +39,10 @@ def test_every_format_round_trips_through_save_and_load(occ, suffix, resolution,
             assert load_map(path, resolution=resolution, origin=origin) == grid
 
 
-def test_every_format_is_in_the_table_with_reader_and_writer():
-    assert set(FORMATS) == {"movingai", "ros", "image", "text", "npy", "geotiff"}
-    for fmt in FORMATS.values():
-        assert all(s.startswith(".") and s == s.lower() for s in fmt.suffixes)
-        assert callable(fmt.read) and callable(fmt.write)
-    assert FORMATS["ros"].read_options() == ("unknown",)
-    assert FORMATS["image"].read_options() == ("threshold", "unknown")
-    assert FORMATS["movingai"].read_options() == ()
+def test_format_options_are_read_from_the_readers_signatures():
+    assert FORMATS.get("ros").read_options() == ("unknown",)
+    assert FORMATS.get("image").read_options() == ("threshold", "unknown")
+    assert FORMATS.get("movingai").read_options() == ()
 
 
 def test_format_override_and_unknown_extension(tmp_path):

@@ -13,6 +13,7 @@ from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from usvplan.errors import ParameterError, StartOccupied
+from usvplan.experiments.oracle import oracle  # above sim and planning: it reads a scenario
 from usvplan.maps.grid import GridMap
 from usvplan.planning import PLANNERS, Budget, PlanStatus, _sipp, sipp
 from usvplan.planning.sipp import (
@@ -20,7 +21,6 @@ from usvplan.planning.sipp import (
     SIPPParams,
     _check_movers,
     movers_from_obstacles,
-    oracle,
     plan_timed,
 )
 from usvplan.sim.obstacles import MovingObstacle

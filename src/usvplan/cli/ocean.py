@@ -107,7 +107,7 @@ def run(args: argparse.Namespace) -> int:
         raise InvalidQuery("--start-geo and --goal-geo are the same point")
     from usvplan.maps.coast import _point_mask, land_samples
     from usvplan.maps.landtiles import land_pieces
-    from usvplan.planning._geodesic import clearance_bound
+    from usvplan.planning.geodesic import clearance_bound
     from usvplan.planning.ocean import ocean_route
 
     t0 = time.perf_counter()  # the coastline loads once per process: timed apart

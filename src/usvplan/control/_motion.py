@@ -17,9 +17,9 @@ import math
 import numba
 import numpy as np
 
-from usvplan.maps._distance import clearance_at
 from usvplan.maps.grid import MapView
-from usvplan.vehicle._kinematics import sinc_half
+from usvplan.maps.kernels import clearance_at
+from usvplan.vehicle.kernels import sinc_half
 
 __all__ = ["map_distance", "roll_all", "static_clearance", "yaw_groups"]
 

@@ -4,7 +4,7 @@ The trajectories come from :func:`usvplan.control._motion.roll_all` (exact arcs 
 Eq. 15, one per sample, step-major). At every step the kernel measures
 
 * the exact distance from the hull centre to the obstacle squares of the true map
-  (:func:`usvplan.maps._distance.clearance_at`, in cells; a cell whose centre
+  (:func:`usvplan.maps.kernels.clearance_at`, in cells; a cell whose centre
   clearance already exceeds the cap by more than half a diagonal is skipped), and
 * the centre distance minus radius to each active moving obstacle, whose positions
   over the horizon are given (by a predictor, :mod:`usvplan.control.predictors`)
@@ -55,7 +55,7 @@ from usvplan.control._structs import (
     SampleSet,
 )
 from usvplan.maps.grid import MapView
-from usvplan.vehicle._kinematics import sinc_half
+from usvplan.vehicle.kernels import sinc_half
 
 __all__ = ["rollout"]
 

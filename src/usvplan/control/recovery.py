@@ -48,7 +48,7 @@ import numpy as np
 from usvplan.control.base import Command, CommandStatus
 from usvplan.maps.grid import GridMap
 from usvplan.snapshot import ObstacleSnapshot
-from usvplan.vehicle._kinematics import arc_advance
+from usvplan.vehicle.kernels import arc_advance
 from usvplan.vehicle.model import State, VehicleParams, wrap_angle
 
 __all__ = ["BackOff"]

@@ -21,8 +21,8 @@ import numpy as np
 
 from usvplan.control.critics import Critic, CriticContext
 from usvplan.control.trajectories import Trajectories
-from usvplan.maps._distance import clearance_at
 from usvplan.maps.grid import GridMap
+from usvplan.maps.kernels import clearance_at
 from usvplan.params import Params, param
 
 __all__ = ["PathTracker", "TimedPathCritic", "TimedTracker"]

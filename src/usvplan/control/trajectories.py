@@ -29,13 +29,13 @@ from usvplan.control._structs import (
     SampleSet,
     Screening,
 )
-from usvplan.maps._distance import clearance_at
 from usvplan.maps.grid import GridMap, MapView
+from usvplan.maps.kernels import clearance_at
 from usvplan.snapshot import ObstacleSnapshot
 from usvplan.vehicle.model import State, VehicleParams
 
 if TYPE_CHECKING:
-    from usvplan.control.dwa import DWAParams
+    from usvplan.control.dwa_params import DWAParams
 
 __all__ = ["Rollout", "Trajectories", "TrajectoryGenerator"]
 

@@ -1,8 +1,10 @@
 """Load and save maps in every supported format, chosen by file extension.
 
-The :data:`FORMATS` table maps a format name to its reader, writer and file
-extensions; :func:`load_map` and :func:`save_map` dispatch through it (no if/elif
-chains: a new format is one table entry). :func:`map_from_spec` reads the ``map:``
+The :data:`FORMATS` registry maps a format name to its :class:`MapFormat` (reader,
+writer, file extensions); :func:`load_map` and :func:`save_map` dispatch through it,
+looked up when called (no if/elif chains, no table frozen at import: a format
+registered later, ``FORMATS.register(name, MapFormat(...))``, is found by its
+extension). :func:`map_from_spec` reads the ``map:``
 entry of a scenario file (a path, a file with options, or inline rows).
 
 Conventions common to all formats (details in ``docs/formats.md``): files that
@@ -23,11 +25,28 @@ from typing import Any
 
 from usvplan._atomic import check_source
 from usvplan.errors import MapFormatError, ParameterError, ScenarioError
-from usvplan.maps.formats import geotiff, image, movingai, npy, rosmap, text
-from usvplan.maps.formats._common import check_origin, check_resolution
+from usvplan.maps.formats import (
+    check_origin,
+    check_resolution,
+    geotiff,
+    image,
+    movingai,
+    npy,
+    rosmap,
+    text,
+)
 from usvplan.maps.grid import GridMap, as_gridmap
+from usvplan.registry import Registry
 
-__all__ = ["FORMATS", "MapFormat", "detect_format", "load_map", "map_from_spec", "save_map"]
+__all__ = [
+    "FORMATS",
+    "MapFormat",
+    "detect_format",
+    "formats",
+    "load_map",
+    "map_from_spec",
+    "save_map",
+]
 
 
 @dataclass(frozen=True)
@@ -44,6 +63,7 @@ class MapFormat:
     write: Callable[..., None]
     stores_geometry: bool
     description: str
+    priority: int = 0  # wins an extension another format reads too
 
     def read_options(self) -> tuple[str, ...]:
         """Names of the options :func:`load_map` accepts for this format."""
@@ -54,59 +74,87 @@ class MapFormat:
         return _keyword_names(self.write)
 
 
-FORMATS: dict[str, MapFormat] = {
-    "movingai": MapFormat(
-        "movingai",
-        (".map",),
-        movingai.read_movingai_map,
-        movingai.write_movingai_map,
-        False,
-        "Moving AI benchmark grid (.map)",
-    ),
-    "ros": MapFormat(
-        "ros",
-        (".yaml", ".yml"),
-        rosmap.read_ros_map,
-        rosmap.write_ros_map,
-        True,
-        "ROS map_server YAML + PGM/PNG image",
-    ),
-    "image": MapFormat(
-        "image",
-        image.IMAGE_SUFFIXES,
-        image.read_image,
-        image.write_image,
-        False,
-        "plain image, dark = blocked",
-    ),
-    "text": MapFormat(
-        "text",
-        (".txt",),
-        text.read_text_grid,
-        text.write_text_grid,
-        False,
-        "text grid, '#'/'.' or '1'/'0'",
-    ),
-    "npy": MapFormat(
-        "npy",
-        (".npy",),
-        npy.read_npy,
-        npy.write_npy,
-        False,
-        "NumPy array of GridMap.occupancy (row index = y)",
-    ),
-    "geotiff": MapFormat(
-        "geotiff",
-        geotiff.GEOTIFF_SUFFIXES,  # after "image": a .tif is a GeoTIFF (or, without one, an image)
-        geotiff.read_geotiff,
-        geotiff.write_geotiff,
-        True,
-        "GeoTIFF band 1, non-zero = blocked, with its CRS (rasterio)",
-    ),
-}
-"""Every supported format, by name."""
+MOVINGAI_FORMAT = MapFormat(
+    "movingai",
+    (".map",),
+    movingai.read_movingai_map,
+    movingai.write_movingai_map,
+    False,
+    "Moving AI benchmark grid (.map)",
+)
+ROS_FORMAT = MapFormat(
+    "ros",
+    (".yaml", ".yml"),
+    rosmap.read_ros_map,
+    rosmap.write_ros_map,
+    True,
+    "ROS map_server YAML + PGM/PNG image",
+)
+IMAGE_FORMAT = MapFormat(
+    "image",
+    image.IMAGE_SUFFIXES,
+    image.read_image,
+    image.write_image,
+    False,
+    "plain image, dark = blocked",
+)
+TEXT_FORMAT = MapFormat(
+    "text",
+    (".txt",),
+    text.read_text_grid,
+    text.write_text_grid,
+    False,
+    "text grid, '#'/'.' or '1'/'0'",
+)
+NPY_FORMAT = MapFormat(
+    "npy",
+    (".npy",),
+    npy.read_npy,
+    npy.write_npy,
+    False,
+    "NumPy array of GridMap.occupancy (row index = y)",
+)
+GEOTIFF_FORMAT = MapFormat(
+    "geotiff",
+    geotiff.GEOTIFF_SUFFIXES,  # before "image": a .tif is a GeoTIFF (or, without one, an image)
+    geotiff.read_geotiff,
+    geotiff.write_geotiff,
+    True,
+    "GeoTIFF band 1, non-zero = blocked, with its CRS (rasterio)",
+    priority=1,
+)
 
-_BY_SUFFIX = {suffix: fmt for fmt in FORMATS.values() for suffix in fmt.suffixes}
+
+FORMATS = Registry(
+    "map format",
+    {
+        # name: "module:MapFormat" — kept sorted; a new format is one file + one line here
+        "geotiff": "usvplan.maps.io:GEOTIFF_FORMAT",
+        "image": "usvplan.maps.io:IMAGE_FORMAT",
+        "movingai": "usvplan.maps.io:MOVINGAI_FORMAT",
+        "npy": "usvplan.maps.io:NPY_FORMAT",
+        "ros": "usvplan.maps.io:ROS_FORMAT",
+        "text": "usvplan.maps.io:TEXT_FORMAT",
+    },
+)
+"""Every supported format, by name (``FORMATS.register(name, MapFormat(...))`` from outside)."""
+
+
+def formats() -> list[MapFormat]:
+    """Every registered :class:`MapFormat`, by name (looked up now: a plug-in counts)."""
+    return [FORMATS.get(name) for name in FORMATS.names()]
+
+
+def _by_suffix() -> dict[str, MapFormat]:
+    """Extension -> format, from the registry as it is now; where two formats read one
+    extension the higher ``priority`` wins (a ``.tif`` is a GeoTIFF, read as a plain
+    image only by ``format="image"``)."""
+    table: dict[str, MapFormat] = {}
+    for fmt in formats():
+        for suffix in fmt.suffixes:
+            if suffix not in table or fmt.priority > table[suffix].priority:
+                table[suffix] = fmt
+    return table
 
 
 def _keyword_names(function: Callable[..., Any]) -> tuple[str, ...]:
@@ -124,17 +172,19 @@ def detect_format(path: str | os.PathLike[str], format: str | None = None) -> Ma
     >>> detect_format("a.bin")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    usvplan.errors.MapFormatError: a.bin: unknown map format '.bin' (known: .map, ...
+    usvplan.errors.MapFormatError: a.bin: unknown map format '.bin' (known: .bmp, ...
     """
     if format is not None:
         if format not in FORMATS:
-            raise ParameterError(f"unknown map format {format!r} (known: {', '.join(FORMATS)})")
-        return FORMATS[format]
+            known = ", ".join(FORMATS.names())
+            raise ParameterError(f"unknown map format {format!r} (known: {known})")
+        return FORMATS.get(format)
     suffix = Path(path).suffix.lower()
-    if suffix not in _BY_SUFFIX:
-        known = ", ".join(_BY_SUFFIX)
+    table = _by_suffix()
+    if suffix not in table:
+        known = ", ".join(sorted(table))
         raise MapFormatError(f"unknown map format {suffix or '(none)'!r} (known: {known})", path)
-    return _BY_SUFFIX[suffix]
+    return table[suffix]
 
 
 def _check_options(fmt: MapFormat, options: Mapping[str, Any], allowed: tuple[str, ...]) -> None:
@@ -296,7 +346,7 @@ def map_from_spec(spec: object, base_dir: str | os.PathLike[str], where: str = "
     fmt_name = spec.get("format")
     if fmt_name is not None and fmt_name not in FORMATS:
         raise ScenarioError(
-            f"{where}.format: unknown map format {fmt_name!r} (known: {', '.join(FORMATS)})"
+            f"{where}.format: unknown map format {fmt_name!r} (known: {', '.join(FORMATS.names())})"
         )
     try:
         fmt = detect_format(path, fmt_name)

@@ -21,8 +21,8 @@ that step.
 the static :class:`~usvplan.planning.base.Planner` contract (no movers: A* with
 time as cost, optimal) and passes the conformance suite. :func:`movers_from_obstacles`
 turns a scenario's :class:`~usvplan.sim.obstacles.MovingObstacle` tracks into
-:class:`Movers` exactly (every knot kept); :func:`oracle` tells whether a scenario
-can be solved at the vessel's top speed with the true futures.
+:class:`Movers` exactly (every knot kept); :func:`usvplan.experiments.oracle.oracle`
+tells whether a scenario can be solved at the vessel's top speed with the true futures.
 
 Examples
 --------
@@ -56,7 +56,7 @@ from usvplan.planning._paths import BudgetClock, cells_result, failed_result, ru
 from usvplan.planning._planner import GridPlanner, Query
 from usvplan.planning.base import Budget, PlanResult, PlanStatus, check_query
 
-__all__ = ["SIPP", "Movers", "SIPPParams", "TimedPlan", "movers_from_obstacles", "oracle"]
+__all__ = ["SIPP", "Movers", "SIPPParams", "TimedPlan", "movers_from_obstacles"]
 
 PAD = 1e-6
 """[m] added to every disc's radius inside the planner: float round-off in the
@@ -398,35 +398,3 @@ def movers_from_obstacles(
     pos = np.stack([ob.position(times) for ob in obstacles])
     radii = np.array([ob.radius for ob in obstacles])
     return Movers(times, pos, radii, float(hull_radius))
-
-
-def oracle(
-    scenario: Any, params: SIPPParams | None = None, budget: Budget | None = None
-) -> TimedPlan:
-    """Whether a scenario can be solved at the vessel's top speed, knowing the futures.
-
-    SIPP with the true tracks, for a point that moves at ``vehicle.v_max`` or waits
-    (no acceleration or turn limits: an upper bound on what the USV can do, on the
-    grid), on the map inflated by the hull plus half a cell diagonal (so straight
-    moves between free cell centres keep the hull off the map), until
-    ``time_limit``. A found plan ends in the goal's cell, which is within
-    ``goal_tolerance`` when the tolerance is at least half a cell diagonal.
-    """
-    from usvplan.sim.scenario import load_scenario
-
-    sc = load_scenario(scenario)
-    g = sc.grid
-    hull = sc.vehicle.robot_radius
-    inflated = g.inflate(hull + g.resolution * math.sqrt(0.5))
-    p = params or SIPPParams(speed=sc.vehicle.v_max, horizon=sc.settings.time_limit)
-    movers = movers_from_obstacles(sc.obstacles, hull, sc.settings.time_limit + 1.0)
-    start = tuple(int(v) for v in g.world_to_cell(sc.start[:2]))
-    goal = tuple(int(v) for v in g.world_to_cell(sc.goal))
-    for cell, what in ((start, "start"), (goal, "goal")):
-        if not inflated.is_free(cell):
-            empty = np.zeros((0, 2))
-            reason = f"{what} too close to the map"
-            return TimedPlan(
-                PlanStatus.NO_PATH, empty, np.zeros(0), empty.astype(int), 0, 0.0, reason
-            )
-    return plan_timed(inflated, start, goal, movers, p, budget)

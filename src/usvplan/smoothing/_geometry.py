@@ -20,7 +20,7 @@ import math
 import numpy as np
 
 from usvplan._tiered import tiered
-from usvplan.maps._distance import clearance_at
+from usvplan.maps.kernels import clearance_at
 from usvplan.smoothing._bezier import casteljau
 
 __all__ = [

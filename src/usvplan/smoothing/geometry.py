@@ -1,0 +1,15 @@
+"""Exact polyline-to-map distances for other packages: the public face of
+``smoothing._geometry`` (read by :func:`usvplan.metrics.polyline_clearance`).
+
+>>> import numpy as np
+>>> occ = np.zeros((3, 6), bool)
+>>> occ[0, :] = True
+>>> float(polyline_clearance_cells(occ, np.array([[0.5, 1.5], [5.5, 1.5]]), 10.0))
+1.0
+"""
+
+from __future__ import annotations
+
+from usvplan.smoothing._geometry import polyline_clearance_cells
+
+__all__ = ["polyline_clearance_cells"]
