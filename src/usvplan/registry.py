@@ -26,7 +26,30 @@ from typing import Any
 from usvplan.errors import ParameterError, UnknownComponent
 from usvplan.params import from_mapping
 
-__all__ = ["Registry"]
+__all__ = ["Registry", "spec_params", "spec_type"]
+
+
+def spec_type(spec: Any) -> Any:
+    """The component name of a spec: ``spec`` itself or ``spec["type"]`` (None if missing).
+
+    Every spec is a name or a ``{"type": name, **params}`` mapping; this is the one place
+    that tells the two apart.
+
+    >>> spec_type("astar"), spec_type({"type": "jps", "diagonal": True}), spec_type({})
+    ('astar', 'jps', None)
+    """
+    return spec.get("type") if isinstance(spec, Mapping) else spec
+
+
+def spec_params(spec: Any) -> dict[str, Any]:
+    """The parameters of a spec (everything but ``type``; ``{}`` for a bare name).
+
+    >>> spec_params("astar"), spec_params({"type": "jps", "diagonal": True})
+    ({}, {'diagonal': True})
+    """
+    if isinstance(spec, Mapping):
+        return {k: v for k, v in spec.items() if k != "type"}
+    return {}
 
 
 class Registry:

@@ -8,7 +8,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from usvplan.control.base import CONTROLLERS, Command, CommandStatus, Controller, make_controller
+from usvplan.control.base import Command, CommandStatus, Controller, make_controller
 from usvplan.control.critics import CRITICS, Critic, CriticContext
 from usvplan.control.dwa import DWA, DWAParams, paper_critics
 from usvplan.control.trajectories import Trajectories
@@ -97,7 +97,6 @@ def test_scenario_critics_and_controller_keys(keep_left):
 
 
 def test_controller_registry_builds_by_name():
-    assert CONTROLLERS.names() == ["dwa"]
     grid = GridMap(np.zeros((4, 4), bool))
     ctl = make_controller({"type": "dwa", "dt": 0.2, "predict_time": 1.0}, VehicleParams(), grid)
     assert isinstance(ctl, DWA) and ctl.params.dt == 0.2 and ctl.control_period == 0.2

@@ -109,3 +109,25 @@ def test_yaml_file_with_relative_map(tmp_path):
     (tmp_path / "bad.yaml").write_text("map: [unclosed\n")
     with pytest.raises(ScenarioError, match="not valid YAML"):
         Scenario.from_yaml(tmp_path / "bad.yaml")
+
+
+def test_controller_parameters_under_controller_or_the_dwa_alias():
+    base = {"map": {"rows": ["...."] * 3}, "start": [0.5, 0.5, 0], "goal": [3.5, 1.5]}
+    new = Scenario.from_dict({**base, "controller": {"type": "dwa", "v_samples": 5}})
+    old = Scenario.from_dict({**base, "dwa": {"v_samples": 5}})
+    assert new.controller_params == old.controller_params
+    assert new.controller_params.v_samples == 5 and new.dwa is new.controller_params
+    both = {**base, "controller": {"type": "dwa", "dt": 0.2, "predict_time": 1.0}}
+    mixed = Scenario.from_dict({**both, "dwa": {"v_samples": 7}})
+    assert (mixed.controller_params.dt, mixed.controller_params.v_samples) == (0.2, 7)
+    with pytest.raises(ScenarioError, match=r"^controller\.dt: also given under dwa:"):
+        Scenario.from_dict({**both, "dwa": {"dt": 0.1}})
+    with pytest.raises(ScenarioError, match=r"^dwa: only for controller dwa"):
+        Scenario.from_dict({**base, "controller": "pure_pursuit", "dwa": {"v_samples": 5}})
+    pp = Scenario.from_dict({**base, "controller": {"type": "pure_pursuit", "lookahead": 1.5}})
+    assert pp.controller_params.lookahead == 1.5
+    assert pp.controller_params.goal_tolerance == pp.goal_tolerance
+    with pytest.raises(ScenarioError, match=r"^controller\.critics: unknown parameter"):
+        Scenario.from_dict({**base, "controller": {"type": "pure_pursuit", "critics": []}})
+    with pytest.raises(ScenarioError, match=r"^controller\.goal_tolerance: set goal_tolerance"):
+        Scenario.from_dict({**base, "controller": {"type": "dwa", "goal_tolerance": 1}})

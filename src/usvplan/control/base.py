@@ -3,9 +3,13 @@
 A local controller follows one global path on one map: :meth:`Controller.reset`
 gives it the path, :meth:`Controller.compute` the present state and the moving
 obstacles' :class:`~usvplan.snapshot.ObstacleSnapshot`, once per control period.
-The simulator builds it by name (``controller: {type: dwa}`` in a scenario) with
-:func:`make_controller`; a second controller (pure pursuit, MPC) is one class with
-this shape plus one line in :data:`CONTROLLERS`.
+The simulator builds it by name (``controller: {type: dwa, ...}`` in a scenario)
+with :func:`make_controller`; a second controller is one class with this shape plus
+one line in :data:`CONTROLLERS` (``pure_pursuit``, :mod:`usvplan.control.pure_pursuit`).
+
+What else the simulator may ask of a controller, it asks through the protocol: a
+controller declares its :class:`Capability` set in ``capabilities`` and provides the
+methods each one names. The simulator never reads or replaces a controller's parts.
 """
 
 from __future__ import annotations
@@ -24,7 +28,37 @@ from usvplan.registry import Registry
 from usvplan.snapshot import ObstacleSnapshot
 from usvplan.vehicle.model import State, VehicleParams
 
-__all__ = ["CONTROLLERS", "Command", "CommandStatus", "Controller", "make_controller"]
+__all__ = [
+    "CONTROLLERS",
+    "Capability",
+    "Command",
+    "CommandStatus",
+    "Controller",
+    "capabilities_of",
+    "check_options",
+    "make_controller",
+]
+
+
+class Capability(enum.StrEnum):
+    """What a controller can do beyond following a path (its ``capabilities`` set).
+
+    Each capability names the protocol methods it promises:
+
+    * ``TIMED_PATH`` — ``enable_timed_paths(lead_time, track_weight)`` once, then
+      ``follow_timed_path(path, times)``: follows a space-time plan (``planner: sipp``);
+    * ``MARGINS`` — a ``static_margin`` property [m] (what it keeps from the map) and
+      ``relax_static_margin(margin)`` (the route's narrowest passage leaves less);
+    * ``PREDICTOR`` — ``make_predictor()`` (a fresh predictor of its kind, for the
+      timed route's plan) and ``set_predictor(predictor)`` (e.g. the known tracks);
+    * ``COLREGS`` — a classmethod ``compose_colregs(spec, on, own_hull)`` that returns
+      its scenario spec with the COLREGs rules added (``colregs: true``).
+    """
+
+    TIMED_PATH = "timed_path"
+    MARGINS = "margins"
+    PREDICTOR = "predictor"
+    COLREGS = "colregs"
 
 
 class CommandStatus(enum.StrEnum):
@@ -57,6 +91,10 @@ class Controller(Protocol):
 
     name: ClassVar[str]
     Params: ClassVar[type]
+    #: what it can do beyond following a path (see :class:`Capability`)
+    capabilities: ClassVar[frozenset[Capability]]
+    #: keys of its scenario spec that go to the constructor, not to ``Params``
+    spec_options: ClassVar[tuple[str, ...]]
 
     def __init__(
         self,
@@ -78,11 +116,30 @@ class Controller(Protocol):
         """The command for the next control period at time ``t`` [s]."""
 
 
+def capabilities_of(controller: Any) -> frozenset[Capability]:
+    """The capabilities a controller (class or instance) declares (none if it declares none).
+
+    >>> sorted(str(c) for c in capabilities_of(CONTROLLERS.get("dwa")))
+    ['colregs', 'margins', 'predictor', 'timed_path']
+    """
+    return frozenset(getattr(controller, "capabilities", frozenset()))
+
+
+def check_options(cls: Any, options: Mapping[str, Any], where: str) -> None:
+    """Validate a scenario's constructor ``options`` for controller class ``cls`` (its
+    classmethod ``check_options(options, where)`` if it declares one; errors name
+    ``where.key``)."""
+    check = getattr(cls, "check_options", None)
+    if check is not None:
+        check(options, where)
+
+
 CONTROLLERS = Registry(
     "controller",
     {
         # name: "module:Class" — kept sorted
         "dwa": "usvplan.control.dwa:DWA",
+        "pure_pursuit": "usvplan.control.pure_pursuit:PurePursuit",
     },
 )
 
@@ -100,7 +157,8 @@ def make_controller(
     """A controller from ``name`` or ``{"type": name, **params}`` (see :data:`CONTROLLERS`).
 
     ``params`` may also be a ready ``Params`` instance under the key ``"params"``;
-    ``options`` go to the constructor (e.g. the DWA's ``critics``).
+    the keys the class lists in ``spec_options`` (e.g. the DWA's ``critics``) and
+    ``options`` go to the constructor.
 
     >>> import numpy as np
     >>> grid = GridMap(np.zeros((5, 5), bool))
@@ -112,6 +170,8 @@ def make_controller(
     if not isinstance(spec, Mapping) or "type" not in spec:
         raise ParameterError(f"{where}: expected a name or a mapping with 'type', got {spec!r}")
     cls = CONTROLLERS.get(spec["type"])
-    rest = {k: v for k, v in spec.items() if k not in ("type", "params")}
+    extra = getattr(cls, "spec_options", ())
+    options = {**{k: spec[k] for k in extra if k in spec}, **options}
+    rest = {k: v for k, v in spec.items() if k not in ("type", "params", *extra)}
     params = spec.get("params") or from_mapping(cls.Params, rest, where)
     return cls(params, vehicle, grid, control_period=control_period, current=current, **options)

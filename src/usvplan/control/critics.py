@@ -107,6 +107,9 @@ class CriticContext:
     path: np.ndarray | None = None  # (N, 2) the global path being followed [m]
     obstacles: ObstacleSnapshot | None = None  # the moving obstacles seen now
     triggered: np.ndarray | None = None  # (m,) bool: obstacles the DWA reacts to
+    # what the critics of one control step share (e.g. the path critics' one projection);
+    # it lives as long as this context, so nothing is kept across steps or controllers
+    memo: dict[str, Any] = dataclasses.field(default_factory=dict)
 
 
 class Critic:
@@ -134,6 +137,10 @@ class Critic:
 
     def prepare(self, ctx: CriticContext) -> None:
         """Hook called once per control step before :meth:`score` (default: nothing)."""
+
+    def reset(self) -> None:
+        """Forget what was learnt over a run (default: nothing is kept; a critic that keeps
+        state, e.g. the COLREGs critic's encounters, clears it here)."""
 
     def score(self, ctx: CriticContext, traj: Trajectories) -> np.ndarray:
         """Raw score per sample, ``>= 0``, higher is better; ``-inf``: inadmissible."""

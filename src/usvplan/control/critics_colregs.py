@@ -129,7 +129,11 @@ class ColregsCritic(Critic):
     def __init__(self, params: ColregsCriticParams) -> None:
         super().__init__(params)
         self._cost = params.cost_params()
-        self.tracker = EncounterTracker(params.tracker_params())
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget every encounter and hold (a new run)."""
+        self.tracker = EncounterTracker(self.params.tracker_params())
         self._step: tuple[np.ndarray, Targets, Encounters] | None = None
         # crossing give-way: (target id, start time) -> [side of its track own ship
         # started on, own course at the start, time the encounter ended (inf: not yet)]

@@ -66,8 +66,9 @@ def project_on_path(ctx: CriticContext, points: np.ndarray) -> tuple[np.ndarray,
     a single point) the distances are those to ``ctx.target``, arc lengths 0 and
     tangents the bearing from the USV to the target.
     """
-    if _CACHE and _CACHE[0] is ctx and _CACHE[1] is points:  # the other path critics' call
-        return _CACHE[2]
+    memo = ctx.memo.get("project_on_path")  # the other path critics' call, this step
+    if memo is not None and memo[0] is points:
+        return memo[1]
     path = ctx.path
     pts = np.ascontiguousarray(np.asarray(points, dtype=np.float64)[:, :2])
     if path is None or len(path) < 2:
@@ -81,14 +82,13 @@ def project_on_path(ctx: CriticContext, points: np.ndarray) -> tuple[np.ndarray,
         float(ctx.reach), _MAX_SEGMENTS,
     )  # fmt: skip
     out = (d, s, tangent, np.asarray(s0))
-    _CACHE[:] = [ctx, points, out]  # holds both, so neither id can be reused meanwhile
+    ctx.memo["project_on_path"] = (points, out)  # one control step's context holds it
     return out
 
 
 _MAX_SEGMENTS = 96
 """Most polyline segments the end points are projected on (every k-th path point of
 the window: the tracker's path has a point every quarter cell)."""
-_CACHE: list = []  # (ctx, points, result) of the last call: three critics, one projection
 
 
 @numba.njit(cache=True)

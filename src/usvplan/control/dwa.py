@@ -87,15 +87,17 @@ from typing import Any, ClassVar
 import numpy as np
 
 from usvplan.control import fallbacks
-from usvplan.control.base import Command, CommandStatus
+from usvplan.control.base import Capability, Command, CommandStatus
 from usvplan.control.critics import Critic, CriticContext, build_critics, choose_sample
 from usvplan.control.dwa_params import DWAParams, paper_critics
 from usvplan.control.manoeuvres import Escapes
 from usvplan.control.predictors import PREDICTORS, Predictor
 from usvplan.control.recovery import BackOff
-from usvplan.control.tracking import PathTracker
+from usvplan.control.tracking import PathTracker, TimedPathCritic, TimedTracker
 from usvplan.control.trajectories import Rollout, TrajectoryGenerator
+from usvplan.errors import ParameterError, UnknownComponent
 from usvplan.maps.grid import GridMap
+from usvplan.registry import spec_params, spec_type
 from usvplan.snapshot import ObstacleSnapshot
 from usvplan.vehicle.model import State, VehicleParams
 
@@ -105,37 +107,40 @@ __all__ = ["DWA", "Command", "DWAParams", "paper_critics"]
 class DWA:
     """DWA controller for one vehicle on one map.
 
-    Parameters
-    ----------
-    params : DWAParams
-    vehicle : VehicleParams
-    grid : GridMap
-        The *true* map (not inflated): collisions are checked against it.
-    control_period : float, optional
-        Time [s] a command is held; the window of Eq. 17 spans it. Default ``params.dt``.
-    current : (float, float)
-        Known uniform water current [m/s] (world frame); the rollouts drift with it.
-    critics : sequence of critic specs or :class:`~usvplan.control.critics.Critic`, optional
-        ``{"type": name, "weight": w, ...}`` of :data:`~usvplan.control.critics.CRITICS`;
-        default :func:`paper_critics` of ``params``.
-    predictor : spec or :class:`~usvplan.control.predictors.Predictor`, optional
-        A name or ``{"type": name, ...}`` of
-        :data:`~usvplan.control.predictors.PREDICTORS`; default ``params.predictor``.
+        Parameters
+        ----------
+        params : DWAParams
+        vehicle : VehicleParams
+        grid : GridMap
+            The *true* map (not inflated): collisions are checked against it.
+        control_period : float, optional
+            Time [s] a command is held; the window of Eq. 17 spans it. Default ``params.dt``.
+        current : (float, float)
+            Known uniform water current [m/s] (world frame); the rollouts drift with it.
+        critics : sequence of critic specs or :class:`~usvplan.control.critics.Critic`, optional
+            ``{"type": name, "weight": w, ...}`` of :data:`~usvplan.control.critics.CRITICS`;
+            default :func:`paper_critics` of ``params``.
+        predictor : spec or :class:`~usvplan.control.predictors.Predictor`, optional
+            A name or ``{"type": name, ...}`` of
+            :data:`~usvplan.control.predictors.PREDICTORS`; default ``params.predictor``.
 
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from usvplan.maps.grid import GridMap
-    >>> grid = GridMap(np.zeros((10, 10), bool))
-    >>> dwa = DWA(DWAParams(), VehicleParams(v_max=1.0), grid, control_period=0.5)
-    >>> dwa.reset(np.array([[1.0, 5.0], [9.0, 5.0]]))
-    >>> cmd = dwa.compute(State(1.0, 5.0, 0.0), ObstacleSnapshot.empty(), 0.0)
-    >>> str(cmd.status), round(cmd.surge, 3), round(cmd.omega, 3)
-    ('ok', 0.25, 0.0)
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from usvplan.maps.grid import GridMap
+    from usvplan.registry import spec_params, spec_type
+        >>> grid = GridMap(np.zeros((10, 10), bool))
+        >>> dwa = DWA(DWAParams(), VehicleParams(v_max=1.0), grid, control_period=0.5)
+        >>> dwa.reset(np.array([[1.0, 5.0], [9.0, 5.0]]))
+        >>> cmd = dwa.compute(State(1.0, 5.0, 0.0), ObstacleSnapshot.empty(), 0.0)
+        >>> str(cmd.status), round(cmd.surge, 3), round(cmd.omega, 3)
+        ('ok', 0.25, 0.0)
     """
 
     name: ClassVar[str] = "dwa"
     Params: ClassVar[type] = DWAParams
+    capabilities: ClassVar[frozenset[Capability]] = frozenset(Capability)
+    spec_options: ClassVar[tuple[str, ...]] = ("critics",)
 
     def __init__(
         self,
@@ -176,19 +181,115 @@ class DWA:
             paper_critics(params) if critics is None else critics
         )
         if predictor is None or isinstance(predictor, (str, Mapping)):
-            predictor = PREDICTORS.make(predictor or params.predictor, where="dwa.predictor")
+            self._predictor_spec = predictor or params.predictor
+            predictor = PREDICTORS.make(self._predictor_spec, where="dwa.predictor")
+        else:
+            self._predictor_spec = type(predictor).name or params.predictor
         self.predictor: Predictor = predictor
         self.escapes = Escapes(
             vehicle, grid, params, self.control_period, self.current, self.backoff is None
         )
 
+    # -- capabilities (usvplan.control.base.Capability) ----------------------------
+    @property
+    def static_margin(self) -> float:
+        """Distance [m] kept between the hull and the map."""
+        return self.params.static_margin
+
+    def relax_static_margin(self, margin: float) -> None:
+        """Keep ``margin`` [m] from the map instead (a route whose passage leaves less)."""
+        p = dataclasses.replace(self.params, static_margin=float(margin))
+        self.params = p
+        self.generator = TrajectoryGenerator(p, self.vehicle, self.grid, self.control_period,
+                                             self.current)  # fmt: skip
+        self.tracker.need = self.vehicle.robot_radius + p.static_margin
+        self.escapes = Escapes(
+            self.vehicle, self.grid, p, self.control_period, self.current, self.backoff is None
+        )
+
+    def enable_timed_paths(self, lead_time: float, track_weight: float) -> None:
+        """Follow timed paths from now on: a :class:`TimedTracker` (``lead_time`` [s]) and
+        a :class:`TimedPathCritic` of weight ``track_weight`` join the parts."""
+        old = self.tracker
+        self.tracker = TimedTracker(
+            old.grid, old.ahead, old.visible, old.need, lead_time, old.window
+        )
+        # distances count on the map's scale: two cells (a grid path's corners)
+        scale = 2.0 * self.grid.resolution
+        critic = TimedPathCritic(
+            TimedPathCritic.Params(weight=track_weight, scale=scale), self.tracker
+        )
+        self.critics = [*self.critics, critic]
+
+    def follow_timed_path(self, path: np.ndarray, times: np.ndarray) -> None:
+        """Follow ``path`` (N, 2) [m] at ``times`` (N,) [s] (after :meth:`enable_timed_paths`)."""
+        if not isinstance(self.tracker, TimedTracker):
+            raise RuntimeError("follow_timed_path: call enable_timed_paths first")
+        self.tracker.reset_timed(path, times)
+
+    def make_predictor(self) -> Predictor:
+        """A fresh predictor of the kind this DWA uses (no history)."""
+        return PREDICTORS.make(self._predictor_spec, where="dwa.predictor")
+
+    def set_predictor(self, predictor: Predictor) -> None:
+        """Predict the moving obstacles with ``predictor`` from now on."""
+        self.predictor = predictor
+
+    @classmethod
+    def check_options(cls, options: Mapping[str, Any], where: str = "dwa") -> None:
+        """Validate the scenario's ``critics`` option (errors name ``where.critics[i]``)."""
+        specs = options.get("critics")
+        if specs is None:
+            return
+        if not isinstance(specs, Sequence) or isinstance(specs, str):
+            raise ParameterError(
+                f"{where}.critics: expected a list of {{type: name, weight: w, ...}}"
+            )
+        try:
+            build_critics(specs, where=f"{where}.critics")
+        except UnknownComponent as exc:
+            raise UnknownComponent(f"{where}.critics: {exc}") from None
+
+    @classmethod
+    def compose_colregs(
+        cls, spec: Mapping[str, Any], params: DWAParams, on: bool, own_hull: tuple[float, float]
+    ) -> dict[str, Any]:
+        """``spec`` with the COLREGs critic (:mod:`usvplan.control.critics_colregs`) added to
+        its ``critics`` (``on``; the default list of ``params`` if none is given) and the own
+        hull ``(length, beam)`` [m] filled in every COLREGs critic it lists."""
+        specs = spec.get("critics")
+        listed = specs is not None and any(spec_type(c) == "colregs" for c in specs)
+        if not on and not listed:
+            return dict(spec)
+        specs = [*(paper_critics(params) if specs is None else specs)]
+        if not listed:
+            specs.append("colregs")
+        out = []
+        for c in specs:
+            if spec_type(c) == "colregs":
+                c = {"type": "colregs", **spec_params(c)}
+                c.setdefault("own_length", own_hull[0])
+                c.setdefault("own_beam", own_hull[1])
+            out.append(c)
+        return {**spec, "critics": tuple(out)}
+
     # -- path -------------------------------------------------------------------
     def reset(self, path: np.ndarray) -> None:
-        """Follow a new global ``path`` ((N, 2) world metres, start -> goal)."""
+        """Follow a new global ``path`` ((N, 2) world metres, start -> goal): the tracker,
+        the escape manoeuvres' counters and the back-off start afresh. What was seen of
+        the world (the predictor's tracks, the critics' state) is kept: a replan changes
+        the path, not the movers; :meth:`forget_world` clears that too."""
         self.tracker.reset(path)
-        self._escape_prev, self._trapped_steps, self._rest_since = None, 0, None
+        self.escapes.reset()
         if self.backoff is not None:
             self.backoff.reset()
+
+    def forget_world(self) -> None:
+        """Forget the movers' history (predictor) and every critic's state: the start of a
+        new run with this controller (the simulator builds a fresh one per run)."""
+        self.predictor.reset()
+        for critic in self.critics:
+            critic.reset()
 
     @property
     def path(self) -> np.ndarray:
@@ -316,22 +417,22 @@ class DWA:
         """Best admissible sample by the weighted normalised critics (-1: all vetoed)."""
         p, veh = self.params, self.vehicle
         ctx = CriticContext(
-            float(state.x),
-            float(state.y),
-            float(state.psi),
-            target,
-            veh.v_max,
-            p.predict_time,
-            veh.robot_radius,
-            veh.v_max * p.predict_time,
-            float(state.r),
-            veh.omega_max,
-            p.goal_tolerance if self.tracker.targets_goal else 0.0,
-            float(state.u),
-            self.goal,
-            self.path,
-            obstacles,
-            ro.result.triggered,
+            x=float(state.x),
+            y=float(state.y),
+            psi=float(state.psi),
+            target=target,
+            v_max=veh.v_max,
+            horizon=p.predict_time,
+            robot_radius=veh.robot_radius,
+            reach=veh.v_max * p.predict_time,
+            r=float(state.r),
+            omega_max=veh.omega_max,
+            goal_tolerance=p.goal_tolerance if self.tracker.targets_goal else 0.0,
+            u=float(state.u),
+            goal=self.goal,
+            path=self.path,
+            obstacles=obstacles,
+            triggered=ro.result.triggered,
         )
         return choose_sample(self.critics, ctx, ro.trajectories(), admissible)
 

@@ -229,6 +229,12 @@ class Escapes:
         self._trapped_steps = 0
         self._rest_since: float | None = None  # at rest, told to stay so, since [s]
 
+    def reset(self) -> None:
+        """Forget the counters and the last manoeuvre (a new path)."""
+        self._previous = None
+        self._trapped_steps = 0
+        self._rest_since = None
+
     def trapped(self, all_trapped: bool) -> bool:
         """Count this step; whether every end has been trapped long enough to escape."""
         self._trapped_steps = self._trapped_steps + 1 if all_trapped else 0

@@ -31,8 +31,23 @@ __all__ = [
 ]
 
 
-def check_work(settings: SimSettings, dwa: DWAParams, n_obstacles: int) -> None:
-    """Refuse a run whose memory would exceed :mod:`usvplan.limits` before it starts."""
+def check_work(settings: SimSettings, controller_params: Any, n_obstacles: int) -> None:
+    """Refuse a run whose memory would exceed :mod:`usvplan.limits` before it starts
+    (the DWA's rollouts, when the controller is the DWA, and the trace)."""
+    from usvplan.control.dwa_params import DWAParams
+
+    if isinstance(controller_params, DWAParams):
+        _check_rollouts(controller_params)
+    physics = math.ceil(settings.time_limit / settings.physics_dt)
+    check_count(
+        "obstacles",
+        physics * n_obstacles,
+        "MAX_TRACK_VALUES",
+        f"obstacle positions in the trace ({n_obstacles} obstacles x {physics} physics steps)",
+    )
+
+
+def _check_rollouts(dwa: DWAParams) -> None:
     ratio = dwa.predict_time / dwa.dt
     if not math.isfinite(ratio):
         raise ScenarioError(
@@ -47,13 +62,6 @@ def check_work(settings: SimSettings, dwa: DWAParams, n_obstacles: int) -> None:
         "MAX_ROLLOUT_POINTS",
         f"rollout poses per control step ({samples} samples = 3 + (v_samples + 1) x "
         f"(omega_samples + 2), x {steps} steps = ceil(predict_time / dt))",
-    )
-    physics = math.ceil(settings.time_limit / settings.physics_dt)
-    check_count(
-        "obstacles",
-        physics * n_obstacles,
-        "MAX_TRACK_VALUES",
-        f"obstacle positions in the trace ({n_obstacles} obstacles x {physics} physics steps)",
     )
 
 

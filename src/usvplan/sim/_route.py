@@ -161,19 +161,18 @@ class RoutePlanner:
         return np.vstack([start[None, :], np.asarray(result.path, dtype=float), goal[None, :]])
 
 
-def margin_for(sc: Scenario, path: np.ndarray) -> float:
+def margin_for(sc: Scenario, path: np.ndarray, want: float) -> float:
     """The map margin the local planner keeps along ``path`` [m].
 
-    Called for a route found only on the map inflated by the hull alone.
-    ``dwa.static_margin`` is a preference: where the route's narrowest passage
-    leaves the hull less than twice that margin, the local planner keeps half of
+    Called for a route found only on the map inflated by the hull alone. The
+    controller's ``static_margin`` (``want`` [m]) is a preference: where the route's
+    narrowest passage leaves the hull less than twice that margin, the local planner keeps half of
     what is left (room to steer on both sides), but never less than a twentieth of
     the hull radius (about one control step's tracking error of the rollouts); the
     hull itself stays the hard constraint. Without this, a DWA
     told to keep 0.1 m stops in front of a passage that the global planner found
     because the hull fits through it.
     """
-    want = sc.dwa.static_margin
     steps = np.linspace(0.0, 1.0, 9)[:-1, None]
     legs = path[:-1, None, :] + steps * (path[1:, None, :] - path[:-1, None, :])
     points = np.vstack([legs.reshape(-1, 2), path[-1:]])

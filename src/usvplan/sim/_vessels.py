@@ -13,7 +13,6 @@ from usvplan.errors import ParameterError, ScenarioError
 from usvplan.sim._checks import positive
 
 if TYPE_CHECKING:
-    from usvplan.control.dwa import DWAParams
     from usvplan.sim.settings import VehicleSpec
 
 __all__ = ["_VESSEL_KEYS", "_colregs", "_hull_free", "_own_hull", "_vessel_hull"]
@@ -68,45 +67,29 @@ def _own_hull(data: Mapping[str, Any], vehicle_spec: VehicleSpec) -> tuple[float
 
 def _colregs(
     data: Mapping[str, Any],
-    controller_spec: Any,
-    critic_specs: tuple[Any, ...] | None,
-    dwa: DWAParams,
+    cls: Any,
+    params: Any,
+    spec: dict[str, Any],
     vehicle_spec: VehicleSpec,
-) -> tuple[Any, ...] | None:
-    """``critic_specs`` with the COLREGs critic added (``colregs: true``) and own hull filled."""
+) -> dict[str, Any]:
+    """The controller ``spec`` composed with the COLREGs (``colregs: true``) by the
+    controller class ``cls`` (capability ``colregs``), own hull filled in."""
+    from usvplan.control.base import Capability, capabilities_of, check_options
+
     on = data.get("colregs", False)
     if not isinstance(on, bool):
         raise ScenarioError(f"colregs: expected true or false, got {on!r}")
-    name = controller_spec.get("type") if isinstance(controller_spec, Mapping) else controller_spec
-    if on and name != "dwa":
-        raise ScenarioError(f"colregs: needs the dwa controller, got {name!r}")
-    listed = critic_specs is not None and any(
-        (c.get("type") if isinstance(c, Mapping) else c) == "colregs" for c in critic_specs
-    )
-    if not on and not listed:
-        return critic_specs
-    from usvplan.control.dwa import paper_critics
-
-    length, beam = _own_hull(data, vehicle_spec)
-    specs = list(critic_specs) if critic_specs is not None else paper_critics(dwa)
-    if not listed:
-        specs.append("colregs")
-    out = []
-    for i, spec in enumerate(specs):
-        if (spec.get("type") if isinstance(spec, Mapping) else spec) == "colregs":
-            spec = {"type": "colregs", **(spec if isinstance(spec, Mapping) else {})}
-            spec.setdefault("own_length", length)
-            spec.setdefault("own_beam", beam)
-            _check_critic(spec, f"dwa.critics[{i}]")
-        out.append(spec)
-    return tuple(out)
-
-
-def _check_critic(spec: Mapping[str, Any], where: str) -> None:
-    """Validate one COLREGs critic spec (the error names ``where.key``)."""
-    from usvplan.control.critics import CRITICS
-
+    if Capability.COLREGS not in capabilities_of(cls):
+        if on:
+            raise ScenarioError(
+                f"colregs: the {spec['type']} controller does not keep the COLREGs "
+                "(capability colregs; the dwa does)"
+            )
+        return spec
+    composed = cls.compose_colregs(spec, params, on, _own_hull(data, vehicle_spec))
+    where = "dwa" if "dwa" in data else "controller"
     try:
-        CRITICS.make(spec, where=where)
+        check_options(cls, composed, where)
     except ParameterError as exc:
         raise ScenarioError(str(exc)) from None
+    return composed

@@ -17,13 +17,14 @@ ranges and defaults in ``docs/simulation.md``):
     :class:`VehicleSpec` (yaw limits in degrees, converted here).
 ``planner``
     A name or ``{type: name, ...}`` of :data:`usvplan.planning.registry.PLANNERS`.
-``dwa``
-    :class:`usvplan.control.dwa.DWAParams` (its ``goal_tolerance`` comes from the top level),
-    plus ``critics: [{type: heading, weight: 1.0}, ...]`` from
-    :data:`usvplan.control.critics.CRITICS` (default: the paper's set).
 ``controller``
-    A name or ``{type: name, ...}`` of :data:`usvplan.control.base.CONTROLLERS`
-    (default ``dwa``, whose parameters are the ``dwa`` key).
+    A name or ``{type: name, ...params}`` of :data:`usvplan.control.base.CONTROLLERS`
+    (default ``dwa``: :class:`usvplan.control.dwa.DWAParams`, whose ``goal_tolerance``
+    comes from the top level, plus ``critics: [{type: heading, weight: 1.0}, ...]`` of
+    :data:`usvplan.control.critics.CRITICS`, default the paper's set).
+``dwa``
+    An alias kept for older files: the DWA's parameters (and ``critics``), as if given
+    under ``controller: {type: dwa, ...}``; a key given in both places is refused.
 ``stuck_time``, ``stuck_progress``
     Stuck detection of the simulator (:class:`SimSettings`; also accepted under ``dwa``).
 ``obstacles``
@@ -34,8 +35,9 @@ ranges and defaults in ``docs/simulation.md``):
     ``beam`` [m] (beam default ``length / 3``; radius default ``length / 2``) makes it a
     ship whose domain the COLREGs critic keeps out of (heading = its direction of motion).
 ``colregs: true``
-    Adds the COLREGs critic (:mod:`usvplan.control.critics_colregs`, default weight) to
-    the DWA's critics, unless ``dwa.critics`` lists it already; own hull from
+    Asks the controller to keep the COLREGs (capability ``colregs``; the DWA adds its
+    COLREGs critic, :mod:`usvplan.control.critics_colregs`, default weight, unless its
+    ``critics`` list it already); own hull from
     ``vehicle: {length, beam}`` [m] (default ``2 robot_radius`` by ``robot_radius``).
 
 Every unknown key and out-of-range value raises :class:`~usvplan.errors.ScenarioError`
@@ -54,7 +56,6 @@ from typing import Any
 
 import numpy as np
 
-from usvplan.control.dwa import DWAParams
 from usvplan.errors import ParameterError, ScenarioError, UnknownComponent
 from usvplan.limits import (
     MAX_COORDINATE,
@@ -63,6 +64,7 @@ from usvplan.limits import (
 )
 from usvplan.maps.grid import GridMap
 from usvplan.params import from_mapping
+from usvplan.registry import spec_params, spec_type
 from usvplan.sim._checks import check_work, is_number, is_number_like, numbers, positive, shown
 from usvplan.sim._vessels import _VESSEL_KEYS, _colregs, _hull_free, _vessel_hull
 from usvplan.sim.obstacles import MovingObstacle
@@ -114,14 +116,25 @@ class Scenario:
     goal: tuple[float, float]
     settings: SimSettings
     vehicle: VehicleParams
-    dwa: DWAParams
+    controller_params: Any  # the controller's validated Params (e.g. DWAParams)
     planner_spec: Any
     obstacles: tuple[MovingObstacle, ...]
     name: str = ""
     description: str = ""
     source: str | None = None
-    controller_spec: Any = "dwa"  # a name or {type: name, ...} of CONTROLLERS
-    critic_specs: tuple[Any, ...] | None = None  # dwa.critics; None: the paper's set
+    # {type: name, **options}: the controller of CONTROLLERS and its constructor options
+    # (the keys its class lists in spec_options, e.g. the DWA's critics)
+    controller_spec: Any = dataclasses.field(default_factory=lambda: {"type": "dwa"})
+
+    @property
+    def dwa(self) -> Any:
+        """The controller's parameters (the name is older than a second controller)."""
+        return self.controller_params
+
+    @property
+    def critic_specs(self) -> tuple[Any, ...] | None:
+        """The controller's ``critics`` option (None: its default set)."""
+        return self.controller_spec.get("critics")
 
     # convenient views of the settings
     @property
@@ -140,21 +153,13 @@ class Scenario:
 
         return PLANNERS.make(self.planner_spec, where="planner")
 
-    def make_controller(self, static_margin: float | None = None, **kwargs: Any) -> Any:
+    def make_controller(self, **kwargs: Any) -> Any:
         """A fresh local controller (:data:`~usvplan.control.base.CONTROLLERS`) for this
-        scenario's vehicle and true map; ``static_margin`` [m] replaces the DWA's
-        (the simulator relaxes it for narrow routes); ``kwargs`` go to
+        scenario's vehicle and true map; ``kwargs`` go to
         :func:`~usvplan.control.base.make_controller`."""
         from usvplan.control.base import make_controller
 
-        spec = self.controller_spec
-        if (spec["type"] if isinstance(spec, Mapping) else spec) == "dwa":
-            params = self.dwa
-            if static_margin is not None:
-                params = dataclasses.replace(params, static_margin=static_margin)
-            spec = {"type": "dwa", "params": params}
-            if self.critic_specs is not None:
-                kwargs["critics"] = self.critic_specs
+        spec = {**self.controller_spec, "params": self.controller_params}
         return make_controller(spec, self.vehicle, self.grid, where="controller", **kwargs)
 
     @classmethod
@@ -207,24 +212,8 @@ class Scenario:
                 f"start_speed: must be <= vehicle.v_max ({vehicle.v_max:g}) [m/s], "
                 f"got {settings.start_speed:g}"
             )
-        dwa_map = dict(data.get("dwa") or {}) if isinstance(data.get("dwa"), Mapping) else None
-        if dwa_map is None and data.get("dwa") is not None:
-            raise ScenarioError(f"dwa: expected a mapping, got {shown(data['dwa'])}")
-        dwa_map = dwa_map or {}
-        if "goal_tolerance" in dwa_map:
-            raise ScenarioError("dwa.goal_tolerance: set goal_tolerance at the top level")
-        dwa_map["goal_tolerance"] = settings.goal_tolerance
-        for key in _STUCK:
-            dwa_map.pop(key, None)
-        critic_specs = dwa_map.pop("critics", None)
-        for key in ("dt", "predict_time"):  # DWAParams divides them before its range check
-            if is_number_like(dwa_map.get(key)) and not is_number(dwa_map[key]):
-                raise ScenarioError(
-                    f"dwa.{key}: expected a finite number, got {shown(dwa_map[key])}"
-                )
-        dwa = _wrap(lambda: from_mapping(DWAParams, dwa_map, "dwa"))
-        controller_spec, critic_specs = _controller(data.get("controller", "dwa"), critic_specs)
-        critic_specs = _colregs(data, controller_spec, critic_specs, dwa, vehicle_spec)
+        cls_, params, controller_spec = _controller(data, settings.goal_tolerance)
+        controller_spec = _colregs(data, cls_, params, controller_spec, vehicle_spec)
         planner_spec = data.get("planner", "hybrid")
         from usvplan.planning.registry import PLANNERS
 
@@ -233,7 +222,7 @@ class Scenario:
         except UnknownComponent as exc:
             raise ScenarioError(f"planner.type: {exc}") from None
         obstacles = _obstacles(data.get("obstacles") or [])
-        check_work(settings, dwa, len(obstacles))
+        check_work(settings, params, len(obstacles))
         for name in ("name", "description"):
             if not isinstance(data.get(name, ""), str):
                 raise ScenarioError(f"{name}: expected text")
@@ -243,14 +232,13 @@ class Scenario:
             goal=(gx, gy),
             settings=settings,
             vehicle=vehicle,
-            dwa=dwa,
+            controller_params=params,
             planner_spec=planner_spec,
             obstacles=obstacles,
             name=str(data.get("name", "")),
             description=str(data.get("description", "")),
             source=source,
             controller_spec=controller_spec,
-            critic_specs=critic_specs,
         )
 
 
@@ -281,31 +269,45 @@ def _mapping_or_empty(value: Any) -> Mapping[str, Any]:
     return value if isinstance(value, Mapping) else {}
 
 
-def _controller(spec: Any, critic_specs: Any) -> tuple[Any, tuple[Any, ...] | None]:
-    """Validate ``controller`` (a name or ``{type: name, ...}``) and ``dwa.critics``."""
-    from usvplan.control.base import CONTROLLERS
+def _controller(data: Mapping[str, Any], goal_tolerance: float) -> tuple[Any, Any, dict]:
+    """``controller`` (a name or ``{type: name, ...}``) with the ``dwa`` alias merged in:
+    the class, its validated ``Params`` and ``{type: name, **options}``."""
+    from usvplan.control.base import CONTROLLERS, check_options
 
-    name = spec.get("type") if isinstance(spec, Mapping) else spec
+    spec = data.get("controller", "dwa")
+    if not isinstance(spec, str | Mapping):
+        raise ScenarioError(f"controller: expected a name or a mapping, got {shown(spec)}")
+    name = spec_type(spec)
     try:
         cls = CONTROLLERS.get(name)
     except UnknownComponent as exc:
         raise ScenarioError(f"controller.type: {exc}") from None
-    if isinstance(spec, Mapping) and name == "dwa" and len(spec) > 1:
-        raise ScenarioError("controller: give the DWA's parameters under dwa:")
-    if isinstance(spec, Mapping):
-        rest = {k: v for k, v in spec.items() if k != "type"}
-        _wrap(lambda: from_mapping(cls.Params, rest, "controller"))
-    if critic_specs is None:
-        return spec, None
-    if not isinstance(critic_specs, Sequence) or isinstance(critic_specs, str):
-        raise ScenarioError("dwa.critics: expected a list of {type: name, weight: w, ...}")
-    from usvplan.control.dwa import build_critics
-
+    given = spec_params(spec)
+    alias = data.get("dwa")
+    if alias is not None and not isinstance(alias, Mapping):
+        raise ScenarioError(f"dwa: expected a mapping, got {shown(alias)}")
+    alias = {k: v for k, v in (alias or {}).items() if k not in _STUCK}  # read as settings
+    if alias and name != "dwa":
+        raise ScenarioError(f"dwa: only for controller dwa; give {name}'s under controller:")
+    if both := alias.keys() & given.keys():
+        raise ScenarioError(f"controller.{min(both)}: also given under dwa:")
+    where = "dwa" if alias and not given else "controller"
+    merged = {**alias, **given}
+    if "goal_tolerance" in merged:
+        raise ScenarioError(f"{where}.goal_tolerance: set goal_tolerance at the top level")
+    options = {k: merged.pop(k) for k in getattr(cls, "spec_options", ()) if k in merged}
+    if "goal_tolerance" in {f.name for f in dataclasses.fields(cls.Params)}:
+        merged["goal_tolerance"] = goal_tolerance
+    for key in ("dt", "predict_time"):  # DWAParams divides them before its range check
+        if is_number_like(merged.get(key)) and not is_number(merged[key]):
+            got = shown(merged[key])
+            raise ScenarioError(f"{where}.{key}: expected a finite number, got {got}")
+    params = _wrap(lambda: from_mapping(cls.Params, merged, where))
     try:
-        _wrap(lambda: build_critics(critic_specs))
+        _wrap(lambda: check_options(cls, options, where))
     except UnknownComponent as exc:
-        raise ScenarioError(f"dwa.critics: {exc}") from None
-    return spec, tuple(critic_specs)
+        raise ScenarioError(str(exc)) from None
+    return cls, params, {"type": name, **options}
 
 
 def _settings_part(data: Mapping[str, Any]) -> dict[str, Any]:

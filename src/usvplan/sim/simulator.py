@@ -39,6 +39,7 @@ from typing import Any
 
 import numpy as np
 
+from usvplan.control.base import Capability, capabilities_of
 from usvplan.errors import ScenarioError
 from usvplan.sim._route import RoutePlanner, margin_for
 from usvplan.sim.events import EPISODES, FINAL_EVENTS, Event  # noqa: F401 (re-exported)
@@ -121,7 +122,7 @@ def _encounter_log(result: SimResult) -> list[dict[str, Any]]:
     return encounter_log(result)
 
 
-def _check_pose(sc: Scenario) -> None:
+def _check_pose(sc: Scenario, static_margin: float) -> None:
     grid = sc.grid
     for name, pt in (("start", sc.start[:2]), ("goal", sc.goal)):
         cell = grid.world_to_cell(np.asarray(pt))
@@ -131,17 +132,17 @@ def _check_pose(sc: Scenario) -> None:
             raise ScenarioError(f"{name}: the hull at {list(pt)} overlaps an obstacle")
         if not grid.is_free(cell):
             raise ScenarioError(f"{name}: {list(pt)} lies in an obstacle cell")
-    # The DWA keeps the hull centre robot_radius + static_margin from the map; the
-    # map's distance is 1-Lipschitz, so if even the goal is short of that by more
+    # The controller keeps the hull centre robot_radius + static_margin from the map;
+    # the map's distance is 1-Lipschitz, so if even the goal is short of that by more
     # than goal_tolerance, no point within the tolerance is reachable: say so now
     # instead of timing out.
-    need = sc.vehicle.robot_radius + sc.dwa.static_margin
+    need = sc.vehicle.robot_radius + static_margin
     gap = float(grid.clearance(np.asarray(sc.goal)))
     if gap + sc.goal_tolerance < need:
         raise ScenarioError(
             f"goal: {list(sc.goal)} is {gap:.3f} m from the map, so no point within "
             f"goal_tolerance ({sc.goal_tolerance} m) keeps vehicle.robot_radius + "
-            f"dwa.static_margin ({need:.3f} m) from it"
+            f"{sc.controller_spec['type']}.static_margin ({need:.3f} m) from it"
         )
 
 
@@ -155,7 +156,10 @@ def run(scenario: Scenario, seed: int | None = None) -> SimResult:
     wall0 = time.perf_counter()
     sc = scenario
     st = sc.settings
-    _check_pose(sc)
+    dwa = sc.make_controller(control_period=st.control_dt, current=st.current)
+    margins = Capability.MARGINS in capabilities_of(dwa)  # what it keeps from the map
+    want = dwa.static_margin if margins else 0.0
+    _check_pose(sc, want)
     rng = np.random.default_rng(st.seed if seed is None else seed)
     veh = sc.vehicle
     obstacles = ObstacleSet(sc.obstacles)
@@ -199,22 +203,20 @@ def run(scenario: Scenario, seed: int | None = None) -> SimResult:
         record(0.0, state, 0.0, 0.0)
     else:
         paths.append(path)
-        # the DWA's margin is given up only where the route's was (a passage only the hull
-        # fits); on a coarse map a route that keeps the margin can still pass land squares
-        # closely between its nodes, and the DWA then keeps the margin by itself
-        margin = margin_for(sc, path) if planner.hull_only else sc.dwa.static_margin
-        if margin < sc.dwa.static_margin:
+        # the controller's margin is given up only where the route's was (a passage only
+        # the hull fits); on a coarse map a route that keeps the margin can still pass land
+        # squares closely between its nodes, and the controller then keeps the margin itself
+        margin = margin_for(sc, path, want) if planner.hull_only else want
+        if margin < want:
             events.append(
                 Event(
                     0.0,
                     "margin_relaxed",
-                    f"dwa.static_margin {sc.dwa.static_margin:g} m -> {margin:.3g} m: the "
+                    f"{dwa.name}.static_margin {want:g} m -> {margin:.3g} m: the "
                     "route's narrowest passage leaves less",
                 )
             )
-        dwa = sc.make_controller(
-            control_period=st.control_dt, current=st.current, static_margin=margin
-        )
+            dwa.relax_static_margin(margin)
         dwa.reset(path)
         route = make_route(sc, planner.inflated, dwa)  # planner: sipp, a timed path
         cmd_v = cmd_w = 0.0
@@ -280,7 +282,7 @@ def run(scenario: Scenario, seed: int | None = None) -> SimResult:
                 if route is not None:
                     last_progress_t = t  # the timed route replans itself: a wait is no stall
                     xy = np.array([state.x, state.y])
-                    timed, kind, detail = route.step(t, xy, goal, snap, dwa.tracker)
+                    timed, kind, detail = route.step(t, xy, goal, snap, dwa)
                     if kind:
                         events.append(Event(t, kind, detail))
                     if timed is not None:

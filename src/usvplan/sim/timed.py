@@ -2,13 +2,14 @@
 
 The simulator's planner stage plans a *timed* path (positions with times) from
 the vessel's present cell with :func:`usvplan.planning.sipp.plan_timed` against
-the movers' futures, and the DWA follows it in time
-(:class:`usvplan.control.tracking.TimedTracker`); the DWA's own space-time
-admissibility stays the safety layer. What the planner is told about the movers
-(``planner.futures``):
+the movers' futures, and the controller follows it in time (capability
+``timed_path``; the DWA through :class:`usvplan.control.tracking.TimedTracker`); the
+controller's own space-time admissibility stays the safety layer. What the planner
+is told about the movers (``planner.futures``):
 
-* ``predicted`` (default): the controller's view. The scenario's DWA predictor
-  (``dwa.predictor``, fed every control step with the same snapshots as the DWA)
+* ``predicted`` (default): the controller's view. A fresh predictor of the
+  controller's kind (``make_predictor``; constant velocity for a controller that has
+  none), fed every control step with the same snapshots as the controller,
   predicts each mover over ``prediction_horizon`` seconds; each disc grows with
   the prediction's age ``t``, by ``growth_base + growth t + growth_accel t^2 / 2``
   up to ``growth_cap`` (a cap: a constant-turn prediction of a mover on a curve is off by
@@ -18,7 +19,7 @@ admissibility stays the safety layer. What the planner is told about the movers
   ``predicted_period``, sees it again).
 * ``known``: the movers' tracks as the scenario gives them (sampled trajectories,
   waypoints, AIS tracks known ahead): the right view for scheduled traffic. It is
-  still the controller's plan, not the oracle (:func:`usvplan.planning.sipp.oracle`):
+  still the controller's plan, not the oracle (:func:`usvplan.experiments.oracle.oracle`):
   the discs are grown by ``margin`` and the vessel's dynamics, tracking error and
   the DWA's safety layer are all in the loop.
 
@@ -38,7 +39,6 @@ keeps the last plan and is tried again a ``replan_period`` later
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -47,6 +47,7 @@ from usvplan.control.predictors import Predictor
 from usvplan.errors import ScenarioError
 from usvplan.maps.grid import GridMap
 from usvplan.planning.sipp import Movers, SIPPParams, TimedPlan, movers_from_obstacles, plan_timed
+from usvplan.registry import spec_params, spec_type
 from usvplan.snapshot import ObstacleSnapshot
 
 __all__ = ["KnownTracks", "TimedRoute", "make_route", "sipp_static"]
@@ -71,9 +72,9 @@ class KnownTracks(Predictor):
 
 def _sipp_spec(sc: Any) -> dict[str, Any] | None:
     spec = sc.planner_spec
-    if (spec.get("type") if isinstance(spec, Mapping) else spec) != "sipp":
+    if spec_type(spec) != "sipp":
         return None
-    return dict(spec) if isinstance(spec, Mapping) else {"type": "sipp"}
+    return {"type": "sipp", **spec_params(spec)}
 
 
 def sipp_static(sc: Any) -> Any:
@@ -90,38 +91,39 @@ def sipp_static(sc: Any) -> Any:
 
 
 def make_route(sc: Any, grid: GridMap, controller: Any) -> TimedRoute | None:
-    """The timed route of a scenario whose planner is ``sipp`` (None for any other), with
-    the controller's tracker made a :class:`~usvplan.control.tracking.TimedTracker`.
+    """The timed route of a scenario whose planner is ``sipp`` (None for any other); the
+    controller is asked to follow timed paths (capability ``timed_path``) and, with
+    ``futures: known``, to predict the movers by their known tracks (``predictor``).
 
     Raises
     ------
     ScenarioError
-        The controller follows no path (only the DWA follows one in time).
+        The controller follows no timed path.
     """
+    from usvplan.control.base import Capability, capabilities_of
     from usvplan.control.predictors import PREDICTORS
-    from usvplan.control.tracking import PathTracker, TimedPathCritic, TimedTracker
     from usvplan.planning.registry import PLANNERS
 
     spec = _sipp_spec(sc)
     if spec is None:
         return None
-    old = getattr(controller, "tracker", None)
-    if not isinstance(old, PathTracker):
-        raise ScenarioError("planner: sipp needs a controller that follows a path (dwa)")
+    can = capabilities_of(controller)
+    if Capability.TIMED_PATH not in can:
+        raise ScenarioError(
+            f"planner: sipp needs a controller that follows a timed path (capability "
+            f"timed_path), got {controller.name!r}"
+        )
     params = PLANNERS.make(spec, where="planner").params
-    tracker = TimedTracker(old.grid, old.ahead, old.visible, old.need, params.lead_time, old.window)
-    controller.tracker = tracker
-    # distances count on the map's scale: two cells (a grid path's corners)
-    scale = 2.0 * old.grid.resolution
-    critic = TimedPathCritic(
-        TimedPathCritic.Params(weight=params.track_weight, scale=scale), tracker
-    )
-    controller.critics = [*controller.critics, critic]
+    controller.enable_timed_paths(params.lead_time, params.track_weight)
     predictor = None
     if params.futures == "predicted":
-        predictor = PREDICTORS.make(sc.dwa.predictor, where="dwa.predictor")
-    else:  # the DWA's safety layer reads the known tracks too
-        controller.predictor = KnownTracks(sc.obstacles)
+        predictor = (
+            controller.make_predictor()
+            if Capability.PREDICTOR in can
+            else PREDICTORS.make("constant_velocity")
+        )
+    elif Capability.PREDICTOR in can:  # the controller's safety layer reads the known tracks too
+        controller.set_predictor(KnownTracks(sc.obstacles))
     veh = sc.vehicle
     return TimedRoute(
         params, grid, sc.obstacles, veh.robot_radius, veh.v_max, sc.settings.time_limit,
@@ -172,9 +174,10 @@ class TimedRoute:
         self.retry = params.retry_period if predicted else params.replan_period
 
     def step(
-        self, t: float, xy: np.ndarray, goal: np.ndarray, snap: ObstacleSnapshot, tracker: Any
+        self, t: float, xy: np.ndarray, goal: np.ndarray, snap: ObstacleSnapshot, controller: Any
     ) -> tuple[TimedPlan | None, str, str]:
-        """One control step: observe, replan if due and hand a new plan to ``tracker``.
+        """One control step: observe, replan if due and hand a new plan to ``controller``
+        (:meth:`follow_timed_path`, capability ``timed_path``).
 
         Returns the new plan (or None) and an event ``(kind, detail)`` ("" for none):
         ``replanned`` or ``replan_failed``.
@@ -187,9 +190,9 @@ class TimedRoute:
         plan, note = self.replan(t, xy, goal, snap)
         if plan is None:
             if self.plan is None:
-                tracker.reset(np.vstack([xy, goal]))  # nothing timed yet: head for the goal
+                controller.reset(np.vstack([xy, goal]))  # nothing timed yet: head for the goal
             return None, "replan_failed", f"timed ({why}): {note}"
-        tracker.reset_timed(plan.path, plan.times)
+        controller.follow_timed_path(plan.path, plan.times)
         extra = f", {note}" if note else ""
         return plan, "replanned", f"timed ({why}): {len(plan.path)} points{extra}"
 
