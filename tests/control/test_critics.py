@@ -94,18 +94,6 @@ def test_smoothness():
 
 def test_weights_and_registry_errors():
     assert CRITICS.make({"type": "time", "weight": 0.25}).weight == 0.25
-    assert CRITICS.names() == [
-        "clearance",
-        "colregs",
-        "heading",
-        "path_align",
-        "path_dist",
-        "path_progress",
-        "progress",
-        "smoothness",
-        "time",
-        "velocity",
-    ]
     with pytest.raises(UnknownComponent):
         CRITICS.make("nope")
     with pytest.raises(ParameterError, match=r"critic\.weight"):

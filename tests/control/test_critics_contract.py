@@ -3,7 +3,8 @@
 Each critic scores the real rollouts of a DWA step (random map, pose, path and
 moving obstacles, some of them vessels): one finite score ``>= 0`` per sample, or
 ``-inf`` only for a critic that declares ``may_veto``; the same inputs give the
-same scores; and the DWA with that critic alone returns a valid command.
+same scores; and the DWA with that critic alone picks a sample the critic admits,
+evades or brakes, within the vehicle's limits.
 """
 
 from __future__ import annotations
@@ -87,6 +88,12 @@ def test_every_critic_scores_every_sample_by_the_contract(name, seed):
     dwa = DWA(DWAParams(), veh, grid, control_period=0.5, critics=[{"type": name}])
     dwa.reset(path)
     cmd = dwa.compute(state, snap, 0.0)
-    assert cmd.status in set(CommandStatus)
+    # off the goal, unable to go astern: the critic's pick, an evasion or braking
+    assert cmd.status in (CommandStatus.OK, CommandStatus.EVADING, CommandStatus.BRAKING)
+    if cmd.status == CommandStatus.OK and "sample" in cmd.info and "manoeuvre" not in cmd.info:
+        # the same step's rollouts (deterministic): the pick is one this critic admits
+        assert raw[cmd.info["sample"]] > -math.inf
+    if cmd.status == CommandStatus.BRAKING:
+        assert cmd.surge == veh.v_min
     assert veh.v_min - 1e-9 <= cmd.surge <= veh.v_max + 1e-9
     assert abs(cmd.omega) <= veh.omega_max + 1e-9

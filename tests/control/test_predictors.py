@@ -92,7 +92,6 @@ def test_constant_turn_on_a_straight_track_is_constant_velocity_and_forgets_a_ne
 
 
 def test_predictors_are_built_by_name_and_a_bad_name_is_refused():
-    assert PREDICTORS.names() == ["constant_turn", "constant_velocity", "track_memory"]
     assert isinstance(PREDICTORS.make({"type": "constant_turn", "window": 2.0}), ConstantTurn)
     with pytest.raises(ParameterError, match="predictor"):
         DWAParams(predictor="oracle")

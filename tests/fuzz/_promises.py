@@ -22,10 +22,29 @@ from pathlib import Path
 from usvplan.cli.main import main
 
 CASES: collections.Counter[str] = collections.Counter()
-"""Cases run in this session, by kind (read by ``test_zz_case_count.py``)."""
+"""Cases run in this session, by kind (checked when the session ends, ``conftest.py``)."""
 
 MIN_CASES = 1000
 """Generated cases one full run of ``tests/fuzz`` must reach."""
+
+KINDS = (
+    "ros yaml values", "movingai header", "image header", "npy header", "map load options",
+    "plan numbers", "bench scen", "ais csv", "traffic options", "scenario yaml values",
+    "output is the input", "output not a regular file", "output folder refused", "output sets",
+    "issue kinds (subprocess)", "python api edges", "input not a regular file",
+    "subprocess sweep",
+)  # fmt: skip
+"""Every kind of case; when all of them ran, the session holds the full suite."""
+
+
+def case_count_shortfall(cases: collections.Counter[str]) -> str:
+    """Why the cases run fall short of :data:`MIN_CASES` ("" if they do not, or if only
+    part of ``tests/fuzz`` ran: some kind has no case)."""
+    if any(k not in cases for k in KINDS):
+        return ""
+    total = sum(cases.values())
+    return "" if total >= MIN_CASES else f"{total} fuzz cases, fewer than {MIN_CASES}"
+
 
 HANG_GUARD_S = 180.0
 """Subprocess timeout: a guard against a hang, not a timing assertion."""

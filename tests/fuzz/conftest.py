@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from _promises import CASES, MIN_CASES
+from _promises import CASES, MIN_CASES, case_count_shortfall
 from PIL import Image
 
 GOOD_SCENARIO = """\
@@ -36,6 +36,15 @@ def make_inputs(folder: Path) -> Path:
 def inputs(tmp_path_factory) -> Path:
     """A module-wide folder of good inputs (cases add their own files beside them)."""
     return make_inputs(tmp_path_factory.mktemp("fuzz"))
+
+
+def pytest_sessionfinish(session, exitstatus) -> None:
+    """The full fuzz suite must reach MIN_CASES: checked once every test has run, whatever
+    their order (a test file named to run last would depend on pytest's ordering)."""
+    why = case_count_shortfall(CASES)
+    if why and session.exitstatus == 0:
+        session.exitstatus = pytest.ExitCode.TESTS_FAILED
+        session.config.pluginmanager.get_plugin("terminalreporter").write_line(f"FAILED: {why}")
 
 
 def pytest_terminal_summary(terminalreporter) -> None:

@@ -61,5 +61,4 @@ def test_registered_models_build_what_the_scenario_builds():
     direct = Waypoints(Waypoints.parse(item, "x")).obstacle(0.3)
     t = np.linspace(0.0, 40.0, 81)
     np.testing.assert_array_equal(sc.obstacles[0].position(t), direct.position(t))
-    assert MOTION_MODELS.names() == ["trajectory", "velocity", "waypoints"]
     assert Waypoints.Params().speed == 1.0

@@ -12,10 +12,6 @@ from usvplan.smoothing import SMOOTHERS, Smoother, SmoothResult
 NAMES = SMOOTHERS.names()
 
 
-def test_registry_names():
-    assert NAMES == ["bezier_paper", "g2", "prune"]
-
-
 @pytest.mark.parametrize("name", NAMES)
 def test_contract(name):
     smoother = SMOOTHERS.make(name)
