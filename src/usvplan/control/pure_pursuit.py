@@ -8,18 +8,21 @@ Each control period:
 2. the yaw rate is pure pursuit's: the arc through the look-ahead point tangent to
    the present heading has curvature ``kappa = 2 sin(alpha) / L`` (``alpha`` the
    bearing of the point off the bow, ``L`` its distance), so ``omega = u kappa``,
-   clipped to the vehicle's ``omega_max``; a point abaft the beam (``|alpha| >
-   pi / 2``) turns at ``omega_max`` toward it at ``turn_speed`` of the cruise speed;
+   clipped to the vehicle's ``omega_max``, with ``u`` at least ``turn_speed`` of the
+   cruise speed (slow or at rest it still turns toward the point: a disc turning in
+   place sweeps nothing); a point abaft the beam (``|alpha| > pi / 2``) turns at
+   ``omega_max`` toward it at ``turn_speed`` of the cruise speed;
 3. the speed is the cruise speed ``cruise * v_max``, slowed in turns by
    ``cos(alpha)``, capped so that the vessel can stop at the goal
    (``sqrt(2 a_v_max d_goal)``) and by a timed path's pace (``planner: sipp``);
 4. braking for obstacles: the arc of ``(speed, omega)`` is rolled out over
    ``horizon`` seconds (unicycle, every ``dt``) at each of ``speed_levels`` speeds
-   from the chosen one down to 0; the fastest whose arc keeps ``robot_radius +
-   static_margin`` from the map and ``robot_radius + safety_margin`` from every
-   predicted moving disc (``predictor`` of :data:`~usvplan.control.predictors.PREDICTORS`)
-   is commanded. If none does (not even stopping where it is), the command is
-   ``v_min`` at the pursuit's yaw rate, status ``braking``.
+   from the chosen one down to 0 (with the yaw rate of step 2 at that speed); the
+   fastest whose arc keeps ``robot_radius + static_margin`` from the map and
+   ``robot_radius + safety_margin`` from every predicted moving disc (``predictor`` of
+   :data:`~usvplan.control.predictors.PREDICTORS`) is commanded. If none does (not even
+   stopping where it is), the command is ``v_min`` at the pursuit's yaw rate, status
+   ``braking``.
 
 It has no critics, no escape manoeuvres and no COLREGs: it is the plain baseline a
 planner's route is driven by, and the proof that the simulator fits any
@@ -167,24 +170,24 @@ class PurePursuit:
             return Command(veh.v_min, 0.0, CommandStatus.GOAL, info)
         alpha = _wrap(math.atan2(target[1] - y, target[0] - x) - psi)
         reach = math.hypot(target[0] - x, target[1] - y)
-        speed = p.cruise * veh.v_max
-        if abs(alpha) > 0.5 * math.pi:  # the point is abaft the beam: turn toward it
-            speed *= p.turn_speed
-            omega = math.copysign(veh.omega_max, alpha)
+        turn = p.turn_speed * p.cruise * veh.v_max  # the pace of a turn toward the point
+        if abs(alpha) > 0.5 * math.pi:  # the point is abaft the beam: turn hard toward it
+            speed = turn
+            kappa = math.copysign(veh.omega_max / max(turn, 1e-9), alpha)
         else:
-            speed *= max(math.cos(alpha), p.turn_speed)
+            speed = p.cruise * veh.v_max * max(math.cos(alpha), p.turn_speed)
             kappa = 2.0 * math.sin(alpha) / max(reach, 1e-9)
-            omega = min(max(speed * kappa, -veh.omega_max), veh.omega_max)
         speed = min(speed, math.sqrt(2.0 * veh.a_v_max * d_goal), self.tracker.speed_cap(x, y, t))
         speeds = np.linspace(max(speed, 0.0), 0.0, p.speed_levels)
-        free = self._clear(state, speeds, omega, obstacles)
+        # the arc through the point at each speed; slow or at rest it still turns toward it
+        # at the turning pace (a disc turning in place sweeps nothing)
+        rates = np.clip(kappa * np.maximum(speeds, turn), -veh.omega_max, veh.omega_max)
+        free = self._clear(state, speeds, rates, obstacles)
         info["n_clear"] = int(np.count_nonzero(free))
         if not free.any():
-            return Command(veh.v_min, omega, CommandStatus.BRAKING, info)
+            return Command(veh.v_min, float(rates[-1]), CommandStatus.BRAKING, info)
         k = int(np.argmax(free))  # the fastest clear speed
-        # at a reduced speed the arc through the point is the same: omega scales with it
-        w = omega if abs(alpha) > 0.5 * math.pi or speed <= 0.0 else omega * speeds[k] / speed
-        return Command(float(speeds[k]), float(w), CommandStatus.OK, info)
+        return Command(float(speeds[k]), float(rates[k]), CommandStatus.OK, info)
 
     # -- capabilities (usvplan.control.base.Capability) ----------------------------
     @property
@@ -221,16 +224,12 @@ class PurePursuit:
 
     # -- braking check ------------------------------------------------------------
     def _clear(
-        self, state: State, speeds: np.ndarray, omega: float, obstacles: ObstacleSnapshot
+        self, state: State, speeds: np.ndarray, w: np.ndarray, obstacles: ObstacleSnapshot
     ) -> np.ndarray:
-        """(K,) bool: whether the arc at each speed (yaw rate scaled with it) keeps the margins
-        over the horizon (where the hull is already closer, it may not get closer)."""
+        """(K,) bool: whether the arc at each speed and yaw rate keeps the margins over the
+        horizon (where the hull is already closer, it may not get closer)."""
         p, veh = self.params, self.vehicle
         times = p.dt * np.arange(self.n_steps + 1)  # (T + 1,)
-        top = max(float(speeds[0]), 1e-9)
-        w = omega * speeds / top if abs(omega) > 0.0 else np.zeros_like(speeds)
-        if speeds[0] <= 0.0:
-            w = np.zeros_like(speeds)
         psi = state.psi + w[:, None] * times[None, :]  # (K, T + 1)
         # exact unicycle arcs (straight where w = 0)
         with np.errstate(divide="ignore", invalid="ignore"):
