@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 from usvplan.errors import ScenarioError
@@ -131,3 +132,18 @@ def test_controller_parameters_under_controller_or_the_dwa_alias():
         Scenario.from_dict({**base, "controller": {"type": "pure_pursuit", "critics": []}})
     with pytest.raises(ScenarioError, match=r"^controller\.goal_tolerance: set goal_tolerance"):
         Scenario.from_dict({**base, "controller": {"type": "dwa", "goal_tolerance": 1}})
+
+
+def test_a_hybrid_pipeline_as_a_list_of_stages_or_its_older_plus_name():
+    base = {"map": {"rows": ["." * 12] * 6}, "start": [0.5, 0.5, 0], "goal": [11.5, 5.5]}
+    listed = Scenario.from_dict({**base, "planner": ["improved_astar", "prune", "bezier_paper"]})
+    assert listed.planner_spec == {
+        "type": "hybrid", "search": "improved_astar", "pruner": "prune", "smoothing": "bezier_paper"
+    }  # fmt: skip
+    plus = Scenario.from_dict({**base, "planner": "improved_astar+prune+bezier_paper"})
+    a, b = listed.make_planner(), plus.make_planner()
+    pa = a.plan(listed.grid.inflate(0.2), (0, 0), (11, 5))
+    pb = b.plan(plus.grid.inflate(0.2), (0, 0), (11, 5))
+    np.testing.assert_array_equal(pa.path, pb.path)
+    with pytest.raises(ScenarioError, match=r"^planner\[1\]: unknown stage 'smooth'"):
+        Scenario.from_dict({**base, "planner": ["astar", "smooth"]})

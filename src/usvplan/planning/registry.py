@@ -2,15 +2,69 @@
 
 Add a planner with one line here; the conformance suite
 (``tests/planning/test_conformance.py``) then runs it automatically.
+
+A hybrid pipeline may also be given as its list of stages, a grid search then the
+smoothing stages of :data:`~usvplan.smoothing.registry.SMOOTHERS` in order:
+``["improved_astar", "prune", "bezier_paper"]`` is ``{type: hybrid, search:
+improved_astar, pruner: prune, smoothing: bezier_paper}`` (:func:`pipeline_spec`). The
+older names joined with ``+`` (``improved_astar+prune``) stay accepted.
+
+>>> PLANNERS.make(["improved_astar", "prune"]).params.smoothing
+'none'
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from usvplan.errors import ParameterError
 from usvplan.registry import Registry
 
-__all__ = ["PLANNERS"]
+__all__ = ["PLANNERS", "pipeline_spec"]
 
-PLANNERS = Registry(
+
+def pipeline_spec(spec: Any, where: str = "planner") -> Any:
+    """``spec`` itself, or a list of stages as the hybrid planner's mapping.
+
+    >>> pipeline_spec(["theta_star", "prune", "g2"])
+    {'type': 'hybrid', 'search': 'theta_star', 'pruner': 'prune', 'smoothing': 'g2'}
+    >>> pipeline_spec(["astar", "g2", "prune"])
+    Traceback (most recent call last):
+    ...
+    usvplan.errors.ParameterError: planner[2]: 'prune' must come before the smoother
+    """
+    if isinstance(spec, str | Mapping) or not isinstance(spec, Sequence):
+        return spec
+    from usvplan.smoothing.registry import SMOOTHERS
+
+    stages = list(spec)
+    if not stages or not all(isinstance(s, str) for s in stages):
+        raise ParameterError(f"{where}: a pipeline is a list of stage names, got {spec!r}")
+    out = {"type": "hybrid", "search": stages[0], "pruner": "none", "smoothing": "none"}
+    for i, stage in enumerate(stages[1:], start=1):
+        if stage not in SMOOTHERS:
+            known = ", ".join(SMOOTHERS.names())
+            raise ParameterError(f"{where}[{i}]: unknown stage {stage!r} (known: {known})")
+        if stage == "prune":
+            if out["pruner"] != "none" or out["smoothing"] != "none":
+                raise ParameterError(f"{where}[{i}]: 'prune' must come before the smoother")
+            out["pruner"] = "prune"
+        elif out["smoothing"] != "none":
+            raise ParameterError(f"{where}[{i}]: one smoother at most, got a second {stage!r}")
+        else:
+            out["smoothing"] = stage
+    return out
+
+
+class _Planners(Registry):
+    """The planner registry; a spec may also be a pipeline's list of stages."""
+
+    def make(self, spec: Any, where: str | None = None, **overrides: Any) -> Any:
+        return super().make(pipeline_spec(spec, where or "planner"), where, **overrides)
+
+
+PLANNERS = _Planners(
     "planner",
     {
         # name: "module:Class" — kept sorted
@@ -18,6 +72,7 @@ PLANNERS = Registry(
         "dijkstra": "usvplan.planning.astar:Dijkstra",
         "hybrid": "usvplan.planning.hybrid:Hybrid",
         "improved_astar": "usvplan.planning.astar:ImprovedAStar",
+        # the stages joined with "+": older names of ["improved_astar", "prune", ...]
         "improved_astar+prune": "usvplan.planning.hybrid:ImprovedAStarPrune",
         "improved_astar+prune+bezier_paper": "usvplan.planning.hybrid:HybridPaper",
         "jps": "usvplan.planning.jps:JPS",

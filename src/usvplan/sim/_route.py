@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from usvplan.maps.grid import GridMap
+from usvplan.registry import spec_params, spec_type
 from usvplan.sim.events import Event
 from usvplan.sim.scenario import Scenario
 from usvplan.sim.timed import sipp_static
@@ -65,10 +66,9 @@ _RULED_STAGES: dict[str, dict[str, str]] = {
 
 def _relaxed_spec(spec: Any) -> dict[str, Any] | None:
     """The scenario's planner without rules (a)-(c), or None if it has none to relax."""
-    name, params = (spec, {}) if isinstance(spec, str) else (spec["type"], dict(spec))
+    name, params = spec_type(spec), spec_params(spec)
     if name not in _RULED_STAGES:
         return None
-    params.pop("type", None)
     params.pop("endpoints", None)  # a rule of improved A* only
     return {**params, **_RULED_STAGES[name], "type": "hybrid", "search": "astar"}
 

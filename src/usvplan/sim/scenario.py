@@ -16,7 +16,8 @@ ranges and defaults in ``docs/simulation.md``):
 ``vehicle``
     :class:`VehicleSpec` (yaw limits in degrees, converted here).
 ``planner``
-    A name or ``{type: name, ...}`` of :data:`usvplan.planning.registry.PLANNERS`.
+    A name or ``{type: name, ...}`` of :data:`usvplan.planning.registry.PLANNERS`, or a
+    hybrid pipeline's list of stages (``[improved_astar, prune, bezier_paper]``).
 ``controller``
     A name or ``{type: name, ...params}`` of :data:`usvplan.control.base.CONTROLLERS`
     (default ``dwa``: :class:`usvplan.control.dwa.DWAParams`, whose ``goal_tolerance``
@@ -214,8 +215,9 @@ class Scenario:
             )
         cls_, params, controller_spec = _controller(data, settings.goal_tolerance)
         controller_spec = _colregs(data, cls_, params, controller_spec, vehicle_spec)
-        planner_spec = data.get("planner", "hybrid")
-        from usvplan.planning.registry import PLANNERS
+        from usvplan.planning.registry import PLANNERS, pipeline_spec
+
+        planner_spec = _wrap(lambda: pipeline_spec(data.get("planner", "hybrid")))
 
         try:
             _wrap(lambda: PLANNERS.make(planner_spec, where="planner"))
