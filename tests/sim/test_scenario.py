@@ -147,3 +147,22 @@ def test_a_hybrid_pipeline_as_a_list_of_stages_or_its_older_plus_name():
     np.testing.assert_array_equal(pa.path, pb.path)
     with pytest.raises(ScenarioError, match=r"^planner\[1\]: unknown stage 'smooth'"):
         Scenario.from_dict({**base, "planner": ["astar", "smooth"]})
+
+
+def test_a_predictor_with_its_parameters_from_the_scenario():
+    base = {"map": {"rows": ["...."] * 3}, "start": [0.5, 0.5, 0], "goal": [3.5, 1.5]}
+    turn = {"type": "constant_turn", "window": 2.5}
+    for sc in (
+        Scenario.from_dict({**base, "controller": {"type": "dwa", "predictor": turn}}),
+        Scenario.from_dict({**base, "dwa": {"predictor": turn}}),
+    ):
+        assert sc.controller_params.predictor == "constant_turn"  # the name stays recorded
+        ctl = sc.make_controller()
+        assert ctl.predictor.params.window == 2.5
+        assert ctl.make_predictor().params.window == 2.5  # the timed route's, alike
+    with pytest.raises(ScenarioError, match=r"^controller\.predictor\.window"):
+        Scenario.from_dict(
+            {**base, "controller": {"type": "dwa", "predictor": {**turn, "window": -1}}}
+        )
+    with pytest.raises(ScenarioError, match=r"predictor: unknown 'oracle'"):
+        Scenario.from_dict({**base, "dwa": {"predictor": {"type": "oracle"}}})

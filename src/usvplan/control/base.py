@@ -24,7 +24,7 @@ import numpy as np
 from usvplan.errors import ParameterError
 from usvplan.maps.grid import GridMap
 from usvplan.params import from_mapping
-from usvplan.registry import Registry
+from usvplan.registry import Registry, spec_type
 from usvplan.snapshot import ObstacleSnapshot
 from usvplan.vehicle.model import State, VehicleParams
 
@@ -37,6 +37,7 @@ __all__ = [
     "capabilities_of",
     "check_options",
     "make_controller",
+    "split_spec",
 ]
 
 
@@ -170,8 +171,26 @@ def make_controller(
     if not isinstance(spec, Mapping) or "type" not in spec:
         raise ParameterError(f"{where}: expected a name or a mapping with 'type', got {spec!r}")
     cls = CONTROLLERS.get(spec["type"])
-    extra = getattr(cls, "spec_options", ())
-    options = {**{k: spec[k] for k in extra if k in spec}, **options}
-    rest = {k: v for k, v in spec.items() if k not in ("type", "params", *extra)}
+    rest, given = split_spec(cls, {k: v for k, v in spec.items() if k not in ("type", "params")})
     params = spec.get("params") or from_mapping(cls.Params, rest, where)
+    options = {**given, **options}
     return cls(params, vehicle, grid, control_period=control_period, current=current, **options)
+
+
+def split_spec(cls: Any, spec: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
+    """``(parameters, options)`` of a controller spec without ``type``: the keys ``cls``
+    lists in ``spec_options`` go to its constructor. An option that is also a ``Params``
+    field (the DWA's ``predictor: {type: constant_turn, window: 2.0}``) leaves its
+    name there, so that the parameters still say which part was chosen.
+
+    >>> split_spec(CONTROLLERS.get("dwa"), {"dt": 0.2, "predictor": {"type": "constant_turn"}})
+    ({'dt': 0.2, 'predictor': 'constant_turn'}, {'predictor': {'type': 'constant_turn'}})
+    """
+    names = getattr(cls, "spec_options", ())
+    options = {k: spec[k] for k in names if k in spec}
+    params = {k: v for k, v in spec.items() if k not in options}
+    fields = {f.name for f in dataclasses.fields(cls.Params)}
+    for key, value in options.items():
+        if key in fields:
+            params[key] = spec_type(value)
+    return params, options

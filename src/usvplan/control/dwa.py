@@ -140,7 +140,7 @@ class DWA:
     name: ClassVar[str] = "dwa"
     Params: ClassVar[type] = DWAParams
     capabilities: ClassVar[frozenset[Capability]] = frozenset(Capability)
-    spec_options: ClassVar[tuple[str, ...]] = ("critics",)
+    spec_options: ClassVar[tuple[str, ...]] = ("critics", "predictor")
 
     def __init__(
         self,
@@ -237,7 +237,13 @@ class DWA:
 
     @classmethod
     def check_options(cls, options: Mapping[str, Any], where: str = "dwa") -> None:
-        """Validate the scenario's ``critics`` option (errors name ``where.critics[i]``)."""
+        """Validate the scenario's ``critics`` (errors name ``where.critics[i]``) and
+        ``predictor`` (a name or ``{type: name, ...params}`` of PREDICTORS) options."""
+        if "predictor" in options:
+            try:
+                PREDICTORS.make(options["predictor"], where=f"{where}.predictor")
+            except UnknownComponent as exc:
+                raise UnknownComponent(f"{where}.predictor: {exc}") from None
         specs = options.get("critics")
         if specs is None:
             return

@@ -60,7 +60,8 @@ class DWAParams(Params):
     )
     predictor: str = param(
         "constant_velocity",
-        doc="how the moving obstacles are predicted: a name in control.predictors.PREDICTORS",
+        doc="how the moving obstacles are predicted: a name in control.predictors.PREDICTORS "
+        "(in a scenario also {type: name, ...params})",
     )
     prediction_growth: float = param(
         0.0, unit="m/s", low=0.0, high=10.0, doc="predicted discs' radii grow by this times t"

@@ -274,7 +274,7 @@ def _mapping_or_empty(value: Any) -> Mapping[str, Any]:
 def _controller(data: Mapping[str, Any], goal_tolerance: float) -> tuple[Any, Any, dict]:
     """``controller`` (a name or ``{type: name, ...}``) with the ``dwa`` alias merged in:
     the class, its validated ``Params`` and ``{type: name, **options}``."""
-    from usvplan.control.base import CONTROLLERS, check_options
+    from usvplan.control.base import CONTROLLERS, check_options, split_spec
 
     spec = data.get("controller", "dwa")
     if not isinstance(spec, str | Mapping):
@@ -297,7 +297,7 @@ def _controller(data: Mapping[str, Any], goal_tolerance: float) -> tuple[Any, An
     merged = {**alias, **given}
     if "goal_tolerance" in merged:
         raise ScenarioError(f"{where}.goal_tolerance: set goal_tolerance at the top level")
-    options = {k: merged.pop(k) for k in getattr(cls, "spec_options", ()) if k in merged}
+    merged, options = split_spec(cls, merged)
     if "goal_tolerance" in {f.name for f in dataclasses.fields(cls.Params)}:
         merged["goal_tolerance"] = goal_tolerance
     for key in ("dt", "predict_time"):  # DWAParams divides them before its range check
