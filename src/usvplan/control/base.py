@@ -34,6 +34,7 @@ __all__ = [
     "Command",
     "CommandStatus",
     "Controller",
+    "ControllerBase",
     "capabilities_of",
     "check_options",
     "make_controller",
@@ -88,7 +89,13 @@ class Command:
 
 @runtime_checkable
 class Controller(Protocol):
-    """What the simulator needs from a local controller."""
+    """What the simulator needs from a local controller.
+
+    Built as ``cls(params, vehicle, grid, control_period=None, current=(0, 0))``
+    (:func:`make_controller`): its ``Params``, the :class:`VehicleParams`, the true
+    :class:`GridMap`, the time [s] a command is held and the known water current
+    [m/s]; :class:`ControllerBase` stores these for a new controller.
+    """
 
     name: ClassVar[str]
     Params: ClassVar[type]
@@ -96,15 +103,6 @@ class Controller(Protocol):
     capabilities: ClassVar[frozenset[Capability]]
     #: keys of its scenario spec that go to the constructor, not to ``Params``
     spec_options: ClassVar[tuple[str, ...]]
-
-    def __init__(
-        self,
-        params: Any,
-        vehicle: VehicleParams,
-        grid: GridMap,
-        control_period: float | None = None,
-        current: tuple[float, float] = (0.0, 0.0),
-    ) -> None: ...
 
     def reset(self, path: np.ndarray) -> None:
         """Follow a new global path ((N, 2) world metres, start -> goal)."""
@@ -115,6 +113,29 @@ class Controller(Protocol):
 
     def compute(self, state: State, obstacles: ObstacleSnapshot, t: float = 0.0) -> Command:
         """The command for the next control period at time ``t`` [s]."""
+
+
+class ControllerBase:
+    """A base for a new controller: stores the constructor's arguments (``params``,
+    ``vehicle``, ``grid``, ``control_period`` [s], ``current`` [m/s]), declares no
+    capability and no spec option, then calls :meth:`setup` to build the parts."""
+
+    name: ClassVar[str] = ""
+    capabilities: ClassVar[frozenset[Capability]] = frozenset()
+    spec_options: ClassVar[tuple[str, ...]] = ()
+
+    def __init__(self, params: Any, vehicle: VehicleParams, grid: GridMap,
+                 control_period: float | None = None,
+                 current: tuple[float, float] = (0.0, 0.0)) -> None:  # fmt: skip
+        self.params = params
+        self.vehicle = vehicle
+        self.grid = grid
+        self.control_period = control_period
+        self.current = (float(current[0]), float(current[1]))
+        self.setup()
+
+    def setup(self) -> None:
+        """Build the controller's parts from the stored arguments (default: none)."""
 
 
 def capabilities_of(controller: Any) -> frozenset[Capability]:

@@ -50,14 +50,13 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from usvplan.control.base import Capability, Command, CommandStatus
+from usvplan.control.base import Capability, Command, CommandStatus, ControllerBase
 from usvplan.control.predictors import PREDICTORS, Predictor
 from usvplan.control.tracking import PathTracker, TimedTracker
 from usvplan.errors import ParameterError
-from usvplan.maps.grid import GridMap
 from usvplan.params import Params, param
 from usvplan.snapshot import ObstacleSnapshot
-from usvplan.vehicle.model import State, VehicleParams
+from usvplan.vehicle.model import State
 
 __all__ = ["PurePursuit", "PurePursuitParams"]
 
@@ -101,7 +100,7 @@ class PurePursuitParams(Params):
             )
 
 
-class PurePursuit:
+class PurePursuit(ControllerBase):
     """Pure-pursuit path tracker that brakes for obstacles (see the module docs).
 
     Parameters
@@ -121,29 +120,19 @@ class PurePursuit:
     capabilities: ClassVar[frozenset[Capability]] = frozenset(
         {Capability.TIMED_PATH, Capability.MARGINS, Capability.PREDICTOR}
     )
-    spec_options: ClassVar[tuple[str, ...]] = ()
 
-    def __init__(
-        self,
-        params: PurePursuitParams,
-        vehicle: VehicleParams,
-        grid: GridMap,
-        control_period: float | None = None,
-        current: tuple[float, float] = (0.0, 0.0),
-    ) -> None:
-        self.params = params
-        self.vehicle = vehicle
-        self.grid = grid
-        self.current = (float(current[0]), float(current[1]))
+    def setup(self) -> None:
+        """The path tracker and the predictor (called by the constructor)."""
+        p, veh = self.params, self.vehicle
         self.tracker = PathTracker(
-            grid,
-            ahead=params.lookahead,
+            self.grid,
+            ahead=p.lookahead,
             visible=True,
-            need=vehicle.robot_radius + params.static_margin,
-            window=max(8, int(4 * params.lookahead / (0.25 * grid.resolution))),
+            need=veh.robot_radius + p.static_margin,
+            window=max(8, int(4 * p.lookahead / (0.25 * self.grid.resolution))),
         )
-        self.predictor: Predictor = PREDICTORS.make(params.predictor, where="controller.predictor")
-        self.n_steps = max(1, math.ceil(params.horizon / params.dt - 1e-9))
+        self.predictor: Predictor = PREDICTORS.make(p.predictor, where="controller.predictor")
+        self.n_steps = max(1, math.ceil(p.horizon / p.dt - 1e-9))
 
     # -- the Controller protocol ----------------------------------------------------
     def reset(self, path: np.ndarray) -> None:
