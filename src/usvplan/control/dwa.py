@@ -128,7 +128,6 @@ class DWA:
         --------
         >>> import numpy as np
         >>> from usvplan.maps.grid import GridMap
-    from usvplan.registry import spec_params, spec_type
         >>> grid = GridMap(np.zeros((10, 10), bool))
         >>> dwa = DWA(DWAParams(), VehicleParams(v_max=1.0), grid, control_period=0.5)
         >>> dwa.reset(np.array([[1.0, 5.0], [9.0, 5.0]]))

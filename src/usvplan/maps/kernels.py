@@ -7,11 +7,11 @@ private module can change without other packages noticing.
 
 >>> import numpy as np
 >>> from usvplan.maps.grid import GridMap
->>> occ = np.zeros((3, 5), bool)
->>> occ[:, 4] = True
+>>> occ = np.zeros((9, 9), bool)
+>>> occ[:, 4] = True  # column 4 covers x in [4, 5) (cells outside the map count too)
 >>> v = GridMap(occ).kernel_view
->>> float(clearance_at(v.left, v.right, 1.5, 1.5, 10.0))
-2.5
+>>> float(clearance_at(v.left, v.right, 3.0, 4.5, 10.0))
+1.0
 """
 
 from __future__ import annotations

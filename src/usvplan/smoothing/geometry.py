@@ -2,9 +2,9 @@
 ``smoothing._geometry`` (read by :func:`usvplan.metrics.polyline_clearance`).
 
 >>> import numpy as np
->>> occ = np.zeros((3, 6), bool)
->>> occ[0, :] = True
->>> float(polyline_clearance_cells(occ, np.array([[0.5, 1.5], [5.5, 1.5]]), 10.0))
+>>> occ = np.zeros((6, 6), bool)
+>>> occ[0, :] = True  # row 0 covers y in [0, 1)
+>>> float(polyline_clearance_cells(occ, np.array([[2.5, 2.0], [3.5, 2.0]]), 10.0))
 1.0
 """
 
