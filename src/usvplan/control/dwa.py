@@ -107,33 +107,33 @@ __all__ = ["DWA", "Command", "DWAParams", "paper_critics"]
 class DWA:
     """DWA controller for one vehicle on one map.
 
-        Parameters
-        ----------
-        params : DWAParams
-        vehicle : VehicleParams
-        grid : GridMap
-            The *true* map (not inflated): collisions are checked against it.
-        control_period : float, optional
-            Time [s] a command is held; the window of Eq. 17 spans it. Default ``params.dt``.
-        current : (float, float)
-            Known uniform water current [m/s] (world frame); the rollouts drift with it.
-        critics : sequence of critic specs or :class:`~usvplan.control.critics.Critic`, optional
-            ``{"type": name, "weight": w, ...}`` of :data:`~usvplan.control.critics.CRITICS`;
-            default :func:`paper_critics` of ``params``.
-        predictor : spec or :class:`~usvplan.control.predictors.Predictor`, optional
-            A name or ``{"type": name, ...}`` of
-            :data:`~usvplan.control.predictors.PREDICTORS`; default ``params.predictor``.
+    Parameters
+    ----------
+    params : DWAParams
+    vehicle : VehicleParams
+    grid : GridMap
+        The *true* map (not inflated): collisions are checked against it.
+    control_period : float, optional
+        Time [s] a command is held; the window of Eq. 17 spans it. Default ``params.dt``.
+    current : (float, float)
+        Known uniform water current [m/s] (world frame); the rollouts drift with it.
+    critics : sequence of critic specs or :class:`~usvplan.control.critics.Critic`, optional
+        ``{"type": name, "weight": w, ...}`` of :data:`~usvplan.control.critics.CRITICS`;
+        default :func:`paper_critics` of ``params``.
+    predictor : spec or :class:`~usvplan.control.predictors.Predictor`, optional
+        A name or ``{"type": name, ...}`` of
+        :data:`~usvplan.control.predictors.PREDICTORS`; default ``params.predictor``.
 
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from usvplan.maps.grid import GridMap
-        >>> grid = GridMap(np.zeros((10, 10), bool))
-        >>> dwa = DWA(DWAParams(), VehicleParams(v_max=1.0), grid, control_period=0.5)
-        >>> dwa.reset(np.array([[1.0, 5.0], [9.0, 5.0]]))
-        >>> cmd = dwa.compute(State(1.0, 5.0, 0.0), ObstacleSnapshot.empty(), 0.0)
-        >>> str(cmd.status), round(cmd.surge, 3), round(cmd.omega, 3)
-        ('ok', 0.25, 0.0)
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from usvplan.maps.grid import GridMap
+    >>> grid = GridMap(np.zeros((10, 10), bool))
+    >>> dwa = DWA(DWAParams(), VehicleParams(v_max=1.0), grid, control_period=0.5)
+    >>> dwa.reset(np.array([[1.0, 5.0], [9.0, 5.0]]))
+    >>> cmd = dwa.compute(State(1.0, 5.0, 0.0), ObstacleSnapshot.empty(), 0.0)
+    >>> str(cmd.status), round(cmd.surge, 3), round(cmd.omega, 3)
+    ('ok', 0.25, 0.0)
     """
 
     name: ClassVar[str] = "dwa"
