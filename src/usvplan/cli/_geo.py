@@ -1,37 +1,116 @@
-"""Latitude/longitude on the command line: ``--start-geo``, ``--goal-geo``, ``--export``.
+"""Positions on the command line: ``--start-geo``, ``--goal-geo``, ``--snap``, ``--export``.
 
-Shared by ``usvplan plan`` and ``usvplan simulate``; the map's frame comes from
-:func:`usvplan.maps.georef.load_frame` (its ``.geo.json``, ROS YAML ``geo_frame``
-or GeoTIFF CRS).
+Shared by ``usvplan plan``, ``usvplan ocean`` and ``usvplan simulate``; the map's frame
+comes from :func:`usvplan.maps.georef.load_frame` (its ``.geo.json``, ROS YAML
+``geo_frame`` or GeoTIFF CRS). Positions are read by
+:func:`usvplan.marine.parse_position` (signed degrees, N/S/E/W, degrees and minutes),
+echoed on stderr as understood, and every message about an end names its position.
 """
 
 from __future__ import annotations
 
 import argparse
-import math
 import os
+import re
+import sys
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from usvplan.cli._args import split_pair
+from usvplan.marine import CABLE, format_position
 
-__all__ = ["add_export_option", "add_geo_endpoints", "export_path", "geo_cell", "latlon_arg"]
+__all__ = [
+    "SNAP_CELLS",
+    "add_export_option",
+    "add_geo_endpoints",
+    "allow_negative_values",
+    "describe",
+    "echo_ends",
+    "export_path",
+    "geo_cell",
+    "grid_snap_limit",
+    "latlon_arg",
+    "length_arg",
+    "map_box",
+    "plan_frame",
+    "snap_grid_ends",
+    "where",
+    "with_positions",
+]
+
+SNAP_CELLS = 4
+"""A grid end on land moves at most ``max(SNAP_CELLS cells, 1 cable)`` by default:
+the shore cell itself and the water cells next to it that the rasteriser blocks
+where the shoreline passes, and a position read off a chart to 0.1' (one cable,
+185.2 m)."""
+
+# argparse takes a word starting with "-" for an option unless it is a plain negative
+# number; positions such as -33.85,151.25 and lengths such as "-1" are values
+_NEGATIVE_VALUE = re.compile(r"^-\d+$|^-\d*\.\d+$|^-[\d.]+\s*[,\s°'NSEWnsew]")
+
+
+def allow_negative_values(p: argparse.ArgumentParser) -> None:
+    """Let ``p`` take ``-33.85,151.25`` as an option's value (not as an unknown option)."""
+    p._negative_number_matcher = _NEGATIVE_VALUE  # argparse has no public hook
 
 
 def latlon_arg(text: str) -> tuple[float, float]:
-    """Parse ``LAT,LON`` [deg] (latitude in [-90, 90], longitude in [-180, 180])."""
-    lat, lon = split_pair(text, float, "LAT,LON in degrees")
-    if not (math.isfinite(lat) and math.isfinite(lon) and abs(lat) <= 90 and abs(lon) <= 180):
-        raise argparse.ArgumentTypeError(f"{text!r} is not a latitude,longitude in degrees")
-    return lat, lon
+    """Parse a position (:func:`usvplan.marine.parse_position`) into ``(lat, lon)`` [deg]."""
+    from usvplan.errors import ParameterError
+    from usvplan.marine import parse_position
+
+    try:
+        return parse_position(text)
+    except ParameterError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
-def add_geo_endpoints(p: argparse.ArgumentParser) -> None:
-    """``--start-geo`` / ``--goal-geo`` (instead of the cell options)."""
-    p.add_argument("--start-geo", type=latlon_arg, metavar="LAT,LON", help="start [deg]")
-    p.add_argument("--goal-geo", type=latlon_arg, metavar="LAT,LON", help="goal [deg]")
+def length_arg(text: str) -> float:
+    """Parse a length >= 0 [m] (``50``, ``0.5nm``, ``2cables``; see
+    :func:`usvplan.marine.parse_length`)."""
+    from usvplan.errors import ParameterError
+    from usvplan.marine import parse_length
+
+    try:
+        value = parse_length(text)
+    except ParameterError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a length >= 0, got {text!r}")
+    return value
+
+
+def describe(latlon: tuple[float, float]) -> str:
+    """A position for messages: degrees and minutes, then the decimal degrees.
+
+    >>> describe((-33.85, 151.25))
+    "33°51.000'S 151°15.000'E (-33.85, 151.25)"
+    """
+    return f"{format_position(*latlon)} ({latlon[0]:.6g}, {latlon[1]:.6g})"
+
+
+def add_geo_endpoints(p: argparse.ArgumentParser, required: bool = False,
+                      snap_default: str = "") -> None:  # fmt: skip
+    """``--start-geo`` / ``--goal-geo`` (instead of the cell options) and ``--snap``."""
+    allow_negative_values(p)
+    example = "LAT,LON: -33.85,151.25 or '33 51.0 S, 151 15.0 E'"
+    p.add_argument("--start-geo", type=latlon_arg, metavar="LAT,LON", required=required,
+                   help=f"start [deg] ({example})")  # fmt: skip
+    p.add_argument("--goal-geo", type=latlon_arg, metavar="LAT,LON", required=required,
+                   help="goal [deg]")  # fmt: skip
+    p.add_argument("--snap", type=length_arg, metavar="M",
+                   help="an end on land moves at most this far to water connected to the "
+                   f"other end, else is refused ([m], or 0.2nm, 1cable; 0: never moved; "
+                   f"{snap_default})")  # fmt: skip
+
+
+def echo_ends(args: argparse.Namespace) -> None:
+    """Say on stderr which positions were understood."""
+    for end in ("start", "goal"):
+        latlon = getattr(args, f"{end}_geo", None)
+        if latlon is not None:
+            sys.stderr.write(f"{end}: {describe(latlon)}\n")
 
 
 def add_export_option(p: argparse.ArgumentParser) -> None:
@@ -75,16 +154,127 @@ def map_frame(map_path: str | os.PathLike[str], option: str) -> Any:
     return frame
 
 
-def geo_cell(grid: Any, frame: Any, latlon: tuple[float, float], option: str) -> tuple[int, int]:
-    """The cell of ``(lat, lon)`` on ``grid``; outside the map is a ParameterError."""
-    from usvplan.errors import ParameterError
+def map_box(grid: Any, frame: Any) -> tuple[float, float, float, float]:
+    """``(south, west, north, east)`` [deg] of the map's rim (``west > east`` across 180)."""
+    from usvplan.geo import wrap_lon
 
+    t = np.linspace(0.0, 1.0, 33)
+    (x0, y0), w, h = grid.origin, grid.width * grid.resolution, grid.height * grid.resolution
+    ex = x0 + np.concatenate([t * w, np.full_like(t, w), (1 - t) * w, np.zeros_like(t)])
+    ey = y0 + np.concatenate([np.zeros_like(t), t * h, np.full_like(t, h), (1 - t) * h])
+    lat, lon = frame.to_geodetic(ex, ey)
+    lon0 = float(frame.to_geodetic(np.array([x0 + w / 2]), np.array([y0 + h / 2]))[1][0])
+    rel = np.asarray(wrap_lon(lon - lon0))
+    west, east = (float(wrap_lon(lon0 + v)) for v in (rel.min(), rel.max()))
+    return float(lat.min()), west, float(lat.max()), east
+
+
+def _cell_of(grid: Any, frame: Any, latlon: tuple[float, float]) -> tuple[int, int] | None:
     x, y = frame.to_local(np.array([latlon[0]]), np.array([latlon[1]]))
+    if not (np.isfinite(x[0]) and np.isfinite(y[0])):
+        return None
     cell = grid.world_to_cell(np.array([[x[0], y[0]]]))[0]
     cx, cy = int(cell[0]), int(cell[1])
-    if not (0 <= cx < grid.width and 0 <= cy < grid.height):
-        raise ParameterError(f"{option}: {latlon[0]},{latlon[1]} is outside the map")
-    return cx, cy
+    return (cx, cy) if 0 <= cx < grid.width and 0 <= cy < grid.height else None
+
+
+def geo_cell(grid: Any, frame: Any, latlon: tuple[float, float], option: str) -> tuple[int, int]:
+    """The cell of ``(lat, lon)`` on ``grid``; outside the map is a ParameterError naming
+    the map's box (and the swap, when the swapped numbers are inside it)."""
+    from usvplan.errors import ParameterError
+
+    cell = _cell_of(grid, frame, latlon)
+    if cell is not None:
+        return cell
+    south, west, north, east = map_box(grid, frame)
+    box = (f"{format_position(south, west, 1)} to {format_position(north, east, 1)}, i.e. "
+           f"lat {south:.4f} to {north:.4f}, lon {west:.4f} to {east:.4f}")  # fmt: skip
+    message = f"{option}: {describe(latlon)} is outside the map ({box})"
+    swapped = (latlon[1], latlon[0])
+    if abs(swapped[0]) <= 90 and _cell_of(grid, frame, swapped) is not None:
+        message += f"; latitude and longitude swapped? {swapped[0]:g},{swapped[1]:g} is inside"
+    raise ParameterError(message)
+
+
+def grid_snap_limit(grid: Any) -> float:
+    """The default ``--snap`` [m] of a grid map: ``max(SNAP_CELLS cells, 1 cable)``."""
+    return max(SNAP_CELLS * grid.resolution, CABLE)
+
+
+def snap_grid_ends(grid: Any, frame: Any, args: argparse.Namespace) -> None:
+    """Move ``args.start`` / ``args.goal`` (cells) off land onto water connected to the
+    other end, within ``--snap`` (default :func:`grid_snap_limit` for geo ends, 0 for
+    cell ends); say on stderr how far and where; refuse an end beyond its limit."""
+    from usvplan.errors import InvalidGoal, InvalidStart
+    from usvplan.maps.snap import snap_ends
+
+    limits = []
+    for end in ("start", "goal"):
+        geo = getattr(args, f"{end}_geo", None) is not None
+        default = grid_snap_limit(grid) if geo else 0.0
+        limits.append(args.snap if args.snap is not None else default)
+    snaps = snap_ends(grid, args.start, args.goal, (limits[0], limits[1]))
+    for end, snap, limit in zip(("start", "goal"), snaps, limits, strict=True):
+        cell = getattr(args, end)
+        here = where(grid, frame, cell)
+        if snap is None:
+            error = InvalidStart if end == "start" else InvalidGoal
+            hint = _nearest_hint(grid, frame, cell)
+            raise error(f"{end} {here} is on land or a shore cell (blocked), and no water "
+                        f"connected to the other end is within --snap {limit:g} m"
+                        + hint)  # fmt: skip
+        if snap.moved:
+            setattr(args, end, snap.cell)
+            sys.stderr.write(f"{end}: on land or a shore cell at {here}; moved {snap.distance:.0f}"
+                             f" m to water at {where(grid, frame, snap.cell)}\n")  # fmt: skip
+
+
+def where(grid: Any, frame: Any, cell: tuple[int, int]) -> str:
+    """A cell for messages: its centre's position when the map has a frame."""
+    if frame is None:
+        return f"cell {cell[0]},{cell[1]}"
+    xy = grid.cell_to_world(np.array([cell]))[0]
+    lat, lon = frame.to_geodetic(np.array([xy[0]]), np.array([xy[1]]))
+    return describe((float(lat[0]), float(lon[0])))
+
+
+def _nearest_hint(grid: Any, frame: Any, cell: tuple[int, int]) -> str:
+    from usvplan.maps.snap import nearest_water
+
+    span = float(max(grid.width, grid.height) * grid.resolution)
+    near = nearest_water(grid, cell, min(span, 200 * grid.resolution))
+    if near is None:
+        return ""
+    return (f" (the nearest water is {near.distance:.0f} m away at "
+            f"{where(grid, frame, near.cell)}; --snap {np.ceil(near.distance):.0f} would move "
+            "it there if that water reaches the other end)")  # fmt: skip
+
+
+def plan_frame(args: argparse.Namespace, export: Path | None) -> Any:
+    """The map's frame: required for geo ends and ``--export``, else ``None`` when absent."""
+    from usvplan.maps.georef import load_frame
+
+    if export or args.start_geo or args.goal_geo:
+        return map_frame(args.map, "--export" if export else "--start-geo/--goal-geo")
+    return load_frame(args.map)
+
+
+def with_positions(data: dict[str, Any], result: Any, grid: Any, frame: Any,
+                   args: argparse.Namespace) -> dict[str, Any]:  # fmt: skip
+    """``plan --json`` with the ends and the path in latitude/longitude [deg] when the map
+    has a frame (``start_geo``, ``goal_geo``: the cells' centres, after any snap;
+    ``path_geo``: ``[[lat, lon], ...]``)."""
+    if frame is None:
+        return data
+    out = dict(data)
+    for end in ("start", "goal"):
+        xy = grid.cell_to_world(np.array([getattr(args, end)]))
+        lat, lon = frame.to_geodetic(xy[:, 0], xy[:, 1])
+        out[f"{end}_geo"] = [float(lat[0]), float(lon[0])]
+    path = np.asarray(result.path, float).reshape(-1, 2)
+    lat, lon = frame.to_geodetic(path[:, 0], path[:, 1])
+    out["path_geo"] = [[float(a), float(b)] for a, b in zip(lat, lon, strict=True)]
+    return out
 
 
 def export_path(args: argparse.Namespace) -> Path | None:

@@ -1,13 +1,14 @@
 """``usvplan ocean --start-geo LAT,LON --goal-geo LAT,LON``: an ocean route.
 
-Plan a route from --start-geo to --goal-geo (LAT,LON in degrees, within 85 S-85 N) with
-usvplan.planning.ocean.ocean_route on the full-resolution coastline of roaring-landmask (no
-map file: the land data ship with the package); an end on land moves to the nearest open
-water. The route is checked again on its own samples every 10 m on the point mask, and every
-leg was tested against the land polygons exactly when the route was pulled taut (a leg that
-meets land is reported); length, land check and timings are printed, and --export writes the
-route with the exporters of `usvplan plan --export` (GPX, GeoJSON, QGC WPL 110 mission, by
-suffix). Exit status: 0 found, 1 no path (said on stderr), 2 bad input.
+Plan a route from --start-geo to --goal-geo (LAT,LON in degrees, within 85 S-85 N, e.g.
+-33.85,151.25 or '33 51.0 S, 151 15.0 E') with usvplan.planning.ocean.ocean_route on the
+full-resolution coastline of roaring-landmask (no map file: the land data ship with the
+package); an end on land moves to the nearest open water, at most --snap (1 nm) away, else
+it is refused. The route is checked again on its own samples every 10 m on the point mask,
+and every leg was tested against the land polygons exactly when the route was pulled taut (a
+leg that meets land is reported); length, land check and timings are printed, and --export
+writes the route with the exporters of `usvplan plan --export` (GPX, GeoJSON, QGC WPL 110
+mission, by suffix). Exit status: 0 found, 1 no path (said on stderr), 2 bad input.
 """
 
 from __future__ import annotations
@@ -32,12 +33,9 @@ DEFAULT_RADIUS = 10.0
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The arguments of ``usvplan ocean``."""
-    from usvplan.cli._geo import latlon_arg
+    from usvplan.cli._geo import add_geo_endpoints
 
-    p.add_argument("--start-geo", type=latlon_arg, metavar="LAT,LON", required=True,
-                   help="start [deg]")  # fmt: skip
-    p.add_argument("--goal-geo", type=latlon_arg, metavar="LAT,LON", required=True,
-                   help="goal [deg]")  # fmt: skip
+    add_geo_endpoints(p, required=True, snap_default="default 1 nm = 1852 m")
     p.add_argument("--export", type=Path, metavar="FILE",
                    help="write the route: .gpx, .geojson, .waypoints/.mission "
                    "(ArduPilot/QGroundControl)")  # fmt: skip
@@ -54,7 +52,8 @@ def _params(args: argparse.Namespace) -> Any:
     from usvplan.params import from_mapping
     from usvplan.planning.ocean import OceanParams
 
-    given = {"coarse_deg": args.coarse_deg, "levels": args.levels, "provider": args.provider}
+    given = {"coarse_deg": args.coarse_deg, "levels": args.levels, "provider": args.provider,
+             "snap_m": args.snap}  # fmt: skip
     return from_mapping(OceanParams, {k: v for k, v in given.items() if v is not None})
 
 
@@ -105,6 +104,9 @@ def run(args: argparse.Namespace) -> int:
         export = check_export_path(args.export)
     if args.start_geo == args.goal_geo:
         raise InvalidQuery("--start-geo and --goal-geo are the same point")
+    from usvplan.cli._geo import echo_ends
+
+    echo_ends(args)
     from usvplan.maps.coast import _point_mask, land_samples
     from usvplan.maps.landtiles import land_pieces
     from usvplan.planning._geodesic import clearance_bound

@@ -87,7 +87,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--goal", type=cell_arg, metavar="X,Y", help="goal cell")
     from usvplan.cli import _geo
 
-    _geo.add_geo_endpoints(p)  # --start-geo/--goal-geo LAT,LON instead of the cells
+    # --start-geo/--goal-geo LAT,LON instead of the cells, and --snap
+    _geo.add_geo_endpoints(p, snap_default=f"default for geo ends: max({_geo.SNAP_CELLS} cells, "
+                           "1 cable = 185.2 m), for cells 0")  # fmt: skip
     _geo.add_export_option(p)  # --export route.gpx / .geojson / .waypoints
     add_planner_options(p)
     p.add_argument("--max-expansions", type=int, metavar="N", help="expansion/iteration budget")
@@ -116,16 +118,19 @@ def run(args: argparse.Namespace) -> int:
     from usvplan.cli import _geo
 
     export = _geo.export_path(args)
+    _geo.echo_ends(args)
     grid = load_map(args.map)
-    frame = None
-    if export or args.start_geo or args.goal_geo:
-        frame = _geo.map_frame(args.map, "--export" if export else "--start-geo/--goal-geo")
+    frame = _geo.plan_frame(args, export)
     for end in ("start", "goal"):
         cell, latlon = getattr(args, end), getattr(args, f"{end}_geo")
         if (cell is None) == (latlon is None):
             raise ParameterError(f"--{end}: give exactly one of --{end} X,Y or --{end}-geo LAT,LON")
         if latlon is not None:
             setattr(args, end, _geo.geo_cell(grid, frame, latlon, f"--{end}-geo"))
+        elif not (0 <= cell[0] < grid.width and 0 <= cell[1] < grid.height):
+            break  # the planner names the cell outside the map
+    else:
+        _geo.snap_grid_ends(grid, frame, args)
     planner = PLANNERS.make(args.planner, **planner_params(args))
     budget = Budget(max_expansions=args.max_expansions, max_seconds=args.max_seconds)
     # warm-up: loads the compiled kernels, so planning_time_s measures the search only
@@ -145,14 +150,16 @@ def run(args: argparse.Namespace) -> int:
             f"{route.clearance:.2f} m -> {export}\n"
         )
     if args.json:
-        print(json.dumps(result.to_dict()))
+        print(json.dumps(_geo.with_positions(result.to_dict(), result, grid, frame, args)))
     else:
         print(_summary(result, args))
     if result.found:
         return 0
     reason = result.info.get("reason", "")
     what = "no path" if result.status.value == "no_path" else "budget spent"
-    sys.stderr.write(f"usvplan: {what}" + (f": {reason}" if reason else "") + "\n")
+    ends = f" from {_geo.where(grid, frame, args.start)} to {_geo.where(grid, frame, args.goal)}"
+    sys.stderr.write(f"usvplan: {what}{ends if frame else ''}" + (f": {reason}" if reason else "")
+                     + "\n")  # fmt: skip
     return 1
 
 

@@ -48,6 +48,7 @@ import numpy as np
 
 from usvplan.errors import InvalidGoal, InvalidQuery, InvalidStart, ParameterError
 from usvplan.geo import wrap_lon
+from usvplan.marine import NAUTICAL_MILE, format_position
 from usvplan.params import Params, param
 from usvplan.planning._ocean_refine import (
     _Barrier,
@@ -116,6 +117,14 @@ class OceanParams(Params):
         "open water, then 3 times it, level by level upwards (at most 1801**2 cells)",
     )
     provider: str = param("Osm", choices=("Osm", "Gshhg"), doc="roaring-landmask coastline")
+    snap_m: float = param(
+        NAUTICAL_MILE,
+        unit="m",
+        low=0.0,
+        high=1e7,
+        doc="an end on land moves at most this far onto open water, else it is refused "
+        "(default 1 nautical mile: port positions are listed to the minute of arc)",
+    )
 
     def _check(self) -> None:
         side = (self.max_run + 8 * self.margin + 1) * self.refine
@@ -180,7 +189,8 @@ def ocean_route(
     An end on land (a quay), or in water cut off from the open sea at the finest
     level, moves to the nearest open water (:func:`_open_water`, within ``port_cells``
     cells of the finest level, normally metres to a few hundred); the route then
-    runs exactly from the moved start to the moved goal.
+    runs exactly from the moved start to the moved goal. An end farther than
+    ``snap_m`` from that water is refused (a city inland is not a port).
 
     Returns
     -------
@@ -192,7 +202,8 @@ def ocean_route(
     ------
     InvalidStart, InvalidGoal
         A point that is not a latitude within 85 S-85 N and a longitude in
-        [-180, 180], or with no open water near it.
+        [-180, 180], or with no open water near it, or farther than ``snap_m``
+        from it (the message gives the distance and the place).
     InvalidQuery
         ``start`` and ``goal`` are the same point (or move onto the same one).
     ParameterError
@@ -224,6 +235,18 @@ def ocean_route(
             f"{MAX_COARSE_CELLS}; choose a coarser coarse_deg or smaller margins"
         )
     a, b = _open_water(lattice, a0, "start"), _open_water(lattice, b0, "goal")
+    from usvplan.planning._geodesic import geodesic_length, prune_geodesic
+
+    offsets = [geodesic_length(np.array([q[0], r[0]]), np.array([q[1], r[1]]))
+               for q, r in ((a0, a), (b0, b))]  # fmt: skip
+    for name, given, moved, offset in (("start", a0, a, offsets[0]), ("goal", b0, b, offsets[1])):
+        if offset > p.snap_m:
+            error = InvalidStart if name == "start" else InvalidGoal
+            raise error(
+                f"{name}: {format_position(*given)} ({given[0]:g}, {given[1]:g}) is on land; "
+                f"the nearest open water is {offset / 1000:.3g} km away at "
+                f"{format_position(*moved)}, beyond snap_m = {p.snap_m:g} m (--snap)"
+            )
     if _same(a, b):
         raise InvalidQuery("start and goal move onto the same water point "
                            f"({a[0]:g}, {a[1]:g})")  # fmt: skip
@@ -246,15 +269,11 @@ def ocean_route(
                     + [b[None, :]] * (not _same(pts[-1], b)))  # fmt: skip
     times["refine"] = time.perf_counter() - t0 - times["coarse"]
     t1 = time.perf_counter()
-    from usvplan.planning._geodesic import geodesic_length, prune_geodesic
-
     lons = pts[:, 1]  # lattice longitudes may pass 180; the others stay exact
     lons = np.where(np.abs(lons) <= 180.0, lons, np.asarray(wrap_lon(lons)))
     keep, land_legs = prune_geodesic(pts[:, 0], lons, p.spacing, p.provider)
     lat, lon = pts[keep, 0], lons[keep]
     times["prune"] = time.perf_counter() - t1
-    offsets = [geodesic_length(np.array([q[0], r[0]]), np.array([q[1], r[1]]))
-               for q, r in ((a0, a), (b0, b))]  # fmt: skip
     return OceanRoute(
         "found", lat, lon, geodesic_length(lat, lon), offsets[0], offsets[1],
         tuple(planner.cells), times, tuple(land_legs),
