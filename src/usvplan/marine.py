@@ -80,7 +80,9 @@ def _coordinate(text: str, whole: str) -> tuple[float, str]:
     if seconds is not None and ("." in minutes or float(seconds) >= 60.0):
         raise ParameterError(f"{whole!r}: in {text.strip()!r}, minutes before seconds are whole "
                              "and seconds are below 60")  # fmt: skip
-    value = float(deg) + float(minutes or 0.0) / 60.0 + float(seconds or 0.0) / 3600.0
+    value = float(deg)
+    if minutes is not None:  # rounded to 1e-10 degree (10 micrometres): 51/60 reads 0.85
+        value = round(value + float(minutes) / 60.0 + float(seconds or 0.0) / 3600.0, 10)
     if letter:
         sign = _SIGN[letter]
     return sign * value, {"N": "lat", "S": "lat", "E": "lon", "W": "lon"}.get(letter, "")
@@ -142,7 +144,7 @@ def parse_position(text: str) -> tuple[float, float]:
         raise ParameterError(f"{text!r}: latitude {a:g} is beyond 90{hint}")
     if abs(b) > 180.0:
         raise ParameterError(f"{text!r}: longitude {b:g} is beyond 180")
-    return round(a, 9), round(b, 9)
+    return a, b
 
 
 def format_position(lat: float, lon: float, digits: int = 3) -> str:

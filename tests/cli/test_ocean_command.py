@@ -25,6 +25,8 @@ from usvplan.planning.ocean import ocean_route  # noqa: E402
 
 DOVER, CALAIS = (51.05, 1.45), (50.97, 1.80)  # both on water, the strait between
 ARGS = ("ocean", "--start-geo", "51.05,1.45", "--goal-geo", "50.97,1.80")
+ECHO = ("start: 51°03.000'N 001°27.000'E (51.05, 1.45)\n"
+        "goal: 50°58.200'N 001°48.000'E (50.97, 1.8)\n")  # fmt: skip
 
 
 def run(capsys, *argv):
@@ -43,7 +45,7 @@ def route():
 
 def test_json_is_the_library_route(capsys, route):
     code, out, err = run(capsys, *ARGS, "--json")
-    assert code == 0 and err == ""
+    assert code == 0 and err == ECHO
     data = json.loads(out)
     assert set(data) == {
         "status", "length_m", "waypoints", "start_offset_m", "goal_offset_m", "land_samples",
@@ -60,7 +62,7 @@ def test_json_is_the_library_route(capsys, route):
 
 def test_text_names_length_land_check_and_times(capsys, route):
     code, out, err = run(capsys, *ARGS)
-    assert code == 0 and err == ""
+    assert code == 0 and err == ECHO
     lines = out.splitlines()
     assert (
         lines[0] == f"ocean: found, length {route.length / 1000:.3f} km, {len(route.lat)} waypoints"
@@ -75,7 +77,7 @@ def test_gpx_geojson_and_mission_read_back(tmp_path, capsys, route):
         out = tmp_path / f"r{suffix}"
         code, text, err = run(capsys, *ARGS, "--export", out, "--export-speed", "3",
                               "--export-radius", "25")  # fmt: skip
-        assert code == 0 and err == "", suffix
+        assert code == 0 and err == ECHO, suffix
         assert f"exported -> {out} (clearance >= " in text
 
     points = gpxpy.parse((tmp_path / "r.gpx").read_text()).routes[0].points
@@ -112,15 +114,20 @@ def test_a_route_through_land_data_that_close_it_exits_1(capsys):
     code, out, err = run(capsys, "ocean", "--start-geo", "8.85,-79.5", "--goal-geo",
                          "9.45,-79.95", "--levels", "2")  # fmt: skip
     assert code == 1 and out == ""
-    assert err == ("usvplan: no path: no way over water between the two points (a canal the "
-                   "coastline closes, a lake)\n")  # fmt: skip
+    assert err.splitlines()[2:] == ["usvplan: no path: no way over water between the two points (a canal the "
+                   "coastline closes, a lake)"]  # fmt: skip
 
 
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
         (("--start-geo", "86,0", "--goal-geo", "0,1"), "start: expected (lat, lon) [deg] within"),
-        (("--start-geo", "95,0", "--goal-geo", "0,1"), "is not a latitude,longitude"),
+        (("--start-geo", "95,0", "--goal-geo", "0,1"), "latitude 95 is beyond 90"),
+        (("--start-geo", "-3.7,40.4", "--goal-geo", "0,1"), "did you mean 40.4,-3.7"),
+        (
+            ("--start-geo", "40.4,-3.7", "--goal-geo", "51.05,1.45"),
+            "start: 40°24.000'N 003°42.000'W (40.4, -3.7) is on land; the nearest open water is",
+        ),
         (("--start-geo", "51.05,1.45", "--goal-geo", "51.05,1.45"), "the same point"),
         (("--start-geo", "23,10", "--goal-geo", "51.05,1.45"), "start: no open water within"),
         (

@@ -24,7 +24,9 @@ __all__ = [
     "SNAP_CELLS",
     "add_export_option",
     "add_geo_endpoints",
+    "add_positions_to_trace",
     "allow_negative_values",
+    "check_track_path",
     "describe",
     "echo_ends",
     "export_path",
@@ -37,6 +39,7 @@ __all__ = [
     "snap_grid_ends",
     "where",
     "with_positions",
+    "write_gpx_track",
 ]
 
 SNAP_CELLS = 4
@@ -287,17 +290,79 @@ def export_path(args: argparse.Namespace) -> Path | None:
     return check_export_path(args.export)
 
 
-def scenario_frame(scenario_path: str | os.PathLike[str]) -> Any:
-    """The frame of a scenario file's map, or a ParameterError for ``--export``."""
+def scenario_frame(scenario_path: str | os.PathLike[str], option: str = "--export",
+                   required: bool = True) -> Any:  # fmt: skip
+    """The frame of a scenario file's map; a ParameterError naming ``option`` when it has
+    none (``None`` instead when not ``required``)."""
     from usvplan._yaml import read_yaml_file
     from usvplan.errors import ParameterError
     from usvplan.maps.georef import map_spec_frame
 
     data = read_yaml_file(scenario_path)
     frame = map_spec_frame(data.get("map"), Path(scenario_path).parent)
-    if frame is None:
+    if frame is None and required:
         raise ParameterError(
-            f"--export: the map of {scenario_path} has no georeference (a .geo.json beside "
+            f"{option}: the map of {scenario_path} has no georeference (a .geo.json beside "
             "the map file, a ROS YAML geo_frame or a GeoTIFF CRS)"
         )
     return frame
+
+
+def check_track_path(path: Path) -> Path:
+    """``--track``: a .gpx file that can be written (checked before the run)."""
+    from usvplan._atomic import check_target
+    from usvplan.errors import ParameterError
+
+    if path.suffix.lower() != ".gpx":
+        raise ParameterError(f"--track: the driven track is written as GPX; name a .gpx file, "
+                             f"got {path}")  # fmt: skip
+    return check_target(path)
+
+
+def add_positions_to_trace(path: Path, frame: Any) -> None:
+    """Append ``lat``, ``lon`` [deg] and ``course_deg`` (compass heading, clockwise from
+    north) columns to a ``trace.csv`` (``x``, ``y`` [m], ``psi`` [rad] in the map frame).
+
+    The course is the heading in the map's frame turned to north: on a transverse
+    Mercator frame grid north and true north differ by the meridian convergence,
+    which is taken from the frame (the direction of a short step north)."""
+    from usvplan._atomic import atomic_write_text
+
+    text = path.read_text()
+    header = text.partition("\n")[0]
+    names = header.split(",")
+    table = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    x, y, psi = (table[:, names.index(k)] for k in ("x", "y", "psi"))
+    lat, lon = frame.to_geodetic(x, y)
+    north_x, north_y = frame.to_local(lat + 1e-4, lon)
+    convergence = np.arctan2(north_y - y, north_x - x)  # grid angle of true north [rad]
+    course = np.degrees(convergence - psi) % 360.0
+    out = np.column_stack([table, lat, lon, course])
+    import io
+
+    buf = io.StringIO()
+    buf.write(",".join([*names, "lat", "lon", "course_deg"]) + "\n")
+    fmt = ["%.9g"] * len(names) + ["%.8f", "%.8f", "%.3f"]
+    np.savetxt(buf, out, delimiter=",", fmt=fmt)
+    atomic_write_text(path, buf.getvalue())
+
+
+def write_gpx_track(path: Path, lat: np.ndarray, lon: np.ndarray, t: np.ndarray,
+                    name: str) -> None:  # fmt: skip
+    """The driven track as a GPX 1.1 ``<trk>`` (one segment; each point's ``t`` [s]
+    from the start of the run in its ``<desc>``: a simulated run has no clock time)."""
+    import gpxpy.gpx
+
+    from usvplan._atomic import atomic_write_text
+
+    gpx = gpxpy.gpx.GPX()
+    gpx.creator = "usvplan"
+    track = gpxpy.gpx.GPXTrack(name=f"{name} (driven)")
+    segment = gpxpy.gpx.GPXTrackSegment()
+    for a, b, s in zip(lat, lon, t, strict=True):
+        point = gpxpy.gpx.GPXTrackPoint(float(a), float(b))
+        point.comment = f"t={float(s):.2f}s"
+        segment.points.append(point)
+    track.segments.append(segment)
+    gpx.tracks.append(track)
+    atomic_write_text(path, gpx.to_xml(version="1.1"))

@@ -130,7 +130,8 @@ def run(args: argparse.Namespace) -> int:
         elif not (0 <= cell[0] < grid.width and 0 <= cell[1] < grid.height):
             break  # the planner names the cell outside the map
     else:
-        _geo.snap_grid_ends(grid, frame, args)
+        if args.snap is not None or args.start_geo or args.goal_geo:
+            _geo.snap_grid_ends(grid, frame, args)
     planner = PLANNERS.make(args.planner, **planner_params(args))
     budget = Budget(max_expansions=args.max_expansions, max_seconds=args.max_seconds)
     # warm-up: loads the compiled kernels, so planning_time_s measures the search only

@@ -12,6 +12,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+import numpy as np
+
 __all__ = ["HELP", "add_arguments", "run"]
 
 
@@ -27,6 +29,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     from usvplan.cli import _geo
 
     _geo.add_export_option(p)  # --export: the global route as GPX / GeoJSON / mission
+    p.add_argument("--track", type=Path, metavar="FILE.gpx",
+                   help="also write the driven track as a GPX track (needs a geo-referenced "
+                   "map; trace.csv then carries lat, lon and course_deg too)")  # fmt: skip
 
 
 def run(args: argparse.Namespace) -> int:
@@ -42,15 +47,19 @@ def run(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)  # bad input fails here, leaving nothing behind
     from usvplan.cli import _geo
 
-    export, frame = _geo.export_path(args), None
-    if export:
-        frame = _geo.scenario_frame(args.scenario)
+    export, frame = _geo.export_path(args), _geo.scenario_frame(args.scenario, required=False)
+    if export or args.track:
+        frame = _geo.scenario_frame(args.scenario, "--export" if export else "--track")
+    if args.track:
+        _geo.check_track_path(args.track)
     # the files are written as a set: all of them move into --out, or none (an unusable
     # folder fails here, before the run)
     names = ["trace.csv", "summary.json", "fig14.png", "fig15.png"] + ["run.gif"] * args.animate
     with output_folder(args.out, inputs=[args.scenario], names=names) as staging:
         result = simulate(scenario, seed=args.seed)
         written = write_outputs(result, staging, animate=args.animate)
+        if frame is not None:  # positions beside the local metres, at the output only
+            _geo.add_positions_to_trace(staging / "trace.csv", frame)
     written = [args.out / path.relative_to(staging) for path in written]
     s = result.summary()
     moving = s["min_dist_moving_m"]
@@ -63,6 +72,11 @@ def run(args: argparse.Namespace) -> int:
     )
     for path in written:
         print(path)
+    if args.track:
+        trace = result.trace
+        lat, lon = frame.to_geodetic(np.asarray(trace["x"]), np.asarray(trace["y"]))
+        _geo.write_gpx_track(args.track, lat, lon, np.asarray(trace["t"]), args.scenario.stem)
+        print(args.track)
     if export and len(result.path) >= 2:
         from usvplan.export import export_route
 
