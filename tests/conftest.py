@@ -16,6 +16,13 @@ from hypothesis import settings
 # (docs/testing.md): 20x the examples, new random cases on every run, still no
 # deadline. HYPOTHESIS_PROFILE wins over CI; a plain local run explores anew at the
 # tests' own example counts.
+# The coastline cache (usvplan.maps.landcache) of the tests: one folder per machine
+# outside the user's own cache, built by the first test that needs it and reused by
+# later runs (a fresh CI machine builds it once per run); an explicit setting wins.
+os.environ.setdefault(
+    "USVPLAN_CACHE_DIR", str(Path(__import__("tempfile").gettempdir()) / "usvplan-test-cache")
+)
+
 settings.register_profile("ci", derandomize=True, print_blob=True, database=None)
 settings.register_profile("long", derandomize=False, print_blob=True, deadline=None)
 PROFILE = os.environ.get("HYPOTHESIS_PROFILE") or (

@@ -77,11 +77,14 @@ class LandSource:
     polygons: Callable[[tuple[float, float, float, float]], list[Any]] | None = None
     is_land: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None
     licence: str = ""
+    shores: Callable[[tuple[float, float, float, float]], list[Any]] | None = None
 
 
 @functools.lru_cache(maxsize=2)
 def _polygon_index(provider: str) -> tuple[Any, Any]:
-    """All polygons of a roaring-landmask provider and their STRtree (loaded once, ~5 s)."""
+    """All polygons of a roaring-landmask provider and their STRtree, decoded from the
+    wheel (25-50 s, 1.5 GB): only for the benchmarks' "before" figures and for
+    checking the cache against its source; everything else reads the cache."""
     import roaring_landmask
     import shapely
 
@@ -91,12 +94,29 @@ def _polygon_index(provider: str) -> tuple[Any, Any]:
 
 
 def land_polygons(provider: str, window: tuple[float, float, float, float]) -> list[Any]:
-    """Land polygons of ``provider`` ("Gshhg" or "Osm") clipped to ``(west, south,
-    east, north)`` [deg] (west < east, inside [-180, 180])."""
+    """Land polygon pieces of ``provider`` ("Gshhg" or "Osm") clipped to ``(west, south,
+    east, north)`` [deg] (west < east, inside [-180, 180]), read from the cache
+    (:mod:`usvplan.maps.landcache`; pieces of one polygon meet along cut lines, so
+    together they cover exactly what the polygon covers)."""
+    return _clipped(land_index_for(provider).polygons_in_box(*window), window)
+
+
+def land_shores(provider: str, window: tuple[float, float, float, float]) -> list[Any]:
+    """The shoreline pieces (lines, the polygons' own boundaries) clipped to ``window``."""
+    return _clipped(land_index_for(provider).shores_in_box(*window), window)
+
+
+def land_index_for(provider: str) -> Any:
+    from usvplan.maps.landcache import land_index
+
+    return land_index(provider)
+
+
+def _clipped(hits: np.ndarray, window: tuple[float, float, float, float]) -> list[Any]:
     import shapely
 
-    geoms, tree = _polygon_index(provider)
-    hits = geoms[tree.query(shapely.box(*window))]
+    if not len(hits):
+        return []
     clipped = shapely.clip_by_rect(hits, *window)
     return [g for g in clipped if not g.is_empty]
 
@@ -111,11 +131,13 @@ LAND_SOURCES: dict[str, LandSource] = {
     "gshhg": LandSource(
         "GSHHG full-resolution shoreline (roaring-landmask)",
         polygons=functools.partial(land_polygons, "Gshhg"),
+        shores=functools.partial(land_shores, "Gshhg"),
         licence="LGPL, GSHHG (Wessel and Smith)",
     ),
     "osm": LandSource(
         "OpenStreetMap coastline polygons (roaring-landmask)",
         polygons=functools.partial(land_polygons, "Osm"),
+        shores=functools.partial(land_shores, "Osm"),
         licence="ODbL 1.0, (c) OpenStreetMap contributors",
     ),
     "globe": LandSource(
@@ -230,11 +252,14 @@ def coast_grid(
         )
     origin = (float(xs[0]), float(ys[0]))
     if land.polygons is not None:
-        geoms = []
+        geoms, lines = [], []
         for window in _lonlat_windows(frame, origin, res, nx, ny):
             geoms.extend(land.polygons(window))
+            if land_fraction >= 1.0 and land.shores is not None:  # the real shoreline only
+                lines.extend(land.shores(window))
         projected = project_lonlat(geoms, frame)
-        blocked = rasterise_land(projected, (ny, nx), origin, res, land_fraction, samples)
+        shores = project_lonlat(lines, frame) if lines else None
+        blocked = rasterise_land(projected, (ny, nx), origin, res, land_fraction, samples, shores)
     else:
         blocked = _sample_points(land.is_land, frame, origin, res, (ny, nx), k, land_fraction)
     return GridMap(blocked, resolution=res, origin=origin), frame
@@ -282,8 +307,11 @@ def rasterise_land(
     resolution: float,
     land_fraction: float = 0.0,
     samples: int = 4,
+    shores: Sequence[Any] | None = None,
 ) -> np.ndarray:
-    """Occupancy ``[y, x]`` (row 0 = south) of land polygons in the grid's frame.
+    """Occupancy ``[y, x]`` (row 0 = south) of land polygons in the grid's frame
+    (``shores``: their shoreline, when they are pieces whose boundaries include cut
+    lines; default the polygons' boundaries).
 
     ``land_fraction = 0``: blocked where any part of a cell is land
     (``all_touched=True``); ``1``: blocked where all of it is (centre inside and no
@@ -317,7 +345,14 @@ def rasterise_land(
         import shapely
 
         shore = features.rasterize(
-            ((g, 1) for g in shapely.boundary(np.asarray(geoms, dtype=object))),
+            (
+                (g, 1)
+                for g in (
+                    shores
+                    if shores is not None
+                    else shapely.boundary(np.asarray(geoms, dtype=object))
+                )
+            ),
             out_shape=shape,
             transform=transform,
             all_touched=True,
@@ -386,9 +421,44 @@ def land_samples(
     return int(np.count_nonzero(hits)), len(lats)
 
 
-@functools.lru_cache(maxsize=2)
-def _point_mask(provider: str) -> Any:
-    import roaring_landmask
+class PointMask:
+    """Point-in-land tests on the cached polygon pieces (the full-resolution test that
+    roaring-landmask's mask makes on its polygons; a point on a shoreline counts as
+    land), with roaring-landmask's ``contains(lon, lat)`` / ``contains_many`` calls."""
 
-    which = getattr(roaring_landmask.LandmaskProvider, provider)
-    return roaring_landmask.RoaringLandmask.new_with_provider(which)
+    def __init__(self, pieces: Any):
+        self.pieces = pieces
+        self._trees: dict[int, Any] = {}
+
+    def contains(self, lon: float, lat: float) -> bool:
+        return bool(self.contains_many(np.array([lon]), np.array([lat]))[0])
+
+    def contains_many(self, lon: np.ndarray, lat: np.ndarray) -> np.ndarray:
+        """Land at each ``(lon, lat)`` [deg] (lon in [-180, 180]): the points of each
+        1-degree tile asked of an STRtree over the pieces of that tile."""
+        import shapely
+
+        from usvplan.maps.landcache import _NX, _NY, _TILE
+
+        lon, lat = np.asarray(lon, float).ravel(), np.asarray(lat, float).ravel()
+        out = np.zeros(lon.size, dtype=bool)
+        tx = np.clip(np.floor((lon + 180.0) / _TILE), 0, _NX - 1).astype(np.int64)
+        ty = np.clip(np.floor((lat + 90.0) / _TILE), 0, _NY - 1).astype(np.int64)
+        tile = ty * _NX + tx
+        tiles = self.pieces.tiles
+        for t in np.unique(tile):
+            if tiles[t + 1] == tiles[t]:
+                continue  # no land piece meets this tile
+            tree = self._trees.get(int(t))
+            if tree is None:
+                ids = np.asarray(self.pieces.tile_ids[tiles[t] : tiles[t + 1]])
+                tree = self._trees[int(t)] = shapely.STRtree(self.pieces.geoms(ids))
+            sel = np.flatnonzero(tile == t)
+            hit = tree.query(shapely.points(lon[sel], lat[sel]), predicate="intersects")[0]
+            out[sel[hit]] = True
+        return out
+
+
+@functools.lru_cache(maxsize=2)
+def _point_mask(provider: str) -> PointMask:
+    return PointMask(land_index_for(provider).polygons)

@@ -15,18 +15,18 @@
 Burning a window of a continent-sized polygon costs time in proportion to its
 vertices times the window's rows, so the few polygons with more than
 :data:`MAX_PIECE_VERTICES` vertices (Eurasia, Africa, the Americas, Antarctica...)
-are cut once per process, quadrant by quadrant, into pieces of at most that many
-vertices, and their shorelines likewise (the cut lines are not shoreline: the
-shoreline pieces are the polygon's own boundary cut by the same quadrants). The
-pieces are found with an STRtree. Windows may run east of 180 degrees (a lattice
-anchored west of the antimeridian): the parts past 180 are looked up 360 degrees
-west and shifted back.
+are cut once per machine (:mod:`usvplan.maps.landcache`), quadrant by quadrant,
+into pieces of at most that many vertices, and their shorelines likewise (the cut
+lines are not shoreline: the shoreline pieces are the polygon's own boundary cut by
+the same quadrants). The pieces are found by the cache's tile index. Windows may
+run east of 180 degrees (a lattice anchored west of the antimeridian): the parts
+past 180 are looked up 360 degrees west and shifted back.
 """
 
 from __future__ import annotations
 
 import functools
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 
@@ -36,13 +36,62 @@ MAX_PIECE_VERTICES = 4000
 """Most vertices of one polygon piece (larger polygons are cut in quadrants)."""
 
 
-class LandPieces(NamedTuple):
-    """Polygon pieces, shoreline pieces (lines) and an STRtree over each."""
+class _PieceTree:
+    """The two STRtree queries the planners use, over cached pieces read by box:
+    ``query(geoms, predicate="intersects" | "dwithin", distance=)`` and
+    ``query_nearest(geoms, return_distance=True)``, with shapely's index conventions
+    (tree indices are piece ids). Each call reads the pieces of the query's bounding
+    box (grown by ``distance``) and asks shapely's STRtree over them."""
 
-    polygons: np.ndarray
-    polygon_tree: Any
-    shores: np.ndarray
-    shore_tree: Any
+    def __init__(self, pieces: Any):
+        self.pieces = pieces
+
+    def _local(self, arr: np.ndarray, pad: float) -> tuple[np.ndarray, Any]:
+        import shapely
+
+        b = shapely.bounds(arr)
+        box = (float(b[:, 0].min()) - pad, float(b[:, 1].min()) - pad,
+               float(b[:, 2].max()) + pad, float(b[:, 3].max()) + pad)  # fmt: skip
+        return self.pieces.tree_in_box(*box)
+
+    def query(self, geoms: Any, predicate: str | None = None, distance: float = 0.0) -> np.ndarray:
+        import shapely
+
+        scalar = isinstance(geoms, shapely.Geometry)
+        arr = np.atleast_1d(np.asarray(geoms, dtype=object))
+        ids, tree = self._local(arr, distance if predicate == "dwithin" else 0.0)
+        kwargs = {"distance": distance} if predicate == "dwithin" else {}
+        found = tree.query(arr, predicate=predicate, **kwargs)
+        found = np.vstack([found[0], ids[found[1]]]) if len(ids) else found
+        return found[1] if scalar else found
+
+    def query_nearest(self, geoms: Any, return_distance: bool = True) -> Any:
+        """The nearest piece of each geometry: the pieces within ``r`` of the query's
+        box are searched, ``r`` growing until every nearest found lies within ``r``
+        (so no piece outside can be nearer)."""
+        arr = np.atleast_1d(np.asarray(geoms, dtype=object))
+        r = 0.05
+        while True:
+            ids, tree = self._local(arr, r)
+            if len(ids):
+                (rows, k), d = tree.query_nearest(arr, return_distance=True, all_matches=False)
+                if (len(rows) == len(arr) and float(d.max()) <= r) or r >= 360.0:
+                    index = np.vstack([rows, ids[k]])
+                    return (index, d) if return_distance else index
+            elif r >= 360.0:
+                index = np.zeros((2, 0), dtype=np.int64)
+                return (index, np.zeros(0)) if return_distance else index
+            r *= 4.0
+
+
+class LandPieces:
+    """Polygon pieces, shoreline pieces (lines) and their trees (:class:`_PieceTree`),
+    read from the on-disk cache of :mod:`usvplan.maps.landcache`."""
+
+    def __init__(self, index: Any):
+        self.index = index
+        self.polygon_tree = _PieceTree(index.polygons)
+        self.shore_tree = _PieceTree(index.shores)
 
 
 def _split(geom: Any, box: tuple[float, float, float, float], out: list[Any]) -> None:
@@ -63,38 +112,23 @@ def _split(geom: Any, box: tuple[float, float, float, float], out: list[Any]) ->
 
 @functools.lru_cache(maxsize=2)
 def land_pieces(provider: str = "Osm") -> LandPieces:
-    """The provider's polygons and shorelines cut into small pieces (once per process;
-    ~2.5 s on top of loading the polygons)."""
-    import shapely
+    """The provider's polygons and shorelines cut into small pieces, from the cache
+    (:func:`usvplan.maps.landcache.land_index`: built once per machine, then read by
+    box)."""
+    from usvplan.maps.landcache import land_index
 
-    from usvplan.maps.coast import _polygon_index
-
-    geoms, _ = _polygon_index(provider)
-    big = shapely.get_num_coordinates(geoms) > MAX_PIECE_VERTICES
-    polygons: list[Any] = list(geoms[~big])
-    shores: list[Any] = list(shapely.boundary(geoms[~big]))
-    for geom in geoms[big]:
-        _split(geom, geom.bounds, polygons)
-        _split(shapely.boundary(geom), geom.bounds, shores)
-    poly_arr = np.asarray(polygons, dtype=object)
-    shore_arr = np.asarray(shores, dtype=object)
-    return LandPieces(poly_arr, shapely.STRtree(poly_arr), shore_arr, shapely.STRtree(shore_arr))
+    return LandPieces(land_index(provider))
 
 
-def _window_geoms(tree: Any, geoms: np.ndarray, west: float, south: float, east: float,
-                  north: float) -> list[Any]:  # fmt: skip
-    """Pieces meeting the window, those found 360 degrees away shifted into it."""
-    import shapely
-
-    found: list[Any] = []
+def _window_ids(pieces: Any, west: float, south: float, east: float,
+                north: float) -> list[tuple[float, np.ndarray]]:  # fmt: skip
+    """``(shift, ids)`` of the pieces meeting the window: those found 360 degrees away
+    are to be shifted by ``-shift`` into it."""
+    found = []
     for shift in (-360.0, 0.0, 360.0):
         a, b = max(west + shift, -180.0), min(east + shift, 180.0)
-        if a >= b:
-            continue
-        hits = geoms[tree.query(shapely.box(a, south, b, north))]
-        if shift:
-            hits = shapely.transform(hits, lambda c, s=shift: c - np.array([s, 0.0]))
-        found.extend(hits)
+        if a < b:
+            found.append((shift, pieces.ids_in_box(a, south, b, north)))
     return found
 
 
@@ -138,8 +172,6 @@ def lattice_land(
     rows, cols = shape
     east, north = west + cols * dlon, south + rows * dlat
     pieces = land_pieces(provider)
-    polys = _window_geoms(pieces.polygon_tree, pieces.polygons, west, south, east, north)
-    shores = _window_geoms(pieces.shore_tree, pieces.shores, west, south, east, north)
     transform = Affine(dlon, 0.0, west, 0.0, -dlat, north)
 
     def burn(geoms: np.ndarray, touched: bool) -> np.ndarray:
@@ -151,22 +183,28 @@ def lattice_land(
         )  # fmt: skip
         return out[::-1].astype(bool)
 
-    def split_tiny(geoms: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Geometries at least a cell wide or tall, and a mask of the cells the
-        bounding boxes of the others overlap (each meets at most 2 x 2 cells).
+    def split_tiny(pieces_set: Any) -> tuple[np.ndarray, np.ndarray]:
+        """The window's pieces at least a cell wide or tall (decoded, shifted into
+        the window), and a mask of the cells the bounding boxes of the others
+        overlap (each meets at most 2 x 2 cells): those are never decoded.
         Rasterising tens of thousands of islets one by one costs seconds;
         an islet smaller than a cell never makes a cell all land."""
         mask = np.zeros(shape, dtype=bool)
-        if not len(geoms):
-            return geoms, mask
-        b = shapely.bounds(geoms)
-        tiny = (b[:, 2] - b[:, 0] < dlon) & (b[:, 3] - b[:, 1] < dlat)
-        for xs, ys in ((0, 1), (2, 1), (0, 3), (2, 3)):
-            ix = np.floor((b[tiny, xs] - west) / dlon).astype(int)
-            iy = np.floor((b[tiny, ys] - south) / dlat).astype(int)
-            ok = (ix >= 0) & (ix < cols) & (iy >= 0) & (iy < rows)
-            mask[iy[ok], ix[ok]] = True
-        return geoms[~tiny], mask
+        kept: list[Any] = []
+        for shift, ids in _window_ids(pieces_set, west, south, east, north):
+            b = np.array(pieces_set.bounds[ids], dtype=float).reshape(-1, 4)
+            b[:, [0, 2]] -= shift
+            tiny = (b[:, 2] - b[:, 0] < dlon) & (b[:, 3] - b[:, 1] < dlat)
+            for xs, ys in ((0, 1), (2, 1), (0, 3), (2, 3)):
+                ix = np.floor((b[tiny, xs] - west) / dlon).astype(int)
+                iy = np.floor((b[tiny, ys] - south) / dlat).astype(int)
+                ok = (ix >= 0) & (ix < cols) & (iy >= 0) & (iy < rows)
+                mask[iy[ok], ix[ok]] = True
+            geoms = pieces_set.geoms(ids[~tiny])
+            if shift:
+                geoms = shapely.transform(geoms, lambda c, s=shift: c - np.array([s, 0.0]))
+            kept.extend(geoms)
+        return np.asarray(kept, dtype=object), mask
 
     def clip(geoms: np.ndarray) -> np.ndarray:
         """The parts within a cell of the window: rasterising (and handing rasterio
@@ -175,8 +213,8 @@ def lattice_land(
         cut = shapely.clip_by_rect(geoms, west - dlon, south - dlat, east + dlon, north + dlat)
         return cut[~shapely.is_empty(cut)]
 
-    polys, islets = split_tiny(np.asarray(polys, dtype=object))
-    shores, small_shores = split_tiny(np.asarray(shores, dtype=object))
+    polys, islets = split_tiny(pieces.index.polygons)
+    shores, small_shores = split_tiny(pieces.index.shores)
     polys, shores = clip(polys), clip(shores)
     if not all_land:
         return burn(np.concatenate([polys, shores]), True) | islets, None
