@@ -93,16 +93,23 @@ def test_point_test_and_nearest_agree_with_the_wheel_polygons(source):
     rng = np.random.default_rng(7)
     lon = rng.uniform(-1.40, -1.12, 4000)  # the Solent: shore everywhere
     lat = rng.uniform(50.70, 50.88, 4000)
-    points = shapely.points(lon, lat)
+    # ground truth: the wheel's polygons meeting the box, cut to the box grown by a
+    # degree (every distance below is under a degree, so the cut changes none)
+    near = geoms[tree.query(shapely.box(-2.4, 49.7, -0.12, 51.88))]
+    near = shapely.clip_by_rect(near, -2.4, 49.7, -0.12, 51.88)
     expected = np.zeros(lon.size, dtype=bool)
-    expected[tree.query(points, predicate="intersects")[0]] = True
+    for g in near:
+        expected |= shapely.intersects_xy(g, lon, lat)
     assert 0 < expected.sum() < lon.size
     assert np.array_equal(_point_mask("Osm").contains_many(lon, lat), expected)
-    lines = shapely.linestrings(np.stack([np.column_stack([lon[:50], lat[:50]]),
-                                          np.column_stack([lon[50:100], lat[50:100]])], axis=1))  # fmt: skip
-    (_, _), d_expected = tree.query_nearest(lines, return_distance=True, all_matches=False)
-    (_, _), d = land_pieces("Osm").polygon_tree.query_nearest(lines, return_distance=True)
+    ends = np.stack([np.column_stack([lon[:30], lat[:30]]),
+                     np.column_stack([lon[30:60], lat[30:60]])], axis=1)  # fmt: skip
+    lines = shapely.linestrings(ends)
+    d_expected = np.min([shapely.distance(line, near) for line in lines], axis=1)
+    (rows, _), d = land_pieces("Osm").polygon_tree.query_nearest(lines, return_distance=True)
+    assert rows.tolist() == list(range(30))
     assert np.allclose(d, d_expected, rtol=0, atol=1e-12)
-    crossing = tree.query(lines, predicate="intersects")
+    crossing = [bool(shapely.intersects(line, near).any()) for line in lines]
     ours = land_pieces("Osm").polygon_tree.query(lines, predicate="intersects")
-    assert set(crossing[0]) == set(ours[0])
+    assert sorted(set(ours[0].tolist())) == [k for k in range(30) if crossing[k]]
+    assert 0 < sum(crossing) < 30

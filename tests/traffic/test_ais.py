@@ -134,6 +134,10 @@ def test_obstacles_radius_time_and_speed_filter(tmp_path):
     tracks = read_marinecadastre(path)
     obstacles = tracks_to_obstacles(tracks, LocalFrame(40.0, -74.0), default_radius=7.0)
     assert [o["radius"] for o in obstacles] == [50.0, 7.0]
+    # a hull reported: a ship (docs/colregs.md), 100 m x 20 m; none reported: a disc
+    assert (obstacles[0]["kind"], obstacles[0]["length"], obstacles[0]["beam"]) == (
+        "vessel", 100.0, 20.0)  # fmt: skip
+    assert "kind" not in obstacles[1] and "length" not in obstacles[1]
     assert obstacles[0]["trajectory"][0][0] == 10.0  # t0 = earliest report (vessel 2)
     north = 0.01 * metres_per_degree(40.005)[0]  # the meridian arc from 40 to 40.01 deg
     expected = [[0.0, 0.0, north], [1.0, 0.0, north]]

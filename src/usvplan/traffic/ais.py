@@ -232,7 +232,9 @@ def tracks_to_obstacles(
     list of dict
         ``name`` = MMSI and vessel name; radius = half the larger hull dimension
         (a circle covering the hull when the position is its centre) plus
-        ``margin``. A vessel reported once stays put: its trajectory repeats the
+        ``margin``; a ship whose length is reported is ``kind: vessel`` with its
+        ``length`` and, when reported, its ``beam`` (the AIS width) [m], so the
+        COLREGs critic and the encounter log treat it as a vessel. A vessel reported once stays put: its trajectory repeats the
         one sample 1 s later.
     """
     tracks = list(tracks)
@@ -256,7 +258,10 @@ def tracks_to_obstacles(
         if len(samples) == 1:
             samples = np.vstack([samples, samples + np.array([1.0, 0.0, 0.0])])
         label = f"MMSI {tr.mmsi} {tr.name}".strip()
-        out.append(
-            {"name": label, "radius": round(radius, 3), "trajectory": np.round(samples, 3).tolist()}
-        )
+        spec = {"name": label, "radius": round(radius, 3)}
+        if np.isfinite(tr.length) and tr.length > 0:  # a ship with its hull (docs/colregs.md)
+            spec.update(kind="vessel", length=round(float(tr.length), 3))
+            if np.isfinite(tr.width) and 0 < tr.width:
+                spec["beam"] = round(float(tr.width), 3)
+        out.append({**spec, "trajectory": np.round(samples, 3).tolist()})
     return out
