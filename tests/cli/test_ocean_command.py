@@ -114,8 +114,10 @@ def test_a_route_through_land_data_that_close_it_exits_1(capsys):
     code, out, err = run(capsys, "ocean", "--start-geo", "8.85,-79.5", "--goal-geo",
                          "9.45,-79.95", "--levels", "2")  # fmt: skip
     assert code == 1 and out == ""
-    assert err.splitlines()[2:] == ["usvplan: no path: no way over water between the two points (a canal the "
-                   "coastline closes, a lake)"]  # fmt: skip
+    assert err.splitlines()[2:] == [
+        "usvplan: no path: no way over water between the two points (a canal the "
+        "coastline closes, a lake)"
+    ]
 
 
 @pytest.mark.parametrize(

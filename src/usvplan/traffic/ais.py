@@ -234,8 +234,8 @@ def tracks_to_obstacles(
         (a circle covering the hull when the position is its centre) plus
         ``margin``; a ship whose length is reported is ``kind: vessel`` with its
         ``length`` and, when reported, its ``beam`` (the AIS width) [m], so the
-        COLREGs critic and the encounter log treat it as a vessel. A vessel reported once stays put: its trajectory repeats the
-        one sample 1 s later.
+        COLREGs critic and the encounter log treat it as a vessel. A vessel
+        reported once stays put: its trajectory repeats the one sample 1 s later.
     """
     tracks = list(tracks)
     if not tracks:
