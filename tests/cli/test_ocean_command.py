@@ -163,7 +163,10 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, monkeypatch, capsys, argv, m
     monkeypatch.chdir(tmp_path)
     code, out, err = run(capsys, "ocean", *argv)
     assert code == 2 and out == ""
-    assert err.count("\n") == 1 and message in err
+    # the positions understood (when they were read) come first, then the one error line
+    *echo, last = err.splitlines()
+    assert all(line.startswith(("start: ", "goal: ")) for line in echo) and len(echo) <= 2
+    assert last.startswith("usvplan") and "error: " in last and message in last
     assert list(tmp_path.iterdir()) == []  # nothing written
 
 
