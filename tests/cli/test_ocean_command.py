@@ -125,7 +125,7 @@ def test_a_route_through_land_data_that_close_it_exits_1(capsys):
     [
         (("--start-geo", "86,0", "--goal-geo", "0,1"), "start: expected (lat, lon) [deg] within"),
         (("--start-geo", "95,0", "--goal-geo", "0,1"), "latitude 95 is beyond 90"),
-        (("--start-geo", "-3.7,40.4", "--goal-geo", "0,1"), "did you mean 40.4,-3.7"),
+        (("--start-geo", "151.3,-33.85", "--goal-geo", "0,1"), "did you mean -33.85,151.3"),
         (
             ("--start-geo", "40.4,-3.7", "--goal-geo", "51.05,1.45"),
             "start: 40°24.000'N 003°42.000'W (40.4, -3.7) is on land; the nearest open water is",

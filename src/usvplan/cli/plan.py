@@ -91,6 +91,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     _geo.add_geo_endpoints(p, snap_default=f"default for geo ends: max({_geo.SNAP_CELLS} cells, "
                            "1 cable = 185.2 m), for cells 0")  # fmt: skip
     _geo.add_export_option(p)  # --export route.gpx / .geojson / .waypoints
+    from usvplan.cli import _clearance
+
+    _clearance.add_clearance_options(p)  # --clearance M|auto, --hull-length M
     add_planner_options(p)
     p.add_argument("--max-expansions", type=int, metavar="N", help="expansion/iteration budget")
     p.add_argument("--max-seconds", type=bounded_float(0.0, MAX_SECONDS, open_low=True),
@@ -132,6 +135,10 @@ def run(args: argparse.Namespace) -> int:
     else:
         if args.snap is not None or args.start_geo or args.goal_geo:
             _geo.snap_grid_ends(grid, frame, args)
+    if args.clearance is not None:
+        from usvplan.cli._clearance import plan_standoff
+
+        return plan_standoff(grid, frame, args, export)
     planner = PLANNERS.make(args.planner, **planner_params(args))
     budget = Budget(max_expansions=args.max_expansions, max_seconds=args.max_seconds)
     # warm-up: loads the compiled kernels, so planning_time_s measures the search only

@@ -7,10 +7,11 @@ where ``d < C`` (the requested clearance), its plain length elsewhere, and cells
 closer than the hull's half-beam (``hull_radius``) are never entered (the route's
 ends excepted: a quay is where a vessel lies). The least-cost path (Dijkstra of
 ``scipy.sparse.csgraph``, 8-connected, no corner cut) therefore stays at least ``C``
-off wherever that costs little and keeps the most clearance it can where the water
-is narrower. It is then pulled taut: a shortcut is taken only when the straight leg
-keeps at least what the grid path kept there, ``min(C, least clearance of the
-replaced stretch)``, sampled every quarter cell.
+off wherever a detour costs less than ``weight`` times the stretch it avoids (100 by
+default: nearly always), and keeps the most clearance it can where the water is
+narrower (the cost falls as the clearance grows). It is then pulled taut: a
+shortcut is taken only when the straight leg keeps, at every sample (a quarter cell
+apart), ``min(C, what the grid path keeps at its vertex nearest the sample)``.
 
 The result's clearance is certified by exact geometry (:func:`certify`): the
 distance from the route's polyline to the obstacle geometry (the coastline
@@ -47,7 +48,7 @@ class StandoffParams(Params):
         1.0, unit="m", low=0.0, high=1e4, doc="never nearer the shore than this (half beam)"
     )
     weight: float = param(
-        8.0, low=0.0, high=1e4, doc="extra cost per metre at the shore (0 = shortest path)"
+        100.0, low=0.0, high=1e6, doc="extra cost per metre at the shore (0 = shortest path)"
     )
 
 
@@ -104,22 +105,33 @@ def _graph(grid: GridMap, allowed: np.ndarray, cost: np.ndarray) -> Any:
 
 def _taut(grid: GridMap, pts: np.ndarray, kept: np.ndarray, floor: float) -> np.ndarray:
     """Indices of a taut sub-polyline: from each kept vertex the farthest later one
-    whose straight leg keeps ``min(floor, least of kept[i..j])`` (samples every quarter
-    cell), never below the hull's floor of the caller."""
+    (doubling, then bisection) whose straight leg keeps, at every sample (a quarter
+    cell apart), ``min(floor, what the grid path keeps at its vertex nearest that
+    sample)``: a shortcut never comes nearer the shore than the path it replaces."""
+    from scipy.spatial import cKDTree
+
+    tree = cKDTree(pts)
     step = grid.resolution / 4.0
+
+    def keeps(i: int, j: int) -> bool:
+        a, b = pts[i], pts[j]
+        k = max(2, math.ceil(float(np.hypot(*(b - a))) / step) + 1)
+        samples = a + np.linspace(0.0, 1.0, k)[:, None] * (b - a)
+        _, nearest = tree.query(samples)
+        need = np.minimum(floor, kept[nearest]) - 1e-9
+        return bool(np.all(grid.clearance(samples, cap=floor + 1.0) >= need))
+
     out, i, n = [0], 0, len(pts)
     while i < n - 1:
-        best = i + 1
-        for j in range(n - 1, i + 1, -1):
-            need = min(floor, float(kept[i : j + 1].min()))
-            a, b = pts[i], pts[j]
-            k = max(2, math.ceil(float(np.hypot(*(b - a))) / step) + 1)
-            t = np.linspace(0.0, 1.0, k)[:, None]
-            if float(grid.clearance(a + t * (b - a), cap=need + 1.0).min()) >= need - 1e-9:
-                best = j
-                break
-        out.append(best)
-        i = best
+        good, jump = i + 1, 2
+        while i + jump < n and keeps(i, i + jump):
+            good, jump = i + jump, 2 * jump
+        bad = min(i + jump, n)
+        while bad - good > 1:  # the last good and the first bad of the doubling
+            mid = (good + bad) // 2
+            good, bad = (mid, bad) if keeps(i, mid) else (good, mid)
+        out.append(good)
+        i = good
     return np.asarray(out)
 
 
