@@ -16,8 +16,10 @@ land samples of each, and in brackets its legs that meet a land polygon exactly
 nearest open water by ours (the offset column; in brackets the distance to the nearest
 water sample of the point mask, on a 4 m grid); searoute snaps to its own network.
 Times: the one-off loads (polygons, tiles, point mask) once per process, not counted;
-ours = the whole call (coarse / refine / prune), theirs = the searoute call. One
-process, pairs in turn.
+ours = the whole call (coarse / refine / prune, with the cached polygon pieces it
+decodes on the way), theirs = the searoute call. One process, pairs in turn. The
+clearance column is the certified lower bound on the route's distance to the land
+polygons (``usvplan.planning._geodesic.clearance_bound``).
 """
 
 from __future__ import annotations
@@ -31,9 +33,9 @@ from pyproj import Geod
 
 import usvplan
 from usvplan.geo import wrap_lon
-from usvplan.maps.coast import _point_mask, _polygon_index, land_samples
+from usvplan.maps.coast import _point_mask, land_samples
 from usvplan.maps.landtiles import land_pieces
-from usvplan.planning._geodesic import leg_meets_land
+from usvplan.planning._geodesic import clearance_bound, leg_meets_land
 from usvplan.planning.ocean import OceanParams, ocean_route
 
 PORTS = {
@@ -143,18 +145,17 @@ def main():
     args = ap.parse_args()
     params = OceanParams(coarse_deg=args.coarse_deg, levels=args.levels)
     t = time.perf_counter()
-    _polygon_index("Osm")
-    land_pieces("Osm")
+    land_pieces("Osm")  # the cache of usvplan.maps.landcache (built once per machine)
     _point_mask("Osm").contains(0.0, 0.0)
-    print(f"OSM polygons, their tiles and the point mask loaded once: "
-          f"{time.perf_counter() - t:.1f} s")  # fmt: skip
+    print(f"OSM polygon cache opened: {time.perf_counter() - t:.1f} s (pieces are decoded "
+          "as the routes need them: inside ours' times)")  # fmt: skip
     usvplan.plan(usvplan.GridMap(np.zeros((4, 4), bool)), (0, 0), (3, 3), planner="astar")
     print(
         "| pair | ours [km] | searoute [km] | ratio | ours land pts (legs) "
         "| searoute land pts (legs) | ours [s] (coarse / refine / prune) | searoute [s] "
-        "| port offsets [m] (nearest water) |"
+        "| port offsets [m] (nearest water) | clearance >= [m] |"
     )
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     ratios, times, clean = [], [], 0
     for name_a, name_b in PAIRS[: args.pairs]:
         a, b = PORTS[name_a], PORTS[name_b]
@@ -182,7 +183,8 @@ def main():
         print(
             f"| {name_a} - {name_b} | {our_len:.0f} | {sr_len:.0f} | {our_len / sr_len:.3f} "
             f"| {our_land} ({our_legs}) | {sr_land} | {t_ours:.1f} ({stages}) | {t_sr:.2f} "
-            f"| {route.start_offset:.0f}, {route.goal_offset:.0f} ({truth}) |"
+            f"| {route.start_offset:.0f}, {route.goal_offset:.0f} ({truth}) "
+            f"| {clearance_bound(route.lat, route.lon, land_pieces('Osm')):.0f} |"
         )
     if ratios:
         print(
