@@ -142,8 +142,11 @@ def main():
     ap.add_argument("--coarse-deg", type=float, default=0.05, help="coarse cell [deg]")
     ap.add_argument("--levels", type=int, default=4)
     ap.add_argument("--pairs", type=int, default=len(PAIRS))
+    ap.add_argument("--snap", type=float, default=5000.0, help="how far an end may move [m]")
     args = ap.parse_args()
-    params = OceanParams(coarse_deg=args.coarse_deg, levels=args.levels)
+    # the port list gives two decimals (about 1 km) and some points lie inland (Rotterdam
+    # 3.0 km): the ends may move 5 km (the CLI's default --snap is 1 nautical mile)
+    params = OceanParams(coarse_deg=args.coarse_deg, levels=args.levels, snap_m=args.snap)
     t = time.perf_counter()
     land_pieces("Osm")  # the cache of usvplan.maps.landcache (built once per machine)
     _point_mask("Osm").contains(0.0, 0.0)

@@ -93,6 +93,9 @@ def export_ocean_route(route: Any, out: Path, params: Any, clearance: float) -> 
 
 def run(args: argparse.Namespace) -> int:
     """Plan, check, print and export the route; return the exit status."""
+    from usvplan.cli import _compile_notice
+
+    _compile_notice.install()  # a first run compiles the kernels: say so on a terminal
     from usvplan.errors import InvalidQuery
 
     params = _params(args)  # bad values fail before the coastline loads

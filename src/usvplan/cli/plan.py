@@ -105,6 +105,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Load the map, plan, print the result; return the exit status."""
+    from usvplan.cli import _compile_notice
+
+    _compile_notice.install()  # a first run compiles the kernels: say so on a terminal
     from usvplan import _tiered
 
     _tiered.allow_python_tier()  # one query: a small map need not set numba's compiler up

@@ -36,6 +36,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Simulate, write the files, print a one-line result and the file list."""
+    from usvplan.cli import _compile_notice
+
+    _compile_notice.install()  # a first run compiles the kernels: say so on a terminal
     from usvplan._atomic import check_source, output_folder
     from usvplan.sim.api import simulate
     from usvplan.sim.scenario import load_scenario
