@@ -49,15 +49,22 @@ def test_json_is_the_library_route(capsys, route):
     data = json.loads(out)
     assert set(data) == {
         "status", "length_m", "waypoints", "start_offset_m", "goal_offset_m", "land_samples",
-        "samples", "land_legs", "times_s",
+        "samples", "land_legs", "times_s", "clearance_m", "clearance_requested_m", "shortfalls",
     }  # fmt: skip
+    # the certified bound (828 m off Calais) is below the default mile: one stretch, named
+    assert data["clearance_requested_m"] == 1852.0 and 0 < data["clearance_m"] < 1852.0
+    assert [round(f["clearance"]) for f in data["shortfalls"]] == [round(data["clearance_m"])]
+    near = data["clearance_m"] / 111_700.0  # no land polygon nearer the route than that
+    line = shapely.LineString(np.array(data["waypoints"])[:, ::-1])
+    assert land_pieces("Osm").polygon_tree.query(line, "dwithin", distance=near).size == 0
     assert data["status"] == "found" and data["length_m"] == route.length
     assert data["waypoints"] == [[a, b] for a, b in zip(route.lat, route.lon, strict=True)]
     assert data["waypoints"][0] == list(DOVER) and data["waypoints"][-1] == list(CALAIS)
     assert data["start_offset_m"] == 0.0 and data["goal_offset_m"] == 0.0
     assert data["land_samples"] == 0 and data["land_legs"] == []
     assert data["samples"] >= route.length / 10.0
-    assert set(data["times_s"]) == {"total", "coarse", "refine", "prune", "check", "load"}
+    assert set(data["times_s"]) == {"total", "coarse", "refine", "prune", "check", "load",
+                                    "clearance"}  # fmt: skip
 
 
 def test_text_names_length_land_check_and_times(capsys, route):

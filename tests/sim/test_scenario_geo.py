@@ -65,3 +65,26 @@ def test_simulate_exports_the_global_route(tmp_path):
     points = gpxpy.parse(out.read_text()).routes[0].points
     assert [points[0].latitude, points[0].longitude] == pytest.approx(latlon(3.0, 12.0), abs=1e-6)
     assert main(["simulate", str(path), "--out", str(tmp_path / "r2"), "--export", "x.kml"]) == 2
+
+
+@pytest.mark.parametrize(("course", "heading"), [(0.0, 90.0), (90.0, 0.0), (225.0, -135.0)])
+def test_a_compass_course_becomes_the_heading(tmp_path, course, heading):
+    # a compass course is clockwise from true north; the heading counter-clockwise from
+    # east (x); a local frame's grid north is true north up to the meridian convergence,
+    # under 1e-4 degrees 12 m from its origin
+    path = write_scenario(tmp_path, start_geo=latlon(3.0, 12.0), course_deg=course,
+                          goal_geo=latlon(55, 12))  # fmt: skip
+    assert np.degrees(load_scenario(path).start[2]) == pytest.approx(heading, abs=1e-3)
+
+
+@pytest.mark.parametrize(
+    ("keys", "needle"),
+    [
+        ({"start": [3, 12, 0], "goal": [5, 5], "course_deg": 90}, "goes with start_geo"),
+        ({"start_geo": [43.3, 5.35, 0], "course_deg": 90, "goal": [5, 5]}, r"\[lat, lon\]"),
+        ({"start_geo": [43.3, 5.35], "course_deg": "east", "goal": [5, 5]}, "compass course"),
+    ],
+)
+def test_bad_courses_say_why(tmp_path, keys, needle):
+    with pytest.raises(ScenarioError, match=needle):
+        load_scenario(write_scenario(tmp_path, **keys))

@@ -14,6 +14,7 @@ mission, by suffix). Exit status: 0 found, 1 no path (said on stderr), 2 bad inp
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import sys
@@ -42,6 +43,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--export-speed", type=float, metavar="M/S", help="cruise speed (2 m/s)")
     p.add_argument("--export-radius", type=float, metavar="M",
                    help=f"waypoint acceptance radius [m] ({DEFAULT_RADIUS:g})")  # fmt: skip
+    from usvplan.cli._geo import length_arg
+
+    p.add_argument("--clearance", type=length_arg, metavar="M",
+                   help="report where the route comes nearer land than this ([m], or 0.5nm; "
+                   "default 1 nm, offshore): a certified lower bound, leg by leg")  # fmt: skip
     p.add_argument("--coarse-deg", type=float, metavar="DEG", help="coarse cell (0.05 degrees)")
     p.add_argument("--levels", type=int, metavar="N", help="lattice levels (4: down to ~5.5 m)")
     p.add_argument("--provider", choices=("Osm", "Gshhg"), help="coastline (Osm)")
@@ -112,7 +118,8 @@ def run(args: argparse.Namespace) -> int:
     echo_ends(args)
     from usvplan.maps.coast import _point_mask, land_samples
     from usvplan.maps.landtiles import land_pieces
-    from usvplan.planning._geodesic import clearance_bound
+    from usvplan.marine import NAUTICAL_MILE
+    from usvplan.planning._ocean_clearance import shortfalls
     from usvplan.planning.ocean import ocean_route
 
     t0 = time.perf_counter()  # the coastline loads once per process: timed apart
@@ -146,12 +153,18 @@ def run(args: argparse.Namespace) -> int:
         "land_legs": legs,
         "times_s": times,
     }
+    t2 = time.perf_counter()
+    requested = args.clearance if args.clearance is not None else NAUTICAL_MILE
+    bound, short = shortfalls(lat, lon, requested, land_pieces(params.provider))
+    clearance = 0.0 if legs else bound
+    times["clearance"] = time.perf_counter() - t2
+    summary.update(clearance_m=clearance, clearance_requested_m=requested,
+                   shortfalls=[dataclasses.asdict(f) for f in short])  # fmt: skip
     if export is not None:
         t2 = time.perf_counter()
-        clearance = 0.0 if legs else clearance_bound(lat, lon, land_pieces(params.provider))
         export_ocean_route(route, export, export_params, clearance)
         times["export"] = time.perf_counter() - t2
-        summary.update(export=str(export), clearance_m=clearance)
+        summary.update(export=str(export))
     if args.json:
         print(json.dumps(summary))
     else:
@@ -160,6 +173,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _text(s: dict[str, Any]) -> str:
+    from usvplan.cli._geo import describe
+
     t = s["times_s"]
     land = "no land" if not s["land_samples"] and not s["land_legs"] else "ON LAND"
     lines = [
@@ -172,8 +187,14 @@ def _text(s: dict[str, Any]) -> str:
         f"{t.get('refine', 0):.2f}, prune {t.get('prune', 0):.2f}), check {t['check']:.2f} s, "
         f"coastline loads {t['load']:.2f} s",
     ]
+    clear = s["clearance_m"]
+    bound = f">= {clear:.0f} m" if math.isfinite(clear) else "unbounded"
+    lines.append(f"  clearance {bound} (a certified lower bound), asked "
+                 f"{s['clearance_requested_m']:.0f} m; ocean routes are not yet planned to it: "
+                 f"{len(s['shortfalls'])} stretches nearer")  # fmt: skip
+    for f in s["shortfalls"]:
+        lines.append(f"    {f['clearance']:.0f} m at {describe((f['lat'], f['lon']))}, "
+                     f"{f['start'] / 1000:.2f}-{f['end'] / 1000:.2f} km along")  # fmt: skip
     if "export" in s:
-        clear = s["clearance_m"]
-        bound = f">= {clear:.0f} m" if math.isfinite(clear) else "unbounded"
         lines.append(f"  exported -> {s['export']} (clearance {bound}, a lower bound)")
     return "\n".join(lines)

@@ -149,7 +149,8 @@ def resolve_geo_endpoints(
     data: Mapping[str, Any], base_dir: str | os.PathLike[str] | None
 ) -> Mapping[str, Any]:
     """``data`` with ``start_geo: [lat, lon, heading_deg]`` / ``goal_geo: [lat, lon]``
-    [deg] replaced by ``start`` / ``goal`` in the map's frame [m].
+    [deg] replaced by ``start`` / ``goal`` in the map's frame [m]; or ``start_geo:
+    [lat, lon]`` with ``course_deg: C`` (a compass course, clockwise from true north).
 
     Raises
     ------
@@ -164,11 +165,14 @@ def resolve_geo_endpoints(
     """
     from usvplan.errors import ScenarioError
 
+    if "course_deg" in data and "start_geo" not in data:
+        raise ScenarioError("course_deg: a compass course goes with start_geo: [lat, lon]")
     if "start_geo" not in data and "goal_geo" not in data:
         return data
     out = dict(data)
+    course = out.pop("course_deg", None)
     frame = None
-    for key, size in (("start", 3), ("goal", 2)):
+    for key, size in (("start", 3 if course is None else 2), ("goal", 2)):
         geo_key = f"{key}_geo"
         if geo_key not in out:
             continue
@@ -191,4 +195,20 @@ def resolve_geo_endpoints(
             )
         x, y = frame.to_local(np.array([numbers[0]]), np.array([numbers[1]]))
         out[key] = [float(x[0]), float(y[0]), *numbers[2:]]
+        if key == "start" and course is not None:
+            out[key].append(_course_to_heading_deg(course, frame, numbers[0], numbers[1]))
     return out
+
+
+def _course_to_heading_deg(course: Any, frame: GeoFrame, lat: float, lon: float) -> float:
+    """A compass course [deg, clockwise from true north] at ``(lat, lon)`` -> the
+    heading [deg, counter-clockwise from the frame's x axis] (the frame's grid north
+    differs from true north by the meridian convergence, taken from the frame)."""
+    from usvplan.errors import ScenarioError
+
+    if isinstance(course, bool) or not isinstance(course, int | float) or not math.isfinite(course):
+        raise ScenarioError(f"course_deg: expected a compass course in degrees, got {course!r}")
+    x, y = frame.to_local(np.array([lat, lat + 1e-4]), np.array([lon, lon]))
+    north = math.degrees(math.atan2(float(y[1] - y[0]), float(x[1] - x[0])))
+    heading = north - float(course)
+    return (heading + 180.0) % 360.0 - 180.0
