@@ -92,7 +92,8 @@ def exact_crossings(route):
 )
 def test_an_end_on_land_moves_to_the_nearest_water(name, port, sea, margin):
     assert _point_mask("Osm").contains(port[1], port[0])  # on land
-    route = ocean_route(port, sea, OceanParams(lat_margin_deg=margin, lon_margin_deg=margin))
+    params = OceanParams(lat_margin_deg=margin, lon_margin_deg=margin, snap_m=5000.0)
+    route = ocean_route(port, sea, params)  # Rotterdam's point is 3 km inland: 5 km allowed
     assert route.found, name
     truth = nearest_water(*port, route.start_offset + 100.0)
     # the centre of the nearest 5.5 m cell free of land, on the sea's side
@@ -103,6 +104,11 @@ def test_an_end_on_land_moves_to_the_nearest_water(name, port, sea, margin):
     assert exact_crossings(route) == [] and route.land_legs == ()
     if name == "Auckland":
         assert route.length > 10 * direct(port, sea)  # round North Cape
+
+
+def test_an_end_farther_from_water_than_its_snap_is_refused():
+    with pytest.raises(InvalidStart, match=r"is on land; the nearest open water is 2.99 km away"):
+        ocean_route((51.95, 4.05), (52.0, 3.9), OceanParams(lat_margin_deg=1, lon_margin_deg=1))
 
 
 def test_pieces_join_on_water_along_a_ragged_coast():

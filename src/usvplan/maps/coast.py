@@ -428,7 +428,6 @@ class PointMask:
 
     def __init__(self, pieces: Any):
         self.pieces = pieces
-        self._trees: dict[int, Any] = {}
 
     def contains(self, lon: float, lat: float) -> bool:
         return bool(self.contains_many(np.array([lon]), np.array([lat]))[0])
@@ -449,13 +448,12 @@ class PointMask:
         for t in np.unique(tile):
             if tiles[t + 1] == tiles[t]:
                 continue  # no land piece meets this tile
-            tree = self._trees.get(int(t))
-            if tree is None:
-                ids = np.asarray(self.pieces.tile_ids[tiles[t] : tiles[t + 1]])
-                tree = self._trees[int(t)] = shapely.STRtree(self.pieces.geoms(ids))
+            _, tree = self.pieces.tile_tree(int(t))
             sel = np.flatnonzero(tile == t)
-            hit = tree.query(shapely.points(lon[sel], lat[sel]), predicate="intersects")[0]
-            out[sel[hit]] = True
+            # boxes first, then the prepared pieces' own point test
+            pt, piece = tree.query(shapely.points(lon[sel], lat[sel]))
+            inside = shapely.intersects_xy(tree.geometries[piece], lon[sel[pt]], lat[sel[pt]])
+            out[sel[pt[inside]]] = True
         return out
 
 

@@ -95,7 +95,7 @@ class _PieceSet:
         self.tiles = np.load(folder / f"{name}.tiles.npy", mmap_mode="r")
         self.tile_ids = np.load(folder / f"{name}.tile_ids.npy", mmap_mode="r")
         self._decoded: dict[int, Any] = {}
-        self._trees: dict[tuple[float, float, float, float], tuple[np.ndarray, Any]] = {}
+        self._tile_trees: dict[int, tuple[np.ndarray, Any]] = {}
 
     def __len__(self) -> int:
         return len(self.bounds)
@@ -136,24 +136,38 @@ class _PieceSet:
         out[:] = [self._decoded[int(i)] for i in ids]
         return out
 
+    def tile_tree(self, tile: int) -> tuple[np.ndarray, Any]:
+        """``(ids, STRtree)`` of the pieces of one 1-degree tile (``y * 360 + x``),
+        built on first use and kept (tree index ``k`` is piece ``ids[k]``)."""
+        import shapely
+
+        found = self._tile_trees.get(tile)
+        if found is None:
+            ids = np.asarray(self.tile_ids[self.tiles[tile] : self.tiles[tile + 1]])
+            geoms = self.geoms(ids)
+            shapely.prepare(geoms)  # point and line tests against a piece use its index
+            found = self._tile_trees[tile] = (ids, shapely.STRtree(geoms))
+        return found
+
+    def tiles_of(self, bounds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(row, tile)`` pairs: the non-empty tiles each box ``bounds[row]`` (west,
+        south, east, north [deg]) meets."""
+        b = np.asarray(bounds, dtype=float).reshape(-1, 4)
+        x0 = np.clip(np.floor((b[:, 0] + 180.0) / _TILE), 0, _NX - 1).astype(np.int64)
+        x1 = np.clip(np.floor((b[:, 2] + 180.0) / _TILE), 0, _NX - 1).astype(np.int64)
+        y0 = np.clip(np.floor((b[:, 1] + 90.0) / _TILE), 0, _NY - 1).astype(np.int64)
+        y1 = np.clip(np.floor((b[:, 3] + 90.0) / _TILE), 0, _NY - 1).astype(np.int64)
+        width, height = x1 - x0 + 1, y1 - y0 + 1
+        counts = width * height
+        rows = np.repeat(np.arange(len(b), dtype=np.int64), counts)
+        k = np.arange(rows.size, dtype=np.int64) - np.repeat(np.cumsum(counts) - counts, counts)
+        tile = (y0[rows] + k // width[rows]) * _NX + x0[rows] + k % width[rows]
+        full = self.tiles[tile + 1] > self.tiles[tile]
+        return rows[full], tile[full]
+
     @property
     def _view(self) -> memoryview:
         return memoryview(self.blob)
-
-    def tree_in_box(self, west: float, south: float, east: float, north: float) -> tuple[
-        np.ndarray, Any
-    ]:  # fmt: skip
-        """``(ids, STRtree)`` of the pieces meeting the box (the tree over their
-        geometries: tree index ``k`` is piece ``ids[k]``); the last few are kept."""
-        import shapely
-
-        key = (west, south, east, north)
-        if key not in self._trees:
-            ids = self.ids_in_box(west, south, east, north)
-            self._trees[key] = (ids, shapely.STRtree(self.geoms(ids)))
-            if len(self._trees) > 8:
-                self._trees.pop(next(iter(self._trees)))
-        return self._trees[key]
 
 
 class LandIndex:

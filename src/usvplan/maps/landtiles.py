@@ -37,51 +37,70 @@ MAX_PIECE_VERTICES = 4000
 
 
 class _PieceTree:
-    """The two STRtree queries the planners use, over cached pieces read by box:
+    """The two STRtree queries the planners use, over cached pieces read by tile:
     ``query(geoms, predicate="intersects" | "dwithin", distance=)`` and
     ``query_nearest(geoms, return_distance=True)``, with shapely's index conventions
-    (tree indices are piece ids). Each call reads the pieces of the query's bounding
-    box (grown by ``distance``) and asks shapely's STRtree over them."""
+    (tree indices are piece ids). Each geometry is asked of the STRtrees of the
+    1-degree tiles its box (grown by ``distance``) meets; a tile's tree is built once."""
 
     def __init__(self, pieces: Any):
         self.pieces = pieces
 
-    def _local(self, arr: np.ndarray, pad: float) -> tuple[np.ndarray, Any]:
-        import shapely
-
-        b = shapely.bounds(arr)
-        box = (float(b[:, 0].min()) - pad, float(b[:, 1].min()) - pad,
-               float(b[:, 2].max()) + pad, float(b[:, 3].max()) + pad)  # fmt: skip
-        return self.pieces.tree_in_box(*box)
+    def _by_tile(self, bounds: np.ndarray) -> dict[int, np.ndarray]:
+        rows, tiles = self.pieces.tiles_of(bounds)
+        order = np.argsort(tiles, kind="stable")
+        rows, tiles = rows[order], tiles[order]
+        cuts = np.flatnonzero(np.diff(tiles)) + 1
+        return {int(t[0]): r for t, r in zip(np.split(tiles, cuts), np.split(rows, cuts),
+                                             strict=True) if len(t)}  # fmt: skip
 
     def query(self, geoms: Any, predicate: str | None = None, distance: float = 0.0) -> np.ndarray:
         import shapely
 
         scalar = isinstance(geoms, shapely.Geometry)
         arr = np.atleast_1d(np.asarray(geoms, dtype=object))
-        ids, tree = self._local(arr, distance if predicate == "dwithin" else 0.0)
-        kwargs = {"distance": distance} if predicate == "dwithin" else {}
-        found = tree.query(arr, predicate=predicate, **kwargs)
-        found = np.vstack([found[0], ids[found[1]]]) if len(ids) else found
-        return found[1] if scalar else found
+        pad = distance if predicate == "dwithin" else 0.0
+        bounds = shapely.bounds(arr) + np.array([-pad, -pad, pad, pad])
+        found = [np.zeros((2, 0), dtype=np.int64)]
+        for tile, rows in self._by_tile(bounds).items():
+            ids, tree = self.pieces.tile_tree(tile)
+            if predicate == "dwithin":
+                hit = tree.query(arr[rows], predicate="dwithin", distance=distance)
+            else:  # boxes, then (intersects) the prepared piece's own test
+                hit = tree.query(arr[rows])
+            if predicate == "intersects":
+                keep = shapely.intersects(tree.geometries[hit[1]], arr[rows[hit[0]]])
+                hit = hit[:, keep]
+            found.append(np.vstack([rows[hit[0]], ids[hit[1]]]))
+        pairs = np.unique(np.hstack(found), axis=1)  # a piece may lie in several tiles
+        return pairs[1] if scalar else pairs
 
     def query_nearest(self, geoms: Any, return_distance: bool = True) -> Any:
-        """The nearest piece of each geometry: the pieces within ``r`` of the query's
-        box are searched, ``r`` growing until every nearest found lies within ``r``
-        (so no piece outside can be nearer)."""
+        """The nearest piece of each geometry: asked of the tiles within ``r`` of its
+        box, ``r`` growing until the nearest found lies within ``r`` (a piece outside
+        those tiles is farther than ``r``)."""
+        import shapely
+
         arr = np.atleast_1d(np.asarray(geoms, dtype=object))
-        r = 0.05
-        while True:
-            ids, tree = self._local(arr, r)
-            if len(ids):
-                (rows, k), d = tree.query_nearest(arr, return_distance=True, all_matches=False)
-                if (len(rows) == len(arr) and float(d.max()) <= r) or r >= 360.0:
-                    index = np.vstack([rows, ids[k]])
-                    return (index, d) if return_distance else index
-            elif r >= 360.0:
-                index = np.zeros((2, 0), dtype=np.int64)
-                return (index, np.zeros(0)) if return_distance else index
+        best = np.full(len(arr), np.inf)
+        best_id = np.full(len(arr), -1, dtype=np.int64)
+        todo, r = np.arange(len(arr)), 0.05
+        while len(todo):
+            bounds = shapely.bounds(arr[todo]) + np.array([-r, -r, r, r])
+            for tile, rows in self._by_tile(bounds).items():
+                ids, tree = self.pieces.tile_tree(tile)
+                (i, k), d = tree.query_nearest(arr[todo[rows]], return_distance=True,
+                                               all_matches=False)  # fmt: skip
+                g = todo[rows[i]]
+                closer = d < best[g]
+                best[g[closer]], best_id[g[closer]] = d[closer], ids[k[closer]]
+            if r >= 720.0:
+                break
+            todo = todo[~(best[todo] <= r)]
             r *= 4.0
+        found = best_id >= 0
+        index = np.vstack([np.flatnonzero(found), best_id[found]])
+        return (index, best[found]) if return_distance else index
 
 
 class LandPieces:
