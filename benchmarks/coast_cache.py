@@ -11,7 +11,8 @@ this tree with an empty cache folder (the one-off build); ``before``: the same
 command with ``--before`` (a checkout of the code without the cache) first on the
 path, which decodes the wheel's polygons in every process. Ocean: the peer is
 ``searoute`` between the same two points, timed in this process after one warm-up
-call (its network loads once). Medians of ``--repeat`` runs, interleaved.
+call (its network loads once). Medians of ``--repeat`` runs (``--before-repeat`` for
+the code without the cache), the configurations in turn.
 """
 
 from __future__ import annotations
@@ -49,6 +50,8 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--before", type=Path, help="src folder of the code without the cache")
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--before-repeat", type=int, default=1,
+                    help="runs of the code without the cache (each decodes the wheel)")  # fmt: skip
     ap.add_argument("--cold", action="store_true", help="also time one build of the cache")
     args = ap.parse_args()
     warm = os.environ.get("USVPLAN_CACHE_DIR") or tempfile.mkdtemp(prefix="usvplan-cache-")
@@ -67,7 +70,8 @@ def main() -> None:
     print("|---|---|---|---|---|")
     for job, argv in jobs:
         for label, src in configs:
-            walls = [run(src, argv, warm) for _ in range(args.repeat)]
+            count = args.repeat if label == "after" else args.before_repeat
+            walls = [run(src, argv, warm) for _ in range(count)]
             med = statistics.median(w for w, _, _ in walls)
             rss = statistics.median(r for _, r, _ in walls)
             print(f"| {job} | {label} | {med:.2f} | {rss:.0f} | {walls[0][2]} |", flush=True)
