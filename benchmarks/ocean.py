@@ -130,9 +130,9 @@ def geodesic_length(lat, lon):
 def theirs(a, b):
     import searoute
 
-    t = time.perf_counter()
+    t = time.process_time()
     feature = searoute.searoute([a[1], a[0]], [b[1], b[0]])
-    elapsed = time.perf_counter() - t
+    elapsed = time.process_time() - t  # CPU time: the shared machine's load disturbs it less
     lon, lat = np.asarray(feature["geometry"]["coordinates"]).T
     return (lat, wrap_lon(lon)), elapsed
 
@@ -155,23 +155,23 @@ def main():
     usvplan.plan(usvplan.GridMap(np.zeros((4, 4), bool)), (0, 0), (3, 3), planner="astar")
     print(
         "| pair | ours [km] | searoute [km] | ratio | ours land pts (legs) "
-        "| searoute land pts (legs) | ours [s] (coarse / refine / prune) | searoute [s] "
-        "| port offsets [m] (nearest water) | clearance >= [m] |"
+        "| searoute land pts (legs) | ours wall [s] (coarse / refine / prune) | ours CPU [s] "
+        "| searoute CPU [s] | port offsets [m] (nearest water) | clearance >= [m] |"
     )
-    print("|---|---|---|---|---|---|---|---|---|---|")
-    ratios, times, clean = [], [], 0
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    ratios, times, cpus, clean = [], [], [], 0
     for name_a, name_b in PAIRS[: args.pairs]:
         a, b = PORTS[name_a], PORTS[name_b]
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         route = ocean_route(a, b, params)
-        t_ours = time.perf_counter() - t
+        t_ours, c_ours = time.perf_counter() - t, time.process_time() - c
         (slat, slon), t_sr = theirs(a, b)
         sr_len = geodesic_length(slat, slon) / 1000
         sr_land = f"{land_samples(slat, slon, 10.0)[0]} ({crossings(slat, slon)})"
         stages = " / ".join(f"{route.times.get(k, 0.0):.1f}" for k in ("coarse", "refine", "prune"))
         if not route.found:
             print(f"| {name_a} - {name_b} | no path | {sr_len:.0f} | - | - | {sr_land} "
-                  f"| {t_ours:.1f} ({stages}) | {t_sr:.2f} | - |")  # fmt: skip
+                  f"| {t_ours:.1f} ({stages}) | {c_ours:.1f} | {t_sr:.2f} | - | - |")  # fmt: skip
             continue
         our_len = route.length / 1000
         truth = ", ".join(
@@ -183,9 +183,11 @@ def main():
         clean += our_land == 0 and our_legs == 0
         ratios.append(our_len / sr_len)
         times.append(t_ours)
+        cpus.append((c_ours, t_sr))
         print(
             f"| {name_a} - {name_b} | {our_len:.0f} | {sr_len:.0f} | {our_len / sr_len:.3f} "
-            f"| {our_land} ({our_legs}) | {sr_land} | {t_ours:.1f} ({stages}) | {t_sr:.2f} "
+            f"| {our_land} ({our_legs}) | {sr_land} | {t_ours:.1f} ({stages}) | {c_ours:.1f} "
+            f"| {t_sr:.2f} "
             f"| {route.start_offset:.0f}, {route.goal_offset:.0f} ({truth}) "
             f"| {clearance_bound(route.lat, route.lon, land_pieces('Osm')):.0f} |"
         )
@@ -194,7 +196,8 @@ def main():
             f"\nlength ratio ours/searoute: median {statistics.median(ratios):.3f}, "
             f"max {max(ratios):.3f}; within 2 % or shorter: "
             f"{sum(r <= 1.02 for r in ratios)} of {len(ratios)}; no land sample: {clean}; "
-            f"median time ours {statistics.median(times):.1f} s"
+            f"median time ours {statistics.median(times):.1f} s wall, CPU ours/searoute median "
+            f"{statistics.median(o / max(t, 1e-3) for o, t in cpus):.1f}"
         )
 
 
