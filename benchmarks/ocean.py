@@ -16,8 +16,10 @@ land samples of each, and in brackets its legs that meet a land polygon exactly
 nearest open water by ours (the offset column; in brackets the distance to the nearest
 water sample of the point mask, on a 4 m grid); searoute snaps to its own network.
 Times: the one-off loads (polygons, tiles, point mask) once per process, not counted;
-ours = the whole call (coarse / refine / prune), theirs = the searoute call. One
-process, pairs in turn.
+ours = the whole call (coarse / refine / prune, with the cached polygon pieces it
+decodes on the way), theirs = the searoute call. One process, pairs in turn. The
+clearance column is the certified lower bound on the route's distance to the land
+polygons (``usvplan.planning._geodesic.clearance_bound``).
 """
 
 from __future__ import annotations
@@ -31,9 +33,9 @@ from pyproj import Geod
 
 import usvplan
 from usvplan.geo import wrap_lon
-from usvplan.maps.coast import _point_mask, _polygon_index, land_samples
+from usvplan.maps.coast import _point_mask, land_samples
 from usvplan.maps.landtiles import land_pieces
-from usvplan.planning._geodesic import leg_meets_land
+from usvplan.planning._geodesic import clearance_bound, leg_meets_land
 from usvplan.planning.ocean import OceanParams, ocean_route
 
 PORTS = {
@@ -128,9 +130,9 @@ def geodesic_length(lat, lon):
 def theirs(a, b):
     import searoute
 
-    t = time.perf_counter()
+    t = time.process_time()
     feature = searoute.searoute([a[1], a[0]], [b[1], b[0]])
-    elapsed = time.perf_counter() - t
+    elapsed = time.process_time() - t  # CPU time: the shared machine's load disturbs it less
     lon, lat = np.asarray(feature["geometry"]["coordinates"]).T
     return (lat, wrap_lon(lon)), elapsed
 
@@ -140,34 +142,36 @@ def main():
     ap.add_argument("--coarse-deg", type=float, default=0.05, help="coarse cell [deg]")
     ap.add_argument("--levels", type=int, default=4)
     ap.add_argument("--pairs", type=int, default=len(PAIRS))
+    ap.add_argument("--snap", type=float, default=5000.0, help="how far an end may move [m]")
     args = ap.parse_args()
-    params = OceanParams(coarse_deg=args.coarse_deg, levels=args.levels)
+    # the port list gives two decimals (about 1 km) and some points lie inland (Rotterdam
+    # 3.0 km): the ends may move 5 km (the CLI's default --snap is 1 nautical mile)
+    params = OceanParams(coarse_deg=args.coarse_deg, levels=args.levels, snap_m=args.snap)
     t = time.perf_counter()
-    _polygon_index("Osm")
-    land_pieces("Osm")
+    land_pieces("Osm")  # the cache of usvplan.maps.landcache (built once per machine)
     _point_mask("Osm").contains(0.0, 0.0)
-    print(f"OSM polygons, their tiles and the point mask loaded once: "
-          f"{time.perf_counter() - t:.1f} s")  # fmt: skip
+    print(f"OSM polygon cache opened: {time.perf_counter() - t:.1f} s (pieces are decoded "
+          "as the routes need them: inside ours' times)")  # fmt: skip
     usvplan.plan(usvplan.GridMap(np.zeros((4, 4), bool)), (0, 0), (3, 3), planner="astar")
     print(
         "| pair | ours [km] | searoute [km] | ratio | ours land pts (legs) "
-        "| searoute land pts (legs) | ours [s] (coarse / refine / prune) | searoute [s] "
-        "| port offsets [m] (nearest water) |"
+        "| searoute land pts (legs) | ours wall [s] (coarse / refine / prune) | ours CPU [s] "
+        "| searoute CPU [s] | port offsets [m] (nearest water) | clearance >= [m] |"
     )
-    print("|---|---|---|---|---|---|---|---|---|")
-    ratios, times, clean = [], [], 0
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    ratios, times, cpus, clean = [], [], [], 0
     for name_a, name_b in PAIRS[: args.pairs]:
         a, b = PORTS[name_a], PORTS[name_b]
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         route = ocean_route(a, b, params)
-        t_ours = time.perf_counter() - t
+        t_ours, c_ours = time.perf_counter() - t, time.process_time() - c
         (slat, slon), t_sr = theirs(a, b)
         sr_len = geodesic_length(slat, slon) / 1000
         sr_land = f"{land_samples(slat, slon, 10.0)[0]} ({crossings(slat, slon)})"
         stages = " / ".join(f"{route.times.get(k, 0.0):.1f}" for k in ("coarse", "refine", "prune"))
         if not route.found:
             print(f"| {name_a} - {name_b} | no path | {sr_len:.0f} | - | - | {sr_land} "
-                  f"| {t_ours:.1f} ({stages}) | {t_sr:.2f} | - |")  # fmt: skip
+                  f"| {t_ours:.1f} ({stages}) | {c_ours:.1f} | {t_sr:.2f} | - | - |")  # fmt: skip
             continue
         our_len = route.length / 1000
         truth = ", ".join(
@@ -179,17 +183,21 @@ def main():
         clean += our_land == 0 and our_legs == 0
         ratios.append(our_len / sr_len)
         times.append(t_ours)
+        cpus.append((c_ours, t_sr))
         print(
             f"| {name_a} - {name_b} | {our_len:.0f} | {sr_len:.0f} | {our_len / sr_len:.3f} "
-            f"| {our_land} ({our_legs}) | {sr_land} | {t_ours:.1f} ({stages}) | {t_sr:.2f} "
-            f"| {route.start_offset:.0f}, {route.goal_offset:.0f} ({truth}) |"
+            f"| {our_land} ({our_legs}) | {sr_land} | {t_ours:.1f} ({stages}) | {c_ours:.1f} "
+            f"| {t_sr:.2f} "
+            f"| {route.start_offset:.0f}, {route.goal_offset:.0f} ({truth}) "
+            f"| {clearance_bound(route.lat, route.lon, land_pieces('Osm')):.0f} |"
         )
     if ratios:
         print(
             f"\nlength ratio ours/searoute: median {statistics.median(ratios):.3f}, "
             f"max {max(ratios):.3f}; within 2 % or shorter: "
             f"{sum(r <= 1.02 for r in ratios)} of {len(ratios)}; no land sample: {clean}; "
-            f"median time ours {statistics.median(times):.1f} s"
+            f"median time ours {statistics.median(times):.1f} s wall, CPU ours/searoute median "
+            f"{statistics.median(o / max(t, 1e-3) for o, t in cpus):.1f}"
         )
 
 

@@ -25,6 +25,8 @@ from usvplan.planning.ocean import ocean_route  # noqa: E402
 
 DOVER, CALAIS = (51.05, 1.45), (50.97, 1.80)  # both on water, the strait between
 ARGS = ("ocean", "--start-geo", "51.05,1.45", "--goal-geo", "50.97,1.80")
+ECHO = ("start: 51°03.000'N 001°27.000'E (51.05, 1.45)\n"
+        "goal: 50°58.200'N 001°48.000'E (50.97, 1.8)\n")  # fmt: skip
 
 
 def run(capsys, *argv):
@@ -43,24 +45,31 @@ def route():
 
 def test_json_is_the_library_route(capsys, route):
     code, out, err = run(capsys, *ARGS, "--json")
-    assert code == 0 and err == ""
+    assert code == 0 and err == ECHO
     data = json.loads(out)
     assert set(data) == {
         "status", "length_m", "waypoints", "start_offset_m", "goal_offset_m", "land_samples",
-        "samples", "land_legs", "times_s",
+        "samples", "land_legs", "times_s", "clearance_m", "clearance_requested_m", "shortfalls",
     }  # fmt: skip
+    # the certified bound (828 m off Calais) is below the default mile: one stretch, named
+    assert data["clearance_requested_m"] == 1852.0 and 0 < data["clearance_m"] < 1852.0
+    assert [round(f["clearance"]) for f in data["shortfalls"]] == [round(data["clearance_m"])]
+    near = data["clearance_m"] / 111_700.0  # no land polygon nearer the route than that
+    line = shapely.LineString(np.array(data["waypoints"])[:, ::-1])
+    assert land_pieces("Osm").polygon_tree.query(line, "dwithin", distance=near).size == 0
     assert data["status"] == "found" and data["length_m"] == route.length
     assert data["waypoints"] == [[a, b] for a, b in zip(route.lat, route.lon, strict=True)]
     assert data["waypoints"][0] == list(DOVER) and data["waypoints"][-1] == list(CALAIS)
     assert data["start_offset_m"] == 0.0 and data["goal_offset_m"] == 0.0
     assert data["land_samples"] == 0 and data["land_legs"] == []
     assert data["samples"] >= route.length / 10.0
-    assert set(data["times_s"]) == {"total", "coarse", "refine", "prune", "check", "load"}
+    assert set(data["times_s"]) == {"total", "coarse", "refine", "prune", "check", "load",
+                                    "clearance"}  # fmt: skip
 
 
 def test_text_names_length_land_check_and_times(capsys, route):
     code, out, err = run(capsys, *ARGS)
-    assert code == 0 and err == ""
+    assert code == 0 and err == ECHO
     lines = out.splitlines()
     assert (
         lines[0] == f"ocean: found, length {route.length / 1000:.3f} km, {len(route.lat)} waypoints"
@@ -75,7 +84,7 @@ def test_gpx_geojson_and_mission_read_back(tmp_path, capsys, route):
         out = tmp_path / f"r{suffix}"
         code, text, err = run(capsys, *ARGS, "--export", out, "--export-speed", "3",
                               "--export-radius", "25")  # fmt: skip
-        assert code == 0 and err == "", suffix
+        assert code == 0 and err == ECHO, suffix
         assert f"exported -> {out} (clearance >= " in text
 
     points = gpxpy.parse((tmp_path / "r.gpx").read_text()).routes[0].points
@@ -112,15 +121,22 @@ def test_a_route_through_land_data_that_close_it_exits_1(capsys):
     code, out, err = run(capsys, "ocean", "--start-geo", "8.85,-79.5", "--goal-geo",
                          "9.45,-79.95", "--levels", "2")  # fmt: skip
     assert code == 1 and out == ""
-    assert err == ("usvplan: no path: no way over water between the two points (a canal the "
-                   "coastline closes, a lake)\n")  # fmt: skip
+    assert err.splitlines()[2:] == [
+        "usvplan: no path: no way over water between the two points (a canal the "
+        "coastline closes, a lake)"
+    ]
 
 
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
         (("--start-geo", "86,0", "--goal-geo", "0,1"), "start: expected (lat, lon) [deg] within"),
-        (("--start-geo", "95,0", "--goal-geo", "0,1"), "is not a latitude,longitude"),
+        (("--start-geo", "95,0", "--goal-geo", "0,1"), "latitude 95 is beyond 90"),
+        (("--start-geo", "151.3,-33.85", "--goal-geo", "0,1"), "did you mean -33.85,151.3"),
+        (
+            ("--start-geo", "40.4,-3.7", "--goal-geo", "51.05,1.45"),
+            "start: 40°24.000'N 003°42.000'W (40.4, -3.7) is on land; the nearest open water is",
+        ),
         (("--start-geo", "51.05,1.45", "--goal-geo", "51.05,1.45"), "the same point"),
         (("--start-geo", "23,10", "--goal-geo", "51.05,1.45"), "start: no open water within"),
         (
@@ -154,7 +170,10 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, monkeypatch, capsys, argv, m
     monkeypatch.chdir(tmp_path)
     code, out, err = run(capsys, "ocean", *argv)
     assert code == 2 and out == ""
-    assert err.count("\n") == 1 and message in err
+    # the positions understood (when they were read) come first, then the one error line
+    *echo, last = err.splitlines()
+    assert all(line.startswith(("start: ", "goal: ")) for line in echo) and len(echo) <= 2
+    assert last.startswith("usvplan") and "error: " in last and message in last
     assert list(tmp_path.iterdir()) == []  # nothing written
 
 

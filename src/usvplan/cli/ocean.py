@@ -1,18 +1,20 @@
 """``usvplan ocean --start-geo LAT,LON --goal-geo LAT,LON``: an ocean route.
 
-Plan a route from --start-geo to --goal-geo (LAT,LON in degrees, within 85 S-85 N) with
-usvplan.planning.ocean.ocean_route on the full-resolution coastline of roaring-landmask (no
-map file: the land data ship with the package); an end on land moves to the nearest open
-water. The route is checked again on its own samples every 10 m on the point mask, and every
-leg was tested against the land polygons exactly when the route was pulled taut (a leg that
-meets land is reported); length, land check and timings are printed, and --export writes the
-route with the exporters of `usvplan plan --export` (GPX, GeoJSON, QGC WPL 110 mission, by
-suffix). Exit status: 0 found, 1 no path (said on stderr), 2 bad input.
+Plan a route from --start-geo to --goal-geo (LAT,LON in degrees, within 85 S-85 N, e.g.
+-33.85,151.25 or '33 51.0 S, 151 15.0 E') with usvplan.planning.ocean.ocean_route on the
+full-resolution coastline of roaring-landmask (no map file: the land data ship with the
+package); an end on land moves to the nearest open water, at most --snap (1 nm) away, else
+it is refused. The route is checked again on its own samples every 10 m on the point mask,
+and every leg was tested against the land polygons exactly when the route was pulled taut (a
+leg that meets land is reported); length, land check and timings are printed, and --export
+writes the route with the exporters of `usvplan plan --export` (GPX, GeoJSON, QGC WPL 110
+mission, by suffix). Exit status: 0 found, 1 no path (said on stderr), 2 bad input.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import sys
@@ -32,18 +34,20 @@ DEFAULT_RADIUS = 10.0
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The arguments of ``usvplan ocean``."""
-    from usvplan.cli._geo import latlon_arg
+    from usvplan.cli._geo import add_geo_endpoints
 
-    p.add_argument("--start-geo", type=latlon_arg, metavar="LAT,LON", required=True,
-                   help="start [deg]")  # fmt: skip
-    p.add_argument("--goal-geo", type=latlon_arg, metavar="LAT,LON", required=True,
-                   help="goal [deg]")  # fmt: skip
+    add_geo_endpoints(p, required=True, snap_default="default 1 nm = 1852 m")
     p.add_argument("--export", type=Path, metavar="FILE",
                    help="write the route: .gpx, .geojson, .waypoints/.mission "
                    "(ArduPilot/QGroundControl)")  # fmt: skip
     p.add_argument("--export-speed", type=float, metavar="M/S", help="cruise speed (2 m/s)")
     p.add_argument("--export-radius", type=float, metavar="M",
                    help=f"waypoint acceptance radius [m] ({DEFAULT_RADIUS:g})")  # fmt: skip
+    from usvplan.cli._geo import length_arg
+
+    p.add_argument("--clearance", type=length_arg, metavar="M",
+                   help="report where the route comes nearer land than this ([m], or 0.5nm; "
+                   "default 1 nm, offshore): a certified lower bound, leg by leg")  # fmt: skip
     p.add_argument("--coarse-deg", type=float, metavar="DEG", help="coarse cell (0.05 degrees)")
     p.add_argument("--levels", type=int, metavar="N", help="lattice levels (4: down to ~5.5 m)")
     p.add_argument("--provider", choices=("Osm", "Gshhg"), help="coastline (Osm)")
@@ -54,7 +58,8 @@ def _params(args: argparse.Namespace) -> Any:
     from usvplan.params import from_mapping
     from usvplan.planning.ocean import OceanParams
 
-    given = {"coarse_deg": args.coarse_deg, "levels": args.levels, "provider": args.provider}
+    given = {"coarse_deg": args.coarse_deg, "levels": args.levels, "provider": args.provider,
+             "snap_m": args.snap}  # fmt: skip
     return from_mapping(OceanParams, {k: v for k, v in given.items() if v is not None})
 
 
@@ -94,6 +99,9 @@ def export_ocean_route(route: Any, out: Path, params: Any, clearance: float) -> 
 
 def run(args: argparse.Namespace) -> int:
     """Plan, check, print and export the route; return the exit status."""
+    from usvplan.cli import _compile_notice
+
+    _compile_notice.install()  # a first run compiles the kernels: say so on a terminal
     from usvplan.errors import InvalidQuery
 
     params = _params(args)  # bad values fail before the coastline loads
@@ -105,8 +113,13 @@ def run(args: argparse.Namespace) -> int:
         export = check_export_path(args.export)
     if args.start_geo == args.goal_geo:
         raise InvalidQuery("--start-geo and --goal-geo are the same point")
+    from usvplan.cli._geo import echo_ends
+
+    echo_ends(args)
     from usvplan.maps.coast import _point_mask, land_samples
     from usvplan.maps.landtiles import land_pieces
+    from usvplan.marine import NAUTICAL_MILE
+    from usvplan.planning._ocean_clearance import shortfalls
     from usvplan.planning.geodesic import clearance_bound
     from usvplan.planning.ocean import ocean_route
 
@@ -141,12 +154,18 @@ def run(args: argparse.Namespace) -> int:
         "land_legs": legs,
         "times_s": times,
     }
+    t2 = time.perf_counter()
+    requested = args.clearance if args.clearance is not None else NAUTICAL_MILE
+    bound, short = shortfalls(lat, lon, requested, land_pieces(params.provider))
+    clearance = 0.0 if legs else bound
+    times["clearance"] = time.perf_counter() - t2
+    summary.update(clearance_m=clearance, clearance_requested_m=requested,
+                   shortfalls=[dataclasses.asdict(f) for f in short])  # fmt: skip
     if export is not None:
         t2 = time.perf_counter()
-        clearance = 0.0 if legs else clearance_bound(lat, lon, land_pieces(params.provider))
         export_ocean_route(route, export, export_params, clearance)
         times["export"] = time.perf_counter() - t2
-        summary.update(export=str(export), clearance_m=clearance)
+        summary.update(export=str(export))
     if args.json:
         print(json.dumps(summary))
     else:
@@ -155,6 +174,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _text(s: dict[str, Any]) -> str:
+    from usvplan.cli._geo import describe
+
     t = s["times_s"]
     land = "no land" if not s["land_samples"] and not s["land_legs"] else "ON LAND"
     lines = [
@@ -167,8 +188,14 @@ def _text(s: dict[str, Any]) -> str:
         f"{t.get('refine', 0):.2f}, prune {t.get('prune', 0):.2f}), check {t['check']:.2f} s, "
         f"coastline loads {t['load']:.2f} s",
     ]
+    clear = s["clearance_m"]
+    bound = f">= {clear:.0f} m" if math.isfinite(clear) else "unbounded"
+    lines.append(f"  clearance {bound} (a certified lower bound), asked "
+                 f"{s['clearance_requested_m']:.0f} m; ocean routes are not yet planned to it: "
+                 f"{len(s['shortfalls'])} stretches nearer")  # fmt: skip
+    for f in s["shortfalls"]:
+        lines.append(f"    {f['clearance']:.0f} m at {describe((f['lat'], f['lon']))}, "
+                     f"{f['start'] / 1000:.2f}-{f['end'] / 1000:.2f} km along")  # fmt: skip
     if "export" in s:
-        clear = s["clearance_m"]
-        bound = f">= {clear:.0f} m" if math.isfinite(clear) else "unbounded"
         lines.append(f"  exported -> {s['export']} (clearance {bound}, a lower bound)")
     return "\n".join(lines)

@@ -15,18 +15,18 @@
 Burning a window of a continent-sized polygon costs time in proportion to its
 vertices times the window's rows, so the few polygons with more than
 :data:`MAX_PIECE_VERTICES` vertices (Eurasia, Africa, the Americas, Antarctica...)
-are cut once per process, quadrant by quadrant, into pieces of at most that many
-vertices, and their shorelines likewise (the cut lines are not shoreline: the
-shoreline pieces are the polygon's own boundary cut by the same quadrants). The
-pieces are found with an STRtree. Windows may run east of 180 degrees (a lattice
-anchored west of the antimeridian): the parts past 180 are looked up 360 degrees
-west and shifted back.
+are cut once per machine (:mod:`usvplan.maps.landcache`), quadrant by quadrant,
+into pieces of at most that many vertices, and their shorelines likewise (the cut
+lines are not shoreline: the shoreline pieces are the polygon's own boundary cut by
+the same quadrants). The pieces are found by the cache's tile index. Windows may
+run east of 180 degrees (a lattice anchored west of the antimeridian): the parts
+past 180 are looked up 360 degrees west and shifted back.
 """
 
 from __future__ import annotations
 
 import functools
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 
@@ -36,13 +36,81 @@ MAX_PIECE_VERTICES = 4000
 """Most vertices of one polygon piece (larger polygons are cut in quadrants)."""
 
 
-class LandPieces(NamedTuple):
-    """Polygon pieces, shoreline pieces (lines) and an STRtree over each."""
+class _PieceTree:
+    """The two STRtree queries the planners use, over cached pieces read by tile:
+    ``query(geoms, predicate="intersects" | "dwithin", distance=)`` and
+    ``query_nearest(geoms, return_distance=True)``, with shapely's index conventions
+    (tree indices are piece ids). Each geometry is asked of the STRtrees of the
+    1-degree tiles its box (grown by ``distance``) meets; a tile's tree is built once."""
 
-    polygons: np.ndarray
-    polygon_tree: Any
-    shores: np.ndarray
-    shore_tree: Any
+    def __init__(self, pieces: Any):
+        self.pieces = pieces
+
+    def _by_tile(self, bounds: np.ndarray) -> dict[int, np.ndarray]:
+        rows, tiles = self.pieces.tiles_of(bounds)
+        order = np.argsort(tiles, kind="stable")
+        rows, tiles = rows[order], tiles[order]
+        cuts = np.flatnonzero(np.diff(tiles)) + 1
+        return {int(t[0]): r for t, r in zip(np.split(tiles, cuts), np.split(rows, cuts),
+                                             strict=True) if len(t)}  # fmt: skip
+
+    def query(self, geoms: Any, predicate: str | None = None, distance: float = 0.0) -> np.ndarray:
+        import shapely
+
+        scalar = isinstance(geoms, shapely.Geometry)
+        arr = np.atleast_1d(np.asarray(geoms, dtype=object))
+        pad = distance if predicate == "dwithin" else 0.0
+        bounds = shapely.bounds(arr) + np.array([-pad, -pad, pad, pad])
+        found = [np.zeros((2, 0), dtype=np.int64)]
+        for tile, rows in self._by_tile(bounds).items():
+            ids, tree = self.pieces.tile_tree(tile)
+            if predicate == "dwithin":
+                hit = tree.query(arr[rows], predicate="dwithin", distance=distance)
+            else:  # boxes, then (intersects) the prepared piece's own test
+                hit = tree.query(arr[rows])
+            if predicate == "intersects":
+                keep = shapely.intersects(tree.geometries[hit[1]], arr[rows[hit[0]]])
+                hit = hit[:, keep]
+            found.append(np.vstack([rows[hit[0]], ids[hit[1]]]))
+        pairs = np.unique(np.hstack(found), axis=1)  # a piece may lie in several tiles
+        return pairs[1] if scalar else pairs
+
+    def query_nearest(self, geoms: Any, return_distance: bool = True) -> Any:
+        """The nearest piece of each geometry: asked of the tiles within ``r`` of its
+        box, ``r`` growing until the nearest found lies within ``r`` (a piece outside
+        those tiles is farther than ``r``)."""
+        import shapely
+
+        arr = np.atleast_1d(np.asarray(geoms, dtype=object))
+        best = np.full(len(arr), np.inf)
+        best_id = np.full(len(arr), -1, dtype=np.int64)
+        todo, r = np.arange(len(arr)), 0.05
+        while len(todo):
+            bounds = shapely.bounds(arr[todo]) + np.array([-r, -r, r, r])
+            for tile, rows in self._by_tile(bounds).items():
+                ids, tree = self.pieces.tile_tree(tile)
+                (i, k), d = tree.query_nearest(arr[todo[rows]], return_distance=True,
+                                               all_matches=False)  # fmt: skip
+                g = todo[rows[i]]
+                closer = d < best[g]
+                best[g[closer]], best_id[g[closer]] = d[closer], ids[k[closer]]
+            if r >= 720.0:
+                break
+            todo = todo[~(best[todo] <= r)]
+            r *= 4.0
+        found = best_id >= 0
+        index = np.vstack([np.flatnonzero(found), best_id[found]])
+        return (index, best[found]) if return_distance else index
+
+
+class LandPieces:
+    """Polygon pieces, shoreline pieces (lines) and their trees (:class:`_PieceTree`),
+    read from the on-disk cache of :mod:`usvplan.maps.landcache`."""
+
+    def __init__(self, index: Any):
+        self.index = index
+        self.polygon_tree = _PieceTree(index.polygons)
+        self.shore_tree = _PieceTree(index.shores)
 
 
 def _split(geom: Any, box: tuple[float, float, float, float], out: list[Any]) -> None:
@@ -63,38 +131,23 @@ def _split(geom: Any, box: tuple[float, float, float, float], out: list[Any]) ->
 
 @functools.lru_cache(maxsize=2)
 def land_pieces(provider: str = "Osm") -> LandPieces:
-    """The provider's polygons and shorelines cut into small pieces (once per process;
-    ~2.5 s on top of loading the polygons)."""
-    import shapely
+    """The provider's polygons and shorelines cut into small pieces, from the cache
+    (:func:`usvplan.maps.landcache.land_index`: built once per machine, then read by
+    box)."""
+    from usvplan.maps.landcache import land_index
 
-    from usvplan.maps.coast import _polygon_index
-
-    geoms, _ = _polygon_index(provider)
-    big = shapely.get_num_coordinates(geoms) > MAX_PIECE_VERTICES
-    polygons: list[Any] = list(geoms[~big])
-    shores: list[Any] = list(shapely.boundary(geoms[~big]))
-    for geom in geoms[big]:
-        _split(geom, geom.bounds, polygons)
-        _split(shapely.boundary(geom), geom.bounds, shores)
-    poly_arr = np.asarray(polygons, dtype=object)
-    shore_arr = np.asarray(shores, dtype=object)
-    return LandPieces(poly_arr, shapely.STRtree(poly_arr), shore_arr, shapely.STRtree(shore_arr))
+    return LandPieces(land_index(provider))
 
 
-def _window_geoms(tree: Any, geoms: np.ndarray, west: float, south: float, east: float,
-                  north: float) -> list[Any]:  # fmt: skip
-    """Pieces meeting the window, those found 360 degrees away shifted into it."""
-    import shapely
-
-    found: list[Any] = []
+def _window_ids(pieces: Any, west: float, south: float, east: float,
+                north: float) -> list[tuple[float, np.ndarray]]:  # fmt: skip
+    """``(shift, ids)`` of the pieces meeting the window: those found 360 degrees away
+    are to be shifted by ``-shift`` into it."""
+    found = []
     for shift in (-360.0, 0.0, 360.0):
         a, b = max(west + shift, -180.0), min(east + shift, 180.0)
-        if a >= b:
-            continue
-        hits = geoms[tree.query(shapely.box(a, south, b, north))]
-        if shift:
-            hits = shapely.transform(hits, lambda c, s=shift: c - np.array([s, 0.0]))
-        found.extend(hits)
+        if a < b:
+            found.append((shift, pieces.ids_in_box(a, south, b, north)))
     return found
 
 
@@ -138,8 +191,6 @@ def lattice_land(
     rows, cols = shape
     east, north = west + cols * dlon, south + rows * dlat
     pieces = land_pieces(provider)
-    polys = _window_geoms(pieces.polygon_tree, pieces.polygons, west, south, east, north)
-    shores = _window_geoms(pieces.shore_tree, pieces.shores, west, south, east, north)
     transform = Affine(dlon, 0.0, west, 0.0, -dlat, north)
 
     def burn(geoms: np.ndarray, touched: bool) -> np.ndarray:
@@ -151,22 +202,28 @@ def lattice_land(
         )  # fmt: skip
         return out[::-1].astype(bool)
 
-    def split_tiny(geoms: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Geometries at least a cell wide or tall, and a mask of the cells the
-        bounding boxes of the others overlap (each meets at most 2 x 2 cells).
+    def split_tiny(pieces_set: Any) -> tuple[np.ndarray, np.ndarray]:
+        """The window's pieces at least a cell wide or tall (decoded, shifted into
+        the window), and a mask of the cells the bounding boxes of the others
+        overlap (each meets at most 2 x 2 cells): those are never decoded.
         Rasterising tens of thousands of islets one by one costs seconds;
         an islet smaller than a cell never makes a cell all land."""
         mask = np.zeros(shape, dtype=bool)
-        if not len(geoms):
-            return geoms, mask
-        b = shapely.bounds(geoms)
-        tiny = (b[:, 2] - b[:, 0] < dlon) & (b[:, 3] - b[:, 1] < dlat)
-        for xs, ys in ((0, 1), (2, 1), (0, 3), (2, 3)):
-            ix = np.floor((b[tiny, xs] - west) / dlon).astype(int)
-            iy = np.floor((b[tiny, ys] - south) / dlat).astype(int)
-            ok = (ix >= 0) & (ix < cols) & (iy >= 0) & (iy < rows)
-            mask[iy[ok], ix[ok]] = True
-        return geoms[~tiny], mask
+        kept: list[Any] = []
+        for shift, ids in _window_ids(pieces_set, west, south, east, north):
+            b = np.array(pieces_set.bounds[ids], dtype=float).reshape(-1, 4)
+            b[:, [0, 2]] -= shift
+            tiny = (b[:, 2] - b[:, 0] < dlon) & (b[:, 3] - b[:, 1] < dlat)
+            for xs, ys in ((0, 1), (2, 1), (0, 3), (2, 3)):
+                ix = np.floor((b[tiny, xs] - west) / dlon).astype(int)
+                iy = np.floor((b[tiny, ys] - south) / dlat).astype(int)
+                ok = (ix >= 0) & (ix < cols) & (iy >= 0) & (iy < rows)
+                mask[iy[ok], ix[ok]] = True
+            geoms = pieces_set.geoms(ids[~tiny])
+            if shift:
+                geoms = shapely.transform(geoms, lambda c, s=shift: c - np.array([s, 0.0]))
+            kept.extend(geoms)
+        return np.asarray(kept, dtype=object), mask
 
     def clip(geoms: np.ndarray) -> np.ndarray:
         """The parts within a cell of the window: rasterising (and handing rasterio
@@ -175,8 +232,8 @@ def lattice_land(
         cut = shapely.clip_by_rect(geoms, west - dlon, south - dlat, east + dlon, north + dlat)
         return cut[~shapely.is_empty(cut)]
 
-    polys, islets = split_tiny(np.asarray(polys, dtype=object))
-    shores, small_shores = split_tiny(np.asarray(shores, dtype=object))
+    polys, islets = split_tiny(pieces.index.polygons)
+    shores, small_shores = split_tiny(pieces.index.shores)
     polys, shores = clip(polys), clip(shores)
     if not all_land:
         return burn(np.concatenate([polys, shores]), True) | islets, None
