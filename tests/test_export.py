@@ -146,13 +146,13 @@ def test_cli_plan_in_latlon_and_export(tmp_path, capsys):
     assert main(argv) == 0
     assert "start (1, 20) -> goal (58, 20)" in capsys.readouterr().out
     assert len(gpxpy.parse((tmp_path / "r.gpx").read_text()).routes[0].points) >= 2
-    assert main([*argv[:-1], str(tmp_path / "r.kml")]) == 2
+    assert main([*argv[:-1], str(tmp_path / "r.csv")]) == 2
     assert main(["plan", str(tmp_path / "m.yaml"), "--start", "1,20", "--goal-geo", "0,0"]) == 2
     assert main(["plan", str(tmp_path / "m.yaml"), "--goal", "1,20"]) == 2
-    assert not (tmp_path / "r.kml").exists()
+    assert not (tmp_path / "r.csv").exists()
 
 
 def test_unknown_suffix_is_refused(tmp_path):
     grid = GridMap(np.zeros((3, 3), dtype=bool))
     with pytest.raises(ParameterError, match="unknown route format"):
-        export_route(np.array([[0.5, 0.5], [2.5, 2.5]]), grid, FRAME, tmp_path / "r.kml")
+        export_route(np.array([[0.5, 0.5], [2.5, 2.5]]), grid, FRAME, tmp_path / "r.csv")

@@ -19,6 +19,7 @@ __all__ = [
     "MapFormatError",
     "OutOfBounds",
     "ParameterError",
+    "RouteFormatError",
     "ScenarioError",
     "StartOccupied",
     "StartOutOfBounds",
@@ -115,3 +116,7 @@ class ScenarioError(UsvplanError):
 
 class TrafficFormatError(UsvplanError):
     """A vessel-traffic (AIS) file is malformed; the message names the file and line."""
+
+
+class RouteFormatError(UsvplanError):
+    """A route file (GPX, RTZ, GeoJSON, QGC WPL, KML) is malformed; the message names it."""

@@ -1,8 +1,12 @@
-"""Routes out of usvplan: GPX, GeoJSON and ArduPilot/QGroundControl missions.
+"""Routes out of usvplan: GPX, GeoJSON, RTZ (ECDIS), KML and ArduPilot/QGroundControl
+missions.
 
 :data:`EXPORTERS` maps a file suffix to its writer (one line per format, no
 if/elif); :func:`export_route` builds the :class:`~usvplan.export.route.Route` of a
-path and writes it. Needs ``usvplan[geo]`` (gpxpy, pymavlink, shapely, pyproj).
+path, splits its legs until every reading of them agrees and certifies its clearance
+under all of them (:mod:`usvplan.export.safe`), and writes it;
+:func:`write_route` does the last two for a route already in latitude/longitude.
+Needs ``usvplan[geo]`` (gpxpy, pymavlink, shapely, pyproj, rasterio).
 
 Examples
 --------
@@ -15,6 +19,8 @@ Examples
 >>> route = export_route(path, grid, LocalFrame(37.8, -122.5), out, planner="astar")
 >>> len(route.xy), round(route.length, 1), out.read_text().splitlines()[0]
 (3, 380.0, 'QGC WPL 110')
+>>> route.legs, route.readings
+('rhumb', ('geodesic', 'rhumb', 'local', 'latlon'))
 """
 
 from __future__ import annotations
@@ -26,16 +32,28 @@ from pathlib import Path
 import numpy as np
 
 from usvplan.errors import ParameterError
+from usvplan.export.kml import write_kml
 from usvplan.export.route import ExportParams, Route, build_route
+from usvplan.export.rtz import write_rtz
 from usvplan.export.writers import write_geojson, write_gpx, write_qgc_mission
 from usvplan.geo import GeoFrame
 from usvplan.maps.grid import GridMap
 
-__all__ = ["EXPORTERS", "ExportParams", "Route", "build_route", "check_export_path", "export_route"]
+__all__ = [
+    "EXPORTERS",
+    "ExportParams",
+    "Route",
+    "build_route",
+    "check_export_path",
+    "export_route",
+    "write_route",
+]
 
 EXPORTERS: dict[str, Callable[[Route, str | os.PathLike[str]], None]] = {
     ".gpx": write_gpx,
     ".geojson": write_geojson,
+    ".rtz": write_rtz,  # IEC 61174 route exchange, schema 1.0 (ECDIS)
+    ".kml": write_kml,  # Google Earth
     ".waypoints": write_qgc_mission,  # Mission Planner / QGroundControl "QGC WPL 110"
     ".mission": write_qgc_mission,
 }
@@ -62,8 +80,28 @@ def export_route(
     params: ExportParams | None = None,
     planner: str = "",
 ) -> Route:
-    """Build the route of ``path`` and write it to ``out`` (format from the suffix)."""
+    """Build the route of ``path``, make it safe under every reading of its legs
+    against the map's blocked cells, and write it to ``out`` (format from the suffix)."""
+    from usvplan.export.certify import grid_land
+
     check_export_path(out)
     route = build_route(path, grid, frame, params, planner)
-    EXPORTERS[Path(out).suffix.lower()](route, out)
-    return route
+    return write_route(route, out, grid_land(grid, frame), params, frame)
+
+
+def write_route(
+    route: Route,
+    out: str | os.PathLike[str],
+    land: object,
+    params: ExportParams | None = None,
+    frame: GeoFrame | None = None,
+) -> Route:
+    """Split ``route``'s legs and certify its clearance against ``land`` under every
+    reading (:func:`usvplan.export.safe.safe_route`), write it to ``out``; returns
+    the route written."""
+    from usvplan.export.safe import safe_route
+
+    check_export_path(out)
+    safe, _ = safe_route(route, land, params, frame)
+    EXPORTERS[Path(out).suffix.lower()](safe, out)
+    return safe

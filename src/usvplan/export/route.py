@@ -47,6 +47,17 @@ class ExportParams(Params):
     max_deviation: float | None = param(
         None, unit="m", low=0.0, low_open=True, doc="legs stay this close to the path (1 cell)"
     )
+    legs: str = param(
+        "rhumb", choices=("rhumb", "geodesic"), doc="what the file declares its legs to be"
+    )
+    leg_tolerance: float = param(
+        10.0, unit="m", low=0.0, low_open=True, high=1e5,
+        doc="every reading of a leg within this of the others (legs split until they are)",
+    )  # fmt: skip
+    leg_fraction: float = param(
+        0.5, low=0.0, low_open=True, high=1.0,
+        doc="... and within this fraction of the leg's clearance, if that is less",
+    )  # fmt: skip
 
 
 @dataclasses.dataclass(frozen=True)
@@ -56,7 +67,11 @@ class Route:
     ``xy`` (N, 2) [m], ``lat``/``lon`` (N,) [deg], ``speed`` (N,) [m/s]: the speed of
     the leg *into* each waypoint (``speed[0]`` that of the first leg); ``length`` [m]
     of the polyline through the waypoints, ``clearance`` [m] the exact minimum
-    distance of its legs to land, ``acceptance_radius`` [m], ``planner`` its name.
+    distance of its legs to land, ``acceptance_radius`` [m], ``planner`` its name;
+    ``legs`` what the file declares its legs to be ("rhumb" or "geodesic"),
+    ``readings`` the leg readings ``clearance`` was certified for (empty: only the
+    planner's own reading, not certified), ``spread`` [m] the most any two readings
+    of one leg lie apart.
     """
 
     xy: np.ndarray
@@ -67,6 +82,9 @@ class Route:
     clearance: float
     acceptance_radius: float
     planner: str
+    legs: str = "geodesic"
+    readings: tuple[str, ...] = ()
+    spread: float = math.nan
 
 
 def leg_clearance(grid: GridMap, a: np.ndarray, b: np.ndarray, cap: float = math.inf) -> float:

@@ -10,13 +10,21 @@ import json
 import os
 import tempfile
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from usvplan._atomic import atomic_write_bytes, atomic_write_text
+from usvplan.export.legs import LEG_TEXT, NAMESPACE
 from usvplan.export.route import Route
 
-__all__ = ["antimeridian_parts", "write_geojson", "write_gpx", "write_qgc_mission"]
+__all__ = [
+    "antimeridian_parts",
+    "legs_statement",
+    "write_geojson",
+    "write_gpx",
+    "write_qgc_mission",
+]
 
 MAV_CMD_NAV_WAYPOINT = 16
 MAV_CMD_DO_CHANGE_SPEED = 178
@@ -26,14 +34,49 @@ SPEED_CHANGE_TOLERANCE = 0.05
 """A leg's speed is commanded again when it differs from the last by more than 5 %."""
 
 
+def legs_statement(route: Route) -> str:
+    """One sentence: what the legs are, and under which readings the clearance holds.
+
+    >>> import numpy as np
+    >>> r = Route(np.zeros((2, 2)), np.zeros(2), np.zeros(2), np.ones(2), 10.0, 2.5, 5.0, "x",
+    ...           "rhumb", ("geodesic", "rhumb"), 0.01)
+    >>> for part in legs_statement(r).split("; "):
+    ...     print(part)
+    legs are rhumb lines (loxodromes: constant course, straight on a Mercator chart)
+    clearance 2.50 m holds for legs read as geodesic, rhumb (readings within 0.01 m of each other)
+    """
+    text = f"legs are {LEG_TEXT.get(route.legs, route.legs)}"
+    if route.readings:
+        readings = ", ".join(route.readings)
+        text += (f"; clearance {route.clearance:.2f} m holds for legs read as {readings} "
+                 f"(readings within {route.spread:.2g} m of each other)")  # fmt: skip
+    else:
+        text += f"; clearance {route.clearance:.2f} m for the planner's own legs only"
+    return text
+
+
+def _extension(tag: str, text: str, **attributes: str) -> Any:
+    import xml.etree.ElementTree as ET
+
+    element = ET.Element(f"{{{NAMESPACE}}}{tag}", attributes)
+    element.text = text
+    return element
+
+
 def write_gpx(route: Route, path: str | os.PathLike[str]) -> None:
-    """A GPX 1.1 route (``<rte>``) of the waypoints, named after the planner."""
+    """A GPX 1.1 route (``<rte>``) of the waypoints, named after the planner; its
+    description and its ``<extensions>`` (``usvplan:legs``, ``usvplan:clearance``
+    with the readings it holds for) say what the legs are."""
     import gpxpy.gpx
 
     gpx = gpxpy.gpx.GPX()
     gpx.creator = "usvplan"
+    gpx.nsmap["usvplan"] = NAMESPACE
     rte = gpxpy.gpx.GPXRoute(name=route.planner or "usvplan route")
-    rte.description = f"length {route.length:.1f} m, clearance {route.clearance:.2f} m"
+    rte.description = f"length {route.length:.1f} m; {legs_statement(route)}"
+    rte.extensions.append(_extension("legs", route.legs))
+    rte.extensions.append(_extension("clearance", f"{route.clearance:.3f}",
+                                     readings=" ".join(route.readings)))  # fmt: skip
     for k, (lat, lon) in enumerate(zip(route.lat, route.lon, strict=True)):
         point = gpxpy.gpx.GPXRoutePoint(float(lat), float(lon), name=f"WP{k}")
         rte.points.append(point)
@@ -68,7 +111,9 @@ def write_geojson(route: Route, path: str | os.PathLike[str]) -> None:
     """A FeatureCollection with one WGS-84 LineString (MultiLineString across 180°).
 
     Properties: ``length`` [m], ``planner``, ``clearance`` [m] (exact minimum of the
-    legs), ``acceptance_radius`` [m], ``speed`` [m/s] per waypoint.
+    legs), ``acceptance_radius`` [m], ``speed`` [m/s] per waypoint, ``legs`` ("rhumb"
+    or "geodesic"), ``clearance_readings`` (the leg readings the clearance holds for),
+    ``leg_spread`` [m] and ``description``.
     """
     parts = antimeridian_parts(route.lat, route.lon)
     geometry = (
@@ -85,6 +130,10 @@ def write_geojson(route: Route, path: str | os.PathLike[str]) -> None:
             "clearance": route.clearance,
             "acceptance_radius": route.acceptance_radius,
             "speed": [float(v) for v in route.speed],
+            "legs": route.legs,
+            "clearance_readings": list(route.readings),
+            "leg_spread": route.spread if np.isfinite(route.spread) else None,
+            "description": legs_statement(route),
         },
     }
     doc = {"type": "FeatureCollection", "features": [feature]}
@@ -97,7 +146,8 @@ def write_qgc_mission(route: Route, path: str | os.PathLike[str]) -> None:
     Item 0 is the home position (the start); then, for each leg, a
     ``DO_CHANGE_SPEED`` (ground speed [m/s]) where the speed changes and a
     ``NAV_WAYPOINT`` with the acceptance radius (param 2) at altitude 0 relative
-    to home.
+    to home. The format has no room for text (QGroundControl refuses any other
+    line), so what the legs are is written beside it, to ``path + ".legs.json"``.
     """
     from pymavlink import mavutil, mavwp
 
@@ -123,3 +173,12 @@ def write_qgc_mission(route: Route, path: str | os.PathLike[str]) -> None:
         scratch = Path(tmp) / "mission.waypoints"
         loader.save(str(scratch))
         atomic_write_bytes(path, scratch.read_bytes())
+    statement = {
+        "mission": Path(path).name,
+        "legs": "local",
+        "description": "the autopilot steers each leg as a straight line in its local frame; "
+        + legs_statement(route),
+        "clearance": route.clearance,
+        "clearance_readings": list(route.readings),
+    }
+    atomic_write_text(f"{path}.legs.json", json.dumps(statement, indent=1) + "\n")

@@ -16,8 +16,10 @@ from typing import Any
 import numpy as np
 
 __all__ = [
+    "chord_clearance_bounds",
     "clearance_bound",
     "geodesic_length",
+    "land_chords",
     "leg_is_clear",
     "leg_meets_land",
     "leg_samples",
@@ -59,20 +61,35 @@ def leg_meets_land(lat1: float, lon1: float, lat2: float, lon2: float, pieces: A
     """Whether the geodesic leg meets a land polygon (exactly, by shapely): the leg
     is taken as chords of at most 1 km between exact geodesic points (a chord leaves
     the geodesic by under 2 cm), each tested against the polygon pieces of
-    :func:`usvplan.maps.landtiles.land_pieces` with their STRtree."""
+    :func:`usvplan.maps.landtiles.land_pieces` with their STRtree
+    (:func:`land_chords`)."""
+    lat, lon, _ = _geodesic_points(lat1, lon1, lat2, lon2, 1000.0)
+    return bool(land_chords(lat, lon, pieces).size)
+
+
+def _chord_shifts(lat: np.ndarray, lon: np.ndarray):
+    """``(shift, chords)`` of the polyline ``(lat, lon)`` [deg] (longitudes unwrapped):
+    the chords between consecutive points as shapely lines in (lon, lat), shifted by
+    0 and, where a part lies past 180 degrees, by -360 / +360 to meet the data."""
     import shapely
 
-    lat, lon, _ = _geodesic_points(lat1, lon1, lat2, lon2, 1000.0)
     ends = np.column_stack([lon, lat])
     chords = shapely.linestrings(np.stack([ends[:-1], ends[1:]], axis=1))
     for shift in (0.0, -360.0, 360.0):  # the parts past 180 degrees, shifted back
         if shift and not ((lon + shift >= -180.0) & (lon + shift <= 180.0)).any():
             continue
         offset = np.array([shift, 0.0])
-        moved = shapely.transform(chords, lambda c, o=offset: c + o) if shift else chords
-        if pieces.polygon_tree.query(moved, predicate="intersects").size:
-            return True
-    return False
+        yield shift, (shapely.transform(chords, lambda c, o=offset: c + o) if shift else chords)
+
+
+def land_chords(lat: np.ndarray, lon: np.ndarray, pieces: Any) -> np.ndarray:
+    """``(2, K)`` indices (chord, polygon piece) of the chords of the polyline
+    ``(lat, lon)`` [deg] that meet a land polygon of ``pieces`` (any object with
+    ``polygons`` and their STRtree ``polygon_tree``, in lon/lat degrees), by the
+    tree's exact ``intersects`` predicate; the test of every leg of the prune."""
+    hits = [pieces.polygon_tree.query(moved, predicate="intersects")
+            for _, moved in _chord_shifts(lat, lon)]  # fmt: skip
+    return np.concatenate(hits, axis=1) if hits else np.zeros((2, 0), dtype=int)
 
 
 MIN_RADIUS = 6_335_000.0
@@ -90,21 +107,23 @@ def clearance_bound(lat: np.ndarray, lon: np.ndarray, pieces: Any) -> float:
     counted as ``MIN_RADIUS * radians(d) * cos(|lat| + d)``: in degrees a metre of
     longitude is longest at the highest latitude the nearest point may have.
     """
-    import shapely
-
     best = math.inf
     for k in range(len(lat) - 1):
         la, lo, _ = _geodesic_points(lat[k], lon[k], lat[k + 1], lon[k + 1], 1000.0)
-        ends = np.column_stack([lo, la])
-        chords = shapely.linestrings(np.stack([ends[:-1], ends[1:]], axis=1))
-        top = np.maximum(np.abs(la[:-1]), np.abs(la[1:]))
-        for shift in (0.0, -360.0, 360.0):  # the parts past 180 degrees, shifted back
-            if shift and not ((lo + shift >= -180.0) & (lo + shift <= 180.0)).any():
-                continue
-            moved = shapely.transform(chords, lambda c, s=shift: c + np.array([s, 0.0]))
-            (i, _), d = pieces.polygon_tree.query_nearest(moved, return_distance=True)
-            metres = MIN_RADIUS * np.radians(d) * np.cos(np.radians(np.minimum(top[i] + d, 90.0)))
-            best = min(best, float(metres.min()) if len(metres) else math.inf)
+        bounds = chord_clearance_bounds(la, lo, pieces)
+        best = min(best, float(bounds.min()) if len(bounds) else math.inf)
+    return best
+
+
+def chord_clearance_bounds(lat: np.ndarray, lon: np.ndarray, pieces: Any) -> np.ndarray:
+    """A lower bound [m] per chord of the polyline ``(lat, lon)`` [deg] on its
+    distance to the land polygons (see :func:`clearance_bound`; inf with no land)."""
+    top = np.maximum(np.abs(lat[:-1]), np.abs(lat[1:]))
+    best = np.full(max(len(lat) - 1, 0), np.inf)
+    for _, moved in _chord_shifts(lat, lon):
+        (i, _), d = pieces.polygon_tree.query_nearest(moved, return_distance=True)
+        metres = MIN_RADIUS * np.radians(d) * np.cos(np.radians(np.minimum(top[i] + d, 90.0)))
+        np.minimum.at(best, i, metres)
     return best
 
 
