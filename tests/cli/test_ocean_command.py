@@ -70,31 +70,56 @@ def test_text_names_length_land_check_and_times(capsys, route):
     assert lines[3].startswith("  time ")
 
 
+def _on_route(lat, lon, route):
+    """The route's own waypoints are among the exported ones, in order, and every
+    other exported point lies on the geodesic leg it splits (the pieces add up)."""
+    from pyproj import Geod
+
+    geod = Geod(ellps="WGS84")
+    pairs = zip(route.lat, route.lon, strict=True)
+    index = [int(np.argmin(np.hypot(lat - a, lon - b))) for a, b in pairs]
+    assert np.allclose(lat[index], route.lat, atol=1e-9) and index == sorted(index)
+    assert index[0] == 0 and index[-1] == len(lat) - 1
+    for k in range(len(index) - 1):
+        i, j = index[k], index[k + 1]
+        whole = geod.inv(lon[i], lat[i], lon[j], lat[j])[2]
+        parts = geod.inv(lon[i:j], lat[i:j], lon[i + 1 : j + 1], lat[i + 1 : j + 1])[2]
+        assert np.sum(parts) == pytest.approx(whole, abs=1e-3 * (j - i))
+
+
 def test_gpx_geojson_and_mission_read_back(tmp_path, capsys, route):
-    for suffix in (".gpx", ".geojson", ".waypoints"):
+    for suffix in (".gpx", ".geojson", ".waypoints", ".rtz"):
         out = tmp_path / f"r{suffix}"
         code, text, err = run(capsys, *ARGS, "--export", out, "--export-speed", "3",
                               "--export-radius", "25")  # fmt: skip
         assert code == 0 and err == "", suffix
-        assert f"exported -> {out} (clearance >= " in text
+        assert f"exported -> {out}: " in text and "legs rhumb, clearance " in text
+        assert "under every leg reading (geodesic, rhumb, local, latlon)" in text
 
     points = gpxpy.parse((tmp_path / "r.gpx").read_text()).routes[0].points
-    assert np.allclose([p.latitude for p in points], route.lat, atol=1e-9)
-    assert np.allclose([p.longitude for p in points], route.lon, atol=1e-9)
+    lat, lon = np.array([p.latitude for p in points]), np.array([p.longitude for p in points])
+    _on_route(lat, lon, route)
+    assert len(lat) > len(route.lat)  # legs of ~10 km at 51 N: readings 10 m apart, split
 
     feature = json.loads((tmp_path / "r.geojson").read_text())["features"][0]
     line = shapely.geometry.shape(feature["geometry"])
     assert line.geom_type == "LineString"
-    assert np.allclose(np.asarray(line.coords), np.column_stack([route.lon, route.lat]))
+    assert np.allclose(np.asarray(line.coords), np.column_stack([lon, lat]))
     props = feature["properties"]
     assert props["length"] == route.length and props["planner"] == "ocean"
-    assert props["acceptance_radius"] == 25.0 and props["speed"] == [3.0] * len(route.lat)
-    # the clearance is a lower bound: no land polygon is nearer the line read back
-    # (a degree, either way, is at most 111.7 km: land d degrees away is within
-    # 111.7 d km)
+    assert props["acceptance_radius"] == 25.0 and props["speed"] == [3.0] * len(lat)
+    assert props["legs"] == "rhumb" and props["leg_spread"] <= 10.0
+    # the clearance holds for every reading: no land polygon is nearer than it to the
+    # line read back (a degree, either way, is at most 111.7 km: land d degrees away
+    # is within 111.7 d km), nor to its rhumb-line reading
     near = props["clearance"] / 111_700.0
-    assert 0.0 < near
-    assert land_pieces("Osm").polygon_tree.query(line, "dwithin", distance=near).size == 0
+    assert 0.0 < near and props["clearance_readings"] == ["geodesic", "rhumb", "local", "latlon"]
+    from usvplan.export.certify import reading_polyline
+
+    rl_lat, rl_lon, _ = reading_polyline("rhumb", lat, lon, 100.0)
+    rhumb = shapely.LineString(np.column_stack([rl_lon, rl_lat]))
+    for geometry in (line, rhumb):
+        assert land_pieces("Osm").polygon_tree.query(geometry, "dwithin", distance=near).size == 0
 
     loader = mavwp.MAVWPLoader()
     assert loader.load(str(tmp_path / "r.waypoints")) == loader.count()
@@ -102,9 +127,22 @@ def test_gpx_geojson_and_mission_read_back(tmp_path, capsys, route):
     nav = [w for w in items if w.command == 16]
     speeds = [w.param2 for w in items if w.command == 178]
     assert (items[0].command, items[0].current) == (16, 1)
-    assert np.allclose([w.x for w in nav], route.lat, atol=1e-6)
-    assert np.allclose([w.y for w in nav], route.lon, atol=1e-6)
+    assert np.allclose([w.x for w in nav], lat, atol=1e-6)
+    assert np.allclose([w.y for w in nav], lon, atol=1e-6)
     assert all(w.param2 == 25.0 for w in nav[1:]) and speeds == [3.0]
+
+
+def test_check_agrees_with_the_export(tmp_path, capsys, route):
+    out = tmp_path / "r.rtz"
+    code, text, _ = run(capsys, *ARGS, "--export", out, "--json")
+    written = json.loads(text)["clearance_m"]
+    code, text, _ = run(capsys, "check", out, "--map", "osm", "--json")
+    assert code == 0
+    data = json.loads(text)
+    assert data["legs_declared"] == "rhumb"
+    assert min(r["clearance_m"] for r in data["readings"].values()) == pytest.approx(
+        written, abs=1e-3
+    )
 
 
 def test_a_route_through_land_data_that_close_it_exits_1(capsys):

@@ -28,6 +28,7 @@ COMMANDS: tuple[str, ...] = (
     "usvplan.cli.coast",
     "usvplan.cli.chart",
     "usvplan.cli.ocean",
+    "usvplan.cli.check",
     "usvplan.cli.traffic",
     "usvplan.cli.simulate",
     "usvplan.cli.montecarlo",

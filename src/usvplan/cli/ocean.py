@@ -39,11 +39,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--goal-geo", type=latlon_arg, metavar="LAT,LON", required=True,
                    help="goal [deg]")  # fmt: skip
     p.add_argument("--export", type=Path, metavar="FILE",
-                   help="write the route: .gpx, .geojson, .waypoints/.mission "
-                   "(ArduPilot/QGroundControl)")  # fmt: skip
+                   help="write the route: .gpx, .geojson, .rtz (ECDIS), .kml, "
+                   ".waypoints/.mission (ArduPilot/QGroundControl)")  # fmt: skip
     p.add_argument("--export-speed", type=float, metavar="M/S", help="cruise speed (2 m/s)")
     p.add_argument("--export-radius", type=float, metavar="M",
                    help=f"waypoint acceptance radius [m] ({DEFAULT_RADIUS:g})")  # fmt: skip
+    from usvplan.cli._legs import add_leg_options
+
+    add_leg_options(p)  # --legs rhumb|geodesic, --leg-tolerance
     p.add_argument("--coarse-deg", type=float, metavar="DEG", help="coarse cell (0.05 degrees)")
     p.add_argument("--levels", type=int, metavar="N", help="lattice levels (4: down to ~5.5 m)")
     p.add_argument("--provider", choices=("Osm", "Gshhg"), help="coastline (Osm)")
@@ -59,23 +62,32 @@ def _params(args: argparse.Namespace) -> Any:
 
 
 def _export_params(args: argparse.Namespace) -> Any:
+    from usvplan.cli._legs import with_leg_options
     from usvplan.export import ExportParams
     from usvplan.params import from_mapping
 
     given = {"speed": args.export_speed, "acceptance_radius": args.export_radius}
-    return from_mapping(ExportParams, {k: v for k, v in given.items() if v is not None}, "--export")
+    params = from_mapping(
+        ExportParams, {k: v for k, v in given.items() if v is not None}, "--export"
+    )
+    return with_leg_options(params, args)
 
 
-def export_ocean_route(route: Any, out: Path, params: Any, clearance: float) -> Any:
+def export_ocean_route(
+    route: Any, out: Path, params: Any, clearance: float, provider: str = "Osm"
+) -> Any:
     """Write ``route`` (an :class:`~usvplan.planning.ocean.OceanRoute`) with the
-    exporter of ``out``'s suffix; returns the :class:`~usvplan.export.Route`.
+    exporter of ``out``'s suffix; returns the :class:`~usvplan.export.Route` written.
 
     The waypoints are the route's own (already pulled taut along geodesics and
-    checked against land); every leg at the cruise speed (ocean legs are long,
-    their turns few); ``clearance`` [m] a lower bound on the legs' distance to land;
-    ``xy`` NaN: an ocean route has no map frame.
+    checked against land), its legs split until every reading agrees and the
+    clearance certified under all of them against ``provider``'s land polygons
+    (:func:`usvplan.export.write_route`); every leg at the cruise speed (ocean legs
+    are long, their turns few); ``clearance`` [m] the route's own lower bound (the
+    certified value replaces it); ``xy`` NaN: an ocean route has no map frame.
     """
-    from usvplan.export import EXPORTERS, Route
+    from usvplan.export import Route, write_route
+    from usvplan.maps.landtiles import land_pieces
 
     n = len(route.lat)
     exported = Route(
@@ -88,8 +100,7 @@ def export_ocean_route(route: Any, out: Path, params: Any, clearance: float) -> 
         acceptance_radius=float(params.acceptance_radius or DEFAULT_RADIUS),
         planner="ocean",
     )
-    EXPORTERS[out.suffix.lower()](exported, out)
-    return exported
+    return write_route(exported, out, land_pieces(provider), params)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -144,9 +155,11 @@ def run(args: argparse.Namespace) -> int:
     if export is not None:
         t2 = time.perf_counter()
         clearance = 0.0 if legs else clearance_bound(lat, lon, land_pieces(params.provider))
-        export_ocean_route(route, export, export_params, clearance)
+        written = export_ocean_route(route, export, export_params, clearance, params.provider)
         times["export"] = time.perf_counter() - t2
-        summary.update(export=str(export), clearance_m=clearance)
+        summary.update(export=str(export), clearance_m=written.clearance,
+                       clearance_readings=list(written.readings), legs=written.legs,
+                       exported_waypoints=len(written.lat))  # fmt: skip
     if args.json:
         print(json.dumps(summary))
     else:
@@ -169,6 +182,8 @@ def _text(s: dict[str, Any]) -> str:
     ]
     if "export" in s:
         clear = s["clearance_m"]
-        bound = f">= {clear:.0f} m" if math.isfinite(clear) else "unbounded"
-        lines.append(f"  exported -> {s['export']} (clearance {bound}, a lower bound)")
+        bound = f"{clear:.2f} m" if math.isfinite(clear) else "unbounded"
+        lines.append(f"  exported -> {s['export']}: {s['exported_waypoints']} waypoints, legs "
+                     f"{s['legs']}, clearance {bound} under every leg reading "
+                     f"({', '.join(s['clearance_readings'])})")  # fmt: skip
     return "\n".join(lines)

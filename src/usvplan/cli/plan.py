@@ -89,6 +89,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
     _geo.add_geo_endpoints(p)  # --start-geo/--goal-geo LAT,LON instead of the cells
     _geo.add_export_option(p)  # --export route.gpx / .geojson / .waypoints
+    from usvplan.cli._legs import add_leg_options
+
+    add_leg_options(p)  # --legs rhumb|geodesic, --leg-tolerance
     add_planner_options(p)
     p.add_argument("--max-expansions", type=int, metavar="N", help="expansion/iteration budget")
     p.add_argument("--max-seconds", type=bounded_float(0.0, MAX_SECONDS, open_low=True),
@@ -116,6 +119,10 @@ def run(args: argparse.Namespace) -> int:
     from usvplan.cli import _geo
 
     export = _geo.export_path(args)
+    if export:
+        from usvplan.cli._legs import with_leg_options
+
+        with_leg_options(_geo.export_params(args), args)  # bad values fail before the work
     grid = load_map(args.map)
     frame = None
     if export or args.start_geo or args.goal_geo:
@@ -136,13 +143,15 @@ def run(args: argparse.Namespace) -> int:
 
         plot_plan(grid, result, args.plot, start=args.start, goal=args.goal)
     if export and result.found:
+        from usvplan.cli._legs import with_leg_options
         from usvplan.export import export_route
 
-        params = _geo.export_params(args)
+        params = with_leg_options(_geo.export_params(args), args)
         route = export_route(result.path, grid, frame, export, params, result.planner)
         sys.stderr.write(
             f"route: {len(route.xy)} waypoints, {route.length:.1f} m, clearance "
-            f"{route.clearance:.2f} m -> {export}\n"
+            f"{route.clearance:.2f} m under every leg reading ({', '.join(route.readings)}; "
+            f"legs declared {route.legs}) -> {export}\n"
         )
     if args.json:
         print(json.dumps(result.to_dict()))

@@ -175,12 +175,13 @@ def geodesic_midpoint(lat1: float, lon1: float, lat2: float, lon2: float) -> tup
     return round(float(lat[0]), 12), round(float((lon[0] + 180.0) % 360.0 - 180.0), 12)
 
 
-def spread(lat1: float, lon1: float, lat2: float, lon2: float, samples: int = 64) -> float:
+def spread(lat1: float, lon1: float, lat2: float, lon2: float, samples: int = 32) -> float:
     """The largest Hausdorff distance [m] between any two readings of the leg.
 
     Measured in an azimuthal equidistant frame at the leg's geodesic midpoint
     (distances from it exact; a leg of 100 km is distorted by under 1e-4 of the
-    spread), on ``samples`` points of each reading.
+    spread), from ``samples`` points of each reading to the other's polyline (the
+    readings bow smoothly apart: 32 points find the widest gap to 1 %).
 
     >>> spread(0.0, 0.0, 0.0, 1.0) < 1e-6  # along the equator all four agree
     True
@@ -202,8 +203,42 @@ def spread(lat1: float, lon1: float, lat2: float, lon2: float, samples: int = 64
     worst = 0.0
     for i in range(len(lines)):
         for j in range(i + 1, len(lines)):
-            worst = max(worst, float(shapely.hausdorff_distance(lines[i], lines[j], densify=0.25)))
+            worst = max(worst, float(shapely.hausdorff_distance(lines[i], lines[j])))
     return worst
+
+
+def _check_work(lat: np.ndarray, lon: np.ndarray, tolerance: float) -> None:
+    """Refuse before any work a tolerance that needs more than MAX_ROUTE_POINTS: the
+    spread of a piece of length ``l`` grows as ``l**2``, so a leg of length ``L``
+    whose pieces of ``l`` (at its start, middle and end) spread up to ``s`` needs
+    about ``L / l * sqrt(s / tol)`` waypoints."""
+    geod, need = _geod(), 0.0
+    for k in range(1, len(lat)):
+        az, _, length = geod.inv(lon[k - 1], lat[k - 1], lon[k], lat[k])
+        piece = min(length, 100_000.0)
+        if piece <= 0.0:
+            continue
+        dev = 0.0
+        for at in {0.0, 0.5 * (length - piece), length - piece}:
+            lon_a, lat_a, az_a = geod.fwd(lon[k - 1], lat[k - 1], az, at)
+            lon_b, lat_b, _ = geod.fwd(lon_a, lat_a, az_a, piece)
+            dev = max(dev, spread(lat_a, lon_a, lat_b, lon_b, samples=16))
+        need += length / piece * math.sqrt(dev / max(tolerance, MIN_TOLERANCE))
+    if need > MAX_ROUTE_POINTS:
+        raise ParameterError(
+            f"leg tolerance {tolerance:g} m: about {need:.0f} waypoints, more than "
+            f"MAX_ROUTE_POINTS = {MAX_ROUTE_POINTS}; ask for a coarser tolerance"
+        )
+
+
+def _geodesic_pieces(leg: tuple[float, float, float, float], n: int) -> list[tuple]:
+    """``leg`` cut into ``n`` equal pieces along its geodesic (on it exactly)."""
+    lat1, lon1, lat2, lon2 = leg
+    lat, lon = _geodesic(lat1, lon1, lat2, _unwrap_pair(lon1, lon2), np.linspace(0, 1, n + 1))
+    lon = (np.asarray(lon) + 180.0) % 360.0 - 180.0
+    lat, lon = [float(v) for v in lat], [float(v) for v in lon]
+    lat[0], lon[0], lat[-1], lon[-1] = lat1, lon1, lat2, lon2
+    return [(lat[i], lon[i], lat[i + 1], lon[i + 1]) for i in range(n)]
 
 
 def split_legs(
@@ -212,15 +247,15 @@ def split_legs(
     tolerance: float = 10.0,
     *,
     leg_tolerance: Callable[[float, float, float, float], float] | None = None,
-    midpoint: Callable[[float, float, float, float], tuple[float, float]] = geodesic_midpoint,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
-    """Waypoints with every long leg cut in halves until its readings agree.
+    """Waypoints with every long leg cut along its geodesic until its readings agree.
 
     A leg is kept when :func:`spread` is at most its tolerance: ``tolerance`` [m], or
     ``leg_tolerance(lat1, lon1, lat2, lon2)`` (e.g. a fraction of the leg's clearance;
-    never below :data:`MIN_TOLERANCE`), else it is cut at ``midpoint`` (on the reading
-    the route was planned and checked with: the geodesic by default) and both halves
-    are judged again.
+    never below :data:`MIN_TOLERANCE`) if less; else it is cut into
+    ``ceil(1.2 sqrt(spread / tolerance))`` equal pieces (a spread grows as the square
+    of the length) on the geodesic the route was planned and checked on, and each is
+    judged again. Legs over :data:`MAX_SPREAD_LEG` are cut without measuring.
 
     Returns
     -------
@@ -241,34 +276,36 @@ def split_legs(
     --------
     >>> lat, lon, source, worst = split_legs(np.array([50.0, 50.0]), np.array([-10.0, -5.0]))
     >>> len(lat), bool(worst <= 10.0), source[:3].tolist()
-    (33, True, [0, 1, 1])
+    (22, True, [0, 1, 1])
     """
     lat, lon = np.asarray(lat, float), np.asarray(lon, float)
     if lat.shape != lon.shape or lat.ndim != 1 or len(lat) < 1:
         raise ParameterError(f"route: expected matching (N,) lat/lon, got {lat.shape}, {lon.shape}")
+    _check_work(lat, lon, tolerance)
     out_lat, out_lon, source = [float(lat[0])], [float(lon[0])], [0]
     worst = 0.0
     for k in range(1, len(lat)):
         stack = [(float(lat[k - 1]), float(lon[k - 1]), float(lat[k]), float(lon[k]))]
-        while stack:  # depth first, first half first: the points come out in order
+        while stack:  # depth first, first piece first: the points come out in order
             leg = stack.pop()
             length = float(_geod().inv(leg[1], leg[0], leg[3], leg[2])[2])
+            if length > MAX_SPREAD_LEG:
+                stack.extend(reversed(_geodesic_pieces(leg, math.ceil(length / MAX_SPREAD_LEG))))
+                continue
             tol = tolerance if leg_tolerance is None else min(tolerance, leg_tolerance(*leg))
             tol = max(tol, MIN_TOLERANCE)
-            if length <= MAX_SPREAD_LEG:
-                dev = spread(*leg)
-                if dev <= tol or length < 2 * MIN_TOLERANCE:
-                    worst = max(worst, dev)
-                    out_lat.append(leg[2])
-                    out_lon.append(leg[3])
-                    source.append(k)
-                    if len(out_lat) > MAX_ROUTE_POINTS:
-                        raise ParameterError(
-                            f"leg tolerance {tolerance:g} m: more than MAX_ROUTE_POINTS = "
-                            f"{MAX_ROUTE_POINTS} waypoints; ask for a coarser tolerance"
-                        )
-                    continue
-            m_lat, m_lon = midpoint(*leg)
-            stack.append((m_lat, m_lon, leg[2], leg[3]))
-            stack.append((leg[0], leg[1], m_lat, m_lon))
+            dev = spread(*leg)
+            if dev > tol and length >= 2 * MIN_TOLERANCE:
+                n = max(2, math.ceil(1.2 * math.sqrt(dev / tol)))
+                stack.extend(reversed(_geodesic_pieces(leg, n)))
+                continue
+            worst = max(worst, dev)
+            out_lat.append(leg[2])
+            out_lon.append(leg[3])
+            source.append(k)
+            if len(out_lat) > MAX_ROUTE_POINTS:
+                raise ParameterError(
+                    f"leg tolerance {tolerance:g} m: more than MAX_ROUTE_POINTS = "
+                    f"{MAX_ROUTE_POINTS} waypoints; ask for a coarser tolerance"
+                )
     return np.array(out_lat), np.array(out_lon), np.array(source), worst

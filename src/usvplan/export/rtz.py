@@ -45,6 +45,12 @@ MAX_XTD_NM = 9.99
 """The schema's XtdType is below 10 NM."""
 
 
+def _lon_text(lon: float) -> str:
+    """The schema's longitude: -180 <= lon < 180, also once rounded to 9 decimals."""
+    text = f"{(float(lon) + 180.0) % 360.0 - 180.0:.9f}"
+    return f"{-180.0:.9f}" if float(text) >= 180.0 else text
+
+
 def _nm(metres: float) -> str:
     return f"{min(max(metres, 0.0) / METRES_PER_NM, MAX_XTD_NM):.5f}"
 
@@ -64,8 +70,8 @@ def write_rtz(route: Route, path: str | os.PathLike[str], leg_clearance: Any = N
     geometry = GEOMETRY_TYPES[route.legs]
     for k in range(n):
         wp = ET.SubElement(waypoints, q + "waypoint", {"id": str(k + 1), "name": f"WP{k}"})
-        lon = (float(route.lon[k]) + 180.0) % 360.0 - 180.0  # the schema: -180 <= lon < 180
-        ET.SubElement(wp, q + "position", {"lat": f"{route.lat[k]:.9f}", "lon": f"{lon:.9f}"})
+        ET.SubElement(wp, q + "position", {"lat": f"{route.lat[k]:.9f}",
+                                           "lon": _lon_text(route.lon[k])})  # fmt: skip
         if k:
             xtd = _nm(float(clear[k - 1]))
             ET.SubElement(wp, q + "leg", {"starboardXTD": xtd, "portsideXTD": xtd,
