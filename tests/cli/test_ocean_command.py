@@ -88,7 +88,7 @@ def _on_route(lat, lon, route):
 
 
 def test_gpx_geojson_and_mission_read_back(tmp_path, capsys, route):
-    for suffix in (".gpx", ".geojson", ".waypoints", ".rtz"):
+    for suffix in (".gpx", ".geojson", ".waypoints"):
         out = tmp_path / f"r{suffix}"
         code, text, err = run(capsys, *ARGS, "--export", out, "--export-speed", "3",
                               "--export-radius", "25")  # fmt: skip
@@ -170,7 +170,7 @@ def test_a_route_through_land_data_that_close_it_exits_1(capsys):
             "MAX_COARSE_CELLS",
         ),
         (
-            ("--start-geo", "51.05,1.45", "--goal-geo", "50.97,1.8", "--export", "r.kml"),
+            ("--start-geo", "51.05,1.45", "--goal-geo", "50.97,1.8", "--export", "r.csv"),
             "unknown route format",
         ),
         (

@@ -66,9 +66,9 @@ def safe_route(
     --------
     >>> import shapely
     >>> from usvplan.export.certify import polygon_land
-    >>> land = polygon_land([shapely.box(0.0, 50.0, 1.0, 50.05)])  # 5.5 km of coast
+    >>> land = polygon_land([shapely.box(0.0, 50.0, 0.3, 50.05)])  # 21 km of coast
     >>> route = Route(np.full((2, 2), np.nan), np.array([50.051, 50.051]),
-    ...               np.array([-0.5, 1.5]), np.ones(2), 143_000.0, 100.0, 10.0, "x")
+    ...               np.array([-0.1, 0.4]), np.ones(2), 36_000.0, 100.0, 10.0, "x")
     >>> safe, cert = safe_route(route, land)
     >>> len(safe.lat) > 2, safe.readings, bool(safe.spread <= 10.0), cert.on_land
     (True, ('geodesic', 'rhumb', 'local', 'latlon'), True, False)
