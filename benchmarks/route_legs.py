@@ -62,27 +62,26 @@ def independent_clearance(lat: np.ndarray, lon: np.ndarray, pieces, bound: float
     import shapely
     from pyproj import Proj
 
+    starts = np.arange(0, len(lat) - 1, PIECE_POINTS)
+    lines = [np.column_stack([lon[s : s + PIECE_POINTS + 1], lat[s : s + PIECE_POINTS + 1]])
+             for s in starts]  # fmt: skip
+    top = np.array([np.abs(c[:, 1]).max() for c in lines])
+    reach = np.degrees(bound / (6_335_000.0 * np.cos(np.radians(np.minimum(top + 1, 89)))))
     best = math.inf
-    n = len(lat)
-    for start in range(0, n - 1, PIECE_POINTS):
-        sl = slice(start, min(n, start + PIECE_POINTS + 1))
-        la, lo = lat[sl], lon[sl]
-        top = float(np.abs(la).max())
-        reach = math.degrees(bound / (6_335_000.0 * math.cos(math.radians(min(top + 1, 89)))))
-        for shift in (0.0, -360.0, 360.0):
-            if shift and not ((lo + shift >= -180) & (lo + shift <= 180)).any():
-                continue
-            line = shapely.LineString(np.column_stack([lo + shift, la]))
-            hit = pieces.polygon_tree.query(line, predicate="dwithin", distance=reach)
-            if not hit.size:
-                continue
-            frame = Proj(f"+proj=tmerc +ellps=WGS84 +lat_0={la.mean()} +lon_0={lo.mean() + shift}")
-            box = line.buffer(reach).bounds
-            near = shapely.clip_by_rect(pieces.polygons[hit], *box)
+    for shift in (0.0, -360.0, 360.0):
+        geoms = np.array([shapely.LineString(c + np.array([shift, 0.0])) for c in lines])
+        piece_idx, poly_idx = pieces.polygon_tree.query(geoms, predicate="dwithin",
+                                                        distance=reach)  # fmt: skip
+        for i in np.unique(piece_idx):
+            c = lines[i] + np.array([shift, 0.0])
+            frame = Proj(f"+proj=tmerc +ellps=WGS84 +lat_0={c[:, 1].mean()} "
+                         f"+lon_0={c[:, 0].mean()}")  # fmt: skip
+            box = shapely.buffer(geoms[i], reach[i]).bounds
+            near = shapely.clip_by_rect(pieces.polygons[poly_idx[piece_idx == i]], *box)
             near = shapely.segmentize(near[~shapely.is_empty(near)], 1e-4)
-            xy = shapely.transform(near, lambda c, f=frame: np.column_stack(f(*c.T)))
-            piece = shapely.LineString(np.column_stack(frame(lo + shift, la)))
-            best = min(best, float(piece.distance(shapely.union_all(xy))))
+            xy = shapely.transform(near, lambda q, f=frame: np.column_stack(f(*q.T)))
+            line = shapely.LineString(np.column_stack(frame(c[:, 0], c[:, 1])))
+            best = min(best, float(line.distance(shapely.union_all(xy))))
     return best
 
 
