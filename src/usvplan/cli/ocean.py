@@ -38,8 +38,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
     add_geo_endpoints(p, required=True, snap_default="default 1 nm = 1852 m")
     p.add_argument("--export", type=Path, metavar="FILE",
-                   help="write the route: .gpx, .geojson, .waypoints/.mission "
-                   "(ArduPilot/QGroundControl)")  # fmt: skip
+                   help="write the route: .gpx, .geojson, .rtz (ECDIS), .kml, "
+                   ".waypoints/.mission (ArduPilot/QGroundControl)")  # fmt: skip
     p.add_argument("--export-speed", type=float, metavar="M/S", help="cruise speed (2 m/s)")
     p.add_argument("--export-radius", type=float, metavar="M",
                    help=f"waypoint acceptance radius [m] ({DEFAULT_RADIUS:g})")  # fmt: skip
@@ -48,6 +48,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--clearance", type=length_arg, metavar="M",
                    help="report where the route comes nearer land than this ([m], or 0.5nm; "
                    "default 1 nm, offshore): a certified lower bound, leg by leg")  # fmt: skip
+    from usvplan.cli._legs import add_leg_options
+
+    add_leg_options(p)  # --legs rhumb|geodesic, --leg-tolerance
     p.add_argument("--coarse-deg", type=float, metavar="DEG", help="coarse cell (0.05 degrees)")
     p.add_argument("--levels", type=int, metavar="N", help="lattice levels (4: down to ~5.5 m)")
     p.add_argument("--provider", choices=("Osm", "Gshhg"), help="coastline (Osm)")
@@ -64,23 +67,32 @@ def _params(args: argparse.Namespace) -> Any:
 
 
 def _export_params(args: argparse.Namespace) -> Any:
+    from usvplan.cli._legs import with_leg_options
     from usvplan.export import ExportParams
     from usvplan.params import from_mapping
 
     given = {"speed": args.export_speed, "acceptance_radius": args.export_radius}
-    return from_mapping(ExportParams, {k: v for k, v in given.items() if v is not None}, "--export")
+    params = from_mapping(
+        ExportParams, {k: v for k, v in given.items() if v is not None}, "--export"
+    )
+    return with_leg_options(params, args)
 
 
-def export_ocean_route(route: Any, out: Path, params: Any, clearance: float) -> Any:
+def export_ocean_route(
+    route: Any, out: Path, params: Any, clearance: float, provider: str = "Osm"
+) -> Any:
     """Write ``route`` (an :class:`~usvplan.planning.ocean.OceanRoute`) with the
-    exporter of ``out``'s suffix; returns the :class:`~usvplan.export.Route`.
+    exporter of ``out``'s suffix; returns the :class:`~usvplan.export.Route` written.
 
     The waypoints are the route's own (already pulled taut along geodesics and
-    checked against land); every leg at the cruise speed (ocean legs are long,
-    their turns few); ``clearance`` [m] a lower bound on the legs' distance to land;
-    ``xy`` NaN: an ocean route has no map frame.
+    checked against land), its legs split until every reading agrees and the
+    clearance certified under all of them against ``provider``'s land polygons
+    (:func:`usvplan.export.write_route`); every leg at the cruise speed (ocean legs
+    are long, their turns few); ``clearance`` [m] the route's own lower bound (the
+    certified value replaces it); ``xy`` NaN: an ocean route has no map frame.
     """
-    from usvplan.export import EXPORTERS, Route
+    from usvplan.export import Route, write_route
+    from usvplan.maps.landtiles import land_pieces
 
     n = len(route.lat)
     exported = Route(
@@ -93,8 +105,7 @@ def export_ocean_route(route: Any, out: Path, params: Any, clearance: float) -> 
         acceptance_radius=float(params.acceptance_radius or DEFAULT_RADIUS),
         planner="ocean",
     )
-    EXPORTERS[out.suffix.lower()](exported, out)
-    return exported
+    return write_route(exported, out, land_pieces(provider), params)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -120,7 +131,6 @@ def run(args: argparse.Namespace) -> int:
     from usvplan.maps.landtiles import land_pieces
     from usvplan.marine import NAUTICAL_MILE
     from usvplan.planning._ocean_clearance import shortfalls
-    from usvplan.planning.geodesic import clearance_bound
     from usvplan.planning.ocean import ocean_route
 
     t0 = time.perf_counter()  # the coastline loads once per process: timed apart
@@ -163,9 +173,11 @@ def run(args: argparse.Namespace) -> int:
                    shortfalls=[dataclasses.asdict(f) for f in short])  # fmt: skip
     if export is not None:
         t2 = time.perf_counter()
-        export_ocean_route(route, export, export_params, clearance)
+        written = export_ocean_route(route, export, export_params, clearance, params.provider)
         times["export"] = time.perf_counter() - t2
-        summary.update(export=str(export))
+        summary.update(export=str(export), clearance_m=written.clearance,
+                       clearance_readings=list(written.readings), legs=written.legs,
+                       exported_waypoints=len(written.lat))  # fmt: skip
     if args.json:
         print(json.dumps(summary))
     else:
@@ -197,5 +209,7 @@ def _text(s: dict[str, Any]) -> str:
         lines.append(f"    {f['clearance']:.0f} m at {describe((f['lat'], f['lon']))}, "
                      f"{f['start'] / 1000:.2f}-{f['end'] / 1000:.2f} km along")  # fmt: skip
     if "export" in s:
-        lines.append(f"  exported -> {s['export']} (clearance {bound}, a lower bound)")
+        lines.append(f"  exported -> {s['export']}: {s['exported_waypoints']} waypoints, legs "
+                     f"{s['legs']}, clearance {bound} under every leg reading "
+                     f"({', '.join(s['clearance_readings'])})")  # fmt: skip
     return "\n".join(lines)
