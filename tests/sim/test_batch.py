@@ -8,6 +8,7 @@ import json
 import pytest
 
 import usvplan.sim.batch as batch
+import usvplan.sim.batch.jobs as batch_jobs
 from usvplan.cli.main import main
 from usvplan.errors import ParameterError, ScenarioError
 from usvplan.sim.api import simulate
@@ -89,8 +90,8 @@ def test_resume_skips_done_rows_and_reruns_a_torn_line(tmp_path, monkeypatch):
     jobs = [job_from_mapping(k, v) for k, v in SCENARIOS.items()]
     first = run_jobs(jobs[:2], out=out)
     calls = []
-    real = batch._run_job
-    monkeypatch.setattr(batch, "_run_job", lambda job: calls.append(job.key) or real(job))
+    real = batch_jobs.run_job
+    monkeypatch.setattr(batch_jobs, "run_job", lambda job: calls.append(job.key) or real(job))
     rows = run_jobs(jobs, out=out)
     assert calls == ["wall", "disc"]  # the first two came from the file
     assert [r["outcome"] for r in rows[:2]] == [r["outcome"] for r in first]
@@ -121,8 +122,8 @@ def test_a_raising_run_is_an_error_row_and_is_rerun(tmp_path, monkeypatch):
     (row,) = run_jobs([bad], out=out)
     assert row["outcome"] == "error" and "nonesuch" in row["detail"]
     calls = []
-    real = batch._run_job
-    monkeypatch.setattr(batch, "_run_job", lambda job: calls.append(job.key) or real(job))
+    real = batch_jobs.run_job
+    monkeypatch.setattr(batch_jobs, "run_job", lambda job: calls.append(job.key) or real(job))
     run_jobs([bad], out=out)
     assert calls == ["bad"]
 
@@ -158,7 +159,8 @@ def write_scenarios(tmp_path) -> list:
 def test_job_from_path_hash_follows_the_content(tmp_path):
     p, _ = write_scenarios(tmp_path)
     a = job_from_path(p)
-    assert a.key == str(p) and a.meta == {"difficulty": "easy", "fill": 0.1}
+    assert a.key == str(p) and a.run_id == a.source == str(p.resolve())
+    assert a.meta == {"difficulty": "easy", "fill": 0.1}
     assert job_from_path(p).digest == a.digest
     p.write_text(p.read_text().replace("4.5", "5.5"))
     assert job_from_path(p).digest != a.digest

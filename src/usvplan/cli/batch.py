@@ -1,31 +1,55 @@
-"""``usvplan batch SCENARIO... --jobs N --out results.csv``: many closed-loop runs.
+"""``usvplan batch SCENARIO... --out RESULTS [--engine dask]``: many closed-loop runs.
 
-Simulate every SCENARIO (a YAML file, or a folder: its *.yaml scenario files) in --jobs
-processes (usvplan.sim.batch) with a progress bar, append one row per run to --out as it
-ends (scenario, hash, outcome, time to goal, path length, least clearance to the map and to
-moving obstacles, replans, events, difficulty from the scenario's meta:), and print the
-success/collision/timeout/no_path rates by difficulty. Scenarios that already have a row in
---out (same path and content hash) are not run again, so an interrupted batch resumes. Exit
-status 0 when every run ended with an outcome, 1 if a run raised, 2 on bad input.
+Simulate every SCENARIO (a YAML file, or a folder: its *.yaml scenario files) and store one
+row per run in --out as it ends: a folder is a Parquet dataset (one part file per chunk of
+runs, readable with pandas, polars or duckdb), a .csv name a CSV file (a line per run). A row
+holds the scenario, its content hash, the parameters, the code version (package version, git
+commit, sources), the seed, the outcome, time to goal, path length, least clearances,
+replans, events, difficulty, timings and host (docs/worlds.md, docs/sweeps.md). Then print the
+success/collision/timeout/no_path rates by difficulty.
+
+A run whose scenario (resolved path and content), parameters and code version already have a
+row in --out is not run again, so an interrupted batch resumes (--rerun runs everything
+again). Ctrl-C stops after saving the finished runs. --engine processes (default) runs --jobs
+local processes; --engine dask runs on a new LocalCluster of --jobs workers, or on the
+cluster of --scheduler tcp://HOST:PORT (or a scheduler file). Exit status 0 when every run
+ended with an outcome, 1 if a run raised, 2 on bad input, 130 when interrupted.
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
+from typing import Any
 
-__all__ = ["HELP", "add_arguments", "run"]
+__all__ = ["HELP", "add_arguments", "add_engine_arguments", "run", "run_batch"]
 
 
-HELP = "run many scenarios in parallel into one CSV (resumable)"
+HELP = "run many scenarios in parallel into a results dataset (resumable; processes or Dask)"
+
+
+def add_engine_arguments(p: argparse.ArgumentParser) -> None:
+    """The options ``usvplan batch`` and ``usvplan sweep`` share."""
+    p.add_argument("--out", type=Path, required=True,
+                   help="results: a folder (Parquet dataset) or a .csv file")  # fmt: skip
+    p.add_argument("--csv", type=Path, default=None, help="also write this batch's rows as CSV")
+    p.add_argument("--jobs", type=int, default=1, help="worker processes (default 1)")
+    p.add_argument("--engine", choices=("processes", "dask"), default="processes",
+                   help="local process pool (default) or Dask")  # fmt: skip
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="dask: tcp://HOST:PORT or a scheduler file (default: local)")  # fmt: skip
+    p.add_argument("--memory-limit", default="auto",
+                   help="dask LocalCluster: memory per worker, e.g. 2GiB")  # fmt: skip
+    p.add_argument("--rerun", action="store_true", help="run again what --out already has")
+    p.add_argument("--quiet", "--no-progress", dest="quiet", action="store_true",
+                   help="no progress bar (off anyway when not a terminal)")  # fmt: skip
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The arguments of ``usvplan batch``."""
     p.add_argument("scenarios", type=Path, nargs="+", metavar="SCENARIO", help="YAML or folder")
-    p.add_argument("--out", type=Path, required=True, help="results CSV (appended to)")
-    p.add_argument("--jobs", type=int, default=1, help="worker processes (default 1)")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_engine_arguments(p)
 
 
 def _scenario_files(paths: list[Path]) -> list[tuple[Path, dict | None]]:
@@ -45,20 +69,56 @@ def _scenario_files(paths: list[Path]) -> list[tuple[Path, dict | None]]:
     return files
 
 
-def run(args: argparse.Namespace) -> int:
-    """Validate every scenario first, run the batch, print the summary table."""
-    from usvplan._atomic import check_target
-    from usvplan.errors import ParameterError, ScenarioError
-    from usvplan.sim.batch import MAX_JOBS, format_summary, job_from_path, run_jobs, summarize
+def _say_resume(resume: Any) -> None:
+    if resume.done:
+        sys.stderr.write(
+            f"resuming: {resume.done} of {resume.total} runs already in the results "
+            "(same scenario, parameters and code); --rerun runs them again\n"
+        )
+    if resume.stale:
+        sys.stderr.write(f"{resume.stale} runs have rows of another code version only: run again\n")
+
+
+def run_batch(args: argparse.Namespace, jobs: list, command: str) -> int:
+    """Run ``jobs`` with the shared options; print the table, or one line on Ctrl-C."""
+    from usvplan.errors import ParameterError
+    from usvplan.sim.batch import MAX_JOBS, BatchInterrupted, format_summary, run, summarize
 
     if not 1 <= args.jobs <= MAX_JOBS:
         raise ParameterError(f"--jobs: must be in [1, {MAX_JOBS}], got {args.jobs}")
-    check_target(args.out)
+    if args.scheduler and args.engine != "dask":
+        raise ParameterError("--scheduler: needs --engine dask")
+    try:
+        rows = run(
+            jobs, args.jobs, args.out, engine=args.engine, scheduler=args.scheduler,
+            rerun=args.rerun, progress=not args.quiet, csv=args.csv,
+            memory_limit=args.memory_limit, on_start=_say_resume,
+        )  # fmt: skip
+    except BatchInterrupted as stop:
+        sys.stderr.write(
+            f"usvplan: interrupted: {stop.saved} of {stop.total} runs saved in {args.out}; "
+            f"run the same `usvplan {command}` command again to resume\n"
+        )
+        return 130
+    print(format_summary(summarize(rows)))
+    print(args.out)
+    if args.csv is not None:
+        print(args.csv)
+    return 1 if any(r["outcome"] == "error" for r in rows) else 0
+
+
+def run(args: argparse.Namespace) -> int:
+    """Validate every scenario first, run the batch, print the summary table."""
+    from usvplan._atomic import check_target
+    from usvplan.errors import ScenarioError
+    from usvplan.sim.batch import job_from_path
+
+    if args.out.suffix.lower() == ".csv":
+        check_target(args.out)
+    if args.csv is not None:
+        check_target(args.csv)
     files = _scenario_files(args.scenarios)
     if not files:
         raise ScenarioError("SCENARIO: no scenario files found")
     jobs = [job_from_path(f, data) for f, data in files]  # a bad one fails here, before any run
-    rows = run_jobs(jobs, args.jobs, out=args.out, progress=not args.no_progress)
-    print(format_summary(summarize(rows)))
-    print(args.out)
-    return 1 if any(r["outcome"] == "error" for r in rows) else 0
+    return run_batch(args, jobs, "batch")

@@ -1,0 +1,279 @@
+"""The engines that run batch jobs: here, a local process pool, or Dask.
+
+Each engine calls ``finish(i, row)`` in this process as each job ``i`` ends, so the
+runner stores rows as they come; at most a few jobs per worker are in flight at
+once (memory stays bounded however many jobs there are).
+
+* :func:`run_serial`: one after the other, here.
+* :func:`run_pool`: a :class:`~concurrent.futures.ProcessPoolExecutor` of ``spawn``
+  workers. They start with SIGINT ignored (Python keeps an inherited ``SIG_IGN``),
+  so a Ctrl-C reaches this process only: the parent stops the workers and saves
+  what is finished, and no worker prints a ``KeyboardInterrupt`` traceback (before,
+  a worker interrupted while it imported or unpickled its first job printed one).
+  A worker that dies (a crash, the OOM killer) breaks the pool: the jobs in flight
+  get ``error`` rows and the rest go on in a new pool.
+* :func:`run_dask`: on a :class:`distributed.Client` (:func:`dask_client` makes a
+  LocalCluster or joins a scheduler). Every worker first runs a small warm-up
+  simulation, the first worker alone and then the others, so that numba compiles
+  (or loads) each kernel and writes its cache once, never with several workers
+  writing the same cache files at once. A job whose worker dies is run again by
+  the scheduler on another worker (``distributed.scheduler.allowed-failures``
+  times: ``retries`` on a LocalCluster), then gets an ``error`` row naming the
+  error (``KilledWorker``): never lost.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import contextlib
+import itertools
+import logging
+import multiprocessing
+import signal
+import threading
+from collections.abc import Callable, Iterator, Sequence
+from pathlib import Path
+from typing import Any
+
+from usvplan.sim.batch import jobs as jobs_module
+from usvplan.sim.batch.jobs import BatchJob, error_row, light
+
+__all__ = ["dask_client", "run_dask", "run_pool", "run_serial", "sigint_ignored"]
+
+Finish = Callable[[int, dict[str, Any]], None]
+Init = tuple[Callable[..., Any] | None, tuple[Any, ...]]
+
+
+@contextlib.contextmanager
+def sigint_ignored() -> Iterator[None]:
+    """Ignore SIGINT for the block: processes spawned in it keep ignoring it."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
+def run_serial(jobs: Sequence[BatchJob], todo: list[int], finish: Finish, init: Init) -> None:
+    """Run the jobs here, in order."""
+    if init[0] is not None and todo:
+        init[0](*init[1])
+    for i in todo:
+        finish(i, jobs_module.run_job(jobs[i]))
+
+
+def _terminate(pool: concurrent.futures.ProcessPoolExecutor) -> None:
+    """Stop the pool's workers now (Python 3.14 has ``terminate_workers()`` for this)."""
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in list((getattr(pool, "_processes", None) or {}).values()):
+        process.terminate()
+
+
+def run_pool(
+    jobs: Sequence[BatchJob], todo: list[int], workers: int, finish: Finish, init: Init
+) -> None:
+    """Run the jobs in ``workers`` spawned processes, at most ``2 * workers`` in flight."""
+    queue = iter(todo)
+    while True:
+        rest = list(queue)
+        if not rest:
+            return
+        queue = _pool_round(jobs, rest, workers, finish, init)
+
+
+def _pool_round(
+    jobs: Sequence[BatchJob], todo: list[int], workers: int, finish: Finish, init: Init
+) -> Iterator[int]:
+    """One pool until it ends or breaks; returns the jobs it did not start."""
+    context = multiprocessing.get_context("spawn")
+    pool = concurrent.futures.ProcessPoolExecutor(
+        workers, mp_context=context, initializer=init[0], initargs=init[1]
+    )
+    pending: dict[concurrent.futures.Future, int] = {}
+    queue = iter(todo)
+
+    def submit(i: int) -> None:
+        pending[pool.submit(jobs_module.run_job, light(jobs[i]))] = i
+
+    try:
+        with sigint_ignored():  # each submit spawns a worker until there are `workers`
+            for i in itertools.islice(queue, 2 * workers):
+                submit(i)
+        while pending:
+            ready, _ = concurrent.futures.wait(
+                pending, return_when=concurrent.futures.FIRST_COMPLETED
+            )
+            for fut in ready:
+                i = pending.pop(fut)
+                try:
+                    finish(i, fut.result())
+                except concurrent.futures.process.BrokenProcessPool as exc:
+                    finish(i, error_row(jobs[i], RuntimeError(f"worker process died ({exc})")))
+                    for other, j in list(pending.items()):
+                        pending.pop(other)
+                        finish(j, error_row(jobs[j], RuntimeError("worker process died")))
+                    return queue
+                nxt = next(queue, None)
+                if nxt is not None:
+                    submit(nxt)
+    except BaseException:
+        _terminate(pool)
+        raise
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+    return queue
+
+
+# -- Dask -------------------------------------------------------------------------
+
+_WARM_UP = {
+    "map": {"rows": ["........", "........", "........"]},
+    "start": [0.5, 1.5, 0.0],
+    "goal": [7.5, 1.5],
+    "vehicle": {"v_max": 0.5},
+    "time_limit": 30.0,
+    "control_dt": 0.2,
+    "obstacles": [{"radius": 0.2, "velocity": [0.0, 0.1], "start": [6.0, 0.2]}],
+}
+
+
+def warm_up() -> str:
+    """Compile (or load from numba's cache) the kernels of a small closed loop."""
+    from usvplan.sim.api import simulate
+
+    return simulate(_WARM_UP).outcome
+
+
+def _ignore_sigint() -> None:
+    """A LocalCluster worker ignores Ctrl-C: the client stops it (no tracebacks)."""
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+class _Setup:
+    """A worker plugin: ignore SIGINT (own cluster), run the initializer, warm up."""
+
+    def __init__(self, init: Init, own: bool) -> None:
+        self.init = init
+        self.own = own
+
+    def setup(self, worker: Any = None) -> None:
+        if self.own:
+            _ignore_sigint()
+        if self.init[0] is not None:
+            self.init[0](*self.init[1])
+
+
+@contextlib.contextmanager
+def dask_client(
+    workers: int = 2,
+    scheduler: str | None = None,
+    memory_limit: str | float = "auto",
+    retries: int = 2,
+) -> Iterator[Any]:
+    """A :class:`distributed.Client`: on ``scheduler`` (``tcp://HOST:PORT`` or the path
+    of a scheduler file), on Dask's configured ``scheduler-address``, or on a new
+    LocalCluster of ``workers`` single-threaded worker processes with
+    ``memory_limit`` each (bytes or ``"2GiB"``; ``"auto"``: the machine's memory
+    shared out) that retries a job whose worker died ``retries`` times.
+    """
+    import dask
+    from distributed import Client, LocalCluster
+
+    address = scheduler or dask.config.get("scheduler-address", None)
+    if address:
+        if Path(address).is_file():
+            client = Client(scheduler_file=address, timeout="20s")
+        else:
+            client = Client(address, timeout="20s")
+        with contextlib.closing(client):
+            yield client
+        return
+    config = {"distributed.scheduler.allowed-failures": retries, "logging.distributed": "error"}
+    with dask.config.set(config), sigint_ignored():  # the workers spawn ignoring Ctrl-C
+        cluster = LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            memory_limit=memory_limit,
+            dashboard_address=None,
+            silence_logs=logging.ERROR,
+        )
+        client = Client(cluster)
+    client._usvplan_own = True  # its workers may ignore SIGINT (see _Setup)
+    try:
+        yield client
+    finally:
+        with sigint_ignored():  # a second Ctrl-C must not interrupt the shutdown
+            client.close()
+            cluster.close()
+
+
+def _workers(client: Any) -> list[str]:
+    return sorted(client.scheduler_info().get("workers", {}))
+
+
+def prepare_workers(client: Any, init: Init) -> int:
+    """Set up and warm up every worker (the first alone); return the worker threads."""
+    from distributed.diagnostics.plugin import WorkerPlugin
+
+    own = bool(getattr(client, "_usvplan_own", False))
+    plugin = type("UsvplanSetup", (_Setup, WorkerPlugin), {})(init, own)
+    client.register_plugin(plugin, name="usvplan-setup")
+    addresses = _workers(client)
+    if addresses:  # one writer of numba's cache at a time: the first, then the rest
+        client.run(warm_up, workers=addresses[:1])
+        if addresses[1:]:
+            client.run(warm_up, workers=addresses[1:])
+    info = client.scheduler_info().get("workers", {})
+    return max(1, sum(int(w.get("nthreads", 1)) for w in info.values()))
+
+
+def run_dask(
+    jobs: Sequence[BatchJob],
+    todo: list[int],
+    finish: Finish,
+    client: Any,
+    init: Init,
+    retries: int = 2,
+) -> None:
+    """Run the jobs on ``client``'s workers, at most two per worker thread in flight;
+    a job that raises outside the simulation (its run's own errors are rows) is
+    tried ``retries`` more times."""
+    import uuid
+
+    from distributed import as_completed
+
+    threads = prepare_workers(client, init)
+    batch = uuid.uuid4().hex[:8]
+    queue = iter(todo)
+    futures: dict[Any, int] = {}
+    done = as_completed()
+
+    def submit(i: int) -> None:
+        key = f"usvplan-run-{batch}-{i}"
+        job = light(jobs[i])
+        fut = client.submit(jobs_module.run_job, job, key=key, pure=False, retries=retries)
+        futures[fut] = i
+        done.add(fut)
+
+    for i in itertools.islice(queue, 2 * threads):
+        submit(i)
+    try:
+        for fut in done:
+            i = futures.pop(fut)
+            try:
+                row = fut.result()
+            except Exception as exc:  # KilledWorker after the retries, a lost scheduler
+                row = error_row(jobs[i], exc)
+            finish(i, row)
+            nxt = next(queue, None)
+            if nxt is not None:
+                submit(nxt)
+    except BaseException:
+        with sigint_ignored(), contextlib.suppress(Exception):
+            client.cancel(list(futures))
+        raise
