@@ -6,12 +6,13 @@ once (memory stays bounded however many jobs there are).
 
 * :func:`run_serial`: one after the other, here.
 * :func:`run_pool`: a :class:`~concurrent.futures.ProcessPoolExecutor` of ``spawn``
-  workers. They start with SIGINT ignored (Python keeps an inherited ``SIG_IGN``),
-  so a Ctrl-C reaches this process only: the parent stops the workers and saves
-  what is finished, and no worker prints a ``KeyboardInterrupt`` traceback (before,
-  a worker interrupted while it imported or unpickled its first job printed one).
-  A worker that dies (a crash, the OOM killer) breaks the pool: the jobs in flight
-  get ``error`` rows and the rest go on in a new pool.
+  workers. They are spawned with SIGINT blocked (a child inherits the signal mask),
+  so a terminal's Ctrl-C, sent to the whole process group, reaches this process
+  only: it stops the workers and saves what is finished, and no worker prints a
+  ``KeyboardInterrupt`` traceback (before, a worker interrupted while it imported
+  or unpickled its first job printed one). A worker that dies (a crash, the OOM
+  killer) breaks the pool: the jobs in flight get ``error`` rows and the rest go
+  on in a new pool.
 * :func:`run_dask`: on a :class:`distributed.Client` (:func:`dask_client` makes a
   LocalCluster or joins a scheduler). Every worker first runs a small warm-up
   simulation, the first worker alone and then the others, so that numba compiles
@@ -19,7 +20,9 @@ once (memory stays bounded however many jobs there are).
   writing the same cache files at once. A job whose worker dies is run again by
   the scheduler on another worker (``distributed.scheduler.allowed-failures``
   times: ``retries`` on a LocalCluster), then gets an ``error`` row naming the
-  error (``KilledWorker``): never lost.
+  error (``KilledWorker``): never lost. The workers of a LocalCluster ignore
+  SIGINT once they are set up (a worker plugin); one interrupted in the first
+  seconds, while it still imports, may print its own traceback.
 """
 
 from __future__ import annotations
@@ -38,10 +41,28 @@ from typing import Any
 from usvplan.sim.batch import jobs as jobs_module
 from usvplan.sim.batch.jobs import BatchJob, error_row, light
 
-__all__ = ["dask_client", "run_dask", "run_pool", "run_serial", "sigint_ignored"]
+__all__ = ["dask_client", "run_dask", "run_pool", "run_serial", "sigint_blocked", "sigint_ignored"]
 
 Finish = Callable[[int, dict[str, Any]], None]
 Init = tuple[Callable[..., Any] | None, tuple[Any, ...]]
+
+
+@contextlib.contextmanager
+def sigint_blocked() -> Iterator[None]:
+    """Hold SIGINT back for the block (a Ctrl-C in it is raised when it ends).
+
+    Processes spawned in the block inherit the blocked signal mask: they never see
+    the terminal's Ctrl-C (which goes to the whole process group); this process
+    stops them instead.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 @contextlib.contextmanager
@@ -99,7 +120,7 @@ def _pool_round(
         pending[pool.submit(jobs_module.run_job, light(jobs[i]))] = i
 
     try:
-        with sigint_ignored():  # each submit spawns a worker until there are `workers`
+        with sigint_blocked():  # each submit spawns a worker until there are `workers`
             for i in itertools.islice(queue, 2 * workers):
                 submit(i)
         while pending:
@@ -140,11 +161,17 @@ _WARM_UP = {
 }
 
 
+_WARM: list[str] = []  # this process's warm-up outcome, once
+
+
 def warm_up() -> str:
-    """Compile (or load from numba's cache) the kernels of a small closed loop."""
+    """Compile (or load from numba's cache) the kernels of a small closed loop, once
+    per process."""
     from usvplan.sim.api import simulate
 
-    return simulate(_WARM_UP).outcome
+    if not _WARM:
+        _WARM.append(simulate(_WARM_UP).outcome)
+    return _WARM[0]
 
 
 def _ignore_sigint() -> None:
@@ -193,23 +220,30 @@ def dask_client(
             yield client
         return
     config = {"distributed.scheduler.allowed-failures": retries, "logging.distributed": "error"}
-    with dask.config.set(config), sigint_ignored():  # the workers spawn ignoring Ctrl-C
-        cluster = LocalCluster(
-            n_workers=workers,
-            threads_per_worker=1,
-            processes=True,
-            memory_limit=memory_limit,
-            dashboard_address=None,
-            silence_logs=logging.ERROR,
-        )
-        client = Client(cluster)
-    client._usvplan_own = True  # its workers may ignore SIGINT (see _Setup)
+    cluster = client = None
     try:
+        with dask.config.set(config), sigint_blocked():  # the workers spawn deaf to Ctrl-C
+            cluster = LocalCluster(
+                n_workers=workers,
+                threads_per_worker=1,
+                processes=True,
+                memory_limit=memory_limit,
+                dashboard_address=None,
+                silence_logs=logging.ERROR,
+            )
+            client = Client(cluster)
+        client._usvplan_own = True  # its workers may ignore SIGINT (see _Setup)
         yield client
+    except KeyboardInterrupt:
+        # stopping mid-flight makes the scheduler log lost connections: noise here
+        logging.getLogger("distributed").setLevel(logging.CRITICAL)
+        raise
     finally:
         with sigint_ignored():  # a second Ctrl-C must not interrupt the shutdown
-            client.close()
-            cluster.close()
+            if client is not None:
+                client.close()
+            if cluster is not None:
+                cluster.close()
 
 
 def _workers(client: Any) -> list[str]:

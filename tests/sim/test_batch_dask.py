@@ -1,0 +1,139 @@
+"""``engine="dask"``: a real LocalCluster, a real ``dask scheduler`` + ``dask worker``,
+a worker killed mid-run (retried, then an error row; never lost)."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import pytest
+import yaml
+
+from usvplan.cli.main import main
+from usvplan.sim.batch import job_from_mapping, read_results, run
+from usvplan.sim.batch.engines import dask_client
+
+pytest.importorskip("distributed", reason="the dask extra (in the test extra) is not installed")
+
+
+def scenario(goal_x: float, cells: int = 8) -> dict:
+    return {
+        "map": {"rows": ["." * cells] * 3},
+        "start": [0.5, 1.5, 0],
+        "goal": [goal_x, 1.5],
+        "planner": "astar",
+        "vehicle": {"v_max": 0.5},
+        "time_limit": 120,
+        "control_dt": 0.2,
+        "meta": {"difficulty": "easy"},
+    }
+
+
+def same(rows: list[dict]) -> list[tuple]:
+    return [(r["run_id"], r["outcome"], r["time_to_goal_s"], r["path_length_m"]) for r in rows]
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    with dask_client(2, retries=1) as client:  # 2 single-threaded worker processes
+        yield client
+
+
+def test_two_workers_give_the_rows_of_a_serial_run(cluster, tmp_path):
+    jobs = [job_from_mapping(f"g{x}", scenario(x)) for x in (3.5, 5.5, 7.5)]
+    rows = run(jobs, out=tmp_path / "results", engine="dask", client=cluster)
+    assert same(rows) == same(run(jobs))
+    workers = {r["worker"] for r in rows}
+    assert str(os.getpid()) not in workers and 1 <= len(workers) <= 2
+    assert same(read_results(tmp_path / "results")) == same(rows)
+
+
+def _kill_a_busy_worker(client, killed: list) -> None:
+    """Wait until a run is in progress on a worker, then SIGKILL that worker process."""
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and not killed:
+        busy = [w for w, tasks in client.processing().items() if tasks]
+        if busy:
+            time.sleep(0.3)  # into the run
+            pid = client.run(os.getpid, workers=busy[:1])[busy[0]]
+            os.kill(pid, signal.SIGKILL)
+            killed.append(pid)
+        time.sleep(0.05)
+
+
+def _allowed_failures(client, n: int) -> None:
+    def setter(dask_scheduler=None):
+        dask_scheduler.allowed_failures = n
+
+    client.run_on_scheduler(setter)
+
+
+def test_a_killed_worker_loses_nothing(cluster, tmp_path):
+    out = tmp_path / "results"
+    jobs = [job_from_mapping(f"long{x}", scenario(x, cells=40)) for x in (30.5, 34.5, 38.5)]
+    for allowed, expect_error in ((1, False), (0, True)):
+        _allowed_failures(cluster, allowed)
+        killed: list = []
+        killer = threading.Thread(target=_kill_a_busy_worker, args=(cluster, killed))
+        killer.start()
+        rows = run(jobs, out=out, engine="dask", client=cluster, rerun=True)
+        killer.join()
+        assert killed, "no worker was busy"
+        assert [r["run_id"] for r in rows] == [j.run_id for j in jobs]
+        errors = [r for r in rows if r["outcome"] == "error"]
+        if expect_error:  # no retry left: the runs it held are error rows naming the error
+            assert 1 <= len(errors) <= 2  # the one running, and the one queued there
+            assert all("KilledWorker" in r["detail"] for r in errors)
+        else:  # the scheduler ran it again on the other (or the restarted) worker
+            assert errors == [] and str(killed[0]) not in {r["worker"] for r in rows}
+    _allowed_failures(cluster, 1)
+    again = run(jobs, out=out, engine="dask", client=cluster)  # the error row is run again
+    assert [r["outcome"] for r in again] == ["reached"] * 3
+
+
+def test_the_cli_on_a_scheduler_and_worker_started_apart(tmp_path):
+    folder = tmp_path / "worlds"
+    folder.mkdir()
+    for x in (3.5, 5.5):
+        (folder / f"g{x}.yaml").write_text(yaml.safe_dump(scenario(x)))
+    info = tmp_path / "scheduler.json"
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
+    dask = [sys.executable]
+    procs = [
+        subprocess.Popen([dask[0], "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+                          "--port", "0", "--no-dashboard", "--scheduler-file", str(info)],
+                         env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL),
+    ]  # fmt: skip
+    try:
+        deadline = time.monotonic() + 60
+        while not info.exists() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        address = json.loads(info.read_text())["address"]
+        assert address.startswith("tcp://127.0.0.1:")
+        procs.append(
+            subprocess.Popen([dask[0], "-m", "distributed.cli.dask_worker", address,
+                              "--nworkers", "1", "--nthreads", "1", "--no-dashboard"],
+                             env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        )  # fmt: skip
+        out = tmp_path / "results"
+        argv = ["batch", str(folder), "--out", str(out), "--engine", "dask", "--quiet"]
+        assert main([*argv, "--scheduler", address]) == 0
+        rows = read_results(out)
+        assert sorted(r["scenario"] for r in rows) == sorted(str(p) for p in folder.iterdir())
+        assert {r["outcome"] for r in rows} == {"reached"}
+        assert main([*argv, "--scheduler", str(info)]) == 0  # the scheduler file: resumed
+        assert len(read_results(out)) == 2
+    finally:
+        for proc in reversed(procs):
+            proc.terminate()
+        for proc in procs:
+            try:
+                proc.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
