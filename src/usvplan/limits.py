@@ -34,6 +34,7 @@ __all__ = [
     "MAX_ROLLOUT_POINTS",
     "MAX_RUNS",
     "MAX_SPEED",
+    "MAX_SWEEP_RUNS",
     "MAX_TIME",
     "MAX_TRACK_VALUES",
     "REASONS",
@@ -67,6 +68,9 @@ MAX_OBSTACLES = 10_000
 #: Most runs of one Monte Carlo batch (``usvplan montecarlo --runs``): one result row
 #: of about 1 kB each is kept, 1 GB at the limit.
 MAX_RUNS = 1_000_000
+#: Most runs one sweep spec expands to (``usvplan sweep``; the batch's own limit): each
+#: is a job held in memory (its scenario and overrides) and a result row.
+MAX_SWEEP_RUNS = 100_000
 #: Most waypoints + trajectory samples over all obstacles: 24 bytes each, 240 MB.
 MAX_OBSTACLE_POINTS = 10_000_000
 #: Most physics steps (``time_limit / physics_dt``): the trace keeps 11 numbers per
@@ -91,6 +95,7 @@ REASONS: dict[str, tuple[float, str, str]] = {
     "MAX_OBSTACLES": (MAX_OBSTACLES, "", "DWA work per control step"),
     "MAX_OBSTACLE_POINTS": (MAX_OBSTACLE_POINTS, "", "memory of the obstacle tables"),
     "MAX_RUNS": (MAX_RUNS, "", "memory of the result rows"),
+    "MAX_SWEEP_RUNS": (MAX_SWEEP_RUNS, "", "jobs and rows of one batch"),
     "MAX_PHYSICS_STEPS": (MAX_PHYSICS_STEPS, "", "memory of the trace"),
     "MAX_TRACK_VALUES": (MAX_TRACK_VALUES, "", "memory of the obstacle tracks"),
     "MAX_ROLLOUT_POINTS": (MAX_ROLLOUT_POINTS, "", "memory of one DWA step's rollouts"),

@@ -32,6 +32,8 @@ COMMANDS: tuple[str, ...] = (
     "usvplan.cli.simulate",
     "usvplan.cli.montecarlo",
     "usvplan.cli.batch",
+    "usvplan.cli.sweep",
+    "usvplan.cli.report",
     "usvplan.cli.worlds",
     "usvplan.cli.reproduce",
 )
@@ -43,6 +45,9 @@ _GEO = ("gpxpy", "pymavlink", "pyogrio", "pyproj", "rasterio", "roaring_landmask
 OPTIONAL_PACKAGES: dict[str, str] = {
     "global_land_mask": "coast",
     "shapely": "geo",
+    "pyarrow": "results",
+    "dask": "dask",
+    "distributed": "dask",
     **dict.fromkeys(_GEO, "geo"),
 }
 

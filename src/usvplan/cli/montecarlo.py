@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -45,7 +46,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--disc-radius", type=number_pair, default=None, metavar="LO,HI",
                    help="disc radii [m] (preset's; with --base 1-2 hull radii)")  # fmt: skip
     p.add_argument("--seed", type=int, default=0, help="seed of the draws (default 0)")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--quiet", "--no-progress", dest="quiet", action="store_true",
+                   help="no progress bar (off anyway when stderr is not a terminal)")  # fmt: skip
     p.add_argument("--jobs", type=int, default=1, help="worker processes (same runs, default 1)")
 
 
@@ -81,7 +83,7 @@ def run(args: argparse.Namespace) -> int:
     from usvplan._atomic import atomic_write_text, check_source, output_folder
     from usvplan.errors import ParameterError, ScenarioError
     from usvplan.maps.io import load_map
-    from usvplan.sim.montecarlo import pair_clearance, run_batch, water_pairs
+    from usvplan.sim.montecarlo import pair_clearance, water_pairs
 
     if not 1 <= args.runs <= MAX_RUNS:
         raise ParameterError(f"--runs: must be in [1, {MAX_RUNS}], got {args.runs}")
@@ -114,20 +116,18 @@ def run(args: argparse.Namespace) -> int:
     # runs.csv and summary.json move into --out together or not at all; an unusable
     # folder fails here, before the runs
     inputs = [args.map, *([args.base] if args.base else [])]
-    with output_folder(args.out, inputs=inputs, names=["runs.csv", "summary.json"]) as tmp:
-        rows = run_batch(
-            grid,
-            base,
-            args.runs,
-            rng,
-            max_discs=args.max_discs,
-            disc_speed=speeds,
-            disc_radius=radii,
-            progress=not args.no_progress,
-            pairs=pairs,
-            workers=args.jobs,
+    try:
+        with output_folder(args.out, inputs=inputs, names=["runs.csv", "summary.json"]) as tmp:
+            rows = _runs(args, grid, base, rng, (speeds, radii), pairs)
+            summary, counts = _write(args, rows, tmp, atomic_write_text)
+    except KeyboardInterrupt:
+        # runs.csv and summary.json are one set: none is written for a part of the runs
+        print(
+            "usvplan: interrupted: nothing written (montecarlo writes its files as a set); "
+            "`usvplan sweep` runs resumable batches",
+            file=sys.stderr,
         )
-        summary, counts = _write(args, rows, tmp, atomic_write_text)
+        return 130
     written = [args.out / "runs.csv", args.out / "summary.json"]
     gap_moving = summary["min_dist_moving_m"]
     print(
@@ -140,6 +140,26 @@ def run(args: argparse.Namespace) -> int:
     for path in written:
         print(path)
     return 0
+
+
+def _runs(
+    args: argparse.Namespace, grid: Any, base: dict, rng: Any, discs: tuple, pairs: list
+) -> list[dict]:
+    """The Monte Carlo runs (usvplan.sim.montecarlo.run_batch) with a progress bar."""
+    from usvplan.sim.montecarlo import run_batch
+
+    return run_batch(
+        grid,
+        base,
+        args.runs,
+        rng,
+        max_discs=args.max_discs,
+        disc_speed=discs[0],
+        disc_radius=discs[1],
+        progress=not args.quiet,
+        pairs=pairs,
+        workers=args.jobs,
+    )
 
 
 def _write(

@@ -36,11 +36,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--quick", action="store_true", help="fewer timing repetitions (for smoke tests)"
     )
-    p.add_argument("--no-progress", action="store_true", help="no progress bars")
+    p.add_argument("--quiet", "--no-progress", dest="quiet", action="store_true",
+                   help="no progress bars (off anyway when stderr is not a terminal)")  # fmt: skip
 
 
 def run(args: argparse.Namespace) -> int:
     """Run the chosen experiments and list the files written."""
+    import sys
+
     from usvplan._atomic import output_folder
 
     groups = {"paper": list(PAPER), "all": list(EXPERIMENTS)}
@@ -52,7 +55,8 @@ def run(args: argparse.Namespace) -> int:
         for name in names:
             module = importlib.import_module(EXPERIMENTS[name])
             out = staging / name
-            files = module.run(out, quick=args.quick, progress=not args.no_progress)
+            progress = not args.quiet and sys.stderr.isatty()
+            files = module.run(out, quick=args.quick, progress=progress)
             written += [args.out / path.relative_to(staging) for path in files]
     for path in written:
         print(path)

@@ -29,6 +29,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--colregs", action="store_true", help="encounters: scenarios with colregs: true"
     )
+    p.add_argument("--quiet", action="store_true", help="no progress bar (off when not a tty)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -46,6 +47,6 @@ def run(args: argparse.Namespace) -> int:
     else:
         from usvplan.worlds.io import write_worlds
 
-        written = write_worlds(args.kind, args.count, args.seed, args.out)
+        written = write_worlds(args.kind, args.count, args.seed, args.out, not args.quiet)
     print(f"{len(written)} {args.kind} worlds in {args.out}")
     return 0

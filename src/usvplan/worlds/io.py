@@ -48,8 +48,12 @@ _DESCRIPTIONS = {
 }
 
 
-def write_worlds(kind: str, count: int, seed: int, out: str | os.PathLike[str]) -> list[Path]:
+def write_worlds(
+    kind: str, count: int, seed: int, out: str | os.PathLike[str], progress: bool = False
+) -> list[Path]:
     """Write ``count`` worlds of ``kind`` into folder ``out``; return the scenario paths.
+
+    ``progress``: a tqdm bar on stderr (off when it is not a terminal).
 
     Raises
     ------
@@ -65,9 +69,12 @@ def write_worlds(kind: str, count: int, seed: int, out: str | os.PathLike[str]) 
         raise ParameterError(f"--count: must be an integer in [1, {MAX_WORLDS}], got {count!r}")
     if not isinstance(seed, int) or seed < 0:
         raise ParameterError(f"--seed: must be an integer >= 0, got {seed!r}")
+    from tqdm import tqdm
+
     folder = ensure_dir(out)
     written = []
-    for i in range(count):
+    for i in tqdm(range(count), desc=f"worlds {kind}", unit="world",
+                  disable=None if progress else True):  # fmt: skip
         world = GENERATORS[kind](np.random.default_rng([seed, i]))
         name = f"{kind}_{i:04d}"
         save_map(world.grid, folder / f"{name}.png")
