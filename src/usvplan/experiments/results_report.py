@@ -147,13 +147,10 @@ def markdown_table(table: Sequence[Mapping[str, Any]], key: str) -> str:
 
 
 def _times_by(rows: Sequence[Mapping[str, Any]], key: str) -> dict[str, list[float]]:
-    out: dict[str, list[float]] = {}
-    for g in rate_table(rows, key):
-        out[f"{key.removeprefix('params.')} = {_label(g['value'])}"] = []
+    out: dict[str, list[float]] = {_label(g["value"]): [] for g in rate_table(rows, key)}
     for row in rows:
         if row["outcome"] == "reached":
-            name = f"{key.removeprefix('params.')} = {_label(value_of(row, key))}"
-            out[name].append(float(row["time_to_goal_s"]))
+            out[_label(value_of(row, key))].append(float(row["time_to_goal_s"]))
     return out
 
 
@@ -190,15 +187,14 @@ def write_report(
     with output_folder(out_path, inputs=[source] if source else [], names=names) as tmp:
         for key in keys:
             table = rate_table(rows, key)
-            text += [f"## By {key.removeprefix('params.')}", "", markdown_table(table, key), ""]
+            name = key.removeprefix("params.")
+            text += [f"## By {name}", "", markdown_table(table, name), ""]
             if key != "difficulty":
                 figure = f"success_by_{_file(key)}.png"
                 plot_success(table, key.removeprefix("params."), tmp / figure)
-                text += [f"![success by {key}]({figure})", ""]
-        series = _times_by(rows, "difficulty")
-        if len(keys) > 1:
-            series = {**series, **_times_by(rows, keys[1])}
-        plot_times(series, tmp / "time_to_goal.png")
+                text += [f"![success by {name}]({figure})", ""]
+        panels = {f"by {k.removeprefix('params.')}": _times_by(rows, k) for k in keys[:2]}
+        plot_times(panels, tmp / "time_to_goal.png")
         text += ["## Time to goal", "", "![time to goal](time_to_goal.png)", ""]
         atomic_write_text(tmp / "report.md", "\n".join(text))
     return [out_path / n for n in names]

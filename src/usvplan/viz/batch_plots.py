@@ -48,23 +48,26 @@ def plot_success(table: Sequence[Mapping[str, Any]], key: str, path: Path) -> Pa
         plt.close(fig)
 
 
-def plot_times(series: Mapping[str, Sequence[float]], path: Path) -> Path:
-    """Empirical distribution (CDF) of the time to goal [s] of each named group."""
+def plot_times(panels: Mapping[str, Mapping[str, Sequence[float]]], path: Path) -> Path:
+    """Empirical distribution (CDF) of the time to goal [s], one panel per grouping
+    (``{"by difficulty": {"easy": [...], ...}, ...}``), one line per group."""
     plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(6.5, 4.0))
-    for name, times in series.items():
-        t = np.sort(np.asarray(times, dtype=float))
-        if t.size == 0:
-            continue
-        frac = np.arange(1, t.size + 1) / t.size
-        ax.step(np.concatenate([[t[0]], t]), np.concatenate([[0.0], frac]), where="post",
-                label=f"{name} (n={t.size})")  # fmt: skip
-    ax.set_xlabel("time to goal [s] (reached runs)")
-    ax.set_ylabel("fraction of the group's reached runs")
-    ax.set_ylim(0.0, 1.02)
-    ax.grid(alpha=0.3)
-    if ax.get_legend_handles_labels()[0]:
-        ax.legend(fontsize=8, loc="lower right")
+    fig, axes = plt.subplots(1, len(panels), figsize=(5.0 * len(panels), 4.0), squeeze=False)
+    for ax, (title, series) in zip(axes[0], panels.items(), strict=True):
+        for name, times in series.items():
+            t = np.sort(np.asarray(times, dtype=float))
+            if t.size == 0:
+                continue
+            frac = np.arange(1, t.size + 1) / t.size
+            ax.step(np.concatenate([[t[0]], t]), np.concatenate([[0.0], frac]), where="post",
+                    label=f"{name} (n={t.size})")  # fmt: skip
+        ax.set_title(title)
+        ax.set_xlabel("time to goal [s] (reached runs)")
+        ax.set_ylim(0.0, 1.02)
+        ax.grid(alpha=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=8, loc="lower right")
+    axes[0][0].set_ylabel("fraction of the group's reached runs")
     fig.tight_layout()
     try:
         return _save(fig, path)
