@@ -23,23 +23,26 @@ from usvplan.experiments.results_report import (
 from usvplan.experiments.sweep import apply_overrides, count_runs, expand, parse_spec
 from usvplan.sim.batch import read_results
 
+SCENARIO = """\
+map: {rows: ["........", "........", "........"]}
+start: [0.5, 1.5, 0]
+goal: [GOAL, 1.5]
+planner: astar
+vehicle: {v_max: 0.5}
+time_limit: 40
+control_dt: 0.2
+meta: {difficulty: DIFFICULTY}
+"""
 
-def scenario(goal_x: float) -> dict:
-    return {
-        "map": {"rows": ["........", "........", "........"]},
-        "start": [0.5, 1.5, 0],
-        "goal": [goal_x, 1.5],
-        "planner": "astar",
-        "vehicle": {"v_max": 0.5},
-        "time_limit": 40,
-        "control_dt": 0.2,
-        "meta": {"difficulty": "easy" if goal_x < 5 else "hard"},
-    }
+
+def write_scenario(path, goal_x: float) -> None:
+    text = SCENARIO.replace("GOAL", str(goal_x))
+    path.write_text(text.replace("DIFFICULTY", "easy" if goal_x < 5 else "hard"))
 
 
 def test_expansion_is_sources_x_grid_x_cases_x_repetitions_with_stable_ids(tmp_path):
     for x in (3.5, 6.5):
-        (tmp_path / f"s{x}.yaml").write_text(yaml.safe_dump(scenario(x)))
+        write_scenario(tmp_path / f"s{x}.yaml", x)
     data = {
         "scenarios": [{"folder": "."}],
         "grid": {"dwa.predict_time": [2.0, 3.0], "planner": ["astar", "theta_star"]},
@@ -92,12 +95,12 @@ def test_bad_specs_name_the_key(data, message):
 
 
 def test_a_bad_override_fails_before_any_run(tmp_path):
-    (tmp_path / "a.yaml").write_text(yaml.safe_dump(scenario(3.5)))
+    write_scenario(tmp_path / "a.yaml", 3.5)
     spec = parse_spec({"scenarios": [{"file": "a.yaml"}], "grid": {"dwa.horizon": [1]}}, tmp_path)
     with pytest.raises(ScenarioError, match=r"a.yaml with dwa.horizon=1: .*dwa.horizon"):
         expand(spec)
     with pytest.raises(ScenarioError, match="time_limit is not a mapping"):
-        apply_overrides(scenario(3.5), {"time_limit.x": 1})
+        apply_overrides({"time_limit": 40}, {"time_limit.x": 1})
 
 
 def test_generated_worlds_are_the_written_ones():
@@ -110,7 +113,7 @@ def test_generated_worlds_are_the_written_ones():
 
 def test_the_sweep_command_runs_resumes_and_reports(tmp_path, capsys):
     for x in (3.5, 6.5):
-        (tmp_path / f"s{x}.yaml").write_text(yaml.safe_dump(scenario(x)))
+        write_scenario(tmp_path / f"s{x}.yaml", x)
     spec = tmp_path / "sweep.yaml"
     spec.write_text(yaml.safe_dump({"scenarios": [{"folder": "."}], "repetitions": 2,
                                     "grid": {"vehicle.v_max": [0.5, 1.0]}}))  # fmt: skip

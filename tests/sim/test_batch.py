@@ -6,6 +6,7 @@ import csv
 import json
 
 import pytest
+from _batch_cases import open_water
 
 import usvplan.sim.batch as batch
 import usvplan.sim.batch.jobs as batch_jobs
@@ -22,19 +23,10 @@ from usvplan.sim.batch import (
 
 
 def scenario(goal_x: float, blocked: bool = False, **extra) -> dict:
-    rows = ["........", "........", "........"]
+    sc = open_water(goal_x, **extra)
     if blocked:
-        rows = ["...#....", "...#....", "...#...."]
-    return {
-        "map": {"rows": rows},
-        "start": [0.5, 1.5, 0],
-        "goal": [goal_x, 1.5],
-        "planner": "astar",
-        "vehicle": {"v_max": 0.5},
-        "time_limit": 40,
-        "control_dt": 0.2,
-        **extra,
-    }
+        sc["map"] = {"rows": ["...#...."] * 3}
+    return sc
 
 
 SCENARIOS = {

@@ -13,6 +13,7 @@ import time
 
 import pytest
 import yaml
+from _batch_cases import open_water
 
 from usvplan.cli.main import main
 from usvplan.sim.batch import job_from_mapping, read_results, run
@@ -22,16 +23,7 @@ pytest.importorskip("distributed", reason="the dask extra (in the test extra) is
 
 
 def scenario(goal_x: float, cells: int = 8) -> dict:
-    return {
-        "map": {"rows": ["." * cells] * 3},
-        "start": [0.5, 1.5, 0],
-        "goal": [goal_x, 1.5],
-        "planner": "astar",
-        "vehicle": {"v_max": 0.5},
-        "time_limit": 120,
-        "control_dt": 0.2,
-        "meta": {"difficulty": "easy"},
-    }
+    return open_water(goal_x, cells, time_limit=120, meta={"difficulty": "easy"})
 
 
 def same(rows: list[dict]) -> list[tuple]:

@@ -13,6 +13,7 @@ import pandas as pd
 import pyarrow.dataset as ds
 import pytest
 import yaml
+from _batch_cases import open_water
 
 import usvplan.sim.batch.jobs as batch_jobs
 import usvplan.sim.batch.version as batch_version
@@ -22,16 +23,7 @@ from usvplan.sim.batch.store import CsvStore, ParquetStore
 
 
 def scenario(goal_x: float) -> dict:
-    return {
-        "map": {"rows": ["........", "........", "........"]},
-        "start": [0.5, 1.5, 0],
-        "goal": [goal_x, 1.5],
-        "planner": "astar",
-        "vehicle": {"v_max": 0.5},
-        "time_limit": 40,
-        "control_dt": 0.2,
-        "meta": {"difficulty": "easy"},
-    }
+    return open_water(goal_x, meta={"difficulty": "easy"})
 
 
 def counting(monkeypatch) -> list:

@@ -1,0 +1,113 @@
+"""Batch engines on one machine: Dask (1 and 2 workers) vs the process pool, Parquet cost.
+
+The runs are the closed-loop Monte Carlo of ``tests/sim/test_simulator.py``
+(``_random_scenario``: 14 x 10 maps with random blocks, 1-5 moving discs aimed at the
+start-goal line; seeds from ``--first``), the same jobs for every configuration:
+
+* ``pool 2``: ``usvplan.sim.batch.run(jobs, 2)`` (the spawn pool, its start-up included);
+* ``dask 1`` / ``dask 2``: a new LocalCluster of 1 / 2 single-threaded worker processes,
+  its start-up and the workers' warm-up timed apart (``start``), then
+  ``run(jobs, engine="dask", client=...)`` (``runs``); throughput both with and
+  without the start-up.
+
+Every configuration writes its rows to a fresh Parquet dataset; the time spent
+writing the part files (``ParquetStore.flush``, timed around each call) is the Parquet
+cost, given as a share of the configuration's wall time. The configurations are
+interleaved (``--repeats`` rounds, in a rotating order); medians are printed.
+
+Run::
+
+    nice python benchmarks/batch.py --runs 200 --repeats 3
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+import usvplan.sim.batch.store as store
+from usvplan.sim.batch import job_from_mapping, run
+from usvplan.sim.batch.engines import dask_client, prepare_workers
+
+TESTS = Path(__file__).resolve().parent.parent / "tests" / "sim" / "test_simulator.py"
+
+
+def scenario_generator():
+    spec = importlib.util.spec_from_file_location("test_simulator", TESTS)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module._random_scenario
+
+
+FLUSH = {"s": 0.0}
+_real_flush = store.ParquetStore.flush
+
+
+def _timed_flush(self):
+    t0 = time.perf_counter()
+    _real_flush(self)
+    FLUSH["s"] += time.perf_counter() - t0
+
+
+store.ParquetStore.flush = _timed_flush
+
+
+def measure(name: str, jobs: list, out: Path) -> dict:
+    FLUSH["s"] = 0.0
+    t0 = time.perf_counter()
+    start = 0.0
+    if name == "pool 2":
+        rows = run(jobs, 2, out)
+    else:
+        workers = int(name.split()[1])
+        with dask_client(workers) as client:
+            prepare_workers(client, (None, ()))
+            start = time.perf_counter() - t0
+            rows = run(jobs, out=out, engine="dask", client=client)
+    wall = time.perf_counter() - t0
+    errors = sum(r["outcome"] == "error" for r in rows)
+    return {"wall": wall, "start": start, "parquet": FLUSH["s"], "errors": errors}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=int, default=40)
+    ap.add_argument("--first", type=int, default=0, help="first seed")
+    ap.add_argument("--repeats", type=int, default=1)
+    args = ap.parse_args()
+    make = scenario_generator()
+    jobs = [
+        job_from_mapping(f"seed {s}", make(s)) for s in range(args.first, args.first + args.runs)
+    ]
+    names = ["pool 2", "dask 1", "dask 2"]
+    results: dict[str, list[dict]] = {n: [] for n in names}
+    with tempfile.TemporaryDirectory() as tmp:
+        for r in range(args.repeats):
+            order = names[r % 3 :] + names[: r % 3]
+            for name in order:
+                res = measure(name, jobs, Path(tmp) / f"{name.replace(' ', '')}-{r}")
+                results[name].append(res)
+                print(f"round {r} {name}: {res}", flush=True)
+    print(f"\n{args.runs} Monte Carlo runs, {args.repeats} rounds, medians:\n")
+    print("| engine | wall [s] | start-up [s] | runs/s (all) | runs/s (after start-up) "
+          "| Parquet [% of wall] |")  # fmt: skip
+    print("|---|---:|---:|---:|---:|---:|")
+    med = {}
+    for name in names:
+        wall = statistics.median(x["wall"] for x in results[name])
+        start = statistics.median(x["start"] for x in results[name])
+        parquet = statistics.median(x["parquet"] / x["wall"] for x in results[name])
+        med[name] = (args.runs / wall, args.runs / (wall - start))
+        print(f"| {name} | {wall:.1f} | {start:.1f} | {med[name][0]:.2f} | {med[name][1]:.2f} "
+              f"| {100 * parquet:.2f} |")  # fmt: skip
+    d1, d2, pool = med["dask 1"], med["dask 2"], med["pool 2"]
+    print(f"\ndask 2 / dask 1: {d2[0] / d1[0]:.2f}x (after start-up {d2[1] / d1[1]:.2f}x)")
+    print(f"dask 2 / pool 2: {d2[0] / pool[0]:.2f} (after start-up {d2[1] / pool[0]:.2f})")
+
+
+if __name__ == "__main__":
+    main()
