@@ -23,25 +23,15 @@ Run::
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import statistics
 import tempfile
 import time
 from pathlib import Path
 
 import usvplan.sim.batch.store as store
+from monte_carlo import scenario_generator  # the same runs as benchmarks/monte_carlo.py
 from usvplan.sim.batch import job_from_mapping, run
 from usvplan.sim.batch.engines import dask_client, prepare_workers
-
-TESTS = Path(__file__).resolve().parent.parent / "tests" / "sim" / "test_simulator.py"
-
-
-def scenario_generator():
-    spec = importlib.util.spec_from_file_location("test_simulator", TESTS)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module._random_scenario
-
 
 FLUSH = {"s": 0.0}
 _real_flush = store.ParquetStore.flush

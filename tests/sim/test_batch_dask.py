@@ -19,8 +19,6 @@ from usvplan.cli.main import main
 from usvplan.sim.batch import job_from_mapping, read_results, run
 from usvplan.sim.batch.engines import dask_client
 
-pytest.importorskip("distributed", reason="the dask extra (in the test extra) is not installed")
-
 
 def scenario(goal_x: float, cells: int = 8) -> dict:
     return open_water(goal_x, cells, time_limit=120, meta={"difficulty": "easy"})

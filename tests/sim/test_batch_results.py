@@ -174,3 +174,21 @@ def test_ctrl_c_saves_what_is_finished_in_one_line_and_a_rerun_resumes(tmp_path)
     assert again.stderr.startswith(f"resuming: {saved} of 8 runs already in the results")
     ids = [r["run_id"] for r in CsvStore(out).rows()]
     assert sorted(ids) == sorted(str((worlds / f"s{k}.yaml").resolve()) for k in range(8))
+
+
+def test_no_bar_when_stderr_is_not_a_terminal(capsys):
+    run([job_from_mapping("a", scenario(3.5))], progress=True)
+    assert capsys.readouterr().err == ""  # tqdm's bar only on a terminal
+
+
+def test_cli_bad_sweep_is_one_line_and_status_2(tmp_path, capsys):
+    from usvplan.cli.main import main
+
+    spec = tmp_path / "sweep.yaml"
+    spec.write_text("scenarios: [{worlds: clutter, count: 50}]\nrepetitions: 3\nmax_runs: 100\n")
+    assert main(["sweep", str(spec), "--out", str(tmp_path / "r")]) == 2
+    assert capsys.readouterr().err.splitlines() == [
+        f"usvplan: error: {spec}: max_runs: the sweep expands to 150 runs, at most 100 "
+        "(the spec; see docs/limits.md)"
+    ]
+    assert not (tmp_path / "r").exists()

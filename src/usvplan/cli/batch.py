@@ -38,7 +38,7 @@ def add_engine_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--engine", choices=("processes", "dask"), default="processes",
                    help="local process pool (default) or Dask")  # fmt: skip
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                   help="dask: tcp://HOST:PORT or a scheduler file (default: local)")  # fmt: skip
+                   help="a Dask scheduler: tcp://HOST:PORT or a scheduler file")  # fmt: skip
     p.add_argument("--memory-limit", default="auto",
                    help="dask LocalCluster: memory per worker, e.g. 2GiB")  # fmt: skip
     p.add_argument("--rerun", action="store_true", help="run again what --out already has")
@@ -86,11 +86,10 @@ def run_batch(args: argparse.Namespace, jobs: list, command: str) -> int:
 
     if not 1 <= args.jobs <= MAX_JOBS:
         raise ParameterError(f"--jobs: must be in [1, {MAX_JOBS}], got {args.jobs}")
-    if args.scheduler and args.engine != "dask":
-        raise ParameterError("--scheduler: needs --engine dask")
+    engine = "dask" if args.scheduler else args.engine  # a scheduler is a Dask cluster
     try:
         rows = run(
-            jobs, args.jobs, args.out, engine=args.engine, scheduler=args.scheduler,
+            jobs, args.jobs, args.out, engine=engine, scheduler=args.scheduler,
             rerun=args.rerun, progress=not args.quiet, csv=args.csv,
             memory_limit=args.memory_limit, on_start=_say_resume,
         )  # fmt: skip

@@ -34,7 +34,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Expand the spec (refusing it if too large), then run it as a batch."""
     from usvplan._atomic import check_source, check_target
-    from usvplan.experiments.sweep import count_runs, expand, load_spec
+    from usvplan.errors import ScenarioError
+    from usvplan.experiments.sweep import expand, load_spec
 
     check_source(args.spec)
     spec = load_spec(args.spec)
@@ -42,11 +43,14 @@ def run(args: argparse.Namespace) -> int:
         check_target(args.out, inputs=[args.spec])
     if args.csv is not None:
         check_target(args.csv, inputs=[args.spec])
-    sys.stderr.write(f"sweep: at most {count_runs(spec)} runs\n")
-    jobs = expand(spec)  # too many runs, or a bad override: fails here, before any run
+    try:  # too many runs, or a bad override: fails here, before any run
+        jobs = expand(spec)
+    except ScenarioError as exc:
+        raise ScenarioError(f"{args.spec}: {exc}") from None
     if args.dry_run:
         for job in jobs:
             print(job.run_id)
         print(f"{len(jobs)} runs")
         return 0
+    sys.stderr.write(f"sweep: {len(jobs)} runs\n")
     return run_batch(args, jobs, "sweep")

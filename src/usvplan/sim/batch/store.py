@@ -97,6 +97,8 @@ class ParquetStore:
     def __init__(
         self, path: str | os.PathLike[str], chunk_rows: int = 64, flush_s: float = 30.0
     ) -> None:
+        import pyarrow.parquet  # noqa: F401  (now: missing, it fails before any run)
+
         self.path = Path(path)
         if self.path.exists() and not self.path.is_dir():
             raise ParameterError(
