@@ -11,7 +11,10 @@ The top-level functions are imported lazily so that ``import usvplan`` is cheap:
 from __future__ import annotations
 
 import importlib
-from typing import Any
+
+TYPE_CHECKING = False  # typing costs 10-40 ms: the CLI's Ctrl-C handler waits for it
+if TYPE_CHECKING:
+    from typing import Any
 
 __version__ = "0.1.0"
 

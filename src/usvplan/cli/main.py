@@ -16,6 +16,7 @@ from collections.abc import Sequence
 from types import ModuleType
 
 from usvplan import __version__
+from usvplan.cli import _interrupt
 
 __all__ = ["COMMANDS", "main"]
 
@@ -103,13 +104,31 @@ def needed_modules(argv: Sequence[str]) -> tuple[str, ...]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the CLI; return the exit status (0 ok, 2 bad input, 1 no path/failed run)."""
-    argv = sys.argv[1:] if argv is None else list(argv)
+    """Run the CLI; return the exit status (0 ok, 2 bad input, 1 no path/failed run,
+    130 interrupted: then one line on stderr, and a run from the command line
+    (``argv`` None) ends the process without the interpreter's clean-up)."""
+    as_program = argv is None
+    if as_program:  # first of all: Ctrl-C while the command's modules load stops cleanly too
+        _interrupt.install()
+    try:
+        status = _dispatch(sys.argv[1:] if argv is None else list(argv))
+    except KeyboardInterrupt:
+        status = _interrupt.EXIT_INTERRUPTED
+    if _interrupt.seen() or status == _interrupt.EXIT_INTERRUPTED:
+        _fail("interrupted")
+        if as_program:
+            _interrupt.leave(_interrupt.EXIT_INTERRUPTED)
+        return _interrupt.EXIT_INTERRUPTED
+    return status
+
+
+def _dispatch(argv: list[str]) -> int:
     parser = build_parser(needed_modules(argv))
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
         parser.print_help(sys.stderr)
         return EXIT_USAGE
+    _interrupt.running()
     try:
         status = args.func(args)
     except BrokenPipeError:
@@ -129,8 +148,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         name = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
         _fail(f"{name}{exc.strerror or exc}")
         return EXIT_USAGE
-    except KeyboardInterrupt:
-        return 130
     return int(status or 0)
 
 
@@ -144,7 +161,10 @@ def _silence_stdout() -> None:
 
 def _fail(message: str) -> None:
     line = " ".join(message.split()) or "invalid input"
-    sys.stderr.write(f"usvplan: error: {line}\n")
+    if line == "interrupted":
+        sys.stderr.write("usvplan: interrupted\n")
+    elif not _interrupt.pending():  # an error caused by the interrupt: its line only
+        sys.stderr.write(f"usvplan: error: {line}\n")
 
 
 if __name__ == "__main__":

@@ -1,0 +1,104 @@
+"""Ctrl-C at any moment: exit status 130 and one line, ``usvplan: interrupted``.
+
+Python turns SIGINT into a ``KeyboardInterrupt`` raised wherever the main thread
+happens to be, and some of those places break the promise of a clean stop:
+
+- while the command's modules are imported (numpy, numba, matplotlib), before the
+  CLI's ``try``: a traceback, and death by the signal (exit -2);
+- inside a callback (a weakref or import-lock callback, llvmlite's ctypes
+  object-cache callback while numba compiles a kernel): Python prints
+  ``Exception ignored in ...`` and *drops* the interrupt, so the run goes on to
+  its end;
+- after an interrupt inside numba's compiler, LLVM objects are left half-built,
+  and the interpreter's final clean-up runs their finalisers.
+
+So :func:`install` replaces the handler. Until the command starts its work
+(imports, argument parsing: :func:`running` not yet called) nothing has been
+written, and the handler prints the line and ends the process at once. During
+the work it raises ``KeyboardInterrupt``, so that the command's ``with`` blocks
+remove their staged output, and re-sends the signal :data:`UNSEEN_S` later if the
+CLI has not caught it by then (a callback swallowed it; the ``Exception ignored``
+report of such an interrupt is dropped). A second Ctrl-C from the user ends the
+process at once. :func:`leave` ends the process without the interpreter's
+clean-up.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+import threading
+from types import FrameType
+
+__all__ = ["EXIT_INTERRUPTED", "UNSEEN_S", "install", "leave", "pending", "running", "seen"]
+
+EXIT_INTERRUPTED = 130
+"""Exit status after SIGINT (128 + 2, as a shell reports it)."""
+UNSEEN_S = 1.0
+"""Delay [s] before an interrupt that was raised but has not reached the CLI (a
+callback swallowed it) is sent again: longer than the clean-up it unwinds."""
+LINE = b"usvplan: interrupted\n"
+
+_state = {"working": False, "pending": False, "seen": False, "resent": False}
+
+
+def install() -> None:
+    """Handle SIGINT as the module docstring says (in the main thread; else a no-op)."""
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, _on_sigint)
+        sys.unraisablehook = _unraisable
+
+
+def running() -> None:
+    """The command's work starts: from now on an interrupt unwinds its ``with`` blocks."""
+    _state["working"] = True
+
+
+def pending() -> bool:
+    """``True`` once SIGINT has arrived (through :func:`install`'s handler)."""
+    return _state["pending"]
+
+
+def seen() -> bool:
+    """Record that the CLI caught the interrupt; ``True`` if there was one."""
+    _state["seen"] = _state["pending"]
+    return _state["seen"]
+
+
+def leave(status: int) -> None:
+    """Flush the streams and end the process with ``status``, skipping the
+    interpreter's clean-up (finalisers of objects an interrupt left half-built)."""
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass
+    os._exit(status)
+
+
+def _on_sigint(signum: int, frame: FrameType | None) -> None:
+    resent, _state["resent"] = _state["resent"], False
+    if not _state["working"] or (_state["pending"] and not resent):
+        os.write(2, LINE)  # nothing written yet, or the user pressed Ctrl-C again
+        os._exit(EXIT_INTERRUPTED)
+    _state["pending"] = True
+    if _state["seen"]:
+        return
+    timer = threading.Timer(UNSEEN_S, _resend)
+    timer.daemon = True
+    timer.start()
+    raise KeyboardInterrupt
+
+
+def _resend() -> None:
+    if not _state["seen"]:
+        _state["resent"] = True
+        os.kill(os.getpid(), signal.SIGINT)
+
+
+def _unraisable(info: object) -> None:
+    """Drop a ``KeyboardInterrupt`` that a callback swallowed (it is re-sent)."""
+    if isinstance(getattr(info, "exc_value", None), KeyboardInterrupt):
+        return
+    sys.__unraisablehook__(info)

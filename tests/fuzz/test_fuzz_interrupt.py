@@ -1,0 +1,96 @@
+"""Ctrl-C at many moments of a command's start-up: exit 130, one line, nothing left behind.
+
+Each case starts ``python -m usvplan.cli.main`` and sends it SIGINT after a delay,
+while it imports its modules, parses, loads the scenario, loads or compiles the
+numba kernels, plans or simulates (issue 23: at 2 s, while the kernels loaded,
+``simulate --animate`` ended with a segmentation fault). The process must end
+with status 130 and exactly the line ``usvplan: interrupted`` on stderr, never a
+negative status (death by a signal) or a traceback, and leave its folder as it
+was. The earliest delay is 0.3 s: before the interpreter has run usvplan's first
+line (50 ms on an idle machine, more under load) SIGINT is Python's own.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from _promises import CASES, _limits, check_files, snapshot
+
+SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
+DELAYS_S = (0.3, 0.4, 0.55, 0.75, 1.0, 1.35, 1.8, 2.2, 2.6, 3.0)
+WORKERS = 2
+HANG_GUARD_S = 60.0
+SIMULATE = ["simulate", "paper_dynamic.yaml", "--out", "D", "--animate"]
+# (command line, delay [s]): the paper case at every delay, and the other long commands
+CASES_RUN = [(SIMULATE, d) for d in DELAYS_S] + [
+    (["montecarlo", "paper_40x40.txt", "--out", "mc", "--runs", "50"], 1.5),
+    (["plan", "paper_40x40.txt", "--start", "0,0", "--goal", "39,39", "--planner", "rrt",
+      "--json"], 0.6),
+]  # fmt: skip
+
+
+def _interrupt_at(folder: Path, argv: list[str], delay: float) -> tuple:
+    before = snapshot(folder)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "usvplan.cli.main", *argv],
+        cwd=folder,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=_limits,
+    )
+    time.sleep(delay)
+    finished_first = proc.poll() is not None
+    if not finished_first:
+        os.kill(proc.pid, signal.SIGINT)
+    try:
+        out, err = proc.communicate(timeout=HANG_GUARD_S)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        out, err = proc.communicate()
+        return None, out, err, finished_first, before, snapshot(folder)
+    return proc.returncode, out, err, finished_first, before, snapshot(folder)
+
+
+@pytest.fixture(scope="module")
+def interrupted(tmp_path_factory) -> list[tuple]:
+    root = tmp_path_factory.mktemp("interrupt")
+    folders = []
+    for index in range(len(CASES_RUN)):
+        folder = root / f"case{index}"
+        folder.mkdir()
+        shutil.copy(SCENARIOS / "paper_dynamic.yaml", folder)
+        (folder / "maps").mkdir()
+        shutil.copy(SCENARIOS / "maps" / "paper_40x40.txt", folder / "maps")
+        shutil.copy(SCENARIOS / "maps" / "paper_40x40.txt", folder)
+        folders.append(folder)
+    with concurrent.futures.ThreadPoolExecutor(WORKERS) as pool:
+        futures = [
+            pool.submit(_interrupt_at, folder, argv, delay)
+            for folder, (argv, delay) in zip(folders, CASES_RUN, strict=True)
+        ]
+        return [future.result() for future in futures]
+
+
+@pytest.mark.parametrize(
+    "index", range(len(CASES_RUN)), ids=[f"{a[0]} at {d} s" for a, d in CASES_RUN]
+)
+def test_sigint_stops_cleanly(interrupted, index):
+    status, out, err, finished_first, before, after = interrupted[index]
+    CASES["interrupt (subprocess)"] += 1
+    assert status is not None, f"no end within {HANG_GUARD_S} s of SIGINT"
+    assert "Traceback" not in out + err and "Exception ignored" not in err, err[-2000:]
+    if finished_first:  # the command was done before the signal: its own promises hold
+        assert status in (0, 1, 2), err
+        return
+    assert status == 130, (status, err[-2000:])
+    assert err == "usvplan: interrupted\n", err[-2000:]
+    check_files(before, after, status)
