@@ -33,10 +33,12 @@ __all__ = [
     "MAX_PHYSICS_STEPS",
     "MAX_ROLLOUT_POINTS",
     "MAX_RUNS",
+    "MAX_SCENARIO_BYTES",
     "MAX_SPEED",
     "MAX_TIME",
     "MAX_TRACK_VALUES",
     "REASONS",
+    "ScenarioCounts",
     "check_count",
 ]
 
@@ -79,6 +81,11 @@ MAX_TRACK_VALUES = 20_000_000
 #: samples x ``ceil(predict_time / dt)`` steps, about 64 bytes each with the critics'
 #: arrays: 320 MB). ``dt: 1e-6`` would need 14 GB, ``predict_time: 1e6`` a MemoryError.
 MAX_ROLLOUT_POINTS = 5_000_000
+#: Largest scenario YAML file [bytes], refused from its size before it is parsed:
+#: PyYAML builds about 1 s of objects per MB (libyaml), 16 s at the limit, which
+#: holds 10 000 obstacles with 30 trajectory samples each (the traffic command's
+#: scenarios are far smaller); 200 000 obstacles (12 MB) are refused at the 10 001st.
+MAX_SCENARIO_BYTES = 16 * 2**20
 
 #: Name -> (value, unit, reason): the table of ``docs/limits.md``.
 REASONS: dict[str, tuple[float, str, str]] = {
@@ -94,6 +101,7 @@ REASONS: dict[str, tuple[float, str, str]] = {
     "MAX_PHYSICS_STEPS": (MAX_PHYSICS_STEPS, "", "memory of the trace"),
     "MAX_TRACK_VALUES": (MAX_TRACK_VALUES, "", "memory of the obstacle tracks"),
     "MAX_ROLLOUT_POINTS": (MAX_ROLLOUT_POINTS, "", "memory of one DWA step's rollouts"),
+    "MAX_SCENARIO_BYTES": (MAX_SCENARIO_BYTES, "bytes", "time to parse; size read first"),
 }
 
 
@@ -112,3 +120,42 @@ def check_count(where: str, count: float, limit: str, what: str) -> None:
         raise ScenarioError(
             f"{where}: {shown} {what}, at most {value:g} ({reason}; see docs/limits.md)"
         )
+
+
+class ScenarioCounts:
+    """The list limits of a scenario, checked item by item while the file is parsed.
+
+    Called by :func:`usvplan._yaml.count_sequence_items` with each sequence item's
+    path and index: ``obstacles`` beyond :data:`MAX_OBSTACLES`, and waypoints +
+    trajectory samples beyond :data:`MAX_OBSTACLE_POINTS` over all obstacles, are
+    refused at the first item too many, before any object is built.
+
+    Examples
+    --------
+    >>> counts = ScenarioCounts()
+    >>> counts(("obstacles", 4, "waypoints"), 0)
+    >>> counts.points
+    1
+    >>> counts(("obstacles",), MAX_OBSTACLES)
+    Traceback (most recent call last):
+    ...
+    usvplan.errors.ScenarioError: obstacles: 10001 moving obstacles (or more), at most 10000
+    (DWA work per control step; see docs/limits.md)
+    """
+
+    def __init__(self) -> None:
+        self.points = 0
+
+    def __call__(self, path: tuple[object, ...], index: int) -> None:
+        if path == ("obstacles",):
+            if index >= MAX_OBSTACLES:
+                check_count("obstacles", index + 1, "MAX_OBSTACLES", "moving obstacles (or more)")
+        elif len(path) == 3 and path[0] == "obstacles" and path[2] in ("waypoints", "trajectory"):
+            self.points += 1
+            if self.points > MAX_OBSTACLE_POINTS:
+                check_count(
+                    f"obstacles[{path[1]}]",
+                    self.points,
+                    "MAX_OBSTACLE_POINTS",
+                    "points over all obstacles so far",
+                )
