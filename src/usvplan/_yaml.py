@@ -170,18 +170,20 @@ def read_yaml_file(path: str | os.PathLike[str], *, bounded: bool = True) -> Any
     lists of :class:`~usvplan.limits.ScenarioCounts` are counted before the
     objects are built: a refusal names the key and the limit.
     """
-    from usvplan.limits import ScenarioCounts, check_count
+    from usvplan.limits import ScenarioCounts, check_file_size
 
     where = os.fspath(path)
     try:
         if bounded:
-            check_count(where, os.stat(path).st_size, "MAX_SCENARIO_BYTES", "bytes")
+            check_file_size(path, "MAX_SCENARIO_BYTES")
         data = Path(path).read_bytes()
         data.decode("utf-8")  # libyaml would accept Latin-1 bytes of a UTF-16 guess
         if bounded:
             count_sequence_items(data, ScenarioCounts())
         return load_yaml(data)
     except yaml.YAMLError as exc:
+        if "maximum nesting depth" in str(exc):  # libyaml's own guard (1000 levels)
+            raise ScenarioError(f"{where}: not valid YAML: nested too deeply") from None
         raise ScenarioError(f"{where}: not valid YAML: {' '.join(str(exc).split())}") from None
     except RecursionError:  # PyYAML recurses once per nesting level
         raise ScenarioError(f"{where}: not valid YAML: nested too deeply") from None

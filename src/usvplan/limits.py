@@ -20,14 +20,18 @@ see docs/limits.md)
 from __future__ import annotations
 
 import math
+import os
 
 from usvplan.errors import ScenarioError
 
 __all__ = [
     "MAX_ACCELERATION",
+    "MAX_CHART_BYTES",
+    "MAX_CHART_FEATURES",
     "MAX_COORDINATE",
     "MAX_HEADING_DEG",
     "MAX_MAP_CELLS",
+    "MAX_NMEA_BYTES",
     "MAX_OBSTACLES",
     "MAX_OBSTACLE_POINTS",
     "MAX_PHYSICS_STEPS",
@@ -37,9 +41,11 @@ __all__ = [
     "MAX_SPEED",
     "MAX_TIME",
     "MAX_TRACK_VALUES",
+    "MAX_TRAFFIC_BYTES",
     "REASONS",
     "ScenarioCounts",
     "check_count",
+    "check_file_size",
 ]
 
 #: Largest |coordinate| [m] of a start, goal, obstacle or waypoint: 2.5x the Earth's
@@ -86,6 +92,18 @@ MAX_ROLLOUT_POINTS = 5_000_000
 #: holds 10 000 obstacles with 30 trajectory samples each (the traffic command's
 #: scenarios are far smaller); 200 000 obstacles (12 MB) are refused at the 10 001st.
 MAX_SCENARIO_BYTES = 16 * 2**20
+#: Largest AIS CSV file [bytes]: the reader keeps about 200 bytes of Python objects
+#: per report of about 130 bytes (400 MB at the limit) and reads 10 MB a second.
+MAX_TRAFFIC_BYTES = 256 * 2**20
+#: Largest AIS NMEA log [bytes]: pyais decodes about 2 MB a second (30 s at the limit).
+MAX_NMEA_BYTES = 64 * 2**20
+#: Largest vector chart file [bytes] (GeoPackage, S-57 cell, GeoJSON, Shapefile's
+#: ``.shp``): GDAL reads the polygons whole, about 50 MB a second; an S-57 cell is at
+#: most 5 MB by the standard, OSM's whole-world land polygons 800 MB.
+MAX_CHART_BYTES = 1024 * 2**20
+#: Most features of one chart layer, counted from the file's header or index before
+#: any geometry is read: each becomes a shapely polygon (about 1 kB).
+MAX_CHART_FEATURES = 2_000_000
 
 #: Name -> (value, unit, reason): the table of ``docs/limits.md``.
 REASONS: dict[str, tuple[float, str, str]] = {
@@ -102,24 +120,47 @@ REASONS: dict[str, tuple[float, str, str]] = {
     "MAX_TRACK_VALUES": (MAX_TRACK_VALUES, "", "memory of the obstacle tracks"),
     "MAX_ROLLOUT_POINTS": (MAX_ROLLOUT_POINTS, "", "memory of one DWA step's rollouts"),
     "MAX_SCENARIO_BYTES": (MAX_SCENARIO_BYTES, "bytes", "time to parse; size read first"),
+    "MAX_TRAFFIC_BYTES": (MAX_TRAFFIC_BYTES, "bytes", "memory of the AIS reports"),
+    "MAX_NMEA_BYTES": (MAX_NMEA_BYTES, "bytes", "time to decode the AIS sentences"),
+    "MAX_CHART_BYTES": (MAX_CHART_BYTES, "bytes", "time to read the chart's polygons"),
+    "MAX_CHART_FEATURES": (MAX_CHART_FEATURES, "", "memory of the chart's polygons"),
 }
 
 
-def check_count(where: str, count: float, limit: str, what: str) -> None:
+def check_count(
+    where: str, count: float, limit: str, what: str, error: type[ValueError] = ScenarioError
+) -> None:
     """Refuse ``count`` above the limit named ``limit`` (a key of :data:`REASONS`),
     naming the key, the limit and its reason.
 
     Raises
     ------
     ScenarioError
-        ``"{where}: {count} {what}, at most {value} ({reason}; see docs/limits.md)"``.
+        (or ``error``) ``"{where}: {count} {what}, at most {value} ({reason}; see
+        docs/limits.md)"``.
     """
     value, _, reason = REASONS[limit]
     if not count <= value:  # also refuses nan
         shown = f"{count:.6g}" if isinstance(count, float) and math.isfinite(count) else count
-        raise ScenarioError(
-            f"{where}: {shown} {what}, at most {value:g} ({reason}; see docs/limits.md)"
-        )
+        raise error(f"{where}: {shown} {what}, at most {value:g} ({reason}; see docs/limits.md)")
+
+
+def check_file_size(
+    path: str | os.PathLike[str], limit: str, error: type[ValueError] = ScenarioError
+) -> int:
+    """The size [bytes] of file ``path``, refused above the limit named ``limit``
+    from the file system's record, before a byte is read (``OSError`` if absent).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.NamedTemporaryFile() as f:
+    ...     check_file_size(f.name, "MAX_NMEA_BYTES")
+    0
+    """
+    size = os.stat(path).st_size
+    check_count(os.fspath(path), size, limit, "bytes", error)
+    return size
 
 
 class ScenarioCounts:

@@ -98,6 +98,7 @@ def read_chart(path: str | os.PathLike[str]) -> Chart:
         layers = [str(name) for name, _ in pyogrio.list_layers(path)]
     except DataSourceError as exc:
         raise MapFormatError(f"not a vector chart GDAL reads: {exc}", path) from None
+    _check_chart_size(path, layers)
     land, depth, drval = [], [], []
     if len(layers) == 1:
         columns = [c.upper() for c in pyogrio.read_info(path, layer=layers[0])["fields"]]
@@ -122,6 +123,22 @@ def read_chart(path: str | os.PathLike[str]) -> Chart:
             raise MapFormatError(f"no chart layer ({known}) among {layers}", path)
     values = np.concatenate(drval) if drval else np.zeros(0)
     return Chart(land=land, depth_areas=depth, drval1=values)
+
+
+def _check_chart_size(path: str | os.PathLike[str], layers: list[str]) -> None:
+    """Refuse a chart above the limits of :mod:`usvplan.limits` from its size and its
+    layers' feature counts (GDAL's header or index), before any geometry is read."""
+    import pyogrio
+
+    from usvplan.limits import check_count, check_file_size
+
+    check_file_size(path, "MAX_CHART_BYTES", MapFormatError)
+    wanted = {name.upper() for name in (*LAND_LAYERS, *DEPTH_LAYERS)}
+    for layer in layers:
+        if len(layers) == 1 or layer.upper() in wanted:
+            count = pyogrio.read_info(path, layer=layer)["features"]
+            where = f"{os.fspath(path)}: layer {layer}"
+            check_count(where, count, "MAX_CHART_FEATURES", "features", MapFormatError)
 
 
 def chart_grid(

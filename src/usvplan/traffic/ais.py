@@ -25,6 +25,7 @@ import numpy as np
 from usvplan._atomic import check_source
 from usvplan.errors import TrafficFormatError
 from usvplan.geo import LocalFrame
+from usvplan.limits import check_file_size
 
 __all__ = ["KNOT", "VesselTrack", "read_marinecadastre", "tracks_to_obstacles"]
 
@@ -127,6 +128,7 @@ def read_marinecadastre(path: str | os.PathLike[str]) -> list[VesselTrack]:
         ``path`` is not a regular file (a FIFO or device would block or never end).
     """
     check_source(path)
+    check_file_size(path, "MAX_TRAFFIC_BYTES", TrafficFormatError)  # before a byte is read
     try:
         rows, names = _read_rows(path)
     except UnicodeDecodeError as exc:

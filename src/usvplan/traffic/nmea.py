@@ -33,6 +33,7 @@ from typing import NamedTuple
 import numpy as np
 
 from usvplan.errors import TrafficFormatError
+from usvplan.limits import check_file_size
 from usvplan.traffic.ais import KNOT, VesselTrack
 
 __all__ = ["NmeaReport", "read_nmea", "read_nmea_reports"]
@@ -165,6 +166,7 @@ def read_nmea_reports(
     reports: list[NmeaReport] = []
     static: dict[int, tuple[str, float, float]] = {}
     try:
+        check_file_size(path, "MAX_NMEA_BYTES", TrafficFormatError)  # before a byte is read
         for line, t, msg in _decoded(path):
             kind = int(getattr(msg, "msg_type", 0))
             mmsi = int(getattr(msg, "mmsi", 0) or 0)
