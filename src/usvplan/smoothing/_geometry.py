@@ -138,8 +138,12 @@ def _segment_min_d2(
     best = r * r
     xmin = min(ax, bx)
     xmax = max(ax, bx)
-    c_lo = math.floor(xmin - r)
-    c_hi = math.floor(xmax + r)
+    # Every square outside the map is blocked, and the ring just outside it is nearer
+    # than any beyond: scanning one cell past each edge is exact, and bounds the work
+    # by the map's size whatever ``r`` is (a radius of 1e9 cells looped for ever).
+    h, w = occ.shape
+    c_lo = math.floor(max(xmin - r, -1.0))
+    c_hi = math.floor(min(xmax + r, float(w)))
     dx = bx - ax
     dy = by - ay
     for cx in range(c_lo, c_hi + 1):
@@ -162,7 +166,7 @@ def _segment_min_d2(
             y_b = by
         y_lo = min(y_a, y_b) - r
         y_hi = max(y_a, y_b) + r
-        for cy in range(math.floor(y_lo), math.floor(y_hi) + 1):
+        for cy in range(math.floor(max(y_lo, -1.0)), math.floor(min(y_hi, float(h))) + 1):
             if not _blocked(occ, cx, cy):
                 continue
             d = segment_square_distance(ax, ay, bx, by, float(cx), float(cy))
