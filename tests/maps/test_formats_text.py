@@ -3,8 +3,9 @@
 import tempfile
 from pathlib import Path
 
+import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
@@ -105,3 +106,38 @@ def test_large_grid_matches_a_character_count(tmp_path):
     grid = read_text_grid(path)
     assert grid.occupancy.sum() == sum(r.count("#") for r in rows)
     np.testing.assert_array_equal(grid.occupancy, occ[::-1])
+
+
+def _row_by_row(path):
+    """The reader as it was before the whole-array path: str.splitlines and one row at a time."""
+    from usvplan.maps.formats._common import read_lines
+    from usvplan.maps.formats.text import RowError, rows_to_occupancy
+
+    lines = read_lines(path)
+    filled = [k for k, line in enumerate(lines) if line.strip()]
+    if not filled:
+        raise MapFormatError("empty map: no rows", path, line=1)
+    try:
+        return rows_to_occupancy(lines[filled[0] : filled[-1] + 1])
+    except RowError as exc:
+        where = f"column {exc.column}: " if exc.column is not None else ""
+        raise MapFormatError(f"{where}{exc}", path, line=filled[0] + exc.row + 1) from None
+
+
+@settings(
+    max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(st.text(alphabet=".#01@ \t\n\r", max_size=60), st.booleans())
+def test_whole_array_reader_equals_the_row_by_row_one(tmp_path_factory, text, bom):
+    """Any file of cell codes, blanks and line ends (CRLF, lone CR, blank lines, ragged
+    rows): the same grid, or the same error on the same line, as the row-by-row reader."""
+    path = tmp_path_factory.mktemp("plain") / "g.txt"
+    path.write_bytes((b"\xef\xbb\xbf" if bom else b"") + text.encode())
+    try:
+        expected = _row_by_row(path)
+    except MapFormatError as exc:
+        with pytest.raises(MapFormatError) as info:
+            read_text_grid(path)
+        assert str(info.value) == str(exc)
+        return
+    assert np.array_equal(read_text_grid(path).occupancy, expected)

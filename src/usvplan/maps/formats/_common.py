@@ -19,6 +19,7 @@ __all__ = [
     "check_unit_interval",
     "finite_number",
     "read_lines",
+    "read_text_bytes",
 ]
 
 MAX_CELLS = 2**27
@@ -60,13 +61,9 @@ def check_cells(width: int, height: int, path: object = None, *, line: int | Non
         )
 
 
-def read_lines(path: str | os.PathLike[str]) -> list[str]:
-    """The lines of a text file without line ends (``\\n`` or ``\\r\\n``).
-
-    UTF-8, or Latin-1 if that fails, so that any byte can be reported by the
-    caller instead of failing with a decoding error; every valid map file is ASCII.
-    A file larger than :data:`MAX_TEXT_BYTES` is refused before it is read.
-    """
+def read_text_bytes(path: str | os.PathLike[str]) -> bytes:
+    """The bytes of a text file, refused from its size above :data:`MAX_TEXT_BYTES`
+    (and unless it is a regular file) before any is read."""
     size = check_source(path).stat().st_size  # a FIFO would block: regular files only
     if size > MAX_TEXT_BYTES:
         raise MapFormatError(
@@ -74,7 +71,17 @@ def read_lines(path: str | os.PathLike[str]) -> list[str]:
             f"(MAX_TEXT_BYTES: a map of MAX_CELLS = {MAX_CELLS} cells is smaller)",
             path,
         )
-    data = Path(path).read_bytes()
+    return Path(path).read_bytes()
+
+
+def read_lines(path: str | os.PathLike[str]) -> list[str]:
+    """The lines of a text file without line ends (``\\n`` or ``\\r\\n``).
+
+    UTF-8, or Latin-1 if that fails, so that any byte can be reported by the
+    caller instead of failing with a decoding error; every valid map file is ASCII.
+    A file larger than :data:`MAX_TEXT_BYTES` is refused before it is read.
+    """
+    data = read_text_bytes(path)
     try:
         return data.decode("utf-8-sig").splitlines()  # a leading BOM is dropped
     except UnicodeDecodeError:

@@ -17,7 +17,7 @@ import numpy as np
 
 from usvplan._atomic import atomic_write_text
 from usvplan.errors import MapFormatError
-from usvplan.maps.formats._common import read_lines
+from usvplan.maps.formats._common import read_lines, read_text_bytes
 from usvplan.maps.grid import GridMap
 
 __all__ = [
@@ -118,6 +118,9 @@ def read_text_grid(path: str | os.PathLike[str]) -> GridMap:
     >>> read_text_grid(p).occupancy.astype(int).tolist()
     [[1, 0, 0], [0, 0, 1]]
     """
+    grid = _read_plain_grid(path)
+    if grid is not None:
+        return grid
     lines = read_lines(path)
     filled = [k for k, line in enumerate(lines) if line.strip()]
     if not filled:
@@ -129,6 +132,49 @@ def read_text_grid(path: str | os.PathLike[str]) -> GridMap:
         where = f"column {exc.column}: " if exc.column is not None else ""
         raise MapFormatError(f"{where}{exc}", path, line=first + exc.row + 1) from None
     return GridMap(occupancy)
+
+
+# bytes of a file that the whole-array reader takes: cell codes, blanks, line ends
+_PLAIN = np.zeros(256, dtype=bool)
+_PLAIN[np.frombuffer(f"{FREE_CHARS}{BLOCKED_CHARS} \t\n\r".encode(), dtype=np.uint8)] = True
+
+
+def _read_plain_grid(path: str | os.PathLike[str]) -> GridMap | None:
+    """:func:`read_text_grid` of a file of cell codes, blanks and line ends only, on
+    whole arrays (a row at a time costs 20 us: 100 s for a 10 MB map of one cell per
+    row); ``None`` for any other file, which the row-by-row reader reports on."""
+    data = read_text_bytes(path)
+    if data.startswith(b"\xef\xbb\xbf"):  # the UTF-8 BOM that read_lines drops
+        data = data[3:]
+    raw = np.frombuffer(data, dtype=np.uint8)
+    if not _PLAIN[raw].all():
+        return None
+    if b"\r" in data:  # CRLF and a lone CR end a line, as for str.splitlines
+        raw = np.frombuffer(data.replace(b"\r\n", b"\n").replace(b"\r", b"\n"), np.uint8)
+    codes = _CODE[raw]
+    is_cell = codes >= 0
+    ends = np.flatnonzero(raw == ord("\n"))
+    if len(raw) and raw[-1] != ord("\n"):
+        ends = np.append(ends, len(raw))  # the last line has no line end
+    starts = np.r_[0, ends[:-1] + 1]
+    cumulative = np.r_[0, np.cumsum(is_cell)]
+    counts = cumulative[ends] - cumulative[starts]
+    filled = np.flatnonzero(counts)
+    if not len(filled):
+        raise MapFormatError("empty map: no rows", path, line=1)
+    first, last = int(filled[0]), int(filled[-1])
+    rows = counts[first : last + 1]
+    bad = np.flatnonzero(rows != rows[0])
+    if len(bad):
+        row = int(bad[0])
+        message = (
+            "empty row inside the grid"
+            if rows[row] == 0
+            else f"row has {rows[row]} cells, the first row has {rows[0]}"
+        )
+        raise MapFormatError(message, path, line=first + row + 1)
+    cells = codes[starts[first] : ends[last]][is_cell[starts[first] : ends[last]]]
+    return GridMap(cells.reshape(len(rows), int(rows[0]))[::-1].astype(bool))
 
 
 def write_text_grid(
