@@ -29,6 +29,7 @@ usvplan.errors.ParameterError: speed: must be >= 0.0 [m/s], got -1.0
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import types
 import typing
@@ -97,7 +98,10 @@ class Params:
         return out
 
 
+@functools.cache
 def _hints(cls: type) -> dict[str, Any]:
+    # once per class: evaluating the string annotations took 0.7 ms per instance,
+    # 7 s for the 10 000 obstacles of a scenario
     return typing.get_type_hints(cls)
 
 
