@@ -26,6 +26,7 @@ from usvplan.errors import ScenarioError
 
 __all__ = [
     "MAX_ACCELERATION",
+    "MAX_BATCH_CELLS",
     "MAX_CHART_BYTES",
     "MAX_CHART_FEATURES",
     "MAX_COORDINATE",
@@ -95,6 +96,10 @@ MAX_SCENARIO_BYTES = 16 * 2**20
 #: Largest AIS CSV file [bytes]: the reader keeps about 200 bytes of Python objects
 #: per report of about 130 bytes (400 MB at the limit) and reads 10 MB a second.
 MAX_TRAFFIC_BYTES = 256 * 2**20
+#: Most map cells over all the scenarios of one batch, added up from the maps'
+#: headers before any is loaded (each is loaded in full when the batch is validated,
+#: about 20 M cells a second): ten maps at :data:`MAX_MAP_CELLS`.
+MAX_BATCH_CELLS = 10 * MAX_MAP_CELLS
 #: Largest AIS NMEA log [bytes]: pyais decodes about 2 MB a second (30 s at the limit).
 MAX_NMEA_BYTES = 64 * 2**20
 #: Largest vector chart file [bytes] (GeoPackage, S-57 cell, GeoJSON, Shapefile's
@@ -123,6 +128,7 @@ REASONS: dict[str, tuple[float, str, str]] = {
     "MAX_TRAFFIC_BYTES": (MAX_TRAFFIC_BYTES, "bytes", "memory of the AIS reports"),
     "MAX_NMEA_BYTES": (MAX_NMEA_BYTES, "bytes", "time to decode the AIS sentences"),
     "MAX_CHART_BYTES": (MAX_CHART_BYTES, "bytes", "time to read the chart's polygons"),
+    "MAX_BATCH_CELLS": (MAX_BATCH_CELLS, "", "time to load every map of a batch"),
     "MAX_CHART_FEATURES": (MAX_CHART_FEATURES, "", "memory of the chart's polygons"),
 }
 

@@ -45,6 +45,14 @@ def _scenario_files(paths: list[Path]) -> list[tuple[Path, dict | None]]:
     return files
 
 
+def _check_map_total(files: list[tuple[Path, dict | None]]) -> None:
+    from usvplan._yaml import read_yaml_file
+    from usvplan.maps._size import check_map_total
+
+    read = ((f, data if data is not None else read_yaml_file(f)) for f, data in files)
+    check_map_total((str(f), d.get("map"), f.parent) for f, d in read if isinstance(d, dict))
+
+
 def run(args: argparse.Namespace) -> int:
     """Validate every scenario first, run the batch, print the summary table."""
     from usvplan._atomic import check_target
@@ -57,6 +65,7 @@ def run(args: argparse.Namespace) -> int:
     files = _scenario_files(args.scenarios)
     if not files:
         raise ScenarioError("SCENARIO: no scenario files found")
+    _check_map_total(files)  # from the maps' headers, before the first map is loaded
     jobs = [job_from_path(f, data) for f, data in files]  # a bad one fails here, before any run
     rows = run_jobs(jobs, args.jobs, out=args.out, progress=not args.no_progress)
     print(format_summary(summarize(rows)))

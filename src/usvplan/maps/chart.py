@@ -94,11 +94,14 @@ def read_chart(path: str | os.PathLike[str]) -> Chart:
 
     if not os.path.exists(path):
         raise FileNotFoundError(2, "No such file or directory", str(path))
+    from usvplan.limits import check_file_size
+
+    check_file_size(path, "MAX_CHART_BYTES", MapFormatError)  # before GDAL opens it
     try:
         layers = [str(name) for name, _ in pyogrio.list_layers(path)]
     except DataSourceError as exc:
         raise MapFormatError(f"not a vector chart GDAL reads: {exc}", path) from None
-    _check_chart_size(path, layers)
+    _check_feature_counts(path, layers)
     land, depth, drval = [], [], []
     if len(layers) == 1:
         columns = [c.upper() for c in pyogrio.read_info(path, layer=layers[0])["fields"]]
@@ -125,14 +128,13 @@ def read_chart(path: str | os.PathLike[str]) -> Chart:
     return Chart(land=land, depth_areas=depth, drval1=values)
 
 
-def _check_chart_size(path: str | os.PathLike[str], layers: list[str]) -> None:
-    """Refuse a chart above the limits of :mod:`usvplan.limits` from its size and its
-    layers' feature counts (GDAL's header or index), before any geometry is read."""
+def _check_feature_counts(path: str | os.PathLike[str], layers: list[str]) -> None:
+    """Refuse a chart layer above :data:`usvplan.limits.MAX_CHART_FEATURES` from its
+    feature count (GDAL's header or index), before any geometry is read."""
     import pyogrio
 
-    from usvplan.limits import check_count, check_file_size
+    from usvplan.limits import check_count
 
-    check_file_size(path, "MAX_CHART_BYTES", MapFormatError)
     wanted = {name.upper() for name in (*LAND_LAYERS, *DEPTH_LAYERS)}
     for layer in layers:
         if len(layers) == 1 or layer.upper() in wanted:
