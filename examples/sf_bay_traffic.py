@@ -6,8 +6,9 @@ Run from the repository root: the AIS file defaults to
 ../shared/data/ais/marinecadastre_2022-01-03/san_francisco_bay.csv (MarineCadastre, not
 shipped with usvplan). The coast is the OpenStreetMap shoreline of roaring-landmask
 (``usvplan[geo]``) rasterised at ``--resolution`` metres, a cell blocked where any part of
-it is land. Writes the files of `usvplan simulate` and the global route as an
-ArduPilot/QGroundControl mission (``route.waypoints``) and as GeoJSON (``route.geojson``).
+it is land. Writes the files of `usvplan simulate` (``usvplan view results/sf_bay`` replays
+them on a latitude/longitude map) and the global route as an ArduPilot/QGroundControl mission
+(``route.waypoints``) and as GeoJSON (``route.geojson``).
 """
 
 from __future__ import annotations
@@ -36,9 +37,9 @@ def main() -> None:
     template["coast"] = {**template["coast"], "resolution": args.resolution}
     scenario = traffic_scenario(template, ais_file=args.ais)
     result = usvplan.simulate(scenario)
-    write_outputs(result, args.out)
     # the frame coast_grid used for this box (the template gives no other)
     frame = frame_for_box(*template["coast"]["bounds_deg"])
+    write_outputs(result, args.out, frame=frame)  # run.npz keeps it: `usvplan view` in lat/lon
     speed = ExportParams(speed=float(template["vehicle"]["v_max"]), acceptance_radius=30.0)
     for name in ("route.waypoints", "route.geojson"):
         route = export_route(

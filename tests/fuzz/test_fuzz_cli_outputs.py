@@ -227,7 +227,7 @@ def test_simulate_replaces_its_files_and_leaves_others(inputs, capsys):
     )
     assert status in (0, 1)
     names = sorted(p.name for p in out.iterdir())
-    assert names == ["fig14.png", "fig15.png", "notes.md", "summary.json", "trace.csv"]
+    assert names == ["fig14.png", "fig15.png", "notes.md", "run.npz", "summary.json", "trace.csv"]
     assert (out / "notes.md").read_text() == "mine"
     assert (out / "trace.csv").read_text().startswith("t,")
     assert stat.S_IMODE(os.stat(out / "trace.csv").st_mode) == 0o640

@@ -97,15 +97,16 @@ def export_path(args: argparse.Namespace) -> Path | None:
     return check_export_path(args.export)
 
 
-def scenario_frame(scenario_path: str | os.PathLike[str]) -> Any:
-    """The frame of a scenario file's map, or a ParameterError for ``--export``."""
+def scenario_frame(scenario_path: str | os.PathLike[str], required: bool = True) -> Any:
+    """The frame of a scenario file's map, or a ParameterError for ``--export``
+    (``None`` when not ``required``)."""
     from usvplan._yaml import read_yaml_file
     from usvplan.errors import ParameterError
     from usvplan.maps.georef import map_spec_frame
 
     data = read_yaml_file(scenario_path)
     frame = map_spec_frame(data.get("map"), Path(scenario_path).parent)
-    if frame is None:
+    if frame is None and required:
         raise ParameterError(
             f"--export: the map of {scenario_path} has no georeference (a .geo.json beside "
             "the map file, a ROS YAML geo_frame or a GeoTIFF CRS)"

@@ -30,6 +30,7 @@ COMMANDS: tuple[str, ...] = (
     "usvplan.cli.ocean",
     "usvplan.cli.traffic",
     "usvplan.cli.simulate",
+    "usvplan.cli.view",
     "usvplan.cli.montecarlo",
     "usvplan.cli.batch",
     "usvplan.cli.worlds",

@@ -42,15 +42,16 @@ def run(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)  # bad input fails here, leaving nothing behind
     from usvplan.cli import _geo
 
-    export, frame = _geo.export_path(args), None
-    if export:
-        frame = _geo.scenario_frame(args.scenario)
+    export = _geo.export_path(args)
+    # the map's frame (needed by --export; kept in run.npz for the viewer's lat/lon)
+    frame = _geo.scenario_frame(args.scenario, required=bool(export))
     # the files are written as a set: all of them move into --out, or none (an unusable
     # folder fails here, before the run)
-    names = ["trace.csv", "summary.json", "fig14.png", "fig15.png"] + ["run.gif"] * args.animate
+    names = ["trace.csv", "summary.json", "run.npz", "fig14.png", "fig15.png"]
+    names += ["run.gif"] * args.animate
     with output_folder(args.out, inputs=[args.scenario], names=names) as staging:
         result = simulate(scenario, seed=args.seed)
-        written = write_outputs(result, staging, animate=args.animate)
+        written = write_outputs(result, staging, animate=args.animate, frame=frame)
     written = [args.out / path.relative_to(staging) for path in written]
     s = result.summary()
     moving = s["min_dist_moving_m"]

@@ -55,6 +55,7 @@ class MovingObstacle:
     vessel: bool = False
     length: float = 0.0
     beam: float = 0.0
+    name: str = ""  # the scenario's free-text ``name`` (labels in figures and the viewer)
 
     @classmethod
     def constant_velocity(

@@ -370,6 +370,8 @@ def _obstacles(items: Any) -> tuple[MovingObstacle, ...]:
         ob = model(model.parse(item, where)).obstacle(radius)
         if hull is not None:
             ob = dataclasses.replace(ob, vessel=True, length=hull[0], beam=hull[1])
+        if "name" in item:
+            ob = dataclasses.replace(ob, name=str(item["name"]))
         out.append(ob)
     return tuple(out)
 

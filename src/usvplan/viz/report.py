@@ -1,4 +1,8 @@
-"""Files of a run: ``trace.csv``, ``summary.json``, ``fig14.png``, ``fig15.png``, ``run.gif``.
+"""Files of a run: ``trace.csv``, ``summary.json``, ``run.npz``, ``fig14.png``, ``fig15.png``,
+``run.gif``.
+
+``run.npz`` holds what a replay needs beyond the trace (map, obstacle positions, paths,
+names, geo frame: :func:`usvplan.view.rundata.run_arrays`); ``usvplan view`` reads it.
 
 All written atomically; the CLI (``usvplan simulate``) and ``usvplan reproduce
 dynamic`` share this module. It lives in ``viz`` because it draws the figures
@@ -16,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from usvplan._atomic import atomic_write_text, ensure_dir
+from usvplan._atomic import atomic_write_bytes, atomic_write_text, ensure_dir
 from usvplan.sim.simulator import TRACE_COLUMNS, SimResult
 
 __all__ = ["trace_csv", "write_outputs"]
@@ -52,8 +56,14 @@ def write_outputs(
     *,
     animate: bool = False,
     extra: dict[str, Any] | None = None,
+    frame: Any = None,
 ) -> list[Path]:
-    """Write the run's files into folder ``out``; return their paths."""
+    """Write the run's files into folder ``out``; return their paths.
+
+    ``frame``: the map's :class:`~usvplan.geo.GeoFrame`, kept in ``run.npz`` so that
+    the viewer draws the run in latitude/longitude.
+    """
+    from usvplan.view.rundata import RUN_ARRAYS, run_arrays
     from usvplan.viz import sim_plots  # matplotlib: only when the files are written
 
     folder = ensure_dir(out)
@@ -67,6 +77,9 @@ def write_outputs(
         summary.update(extra)
     path = folder / "summary.json"
     atomic_write_text(path, json.dumps(_jsonable(summary), indent=2) + "\n")
+    written.append(path)
+    path = folder / RUN_ARRAYS
+    atomic_write_bytes(path, run_arrays(result, frame))
     written.append(path)
     written.append(sim_plots.plot_fig14(result, folder / "fig14.png"))
     written.append(sim_plots.plot_fig15(result, folder / "fig15.png"))
