@@ -31,6 +31,7 @@ COMMANDS: tuple[str, ...] = (
     "usvplan.cli.traffic",
     "usvplan.cli.simulate",
     "usvplan.cli.view",
+    "usvplan.cli.export_run",
     "usvplan.cli.montecarlo",
     "usvplan.cli.batch",
     "usvplan.cli.worlds",
@@ -45,6 +46,8 @@ OPTIONAL_PACKAGES: dict[str, str] = {
     "global_land_mask": "coast",
     "shapely": "geo",
     **dict.fromkeys(_GEO, "geo"),
+    "foxglove": "view",
+    "gymnasium": "gym",
 }
 
 
@@ -76,7 +79,7 @@ def build_parser(modules: Sequence[str] = COMMANDS) -> argparse.ArgumentParser:
     for name in modules:
         module = importlib.import_module(name)
         p = sub.add_parser(
-            name.rpartition(".")[2],
+            name.rpartition(".")[2].replace("_", "-"),  # export_run: `usvplan export-run`
             help=module.HELP,
             description=description(module),
             formatter_class=argparse.RawDescriptionHelpFormatter,  # keep the paragraphs
@@ -99,7 +102,7 @@ def needed_modules(argv: Sequence[str]) -> tuple[str, ...]:
     >>> len(needed_modules(["--help"])) == len(COMMANDS)
     True
     """
-    named = tuple(m for m in COMMANDS if argv and m.rpartition(".")[2] == argv[0])
+    named = tuple(m for m in COMMANDS if argv and m.rpartition(".")[2].replace("_", "-") == argv[0])
     return named or COMMANDS
 
 

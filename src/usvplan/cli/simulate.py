@@ -1,10 +1,12 @@
-"""``usvplan simulate SCENARIO --out DIR [--animate] [--seed N]``: one closed-loop run.
+"""``usvplan simulate SCENARIO --out DIR [--animate] [--seed N] [--mcap FILE]``: one run.
 
-Run a scenario YAML in closed loop and write trace.csv, summary.json, fig14.png (map and
-tracks), fig15.png (attitude, velocities, distance to the moving obstacle) and, with
---animate, run.gif, as a set: all of them replace their namesakes in --out (other files
-there stay), or none is written. Exit status 0 when the goal is reached, 1 otherwise
-(collision, timeout, stuck, no path), 2 on bad input.
+Run a scenario YAML in closed loop and write trace.csv, summary.json, run.npz (what
+`usvplan view` replays), fig14.png (map and tracks), fig15.png (attitude, velocities,
+distance to the moving obstacle) and, with --animate, run.gif, as a set: all of them
+replace their namesakes in --out (other files there stay), or none is written. Exit
+status 0 when the goal is reached, 1 otherwise (collision, timeout, stuck, no path), 2 on
+bad input. --mcap also writes the run as MCAP for Foxglove (pose, trace, obstacles,
+paths, map, events; needs usvplan[view]).
 """
 
 from __future__ import annotations
@@ -24,6 +26,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", type=Path, required=True, help="output folder")
     p.add_argument("--animate", action="store_true", help="also write run.gif")
     p.add_argument("--seed", type=int, default=None, help="override the scenario's seed")
+    p.add_argument(
+        "--mcap", type=Path, metavar="FILE", help="also write the run as MCAP (Foxglove schemas)"
+    )
     from usvplan.cli import _geo
 
     _geo.add_export_option(p)  # --export: the global route as GPX / GeoJSON / mission
@@ -45,6 +50,12 @@ def run(args: argparse.Namespace) -> int:
     export = _geo.export_path(args)
     # the map's frame (needed by --export; kept in run.npz for the viewer's lat/lon)
     frame = _geo.scenario_frame(args.scenario, required=bool(export))
+    if args.mcap is not None:  # fail before the run: a bad target, no foxglove-sdk
+        import foxglove  # noqa: F401
+
+        from usvplan._atomic import check_target
+
+        check_target(args.mcap, inputs=[args.scenario])
     # the files are written as a set: all of them move into --out, or none (an unusable
     # folder fails here, before the run)
     names = ["trace.csv", "summary.json", "run.npz", "fig14.png", "fig15.png"]
@@ -71,4 +82,10 @@ def run(args: argparse.Namespace) -> int:
         planner = spec if isinstance(spec, str) else str(spec.get("type", ""))
         export_route(result.path, scenario.grid, frame, export, _geo.export_params(args), planner)
         print(export)
+    if args.mcap is not None:
+        from usvplan.view.mcap import write_mcap
+        from usvplan.view.rundata import load_run
+
+        write_mcap(load_run(args.out), args.mcap)
+        print(args.mcap)
     return 0 if result.reached else 1

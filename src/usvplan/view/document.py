@@ -26,6 +26,8 @@ from typing import Any
 
 import numpy as np
 
+from usvplan.view.rundata import obstacle_motion
+
 __all__ = [
     "MAX_FRAMES",
     "MAX_MAP_PIXELS",
@@ -111,28 +113,9 @@ def _map_layer(run: Any, proj: _Projection) -> dict[str, Any] | None:
     }
 
 
-def _motion(tracks: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Heading [rad] and speed [m/s] of each obstacle at each row, ``(T, n)`` each."""
-    if len(t) < 2:
-        return np.zeros(tracks.shape[:2]), np.zeros(tracks.shape[:2])
-    vel = np.gradient(tracks, t, axis=0)
-    speed = np.hypot(vel[..., 0], vel[..., 1])
-    heading = np.arctan2(vel[..., 1], vel[..., 0])
-    heading[speed < 1e-6] = np.nan  # at rest: keep the last heading seen
-    for j in range(heading.shape[1]):
-        col = heading[:, j]
-        ok = np.flatnonzero(~np.isnan(col))
-        if ok.size == 0:
-            col[:] = 0.0
-            continue
-        idx = np.maximum.accumulate(np.where(~np.isnan(col), np.arange(len(col)), 0))
-        col[:] = np.where(np.arange(len(col)) < ok[0], col[ok[0]], col[idx])
-    return heading, speed
-
-
 def _obstacles(run: Any, rows: np.ndarray, proj: _Projection) -> list[dict[str, Any]]:
     t = run.trace["t"]
-    heading, speed = _motion(run.obstacle_tracks, t)
+    heading, speed = obstacle_motion(run.obstacle_tracks, t)
     out = []
     for j in range(run.obstacle_tracks.shape[1]):
         item = {

@@ -38,7 +38,7 @@ import numpy as np
 
 from usvplan.errors import UsvplanError
 
-__all__ = ["RunData", "load_run", "run_arrays"]
+__all__ = ["RunData", "load_run", "obstacle_motion", "run_arrays"]
 
 RUN_ARRAYS = "run.npz"
 """The file name of :func:`run_arrays` in a run folder."""
@@ -200,3 +200,32 @@ def _with_arrays(folder: Path, trace: dict, summary: dict, arrays: Path) -> RunD
         colregs=bool(d["colregs"]), own_hull=d["own_hull"],
         frame=frame_from_dict(json.loads(frame_text)) if frame_text else None,
     )  # fmt: skip
+
+
+def obstacle_motion(tracks: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Heading [rad] and speed [m/s] of each obstacle at each row, ``(T, n)`` each.
+
+    From central differences of ``tracks`` ``(T, n, 2)`` [m] at times ``t`` [s]; at rest
+    an obstacle keeps the last heading it had (its first one before it moves).
+
+    >>> t = np.array([0.0, 1.0, 2.0, 3.0])
+    >>> tracks = np.array([[[0, 0]], [[0, 1]], [[0, 2]], [[0, 2]]], dtype=float)
+    >>> heading, speed = obstacle_motion(tracks, t)
+    >>> np.round(heading[:, 0], 3).tolist(), speed[:, 0].tolist()
+    ([1.571, 1.571, 1.571, 1.571], [1.0, 1.0, 0.5, 0.0])
+    """
+    if len(t) < 2:
+        return np.zeros(tracks.shape[:2]), np.zeros(tracks.shape[:2])
+    vel = np.gradient(tracks, t, axis=0)
+    speed = np.hypot(vel[..., 0], vel[..., 1])
+    heading = np.arctan2(vel[..., 1], vel[..., 0])
+    heading[speed < 1e-6] = np.nan  # at rest: keep the last heading seen
+    for j in range(heading.shape[1]):
+        col = heading[:, j]
+        ok = np.flatnonzero(~np.isnan(col))
+        if ok.size == 0:
+            col[:] = 0.0
+            continue
+        idx = np.maximum.accumulate(np.where(~np.isnan(col), np.arange(len(col)), 0))
+        col[:] = np.where(np.arange(len(col)) < ok[0], col[ok[0]], col[idx])
+    return heading, speed
