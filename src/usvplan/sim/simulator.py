@@ -47,7 +47,7 @@ from usvplan.sim.scenario import Scenario
 from usvplan.sim.timed import make_route
 from usvplan.vehicle.model import State, step
 
-__all__ = ["TRACE_COLUMNS", "Event", "SimResult", "run"]
+__all__ = ["TRACE_COLUMNS", "Decision", "Event", "SimResult", "Simulation", "run"]
 
 TRACE_COLUMNS = (
     "t",
@@ -152,6 +152,76 @@ def run(scenario: Scenario, seed: int | None = None) -> SimResult:
     -------
     SimResult
     """
+    sim = Simulation(scenario, seed)
+    while not sim.done:
+        sim.step()
+    return sim.result
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Decision:
+    """What the controller is given at a control instant: time [s], own state, the
+    obstacle snapshot (with the sensing noise), and the scenario's controller (its
+    ``path``, the global path being followed)."""
+
+    t: float
+    state: State
+    snapshot: Any
+    controller: Any
+
+
+class Simulation:
+    """:func:`run` one control period at a time (the same code: ``run`` drives it).
+
+    After construction, :attr:`decision` is the first control instant (``None`` when
+    the run ended before it, e.g. ``no_path``). :meth:`step` applies a command for one
+    control period — ``None``: the scenario's controller decides, as in :func:`run` —
+    and stops at the next decision or at the end (:attr:`done`, then :attr:`result`).
+
+    Examples
+    --------
+    >>> from usvplan.sim.scenario import load_scenario
+    >>> sc = load_scenario({"map": {"rows": ["......"] * 3}, "planner": "astar",
+    ...     "start": [0.5, 1.5, 0], "goal": [5.5, 1.5], "vehicle": {"v_max": 0.5},
+    ...     "time_limit": 60, "control_dt": 0.2})
+    >>> sim = Simulation(sc)
+    >>> round(sim.decision.t, 3), sim.done
+    (0.0, False)
+    >>> while not sim.done:
+    ...     _ = sim.step()
+    >>> sim.result.outcome == run(sc).outcome == "reached"
+    True
+    """
+
+    def __init__(self, scenario: Scenario, seed: int | None = None) -> None:
+        self._steps = _steps(scenario, seed)
+        self.result: SimResult | None = None
+        self.decision: Decision | None = None
+        self._advance(None, first=True)
+
+    @property
+    def done(self) -> bool:
+        """Whether the run has ended (:attr:`result` is set)."""
+        return self.result is not None
+
+    def _advance(self, command: Any, first: bool = False) -> None:
+        try:
+            self.decision = next(self._steps) if first else self._steps.send(command)
+        except StopIteration as stop:
+            self.decision, self.result = None, stop.value
+
+    def step(self, command: Any = None) -> Decision | None:
+        """Hold ``command`` (a :class:`~usvplan.control.base.Command`, or ``None`` for the
+        scenario's controller) for one control period; return the next decision."""
+        if self.done:
+            raise RuntimeError("the simulation has ended")
+        self._advance(command)
+        return self.decision
+
+
+def _steps(scenario: Scenario, seed: int | None) -> Any:
+    """The body of :func:`run` as a generator: yields each :class:`Decision`, is sent the
+    command (``None``: the scenario's controller), returns the :class:`SimResult`."""
     wall0 = time.perf_counter()
     sc = scenario
     st = sc.settings
@@ -285,7 +355,11 @@ def run(scenario: Scenario, seed: int | None = None) -> SimResult:
                         events.append(Event(t, kind, detail))
                     if timed is not None:
                         paths.append(timed.path)
-                cmd = dwa.compute(state, snap, t)
+                cmd = yield Decision(t, state, snap, dwa)
+                if cmd is None:
+                    cmd = dwa.compute(state, snap, t)
+                else:  # a command from outside: the controller still tracks the progress
+                    dwa.tracker.lookahead_point(state.x, state.y, t)
                 cmd_v, cmd_w = cmd.surge, cmd.omega
                 if cmd.status in EPISODES and cmd.status != episode:
                     events.append(Event(t, cmd.status, EPISODES[cmd.status]))

@@ -81,8 +81,8 @@ def write_outputs(
     path = folder / RUN_ARRAYS
     atomic_write_bytes(path, run_arrays(result, frame))
     written.append(path)
-    written.append(sim_plots.plot_fig14(result, folder / "fig14.png"))
+    written.append(sim_plots.plot_fig14(result, folder / "fig14.png", frame=frame))
     written.append(sim_plots.plot_fig15(result, folder / "fig15.png"))
     if animate:
-        written.append(sim_plots.write_animation(result, folder / "run.gif"))
+        written.append(sim_plots.write_animation(result, folder / "run.gif", frame=frame))
     return written
