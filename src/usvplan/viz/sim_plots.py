@@ -136,7 +136,8 @@ def plot_fig14(result: Any, path: str | os.PathLike[str], frame: Any = None) -> 
     Zoomed on the route (:class:`~usvplan.viz._scene.Scene`); every obstacle is drawn
     with its hull (or disc), heading and name at the instant of its closest approach,
     joined to own hull there by a dotted line; the five closest are annotated with the
-    gap [m] and the time [s]. With ``frame`` (a GeoFrame) the axes are in degrees.
+    gap [m] and the time [s], the eight closest named. With ``frame`` (a GeoFrame) the
+    axes are in degrees.
     """
     plt = _pyplot()
     scene = scene_of(result)
@@ -149,12 +150,13 @@ def plot_fig14(result: Any, path: str | os.PathLike[str], frame: Any = None) -> 
     for j in range(scene.tracks.shape[1]):
         ax.plot(scene.tracks[:, j, 0], scene.tracks[:, j, 1], "-", color="tab:orange", lw=0.9,
                 alpha=0.8, zorder=2, label="obstacle tracks" if j == 0 else None)  # fmt: skip
-    closest = np.argsort(scene.gaps[scene.cpa, np.arange(len(scene.cpa))])[:5]
+    order = np.argsort(scene.gaps[scene.cpa, np.arange(len(scene.cpa))])
+    closest, named = order[:5], order[:8]  # gaps of the 5 closest, names of the 8 closest
     for j in range(scene.tracks.shape[1]):
         k = int(scene.cpa[j])
         if not scene.visible(k)[j]:
             continue
-        _obstacle_artists(ax, plt, _only(scene, j), k)
+        _obstacle_artists(ax, plt, _only(scene, j), k, label=j in named)
         (ox, oy), (x, y) = scene.tracks[k, j], scene.own[k]
         ax.plot([x, ox], [y, oy], ":", color="k", lw=1.0, zorder=5)
         if j in closest:
@@ -227,7 +229,7 @@ def plot_fig15(result: Any, path: str | os.PathLike[str]) -> Path:
     return out
 
 
-def animation_rows(result: Any, max_frames: int = 240) -> np.ndarray:
+def animation_rows(result: Any, max_frames: int = 150) -> np.ndarray:
     """The trace rows an animation shows: evenly spaced in time, at most ``max_frames``,
     one per control period at most, and the instant of the closest approach among them.
 
@@ -238,7 +240,7 @@ def animation_rows(result: Any, max_frames: int = 240) -> np.ndarray:
     ...     physics_dt=0.1)))
     >>> rows = animation_rows(r)
     >>> len(rows), 9999 in rows.tolist()
-    (241, True)
+    (151, True)
     """
     tr = result.trace
     n = len(tr["t"])
