@@ -357,7 +357,7 @@ def test_every_command_describes_itself_and_its_help_prints_as_written(capsys):
     for name in COMMANDS:
         module = importlib.import_module(name)
         assert module.HELP and description(module) and callable(module.add_arguments)
-        command = name.rpartition(".")[2]
+        command = name.rpartition(".")[2].replace("_", "-")
         with pytest.raises(SystemExit) as stop:
             build_parser((name,)).parse_args([command, "--help"])
         assert stop.value.code == 0
