@@ -53,7 +53,10 @@
                 obstacles: L.layerGroup(), domains: L.layerGroup(),
                 events: L.layerGroup(), cpa: L.layerGroup(), own: L.layerGroup()};
   if (doc.map) {
-    L.imageOverlay(doc.map.image, doc.map.bounds, {opacity: 0.85}).addTo(groups.map);
+    L.imageOverlay(doc.map.image, doc.map.bounds, {opacity: 0.85, className: "usv-map"})
+      .addTo(groups.map);
+    L.rectangle(doc.map.bounds, {color: "#666", weight: 1, fill: false, renderer: renderer})
+      .addTo(groups.map);  // the map's edge: the water inside is as clear as outside
   }
   if (doc.tiles) {
     L.tileLayer(doc.tiles, {attribution: doc.tiles_attribution || "", maxZoom: 19})
