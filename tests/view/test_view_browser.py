@@ -121,6 +121,16 @@ def test_screenshot_shows_the_map_and_play_runs_to_the_end(browser, harbour_run,
     assert messages == []
 
 
+def test_folder_without_run_arrays(browser, harbour_run, tmp_path):
+    for name in ("trace.csv", "summary.json"):  # as an older version wrote it
+        (tmp_path / name).write_bytes((harbour_run / name).read_bytes())
+    (view,) = write_view(tmp_path)
+    page, messages = _open(browser, view)
+    assert "not in this folder: run.npz" in page.locator("#note").inner_text()
+    assert page.evaluate("window.usvView.state().obstacles") == []
+    assert messages == []
+
+
 def test_route_page_in_the_browser(browser, tmp_path):
     import json
 

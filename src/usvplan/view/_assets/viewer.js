@@ -227,8 +227,9 @@
   outcome.className = "outcome " + (doc.summary.outcome === "reached" ? "good" : "bad");
   var list = document.getElementById("events");
   doc.events.concat(doc.encounters.map(function (e) {
-    return {t: e.t_start, kind: "encounter", detail: doc.obstacles[e.vessel].name + ": " +
-            e.type + ", " + e.role};
+    var vessel = doc.obstacles[e.vessel];  // absent from a folder without run.npz
+    return {t: e.t_start, kind: "encounter", detail: (vessel ? vessel.name : "vessel " +
+            e.vessel) + ": " + e.type + ", " + e.role};
   })).sort(function (a, b) { return a.t - b.t; }).forEach(function (e) {
     var li = document.createElement("li");
     li.innerHTML = "<b>" + fmt(e.t) + " s</b> " + esc(e.kind) + ": " + esc(e.detail || "");
