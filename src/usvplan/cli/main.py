@@ -32,6 +32,8 @@ COMMANDS: tuple[str, ...] = (
     "usvplan.cli.check",
     "usvplan.cli.traffic",
     "usvplan.cli.simulate",
+    "usvplan.cli.view",
+    "usvplan.cli.export_run",
     "usvplan.cli.montecarlo",
     "usvplan.cli.batch",
     "usvplan.cli.sweep",
@@ -51,6 +53,8 @@ OPTIONAL_PACKAGES: dict[str, str] = {
     "dask": "dask",
     "distributed": "dask",
     **dict.fromkeys(_GEO, "geo"),
+    "foxglove": "view",
+    "gymnasium": "gym",
 }
 
 
@@ -82,7 +86,7 @@ def build_parser(modules: Sequence[str] = COMMANDS) -> argparse.ArgumentParser:
     for name in modules:
         module = importlib.import_module(name)
         p = sub.add_parser(
-            name.rpartition(".")[2],
+            name.rpartition(".")[2].replace("_", "-"),  # export_run: `usvplan export-run`
             help=module.HELP,
             description=description(module),
             formatter_class=argparse.RawDescriptionHelpFormatter,  # keep the paragraphs
@@ -105,7 +109,7 @@ def needed_modules(argv: Sequence[str]) -> tuple[str, ...]:
     >>> len(needed_modules(["--help"])) == len(COMMANDS)
     True
     """
-    named = tuple(m for m in COMMANDS if argv and m.rpartition(".")[2] == argv[0])
+    named = tuple(m for m in COMMANDS if argv and m.rpartition(".")[2].replace("_", "-") == argv[0])
     return named or COMMANDS
 
 
