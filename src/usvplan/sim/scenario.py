@@ -85,6 +85,7 @@ _TOP_KEYS = {
     "obstacles",
     "meta",  # free-form mapping (e.g. a generator's difficulty): recorded by batch, not read here
     "colregs",
+    "sensing",  # {type: NAME, ...} of usvplan.sensing.SENSORS (default perfect)
     *(f.name for f in dataclasses.fields(SimSettings)),
 }
 
@@ -122,6 +123,7 @@ class Scenario:
     source: str | None = None
     controller_spec: Any = "dwa"  # a name or {type: name, ...} of CONTROLLERS
     critic_specs: tuple[Any, ...] | None = None  # dwa.critics; None: the paper's set
+    sensing_spec: Any = "perfect"  # sensing: a name or {type: name, ...} of SENSORS
 
     # convenient views of the settings
     @property
@@ -233,6 +235,10 @@ class Scenario:
         except UnknownComponent as exc:
             raise ScenarioError(f"planner.type: {exc}") from None
         obstacles = _obstacles(data.get("obstacles") or [])
+        sensing_spec = data.get("sensing", "perfect")
+        from usvplan.tracking.perception import check_sensing
+
+        check_sensing(sensing_spec, settings.sensing_noise)
         check_work(settings, dwa, len(obstacles))
         for name in ("name", "description"):
             if not isinstance(data.get(name, ""), str):
@@ -251,6 +257,7 @@ class Scenario:
             source=source,
             controller_spec=controller_spec,
             critic_specs=critic_specs,
+            sensing_spec=sensing_spec,
         )
 
 

@@ -45,6 +45,7 @@ from usvplan.sim.events import EPISODES, FINAL_EVENTS, Event  # noqa: F401 (re-e
 from usvplan.sim.obstacles import ObstacleSet
 from usvplan.sim.scenario import Scenario
 from usvplan.sim.timed import make_route
+from usvplan.tracking.perception import make_perception
 from usvplan.vehicle.model import State, step
 
 __all__ = ["TRACE_COLUMNS", "Event", "SimResult", "run"]
@@ -159,6 +160,7 @@ def run(scenario: Scenario, seed: int | None = None) -> SimResult:
     rng = np.random.default_rng(st.seed if seed is None else seed)
     veh = sc.vehicle
     obstacles = ObstacleSet(sc.obstacles)
+    perception = make_perception(sc, obstacles, rng)  # sensing: what the controller is told
     events: list[Event] = []
     start = np.array(sc.start[:2], dtype=float)
     goal = np.array(sc.goal, dtype=float)
@@ -276,7 +278,7 @@ def run(scenario: Scenario, seed: int | None = None) -> SimResult:
                     last_progress_t = t
                     best_goal_dist = d_goal
                     best_remaining = dwa.remaining
-                snap = obstacles.snapshot(t, rng, st.sensing_noise)
+                snap = perception.snapshot(t, state)
                 if route is not None:
                     last_progress_t = t  # the timed route replans itself: a wait is no stall
                     xy = np.array([state.x, state.y])
