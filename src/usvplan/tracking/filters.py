@@ -135,6 +135,9 @@ def mix(
     model probabilities ``c_j = sum_i trans[i, j] mu_i``."""
     c = mu @ trans  # (N, M)
     w = mu[:, :, None] * trans[None, :, :] / np.maximum(c[:, None, :], 1e-300)  # (N, i, j)
+    # a model no mover can be in keeps its own state (not the zero mixture of nothing)
+    gone = c[:, None, :] <= 1e-300
+    w = np.where(gone, np.eye(len(trans))[None], w)
     x0 = np.einsum("nij,nid->njd", w, x)
     dx = x[:, :, None, :] - x0[:, None, :, :]  # (N, i, j, 5)
     p0 = np.einsum("nij,nijde->njde", w, p[:, :, None] + dx[..., :, None] * dx[..., None, :])
