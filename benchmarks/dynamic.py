@@ -26,6 +26,15 @@ by the prediction's age instead (docs/simulation.md, *predicted* futures).
 ``--predictor NAME`` sets the arenas' ``dwa.predictor`` for both (the variant is
 named ``<futures>.<NAME>``).
 
+``--sensing NAME`` gives the controller only what a sensor reports, through the tracker
+(docs/sensing.md): ``perfect`` (every mover's present position and velocity, exact),
+``detections`` (positions only, sigma 0.1 m, 10 Hz, range 10 m, all round, no
+identities, 95 % detection probability, 0.5 false alarms a scan) or ``ais`` (the
+sensor's defaults: class A rates, identities). The movers' futures are never read then:
+``--futures`` becomes ``predicted`` (unless ``--route dwa``). The variant's name ends in
+``.<NAME>``; the table adds the median wall time per control step (sensor, tracker,
+prediction, planning, DWA and physics together).
+
 Run::
 
     python benchmarks/dynamic.py --count 120 --jobs 2 --out /tmp/dynamic120
@@ -78,14 +87,27 @@ def table(rows: list[dict], solvable: dict[str, bool]) -> str:
     return "\n".join(lines)
 
 
+SENSING = {
+    "perfect": {"type": "perfect"},
+    "detections": {"type": "detections", "sigma": 0.1, "rate": 10.0, "max_range": 10.0},
+    "ais": {"type": "ais"},
+}
+"""What ``--sensing NAME`` gives the controller (docs/sensing.md)."""
+
+
 def variant(
-    paths: list[Path], futures: str, route: str, predictor: str | None = None
+    paths: list[Path],
+    futures: str,
+    route: str,
+    predictor: str | None = None,
+    sensing: str | None = None,
 ) -> tuple[list[Path], str]:
-    """The arenas' scenarios as run by ``--futures`` / ``--route`` / ``--predictor``
-    (written beside them)."""
-    if futures == "known" and route == "sipp" and predictor is None:
+    """The arenas' scenarios as run by ``--futures`` / ``--route`` / ``--predictor`` /
+    ``--sensing`` (written beside them)."""
+    if futures == "known" and route == "sipp" and predictor is None and sensing is None:
         return paths, "results.csv"
     name = ("dwa" if route == "dwa" else futures) + (f".{predictor}" if predictor else "")
+    name += f".{sensing}" if sensing else ""
     out = []
     for p in paths:
         data = dict(read_yaml_file(p))
@@ -97,10 +119,25 @@ def variant(
             data["planner"] = {**data["planner"], "futures": futures}
         if predictor:
             data["dwa"] = {**data.get("dwa", {}), "predictor": predictor}
+        if sensing:
+            data["sensing"] = SENSING[sensing]
         q = p.with_suffix(f".{name}.yaml")
         q.write_text(yaml.safe_dump(data, sort_keys=False))
         out.append(q)
     return out, f"results.{name}.csv"
+
+
+def step_times(rows: list[dict], control_dt: float) -> str:
+    """Median wall time per control step [ms] by difficulty (the whole loop)."""
+    groups = collections.defaultdict(list)
+    for r in rows:
+        steps = float(r["time_s"]) / control_dt
+        if steps > 0:
+            per = float(r["wall_time_s"]) / steps
+            groups[r["difficulty"]].append(per)
+            groups["all"].append(per)
+    cells = [f"{k} {statistics.median(groups[k]) * 1e3:.1f}" for k in (*ORDER, "all") if groups[k]]
+    return "wall per control step, median [ms]: " + ", ".join(cells)
 
 
 def prediction_error(paths: list[Path], name: str = "constant_turn") -> str:
@@ -152,14 +189,18 @@ def main() -> None:
     ap.add_argument("--prediction-error", action="store_true",
                     help="only print the DWA predictor's error by age on the arenas")  # fmt: skip
     ap.add_argument("--predictor", help="the arenas' dwa.predictor (default: theirs)")
+    ap.add_argument("--sensing", choices=tuple(SENSING),
+                    help="what the controller is told (futures: predicted)")  # fmt: skip
     args = ap.parse_args()
+    if args.sensing and args.route == "sipp":
+        args.futures = "predicted"  # a sensor reports no future
     paths = write_worlds("dynamic", args.count, args.seed, args.out)[: args.first]
     if args.prediction_error:
         name = args.predictor or Scenario.from_yaml(paths[0]).dwa.predictor
         print(f"{name} on {len(paths)} arenas:\n")
         print(prediction_error(paths, name))
         return
-    runs, csv_name = variant(paths, args.futures, args.route, args.predictor)
+    runs, csv_name = variant(paths, args.futures, args.route, args.predictor, args.sensing)
     rows = run_jobs([job_from_path(p) for p in runs], args.jobs, out=args.out / csv_name,
                     progress=True)  # fmt: skip
     solvable, times = {}, []
@@ -168,8 +209,11 @@ def main() -> None:
         solvable[str(p)] = solvable[str(q)] = plan.found
         times.append(plan.planning_time_s)
     what = "the DWA with its predictor" if args.route == "dwa" else f"SIPP, {args.futures} futures"
+    what += f", sensing {args.sensing}" if args.sensing else ""
     print(f"{len(paths)} arenas, seed {args.seed}, {what} vs the SIPP oracle:\n")
     print(table(rows, solvable))
+    if args.sensing:
+        print("\n" + step_times(rows, Scenario.from_yaml(runs[0]).settings.control_dt))
     print(f"\noracle: median {statistics.median(times) * 1e3:.0f} ms per arena")
     if args.pythonrobotics:  # PythonRobotics' DWA on the same arenas: benchmarks/_pythonrobotics.py
         from _pythonrobotics import run_peer

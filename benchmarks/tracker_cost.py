@@ -14,6 +14,10 @@ step and per variant: the predict and update of all 25 targets (association give
   ``IMMEstimator`` per target of three linear filters (constant velocity, turns at
   +-0.3 rad/s: filterpy's IMM needs filters of one linear form, so the turn rate
   cannot be estimated);
+* usvplan's whole perception step as the simulator runs it: the ``detections``
+  sensor at the arena's centre (range 15.6 m: all of it; occlusion by the discs,
+  95 % detection probability, 0.5 false alarms a scan), the IMM tracker, the
+  snapshot and the tracks' predicted means and covariances 3 s ahead;
 * Stone Soup: ``KalmanPredictor``/``KalmanUpdater`` with ``ConstantVelocity`` and
   ``ExtendedKalmanPredictor``/``ExtendedKalmanUpdater`` with the nonlinear
   ``ConstantTurn`` per target; its association ``GNNWith2DAssignment`` with a
@@ -34,8 +38,10 @@ import time
 
 import numpy as np
 
-from usvplan.sensing.base import Report
+from usvplan.sensing.base import Report, Truth
+from usvplan.sensing.models import Detections
 from usvplan.tracking import filters
+from usvplan.tracking.prediction import predict_tracks
 from usvplan.tracking.tracker import Tracker, TrackerParams
 
 N, DT, SIGMA = 25, 0.1, 0.1
@@ -161,6 +167,17 @@ def main() -> None:
         tr.step(0.0, Report(0.0, meas[0], r))
         ours[model] = tr
     full = Tracker(TrackerParams(), 0.5, DT)
+    sensor = Detections(Detections.Params(sigma=SIGMA, max_range=15.6))  # clutter, occlusion
+    sensor.reset(np.random.default_rng(args.seed))
+    sensed = Tracker(TrackerParams(), 0.5, DT)
+    vel = np.gradient(pos, DT, axis=0)
+
+    def sense_and_track(k: int) -> None:
+        truth = Truth(k * DT, np.array([11.0, 11.0]), 0.0, pos[k], vel[k], np.full(N, 0.5))
+        sensed.step(k * DT, sensor.scan(truth))
+        sensed.snapshot()
+        predict_tracks(sensed, 0.25, 12)  # 3 s ahead, as the DWA's horizon
+
     fp_kf, fp_imm = filterpy_kfs(meas[0]), filterpy_imms(meas[0])
     ss_cv, ss_ct = StoneSoup(meas[0], False), StoneSoup(meas[0], True)
 
@@ -183,6 +200,7 @@ def main() -> None:
             k * DT, Report(k * DT, meas[k][rng.permutation(N)], r)
         ),
         "usvplan GNN alone": lambda k: ours["imm"]._associate(Report(k * DT, meas[k], r)),
+        "usvplan detections sensor + imm tracker + snapshot + 3 s prediction": sense_and_track,
         "filterpy KalmanFilter cv x25, filter": lambda k: fp_step(fp_kf, k),
         "filterpy IMMEstimator (cv, +-0.3 rad/s) x25, filter": lambda k: fp_step(fp_imm, k),
         "Stone Soup Kalman cv x25, filter": lambda k: ss_cv.step(k, meas[k]),
