@@ -17,7 +17,9 @@ step and per variant: the predict and update of all 25 targets (association give
 * usvplan's whole perception step as the simulator runs it: the ``detections``
   sensor at the arena's centre (range 15.6 m: all of it; occlusion by the discs,
   95 % detection probability, 0.5 false alarms a scan), the IMM tracker, the
-  snapshot and the tracks' predicted means and covariances 3 s ahead;
+  snapshot (what the simulator runs each control step); and, apart, the tracks'
+  predicted means and covariances 3 s ahead (``predict_tracks``: calibration, not yet
+  used by the controller);
 * Stone Soup: ``KalmanPredictor``/``KalmanUpdater`` with ``ConstantVelocity`` and
   ``ExtendedKalmanPredictor``/``ExtendedKalmanUpdater`` with the nonlinear
   ``ConstantTurn`` per target; its association ``GNNWith2DAssignment`` with a
@@ -176,7 +178,6 @@ def main() -> None:
         truth = Truth(k * DT, np.array([11.0, 11.0]), 0.0, pos[k], vel[k], np.full(N, 0.5))
         sensed.step(k * DT, sensor.scan(truth))
         sensed.snapshot()
-        predict_tracks(sensed, 0.25, 12)  # 3 s ahead, as the DWA's horizon
 
     fp_kf, fp_imm = filterpy_kfs(meas[0]), filterpy_imms(meas[0])
     ss_cv, ss_ct = StoneSoup(meas[0], False), StoneSoup(meas[0], True)
@@ -200,7 +201,12 @@ def main() -> None:
             k * DT, Report(k * DT, meas[k][rng.permutation(N)], r)
         ),
         "usvplan GNN alone": lambda k: ours["imm"]._associate(Report(k * DT, meas[k], r)),
-        "usvplan detections sensor + imm tracker + snapshot + 3 s prediction": sense_and_track,
+        "usvplan detections sensor + imm tracker + snapshot (the closed loop's step)": (
+            sense_and_track
+        ),
+        "usvplan predict_tracks, 3 s in 12 steps (mean + covariance)": lambda k: predict_tracks(
+            sensed, 0.25, 12
+        ),
         "filterpy KalmanFilter cv x25, filter": lambda k: fp_step(fp_kf, k),
         "filterpy IMMEstimator (cv, +-0.3 rad/s) x25, filter": lambda k: fp_step(fp_imm, k),
         "Stone Soup Kalman cv x25, filter": lambda k: ss_cv.step(k, meas[k]),

@@ -7,6 +7,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from usvplan.sensing.base import Report, Truth
 from usvplan.sensing.models import Detections
@@ -130,3 +132,31 @@ def test_predicted_95_percent_regions_hold_the_filter_s_own_motion(model):
         else:
             assert 0.94 <= share <= 1.0, (h, share)
     assert math.isclose(means[8, 0, 0], 4.0, abs_tol=1e-9)
+
+
+@settings(max_examples=12, deadline=None)
+@given(
+    st.integers(0, 2**32 - 1),
+    st.sampled_from(["cv", "ct", "imm"]),
+    st.integers(0, 12),
+    st.floats(0.0, 3.0),
+)
+def test_any_report_stream_keeps_covariances_symmetric_and_positive(seed, model, movers, clutter):
+    rng = np.random.default_rng(seed)
+    sensor = Detections(Detections.Params(clutter=clutter, p_detect=0.7, max_range=8.0))
+    sensor.reset(rng)
+    tr = Tracker(TrackerParams(model=model, max_tracks=20), radius=0.5, revisit=0.1)
+    start = rng.uniform(-6, 6, (movers, 2))
+    vel = rng.uniform(-2, 2, (movers, 2))
+    for k in range(40):
+        t = 0.1 * k
+        pos = start + vel * t
+        tr.step(t, sensor.scan(Truth(t, np.zeros(2), 0.0, pos, vel, np.full(movers, 0.5))))
+        assert len(tr) <= 20
+        mean, cov = tr.estimates(confirmed_only=False)
+        np.testing.assert_allclose(cov, np.swapaxes(cov, -1, -2), atol=1e-9)
+        assert (np.linalg.eigvalsh(cov) > -1e-9).all()
+        assert np.isfinite(mean).all()
+        np.testing.assert_allclose(tr.mu.sum(axis=1), 1.0)
+    snap = tr.snapshot()
+    assert len(snap) == tr.confirmed.sum() and (snap.radii == 0.5).all()

@@ -33,6 +33,9 @@ ranges and defaults in ``docs/simulation.md``):
     delays the first two; ``name`` is free text. ``kind: vessel`` with ``length`` and
     ``beam`` [m] (beam default ``length / 3``; radius default ``length / 2``) makes it a
     ship whose domain the COLREGs critic keeps out of (heading = its direction of motion).
+``sensing``
+    A name or ``{type: name, ..., tracker: {...}}`` of :data:`usvplan.sensing.SENSORS`
+    (default ``perfect``): what the controller is told of the movers (docs/sensing.md).
 ``colregs: true``
     Adds the COLREGs critic (:mod:`usvplan.control.critics_colregs`, default weight) to
     the DWA's critics, unless ``dwa.critics`` lists it already; own hull from
