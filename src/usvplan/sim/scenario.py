@@ -35,6 +35,9 @@ ranges and defaults in ``docs/simulation.md``):
     delays the first two; ``name`` is free text. ``kind: vessel`` with ``length`` and
     ``beam`` [m] (beam default ``length / 3``; radius default ``length / 2``) makes it a
     ship whose domain the COLREGs critic keeps out of (heading = its direction of motion).
+``sensing``
+    A name or ``{type: name, ..., tracker: {...}}`` of :data:`usvplan.sensing.SENSORS`
+    (default ``perfect``): what the controller is told of the movers (docs/sensing.md).
 ``colregs: true``
     Asks the controller to keep the COLREGs (capability ``colregs``; the DWA adds its
     COLREGs critic, :mod:`usvplan.control.critics_colregs`, default weight, unless its
@@ -88,6 +91,7 @@ _TOP_KEYS = {
     "obstacles",
     "meta",  # free-form mapping (e.g. a generator's difficulty): recorded by batch, not read here
     "colregs",
+    "sensing",  # {type: NAME, ...} of usvplan.sensing.SENSORS (default perfect)
     *(f.name for f in dataclasses.fields(SimSettings)),
 }
 
@@ -136,6 +140,7 @@ class Scenario:
     def critic_specs(self) -> tuple[Any, ...] | None:
         """The controller's ``critics`` option (None: its default set)."""
         return self.controller_spec.get("critics")
+    sensing_spec: Any = "perfect"  # sensing: a name or {type: name, ...} of SENSORS
 
     # convenient views of the settings
     @property
@@ -224,6 +229,10 @@ class Scenario:
         except UnknownComponent as exc:
             raise ScenarioError(f"planner.type: {exc}") from None
         obstacles = _obstacles(data.get("obstacles") or [])
+        sensing_spec = data.get("sensing", "perfect")
+        from usvplan.tracking.perception import check_sensing
+
+        check_sensing(sensing_spec, settings.sensing_noise)
         check_work(settings, params, len(obstacles))
         for name in ("name", "description"):
             if not isinstance(data.get(name, ""), str):
@@ -241,6 +250,7 @@ class Scenario:
             description=str(data.get("description", "")),
             source=source,
             controller_spec=controller_spec,
+            sensing_spec=sensing_spec,
         )
 
 
