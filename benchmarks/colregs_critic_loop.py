@@ -27,7 +27,8 @@ from usvplan.colregs import (
     Targets,
     colregs_cost,
 )
-from usvplan.colregs.imazu import ImazuScale, imazu_targets, judge_run
+from usvplan.colregs.imazu import ImazuScale, imazu_targets
+from usvplan.experiments.imazu import judge_run
 
 SC = ImazuScale()
 DT, HORIZON, STEP = 0.5, 10.0, 0.1

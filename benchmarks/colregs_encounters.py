@@ -3,7 +3,7 @@
 Writes the worlds of ``usvplan worlds encounters --count N --seed S`` twice (``--colregs``
 and not: the same encounters, only the critic differs), simulates every one with
 ``usvplan.simulate`` (``--jobs`` processes), judges each run with the independent judge
-(:func:`usvplan.colregs.judge.judge` through :func:`usvplan.colregs.imazu.judge_run`)
+(:func:`usvplan.colregs.judge.judge` through :func:`usvplan.experiments.imazu.judge_run`)
 and prints per encounter type (crossings by own role): runs, collisions, domain
 intrusions, goal reached, compliant. ``--out`` keeps the worlds and ``runs.csv``; run
 again with the same ``--out``, ``--count`` and ``--seed`` it resumes (runs only the
@@ -27,7 +27,7 @@ import yaml
 
 import usvplan
 from usvplan.colregs.encounters import write_vessel_worlds
-from usvplan.colregs.imazu import judge_run
+from usvplan.experiments.imazu import judge_run
 
 
 def run_world(path: str) -> dict:

@@ -204,7 +204,7 @@ def test_far_targets_skipped_exactly(rows):
     k = len(arr)
     enc = Encounters(np.zeros(k, np.int64), np.zeros(k, np.int64), np.full(k, NORTH))
     xy, head, _, _ = fan(*own[:3])
-    ps = CostParams()
+    ps = CostParams(domain_buffer=20.0)  # the reference's fixed buffer
     cost, terms = colregs_cost(xy, head, TIMES, own, tg, enc, ps, terms=True)
     domain, enters = _domain_reference(xy, head, own, tg, ps)
     np.testing.assert_allclose(terms["domain"], domain, rtol=0, atol=1e-12)

@@ -16,12 +16,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import usvplan
-from usvplan.colregs.imazu import judge_case
 from usvplan.control.critics import CRITICS, CriticContext
 from usvplan.control.critics_colregs import ColregsCritic
 from usvplan.control.trajectories import Trajectories
 from usvplan.errors import ScenarioError
-from usvplan.experiments.imazu import vessel_scenario
+from usvplan.experiments.imazu import judge_case, vessel_scenario
 from usvplan.sim.obstacles import ObstacleSet
 from usvplan.sim.scenario import Scenario
 from usvplan.snapshot import ObstacleSnapshot
@@ -254,6 +253,19 @@ def test_summary_lists_the_encounters(runs):
     assert disc_only.summary()["encounters"] == []
 
 
+def test_summary_carries_the_judges_verdicts(runs):
+    # summary.json has the judge's verdict on every vessel (the same as judging the
+    # run from outside), and no warning when the encounter was classified
+    result, (v,) = runs(1, True)
+    summary = result.summary()
+    (seen,) = summary["colregs"]["verdicts"]
+    assert summary["colregs"]["compliant"] is True and summary["warnings"] == []
+    assert (seen["rule"], seen["compliant"]) == ("head-on", True)
+    assert seen["min_distance"] == pytest.approx(v.min_distance, abs=1e-3)
+    off = runs(1, False)[0].summary()["colregs"]
+    assert off["compliant"] is False and off["verdicts"][0]["domain_intrusion"] > 0.0
+
+
 def test_vessel_worlds_are_valid_scenarios_with_vessels(tmp_path):
     from usvplan.colregs.encounters import write_vessel_worlds
 
@@ -262,7 +274,7 @@ def test_vessel_worlds_are_valid_scenarios_with_vessels(tmp_path):
     for path in paths:
         sc = Scenario.from_yaml(path)
         (ob,) = sc.obstacles
-        assert ob.vessel and 6.0 <= ob.length <= 20.0
+        assert ob.vessel and 6.0 <= ob.length <= 20.0  # 0.6-2 x the 10 m target
         assert ob.beam == pytest.approx(ob.length / 3.5, abs=0.01)
         assert sc.critic_specs[-1]["type"] == "colregs"
         assert (sc.critic_specs[-1]["own_length"], sc.critic_specs[-1]["own_beam"]) == (4.0, 1.5)

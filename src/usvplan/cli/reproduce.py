@@ -37,6 +37,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--quick", action="store_true", help="fewer timing repetitions (for smoke tests)"
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
+    p.add_argument(
+        "--scale", choices=("usv", "coastal", "ship"), default="usv",
+        help="imazu: the ships' sizes and speeds (default usv: 4 m at 2 m/s)",
+    )  # fmt: skip
 
 
 def run(args: argparse.Namespace) -> int:
@@ -52,7 +56,8 @@ def run(args: argparse.Namespace) -> int:
         for name in names:
             module = importlib.import_module(EXPERIMENTS[name])
             out = staging / name
-            files = module.run(out, quick=args.quick, progress=not args.no_progress)
+            extra = {"scale": args.scale} if name == "imazu" else {}
+            files = module.run(out, quick=args.quick, progress=not args.no_progress, **extra)
             written += [args.out / path.relative_to(staging) for path in files]
     for path in written:
         print(path)

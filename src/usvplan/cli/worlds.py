@@ -5,7 +5,9 @@ into --out. clutter: a 4.5 m field of 0.15 m posts (10-35 % fill, cellular-autom
 smoothing) that a 0.4 m-wide hull can cross, 10 m start to goal. dynamic: a walled 22 m
 arena with 5-25 looping discs of 0.5 m at 0.5-2 m/s, 20 m start to goal. encounters: random
 head-on, crossing and overtaking situations with one vessel each, within the rules'
-definitions (--colregs turns the COLREGs critic on). The same --seed gives the same worlds.
+definitions (--colregs turns the COLREGs critic on; --scale usv|coastal|ship picks the ships'
+sizes and speeds: a 4 m USV at 2 m/s, 30 m at 10 kn, 150 m at 15 kn). The same --seed
+gives the same worlds.
 Run them with `usvplan batch DIR --out results.csv`.
 """
 
@@ -29,6 +31,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--colregs", action="store_true", help="encounters: scenarios with colregs: true"
     )
+    p.add_argument(
+        "--scale", choices=("usv", "coastal", "ship"), default="usv",
+        help="encounters: the ships' sizes and speeds (default usv)",
+    )  # fmt: skip
 
 
 def run(args: argparse.Namespace) -> int:
@@ -42,7 +48,9 @@ def run(args: argparse.Namespace) -> int:
     if args.kind == "encounters":  # vessels and COLREGs: usvplan.colregs's own generator
         from usvplan.colregs.encounters import write_vessel_worlds
 
-        written = write_vessel_worlds(args.count, args.seed, args.out, colregs=args.colregs)
+        written = write_vessel_worlds(
+            args.count, args.seed, args.out, colregs=args.colregs, scale=args.scale
+        )
     else:
         from usvplan.worlds.io import write_worlds
 

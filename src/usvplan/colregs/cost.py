@@ -77,8 +77,9 @@ from usvplan.colregs.domain import (
 )
 from usvplan.colregs.encounter import Encounter, Role
 from usvplan.colregs.geometry import cpa_tcpa, velocity, wrap_pi
+from usvplan.colregs.scaling import OwnShip, resolve
 from usvplan.errors import ParameterError
-from usvplan.params import Params, param
+from usvplan.params import param
 
 __all__ = ["CostParams", "Encounters", "Targets", "colregs_cost"]
 
@@ -105,18 +106,25 @@ class Encounters(NamedTuple):
 
 
 @dataclasses.dataclass(frozen=True)
-class CostParams(Params):
-    """Own hull, thresholds and weights of :func:`colregs_cost` (SI, radians)."""
+class CostParams(OwnShip):
+    """Own hull, thresholds and weights of :func:`colregs_cost` (SI, radians).
 
-    own_length: float = param(4.0, unit="m", low=0.0, low_open=True, doc="own hull length")
+    ``None`` distances and times are derived per target from own ship and the target
+    (:mod:`usvplan.colregs.scaling`); a number given overrides.
+    """
+
     own_beam: float = param(1.5, unit="m", low=0.0, low_open=True, doc="own hull beam")
     domain_model: str = param("kijima", choices=("kijima", "fujii"), doc="target ship domain")
     domain_scale: float = param(1.0, low=0.0, low_open=True, doc="multiplies the domain")
     domain_margin: float = param(
         1.0, unit="m", low=0.0, doc="kept outside a domain (between the checked times)"
     )
-    domain_buffer: float = param(20.0, unit="m", low=0.0, low_open=True, doc="soft gap kept")
-    safe_dcpa: float = param(50.0, unit="m", low=0.0, low_open=True, doc="CPA to open")
+    domain_buffer: float | None = param(
+        None, unit="m", low=0.0, low_open=True, doc="soft gap kept (None: derived)"
+    )
+    safe_dcpa: float | None = param(
+        None, unit="m", low=0.0, low_open=True, doc="CPA to open (None: derived)"
+    )
     min_alteration: float = param(
         30 * _DEG, unit="rad", low=0.0, low_open=True, high=math.pi, doc="readily apparent turn"
     )
@@ -126,8 +134,12 @@ class CostParams(Params):
     keep_tolerance: float = param(
         10 * _DEG, unit="rad", low=0.0, low_open=True, high=math.pi, doc="stand-on course scale"
     )
-    act_dcpa: float = param(40.0, unit="m", low=0.0, doc="stand-on acts if present DCPA below")
-    act_tcpa: float = param(75.0, unit="s", low=0.0, doc="... and CPA within this")
+    act_dcpa: float | None = param(
+        None, unit="m", low=0.0, doc="stand-on acts if present DCPA below (None: derived)"
+    )
+    act_tcpa: float | None = param(
+        None, unit="s", low=0.0, doc="... and CPA within this (None: derived)"
+    )
     w_domain: float = param(1.0, low=0.0, doc="weight of the domain gap")
     w_cpa: float = param(2.0, low=0.0, doc="weight of the DCPA to open")
     w_apparent: float = param(1.0, low=0.0, doc="weight of the readily apparent alteration")
@@ -218,6 +230,7 @@ def colregs_cost(
         return (np.zeros(n), out) if terms else np.zeros(n)
     tg_v = velocity(course, speed)  # (K, 2)
     x0, y0, psi0, u0 = (float(v) for v in own)
+    th = resolve(ps, u0, targets.length, speed)  # per-target distances, times
 
     # Domain: own hull points at every time against each target's domain then.
     axes = domain_axes(targets.length, speed, DomainParams(ps.domain_model, ps.domain_scale))
@@ -235,7 +248,7 @@ def colregs_cost(
     reach = np.hypot(traj_xy[:, :, None, 0] - centres[None, ..., 0],
                      traj_xy[:, :, None, 1] - centres[None, ..., 1]).min(axis=(0, 1))  # fmt: skip
     bound = reach - 0.5 * math.hypot(ps.own_length, ps.own_beam) - axes.max(axis=-1)
-    near = inside | (bound < max(ps.domain_buffer, ps.domain_margin))
+    near = inside | (bound < np.maximum(th.domain_buffer, ps.domain_margin))
     least = np.broadcast_to(bound, (n, len(course))).copy()  # (S, K)
     centre_least = least.copy()
     if near.any():  # the (S, T, 7, K near) hull-against-domain test, in a numba kernel
@@ -247,7 +260,7 @@ def colregs_cost(
         least[:, near] = gaps[:, near]
         centre_least[:, near] = centre_gaps[:, near]
     enters = np.where(inside[None], centre_least < now[-1][None] - 1e-9, least < ps.domain_margin)
-    out["domain"] = ps.w_domain * np.clip(1.0 - least / ps.domain_buffer, 0.0, 1.0).sum(axis=1)
+    out["domain"] = ps.w_domain * np.clip(1.0 - least / th.domain_buffer, 0.0, 1.0).sum(axis=1)
 
     # End state of each candidate, continued at its end velocity.
     end_xy = traj_xy[:, -1]
@@ -278,13 +291,13 @@ def colregs_cost(
     dpsi = wrap_pi(traj_heading[:, -1:] - start[None])  # (S, K), > 0 = to port
     dpsi_now = wrap_pi(psi0 - start)  # (K,)
     before_cpa = tcpa_now > 0.0
-    acting = (dcpa_now < ps.act_dcpa) & before_cpa & (tcpa_now < ps.act_tcpa)
+    acting = (dcpa_now < th.act_dcpa) & before_cpa & (tcpa_now < th.act_tcpa)
     give = role == Role.GIVE_WAY
     stand = role == Role.STAND_ON
     rules_side = (kind == Encounter.HEAD_ON) | (kind == Encounter.CROSSING)
 
     cpa_on = give | (stand & acting)
-    cpa_term = ps.w_cpa * np.clip(1.0 - dcpa / ps.safe_dcpa, 0.0, 1.0)
+    cpa_term = ps.w_cpa * np.clip(1.0 - dcpa / th.safe_dcpa, 0.0, 1.0)
     out["cpa"] = (cpa_term * cpa_on).sum(axis=1)
     apparent_on = give & rules_side & before_cpa
     apparent = ps.w_apparent * np.clip(1.0 + dpsi / ps.min_alteration, 0.0, 1.0)
@@ -296,10 +309,10 @@ def colregs_cost(
     forbidden = (to_port & (port_on & (before_cpa | forward))[None]).any(axis=1)
     out["port"] = np.where(forbidden, np.inf, 0.0)
     astern_on = give & (kind == Encounter.CROSSING) & before_cpa
-    ahead = ps.w_astern * np.clip(0.5 + s_along / (2 * ps.safe_dcpa), 0.0, 1.0)
+    ahead = ps.w_astern * np.clip(0.5 + s_along / (2 * th.safe_dcpa), 0.0, 1.0)
     out["astern"] = (ahead * astern_on).sum(axis=1)
     side_on = give & (kind == Encounter.HEAD_ON) & before_cpa
-    side = ps.w_side * np.clip(0.5 + q_starboard / (2 * ps.safe_dcpa), 0.0, 1.0)
+    side = ps.w_side * np.clip(0.5 + q_starboard / (2 * th.safe_dcpa), 0.0, 1.0)
     out["side"] = (side * side_on).sum(axis=1)
     # Rule 17 is written for two vessels: while own ship gives way to one, standing on
     # for another must not hold it on course (the port veto of 17(c) still holds).
@@ -322,7 +335,7 @@ def colregs_cost(
     unit_now = np.stack([np.cos(course), np.sin(course)], axis=-1)
     rel_now = np.array([x0, y0])[None] - tg_xy
     off_starboard = rel_now[:, 0] * unit_now[:, 1] - rel_now[:, 1] * unit_now[:, 0]
-    clear = off_starboard > axes[:, 2] + ps.domain_buffer
+    clear = off_starboard > axes[:, 2] + th.domain_buffer
     slow_on = stand & acting & (kind == Encounter.CROSSING) & clear
     slow = ps.w_slow * np.minimum(1.0, speed_end / max(u0, 1e-6))
     out["slow"] = slow * slow_on.any()

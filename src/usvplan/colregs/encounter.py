@@ -35,7 +35,8 @@ from enum import IntEnum
 import numpy as np
 
 from usvplan.colregs.geometry import aspect, cpa_tcpa, relative_bearing, velocity, wrap_pi
-from usvplan.params import Params, param
+from usvplan.colregs.scaling import OwnShip, resolve
+from usvplan.params import param
 
 __all__ = [
     "ColregsParams",
@@ -69,13 +70,14 @@ _DEG = math.pi / 180.0
 
 
 @dataclasses.dataclass(frozen=True)
-class ColregsParams(Params):
+class ColregsParams(OwnShip):
     """Thresholds of the classification and the tracker (SI; angles in radians).
 
     Sector and course defaults are the rules' own numbers where the rules give one
     (22.5 deg abaft the beam), otherwise the literature's (module docs). Range and
-    time thresholds depend on the ships' size and speed: the defaults suit a small
-    USV at a few m/s (Imazu cases at ``usvplan.colregs.imazu`` scale).
+    time thresholds are ``None`` by default: derived per target from own ship
+    (``own_length``, ``own_speed``, ``tactical_diameter``) and the target's length and
+    speed (:mod:`usvplan.colregs.scaling`); a number given overrides.
     """
 
     abaft_beam: float = param(
@@ -93,19 +95,30 @@ class ColregsParams(Params):
         10 * _DEG, unit="rad", low=0.0, high=math.pi / 2,
         doc="rule 14: courses within this of reciprocal",
     )  # fmt: skip
-    risk_dcpa: float = param(
-        60.0, unit="m", low=0.0, low_open=True, doc="rule 7: risk if DCPA below"
+    risk_dcpa: float | None = param(
+        None, unit="m", low=0.0, low_open=True, doc="rule 7: risk if DCPA below (None: derived)"
     )
-    risk_tcpa: float = param(180.0, unit="s", low=0.0, low_open=True, doc="risk if 0 < TCPA below")
-    detect_range: float = param(
-        600.0, unit="m", low=0.0, low_open=True, doc="an encounter starts only within this range"
+    risk_tcpa: float | None = param(
+        None, unit="s", low=0.0, low_open=True, doc="risk if 0 < TCPA below (None: derived)"
     )
-    clear_range: float = param(
-        100.0, unit="m", low=0.0, low_open=True, doc="an encounter ends past CPA beyond this range"
+    detect_range: float | None = param(
+        None, unit="m", low=0.0, low_open=True,
+        doc="an encounter starts only within this range (None: derived)",
+    )  # fmt: skip
+    clear_range: float | None = param(
+        None, unit="m", low=0.0, low_open=True,
+        doc="an encounter ends past CPA beyond this range (None: derived)",
+    )  # fmt: skip
+    hold_time: float | None = param(
+        None, unit="s", low=0.0, doc="an end condition must hold this long (None: derived)"
     )
-    hold_time: float = param(
-        5.0, unit="s", low=0.0, doc="an end condition must hold this long before the end"
-    )
+
+
+def _lengths(tgt_length: object, count: int, ps: ColregsParams) -> np.ndarray:
+    """Target lengths [m]; unknown ones (``None``) count as own ship's length."""
+    if tgt_length is None:
+        return np.full(count, ps.own_length)
+    return np.broadcast_to(np.asarray(tgt_length, dtype=float).reshape(-1), (count,))
 
 
 def classify(
@@ -116,6 +129,7 @@ def classify(
     params: ColregsParams | None = None,
     *,
     require_risk: bool = True,
+    tgt_length: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Encounter type and own ship's role toward each target, from the present geometry.
 
@@ -132,6 +146,8 @@ def classify(
         If true (default), targets without a risk of collision (DCPA >= ``risk_dcpa``,
         TCPA outside ``(0, risk_tcpa]`` or range beyond ``detect_range``) are
         ``Encounter.NONE``.
+    tgt_length : array_like, shape (K,), optional
+        Targets' lengths [m] for the derived thresholds (default: own length).
 
     Returns
     -------
@@ -185,7 +201,8 @@ def classify(
     role[kind == Encounter.OVERTAKING] = Role.GIVE_WAY
     role[kind == Encounter.OVERTAKEN] = Role.STAND_ON
     if require_risk:
-        risk = closing & (dcpa < ps.risk_dcpa) & (tcpa <= ps.risk_tcpa) & (rng <= ps.detect_range)
+        th = resolve(ps, u, _lengths(tgt_length, len(course), ps), speed)
+        risk = closing & (dcpa < th.risk_dcpa) & (tcpa <= th.risk_tcpa) & (rng <= th.detect_range)
         kind[~risk] = Encounter.NONE
         role[~risk] = Role.NONE
     return kind, role
@@ -264,6 +281,7 @@ class EncounterTracker:
         tgt_xy: np.ndarray,
         tgt_course: np.ndarray,
         tgt_speed: np.ndarray,
+        tgt_length: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
         """Advance to time ``t`` [s]; return the (kept) type and role codes per target.
 
@@ -274,7 +292,9 @@ class EncounterTracker:
         tgt_xy = np.atleast_2d(np.asarray(tgt_xy, dtype=float)).reshape(-1, 2)
         course = np.asarray(tgt_course, dtype=float).reshape(-1)
         speed = np.asarray(tgt_speed, dtype=float).reshape(-1)
-        kind_now, role_now = classify(own, tgt_xy, course, speed, ps)
+        lengths = _lengths(tgt_length, len(course), ps)
+        kind_now, role_now = classify(own, tgt_xy, course, speed, ps, tgt_length=lengths)
+        th = resolve(ps, float(own[3]), lengths, speed)
         own_xy = np.array([float(own[0]), float(own[1])])
         dcpa, tcpa = cpa_tcpa(
             own_xy, velocity(float(own[2]), float(own[3])), tgt_xy, velocity(course, speed)
@@ -296,10 +316,10 @@ class EncounterTracker:
             if record is None:
                 continue
             record.min_range = min(record.min_range, float(rng[i]))
-            passed = tcpa[i] <= 0.0 and rng[i] > ps.clear_range
-            if passed or rng[i] > ps.detect_range:
+            passed = tcpa[i] <= 0.0 and rng[i] > th.clear_range[i]
+            if passed or rng[i] > th.detect_range[i]:
                 since = self._clear_since.setdefault(target, float(t))
-                if t - since >= ps.hold_time:
+                if t - since >= th.hold_time:
                     self._finish(target, t)
                     continue
             else:

@@ -2,9 +2,10 @@
 
 Like the structured encounter sets used to verify collision-avoidance systems (e.g.
 Woerner et al. 2019, Autonomous Robots 43: random geometry in each rule's sector),
-each scenario has own ship on the Imazu set-up (:class:`~usvplan.colregs.imazu.ImazuScale`:
-north across open water, the goal 600 m ahead) and one target whose course, speed,
-size and CPA offset are drawn at random, then **accepted only if**
+each scenario has own ship on the Imazu set-up of a scale
+(:data:`~usvplan.colregs.imazu.SCALES`: usv, coastal, ship; north across open water,
+the goal ``2 U tcpa`` ahead) and one target whose course, speed, size and CPA offset
+are drawn at random, then **accepted only if**
 :func:`usvplan.colregs.encounter.classify` puts it in the wanted rule with a risk of
 collision at the start:
 
@@ -13,8 +14,10 @@ collision at the start:
   speed 0.5-1.2 x own's;
 * ``overtaking``: course within 20 deg of own's, speed 0.2-0.6 x own's, ahead.
 
-The collision point is drawn 100-200 s ahead and the target shifted across its
-relative motion by a DCPA of up to 0.6 x ``risk_dcpa``; lengths 6-20 m, beam L/3.5.
+The collision point is drawn 2/3-4/3 ``tcpa`` ahead (100-200 s at the USV scale) and
+the target shifted across its relative motion by a DCPA of up to 0.6 x ``risk_dcpa``
+(of the scale's nominal target); lengths 0.6-2 x the scale's target length (6-20 m
+at the USV scale), beam L/3.5. The classification sees each target's own length.
 """
 
 from __future__ import annotations
@@ -29,7 +32,8 @@ import numpy as np
 from usvplan._atomic import atomic_write_text
 from usvplan.colregs.encounter import ColregsParams, Encounter, Role, classify
 from usvplan.colregs.geometry import cpa_tcpa
-from usvplan.colregs.imazu import ImazuScale, encounter_scenario
+from usvplan.colregs.imazu import ImazuScale, encounter_scenario, scale_named
+from usvplan.colregs.scaling import thresholds
 from usvplan.errors import ParameterError
 
 __all__ = ["KINDS", "generate", "write_encounter_worlds", "write_vessel_worlds"]
@@ -51,7 +55,7 @@ def _draw(kind: str, rng: np.random.Generator, sc: ImazuScale, cp: ColregsParams
         rel_course, ratio = math.radians(rng.uniform(-20, 20)), rng.uniform(0.2, 0.6)
     course = own_psi + rel_course
     speed = ratio * sc.own_speed
-    t_hit = rng.uniform(100.0, 200.0)
+    t_hit = rng.uniform(2.0 / 3.0, 4.0 / 3.0) * sc.tcpa
     half = sc.map_size / 2
     own_xy = np.array([half, half - sc.own_speed * sc.tcpa])
     own_v = np.array([0.0, sc.own_speed])
@@ -59,8 +63,12 @@ def _draw(kind: str, rng: np.random.Generator, sc: ImazuScale, cp: ColregsParams
     start = own_xy + own_v * t_hit - v * t_hit  # collision course
     w = v - own_v
     across = np.array([-w[1], w[0]]) / max(np.linalg.norm(w), 1e-9)
-    start = start + across * rng.uniform(-0.6, 0.6) * cp.risk_dcpa
-    length = rng.uniform(6.0, 20.0)
+    risk_dcpa = cp.risk_dcpa
+    if risk_dcpa is None:
+        nominal = thresholds(sc.own_length, sc.own_speed, [sc.target_length], [speed])
+        risk_dcpa = float(nominal.risk_dcpa[0])
+    start = start + across * rng.uniform(-0.6, 0.6) * risk_dcpa
+    length = rng.uniform(0.6, 2.0) * sc.target_length
     dcpa, tcpa = cpa_tcpa(own_xy, own_v, start[None], v[None])
     return {"name": "TS1", "start": start, "course": course, "speed": speed, "velocity": v,
             "length": round(length, 2), "beam": round(length / 3.5, 2),
@@ -72,7 +80,7 @@ def generate(
     count: int,
     seed: int,
     *,
-    scale: ImazuScale | None = None,
+    scale: str | ImazuScale | None = None,
     params: ColregsParams | None = None,
 ) -> list[dict[str, Any]]:
     """``count`` random encounter scenarios of one ``kind``: head-on, crossing or overtaking.
@@ -101,14 +109,15 @@ def generate(
         raise ParameterError(f"kind: expected one of {', '.join(KINDS)}, got {kind!r}")
     if isinstance(count, bool) or not isinstance(count, int) or not 0 <= count <= _MAX_COUNT:
         raise ParameterError(f"count: expected an integer in [0, {_MAX_COUNT}], got {count!r}")
-    sc = scale or ImazuScale()
-    cp = params or ColregsParams()
+    sc = scale_named(scale)
+    cp = params or ColregsParams(own_length=sc.own_length, own_speed=sc.own_speed)
     rng = np.random.default_rng([seed, KINDS.index(kind)])
     own = (sc.map_size / 2, sc.map_size / 2 - sc.own_speed * sc.tcpa, math.pi / 2, sc.own_speed)
     out: list[dict[str, Any]] = []
     while len(out) < count:
         target = _draw(kind, rng, sc, cp)
-        k, r = classify(own, [target["start"]], [target["course"]], [target["speed"]], cp)
+        k, r = classify(own, [target["start"]], [target["course"]], [target["speed"]], cp,
+                        tgt_length=[target["length"]])  # fmt: skip
         if k[0] != _WANT[kind]:
             continue  # outside the rule's definition (or no risk yet): draw again
         i = len(out)
@@ -127,7 +136,11 @@ def generate(
 
 
 def write_encounter_worlds(
-    count: int, seed: int, out_dir: str | os.PathLike[str], *, scale: ImazuScale | None = None
+    count: int,
+    seed: int,
+    out_dir: str | os.PathLike[str],
+    *,
+    scale: str | ImazuScale | None = None,
 ) -> list[Path]:
     """Write ``count`` scenarios of each kind into ``out_dir`` (for ``usvplan batch``).
 
@@ -138,7 +151,7 @@ def write_encounter_worlds(
     """
     import yaml
 
-    sc = scale or ImazuScale()
+    sc = scale_named(scale)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     cells = round(sc.map_size / sc.resolution)
@@ -172,7 +185,7 @@ def write_vessel_worlds(
     out_dir: str | os.PathLike[str],
     *,
     colregs: bool = False,
-    scale: ImazuScale | None = None,
+    scale: str | ImazuScale | None = None,
 ) -> list[Path]:
     """:func:`write_encounter_worlds` with the targets as ``kind: vessel`` obstacles.
 
@@ -182,7 +195,7 @@ def write_vessel_worlds(
     """
     import yaml
 
-    sc = scale or ImazuScale()
+    sc = scale_named(scale)
     paths = write_encounter_worlds(count, seed, out_dir, scale=sc)
     hulls = yaml.safe_load((Path(out_dir) / "vessels.yaml").read_text(encoding="utf-8"))
     for path in paths:

@@ -29,16 +29,16 @@ from typing import Any
 import numpy as np
 
 from usvplan._atomic import atomic_write_text
+from usvplan.colregs.scaling import KNOT, manoeuvre_time, thresholds
 
 __all__ = [
     "IMAZU_CASES",
+    "SCALES",
     "ImazuScale",
     "encounter_scenario",
     "imazu_scenario",
     "imazu_targets",
-    "judge_case",
-    "judge_run",
-    "run_case",
+    "scale_named",
     "write_imazu",
 ]
 
@@ -71,7 +71,19 @@ IMAZU_CASES: dict[int, tuple[tuple[float, bool], ...]] = {
 
 @dataclasses.dataclass(frozen=True)
 class ImazuScale:
-    """Sizes and speeds of the generated scenarios (SI)."""
+    """Sizes and speeds of own ship and the targets (SI); everything else derived.
+
+    The geometry and the run's settings follow from own manoeuvring time ``tau``
+    (:func:`usvplan.colregs.scaling.manoeuvre_time`, ``5 L / U``) and the COLREGs
+    risk horizon (:func:`usvplan.colregs.scaling.thresholds`): the collision point
+    ``tcpa = 5/6 risk_tcpa`` ahead (the encounters start with a risk of collision,
+    inside the detection range), open water ``8/3 max(U, U_t) tcpa`` square, the
+    physics step ``tau / 100``, the control and rollout step ``tau / 20``, the DWA's
+    horizon ``tau``, its distances in units of ``U tau`` and the vehicle's yaw limits
+    ``150 / tau`` deg/s and ``1500 / tau^2`` deg/s^2, surge acceleration ``2.5 U /
+    tau``. At the shipped USV scale (4 m at 2 m/s, ``tau = 10 s``) these are the
+    values the set was tuned with (150 s, 800 m, 0.1 / 0.5 s, 10 s, 15 deg/s, ...).
+    """
 
     own_speed: float = 2.0  #: [m/s]
     own_length: float = 4.0  #: [m]
@@ -80,9 +92,62 @@ class ImazuScale:
     slow: float = 0.4  #: speed ratio of the overtaken target
     target_length: float = 10.0  #: [m]
     target_beam: float = 3.0  #: [m]
-    tcpa: float = 150.0  #: time to the collision point [s]
-    map_size: float = 800.0  #: open-water square [m]
-    resolution: float = 10.0  #: [m]
+
+    @property
+    def tau(self) -> float:
+        """Own manoeuvring time [s], rounded to 3 significant digits (steps divide)."""
+        return float(f"{manoeuvre_time(self.own_length, self.own_speed):.3g}")
+
+    @property
+    def step(self) -> float:
+        """The physics step [s] (``tau / 100``)."""
+        return round(self.tau / 100.0, 6)
+
+    @property
+    def tcpa(self) -> float:
+        """Time to the collision point [s]."""
+        th = thresholds(self.own_length, self.own_speed, [self.target_length],
+                        [self.target_speed])  # fmt: skip
+        return float(f"{th.risk_tcpa * 5.0 / 6.0:.4g}")
+
+    @property
+    def map_size(self) -> float:
+        """Side of the open-water square [m]."""
+        return float(f"{8.0 * max(self.own_speed, self.target_speed) * self.tcpa / 3.0:.3g}")
+
+    @property
+    def resolution(self) -> float:
+        """Map cell [m] (80 cells a side)."""
+        return round(self.map_size / 80.0, 6)
+
+
+#: The three scales of issue 21: only sizes and speeds differ.
+SCALES: dict[str, ImazuScale] = {
+    "usv": ImazuScale(),
+    "coastal": ImazuScale(own_speed=round(10 * KNOT, 3), own_length=30.0, own_beam=8.0,
+                          target_speed=round(10 * KNOT, 3), target_length=40.0,
+                          target_beam=10.0),
+    "ship": ImazuScale(own_speed=round(15 * KNOT, 3), own_length=150.0, own_beam=25.0,
+                       target_speed=round(15 * KNOT, 3), target_length=250.0,
+                       target_beam=40.0),
+}  # fmt: skip
+
+
+def scale_named(name: str | ImazuScale | None) -> ImazuScale:
+    """:data:`SCALES` ``[name]`` (an :class:`ImazuScale` passes through; ``None``: usv).
+
+    >>> scale_named("ship").own_length, scale_named("ship").tau
+    (150.0, 97.2)
+    """
+    if name is None:
+        return SCALES["usv"]
+    if isinstance(name, ImazuScale):
+        return name
+    if name not in SCALES:
+        from usvplan.errors import ParameterError
+
+        raise ParameterError(f"scale: expected one of {', '.join(SCALES)}, got {name!r}")
+    return SCALES[name]
 
 
 def _marine_to_psi(course_deg: float) -> float:
@@ -165,22 +230,30 @@ def encounter_scenario(
         {"rows": ["." * cells] * cells} if map_file is None else {"file": map_file}
     )
     grid.update(resolution=sc.resolution, origin=[0.0, 0.0])
+    tau, step = sc.tau, sc.step
+    reach = sc.own_speed * tau  # [m] own ship's run in one manoeuvring time
+
+    def r(value: float) -> float:
+        return float(f"{value:.6g}")
+
     return {
         "name": name,
         "description": description,
         "map": grid,
-        "start": [half, half - run, 90.0],
+        "start": [half, round(half - run, 3), 90.0],
         "start_speed": sc.own_speed,  # under way, as every ship of the set: equal time to the point
-        "goal": [half, half + run],
-        "goal_tolerance": 5.0,
-        "time_limit": 4 * sc.tcpa,
-        "physics_dt": 0.1,
-        "control_dt": 0.5,
+        "goal": [half, round(half + run, 3)],
+        "goal_tolerance": r(reach / 4),
+        "time_limit": r(4 * sc.tcpa),
+        "physics_dt": step,
+        "control_dt": r(5 * step),
         "planner": "astar",
         "vehicle": {"robot_radius": 0.5 * sc.own_length, "v_max": sc.own_speed,
-                    "max_yaw_rate_deg": 15.0, "a_v_max": 0.5, "max_yaw_accel_deg": 15.0},
-        "dwa": {"dt": 0.5, "predict_time": 10.0, "sensing_range": 100.0, "safety_margin": 5.0,
-                "caution_margin": 10.0, "clearance_cap": 30.0, "lookahead": 40.0},
+                    "max_yaw_rate_deg": r(150.0 / tau), "a_v_max": r(2.5 * sc.own_speed / tau),
+                    "max_yaw_accel_deg": r(1500.0 / tau**2)},
+        "dwa": {"dt": r(5 * step), "predict_time": r(100 * step), "sensing_range": r(5 * reach),
+                "safety_margin": r(reach / 4), "caution_margin": r(reach / 2),
+                "clearance_cap": r(1.5 * reach), "lookahead": r(2 * reach)},
         "obstacles": obstacles,
     }  # fmt: skip
 
@@ -211,58 +284,3 @@ def write_imazu(out_dir: str | os.PathLike[str], scale: ImazuScale | None = None
         ]
     atomic_write_text(out / "vessels.yaml", yaml.safe_dump(vessels, sort_keys=False))
     return [*written, out / "vessels.yaml", out / "open_water.txt"]
-
-
-def judge_case(case: int, result: Any, scale: ImazuScale | None = None) -> list[Any]:
-    """Judge a simulated Imazu run (a :class:`~usvplan.sim.simulator.SimResult`)."""
-    return judge_run(result, imazu_targets(case, scale), scale)
-
-
-def judge_run(
-    result: Any, targets: list[dict[str, Any]], scale: ImazuScale | None = None
-) -> list[Any]:
-    """Judge a run among constant-velocity ``targets`` (dicts as :func:`imazu_targets`).
-
-    The targets' tracks are sampled at the trace's times from their constant
-    velocities; the judge (:func:`usvplan.colregs.judge.judge`) gets the own hull of
-    ``scale``.
-    """
-    from usvplan.colregs.judge import JudgeParams, TargetTrack, judge
-
-    sc = scale or ImazuScale()
-    tr = result.trace
-    t = np.asarray(tr["t"], dtype=float)
-    tracks = []
-    for target in targets:
-        xy = target["start"][None] + t[:, None] * target["velocity"][None]
-        tracks.append(TargetTrack(target["name"], t, xy[:, 0], xy[:, 1], target["length"],
-                                  target["beam"]))  # fmt: skip
-    params = JudgeParams(own_length=sc.own_length, own_beam=sc.own_beam)
-    return judge(t, tr["x"], tr["y"], tr["psi"], tracks, params)
-
-
-def run_case(case: int, scale: ImazuScale | None = None, **overrides: Any) -> dict[str, Any]:
-    """Simulate one case (scenario keys in ``overrides`` replace the generated ones) and judge it.
-
-    Returns a table row: case, outcome, least distance, time, the largest course change
-    and, per target, the judge's rule and verdict.
-    """
-    import usvplan
-
-    sc = scale or ImazuScale()
-    scenario = {**imazu_scenario(case, sc), **overrides}
-    result = usvplan.simulate(scenario)
-    verdicts = judge_case(case, result, sc)
-    summary = result.summary()
-    straight = 2 * sc.own_speed * sc.tcpa / sc.own_speed  # time on the straight line [s]
-    return {
-        "case": case,
-        "outcome": result.outcome,
-        "min_distance_m": min(v.min_distance for v in verdicts),
-        "domain_intrusion_m": max(v.domain_intrusion for v in verdicts),
-        "time_s": summary["time_s"],
-        "time_lost_s": summary["time_s"] - straight,
-        "course_change_deg": max((v.course_change_deg for v in verdicts), key=abs),
-        "verdicts": verdicts,
-        "compliant": all(v.compliant for v in verdicts),
-    }

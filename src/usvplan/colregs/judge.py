@@ -45,8 +45,9 @@ from typing import NamedTuple
 import numpy as np
 
 from usvplan.colregs.domain import DomainParams, domain_axes, domain_distance, hull_points
+from usvplan.colregs.scaling import OwnShip, Thresholds, resolve
 from usvplan.errors import ParameterError
-from usvplan.params import Params, param
+from usvplan.params import param
 
 __all__ = ["JudgeParams", "TargetTrack", "Verdict", "judge"]
 
@@ -65,23 +66,39 @@ class TargetTrack(NamedTuple):
 
 
 @dataclasses.dataclass(frozen=True)
-class JudgeParams(Params):
-    """Thresholds of the judge (SI, radians)."""
+class JudgeParams(OwnShip):
+    """Thresholds of the judge (SI, radians); ``None``: derived (:mod:`~usvplan.colregs.scaling`).
 
-    detect_range: float = param(600.0, unit="m", low=0.0, low_open=True, doc="window opens")
-    risk_dcpa: float = param(60.0, unit="m", low=0.0, low_open=True, doc="risk if DCPA below")
+    ``own_speed`` ``None`` is own ship's top speed over the trace.
+    """
+
+    detect_range: float | None = param(
+        None, unit="m", low=0.0, low_open=True, doc="window opens (None: derived)"
+    )
+    risk_dcpa: float | None = param(
+        None, unit="m", low=0.0, low_open=True, doc="risk if DCPA below (None: derived)"
+    )
     head_on_sector: float = param(10 * _DEG, unit="rad", low=0.0, high=math.pi / 2,
                                   doc="head-on bearing and course tolerance")  # fmt: skip
     abaft_beam: float = param(22.5 * _DEG, unit="rad", low=0.0, high=math.pi / 2,
                               doc="rule 13: overtaking sector")  # fmt: skip
     apparent_turn: float = param(20 * _DEG, unit="rad", low=0.0, low_open=True, high=math.pi,
                                  doc="a readily apparent alteration")  # fmt: skip
-    min_lead: float = param(30.0, unit="s", low=0.0, doc="give-way action this long before CPA")
+    min_lead: float | None = param(
+        None, unit="s", low=0.0, doc="give-way action this long before CPA (None: derived)"
+    )
     port_tolerance: float = param(5 * _DEG, unit="rad", low=0.0, high=math.pi, doc="port turn")
     keep_tolerance: float = param(10 * _DEG, unit="rad", low=0.0, high=math.pi, doc="stand on")
-    act_time: float = param(90.0, unit="s", low=0.0, doc="stand-on may act this long before CPA")
+    act_time: float | None = param(
+        None, unit="s", low=0.0, doc="stand-on may act this long before CPA (None: derived)"
+    )
+    pass_give: float | None = param(
+        None, unit="m", low=0.0, doc="least passing distance giving way (None: derived)"
+    )
+    pass_stand: float | None = param(
+        None, unit="m", low=0.0, doc="least passing distance standing on (None: derived)"
+    )
     min_distance: float = param(0.0, unit="m", low=0.0, doc="least centre distance allowed")
-    own_length: float = param(4.0, unit="m", low=0.0, low_open=True, doc="own hull length")
     own_beam: float = param(1.5, unit="m", low=0.0, low_open=True, doc="own hull beam")
     domain_model: str = param("kijima", choices=("kijima", "fujii"), doc="target ship domain")
     domain_scale: float = param(1.0, low=0.0, low_open=True, doc="multiplies the domain")
@@ -122,12 +139,12 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
 
 
-def _situation(p_own, v_own, p_tgt, v_tgt, ps: JudgeParams) -> tuple[str, float]:  # noqa: ANN001
+def _situation(p_own, v_own, p_tgt, v_tgt, ps: JudgeParams, risk_dcpa: float) -> tuple[str, float]:  # noqa: ANN001
     """The rule that applies, from velocity vectors at the window's start, and the TCPA then."""
     rel, w = p_tgt - p_own, v_tgt - v_own
     ww = float(w @ w)
     t_star = -float(rel @ w) / ww if ww > 1e-12 else 0.0
-    if t_star <= 0.0 or np.linalg.norm(rel + t_star * w) >= ps.risk_dcpa:
+    if t_star <= 0.0 or np.linalg.norm(rel + t_star * w) >= risk_dcpa:
         return "none", t_star
     u_own, u_tgt, los = _unit(v_own), _unit(v_tgt), _unit(rel)
     near = math.cos(ps.head_on_sector)
@@ -194,7 +211,8 @@ def judge(
         raise ParameterError("trace: t must be strictly increasing")
     own = np.c_[x, y]
     heading = np.unwrap(psi)
-    verdicts = [_judge_one(t, own, heading, tr, ps) for tr in targets]
+    top = float(np.linalg.norm(np.gradient(own, t, axis=0), axis=1).max())
+    verdicts = [_judge_one(t, own, heading, tr, ps, top) for tr in targets]
     if any(v.rule in _GIVE_WAY for v in verdicts):
         # Among several vessels, a duty to give way to one supersedes standing on for
         # another (rule 17 applies "where one of two vessels is to keep out of the
@@ -213,13 +231,20 @@ def _superseded(v: Verdict) -> Verdict:
     return dataclasses.replace(v, reasons=reasons, compliant=not reasons)
 
 
-def _judge_one(t, own, heading, tr: TargetTrack, ps: JudgeParams) -> Verdict:  # noqa: ANN001
+def _thresholds(ps: JudgeParams, top: float, length: float, v_tgt: np.ndarray) -> Thresholds:
+    """The judge's thresholds for one target (its median speed over the trace)."""
+    speed = float(np.median(np.linalg.norm(v_tgt, axis=1)))
+    return resolve(ps, top, [length], [speed])
+
+
+def _judge_one(t, own, heading, tr: TargetTrack, ps: JudgeParams, top: float) -> Verdict:  # noqa: ANN001
     tt = np.asarray(tr.t, dtype=float)
     tgt = np.c_[np.interp(t, tt, tr.x), np.interp(t, tt, tr.y)]
     v_tgt = np.gradient(tgt, t, axis=0)
     v_own = np.gradient(own, t, axis=0)
     rng = np.linalg.norm(tgt - own, axis=1)
-    inside = np.flatnonzero(rng <= ps.detect_range)
+    th = _thresholds(ps, top, float(tr.length), v_tgt)
+    inside = np.flatnonzero(rng <= th.detect_range[0])
     k0 = int(inside[0]) if len(inside) else 0
     # Own velocity at the window's start along the heading, at the top speed of the
     # next 20 s: a run that starts from rest still has a course to judge, and a ship
@@ -227,7 +252,7 @@ def _judge_one(t, own, heading, tr: TargetTrack, ps: JudgeParams) -> Verdict:  #
     soon = (t >= t[k0]) & (t <= t[k0] + 20.0)
     u0 = float(np.linalg.norm(v_own[soon], axis=1).max())
     v0 = u0 * np.array([math.cos(heading[k0]), math.sin(heading[k0])])
-    rule, t_star = _situation(own[k0], v0, tgt[k0], v_tgt[k0], ps)
+    rule, t_star = _situation(own[k0], v0, tgt[k0], v_tgt[k0], ps, float(th.risk_dcpa[0]))
     t_cpa0 = float(t[k0]) + t_star  # when the CPA would have been without a manoeuvre
     k_cpa = k0 + int(np.argmin(rng[k0:]))
     t_cpa = float(t[k_cpa])
@@ -265,24 +290,27 @@ def _judge_one(t, own, heading, tr: TargetTrack, ps: JudgeParams) -> Verdict:  #
         reasons.append(f"entered the ship domain by {intrusion:.1f} m")
     if rng.min() < ps.min_distance:
         reasons.append(f"came within {rng.min():.1f} m")
+    least = th.pass_give if rule in _GIVE_WAY else th.pass_stand if rule in _STAND_ON else 0.0
+    if rng.min() < least:
+        reasons.append(f"passed at {rng.min():.0f} m, under the {least:.0f} m of the rule")
     if rule in ("head-on", "crossing-give-way"):
         if port_turn > ps.port_tolerance:
             reasons.append(f"turned {math.degrees(port_turn):.0f} deg to port")
         if not (change >= ps.apparent_turn):
             reasons.append(f"no starboard alteration of {math.degrees(ps.apparent_turn):.0f} deg")
-        elif t_star < ps.min_lead:
+        elif t_star < th.min_lead:
             # No alteration can come min_lead before a CPA nearer than that: the set-up,
             # not the conduct, fails the rule - still not compliant, but said so.
             reasons.append(f"too close at start: the CPA {t_star:.0f} s ahead, under the "
-                           f"{ps.min_lead:.0f} s lead")  # fmt: skip
-        elif t_change is not None and t_cpa0 - t_change < ps.min_lead:
+                           f"{th.min_lead:.0f} s lead")  # fmt: skip
+        elif t_change is not None and t_cpa0 - t_change < th.min_lead:
             reasons.append(f"late: altered {t_cpa0 - t_change:.0f} s before the CPA")
     if rule == "head-on" and side != "port":
         reasons.append("passed starboard to starboard")
     if rule == "crossing-give-way" and crossed_ahead:
         reasons.append("crossed ahead of the stand-on vessel")
     if rule in ("crossing-stand-on", "overtaken"):
-        early = t[k0 : k_cpa + 1] < t_cpa0 - ps.act_time
+        early = t[k0 : k_cpa + 1] < t_cpa0 - th.act_time
         if np.any(np.abs(dev[early]) > ps.keep_tolerance):
             reasons.append(_NOT_STOOD_ON + " (course changed before the give-way vessel's time)")
         if rule == "crossing-stand-on" and port_turn > ps.port_tolerance:

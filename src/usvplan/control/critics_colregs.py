@@ -71,6 +71,7 @@ import numpy as np
 from usvplan.colregs.cost import CostParams, Encounters, Targets, colregs_cost
 from usvplan.colregs.encounter import ColregsParams, Encounter, EncounterTracker, Role
 from usvplan.colregs.geometry import cpa_tcpa, velocity, wrap_pi
+from usvplan.colregs.scaling import resolve
 from usvplan.control.critics import Critic, CriticContext
 from usvplan.control.trajectories import Trajectories
 from usvplan.params import param
@@ -105,9 +106,10 @@ class ColregsCriticParams(ColregsParams, CostParams):
     """Weight in Eq. 22 + the cost's and the classification's parameters (SI, radians)."""
 
     weight: float = param(2.0, low=0.0, doc="weight in Eq. 22")
-    crossing_hold: float = param(
-        60.0, unit="s", low=0.0, doc="port veto of a crossing held this long after its end"
-    )
+    crossing_hold: float | None = param(
+        None, unit="s", low=0.0,
+        doc="port veto of a crossing held this long after its end (None: derived)",
+    )  # fmt: skip
 
     def cost_params(self) -> CostParams:
         """The :class:`CostParams` part."""
@@ -130,6 +132,7 @@ class ColregsCritic(Critic):
         super().__init__(params)
         self._cost = params.cost_params()
         self.tracker = EncounterTracker(params.tracker_params())
+        self._service = params  # own_speed filled from the controller's v_max (prepare)
         self._step: tuple[np.ndarray, Targets, Encounters] | None = None
         # crossing give-way: (target id, start time) -> [side of its track own ship
         # started on, own course at the start, time the encounter ended (inf: not yet)]
@@ -143,6 +146,12 @@ class ColregsCritic(Critic):
         if idx.size == 0:
             self._step = None
             return
+        if self._service.own_speed is None:
+            # The thresholds scale with own service speed (its top speed), not the
+            # speed of the moment: fixed once, so they do not move as own ship slows.
+            self._service = dataclasses.replace(self.params, own_speed=float(ctx.v_max))
+            self._cost = self._service.cost_params()
+            self.tracker.params = self._service.tracker_params()
         # The risk of collision is judged at the speed own ship makes way at (its top
         # speed), not the speed of the moment: getting under way from rest, or slowed
         # for one vessel, the DCPA to another at the present speed can stay just above
@@ -155,6 +164,7 @@ class ColregsCritic(Critic):
         kind, role = self.tracker.update(
             float(ctx.obstacles.t), (*own[:3], max(float(ctx.u), float(ctx.v_max))), idx.tolist(),
             np.column_stack([targets.x, targets.y]), targets.course, targets.speed,
+            targets.length,
         )  # fmt: skip
         start = np.array([
             rec.own_course_start if (rec := self.tracker.active(int(i))) is not None else ctx.psi
@@ -187,7 +197,8 @@ class ColregsCritic(Critic):
         tg_xy = np.column_stack([targets.x, targets.y])
         _, tcpa = cpa_tcpa(own_xy, velocity(ctx.psi, ctx.u), tg_xy,
                            velocity(targets.course, targets.speed))  # fmt: skip
-        far = np.hypot(*(tg_xy - own_xy).T) > self.params.detect_range
+        th = resolve(self._service, float(ctx.v_max), targets.length, targets.speed)
+        far = np.hypot(*(tg_xy - own_xy).T) > th.detect_range
         held_now = {}
         for i, target in enumerate(idx.tolist()):
             rec = self.tracker.active(target)
@@ -208,7 +219,7 @@ class ColregsCritic(Critic):
                     held[2] = min(held[2], t)  # ended at (about) t
                 ended = held[2] <= t
                 if held[3]:  # crossing, give way
-                    ended_long = t - held[2] >= self.params.crossing_hold
+                    ended_long = t - held[2] >= th.crossing_hold
                     release = side[i] != held[0] or ended_long or (ended and abaft[i])
                 else:  # head-on, crossing stand-on
                     release = (abaft[i] and tcpa[i] <= 0.0) or far[i]

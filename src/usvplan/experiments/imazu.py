@@ -25,9 +25,16 @@ from typing import Any
 import numpy as np
 
 from usvplan._atomic import atomic_write_text
-from usvplan.colregs.imazu import IMAZU_CASES, ImazuScale, imazu_scenario, imazu_targets, judge_case
+from usvplan.colregs.imazu import (
+    IMAZU_CASES,
+    ImazuScale,
+    imazu_scenario,
+    imazu_targets,
+    scale_named,
+)
+from usvplan.colregs.judge import JudgeParams, TargetTrack, Verdict, judge
 
-__all__ = ["markdown_table", "run", "run_case", "vessel_scenario"]
+__all__ = ["judge_case", "judge_run", "markdown_table", "run", "run_case", "vessel_scenario"]
 
 QUICK_CASES = (1, 2, 3, 4)
 COLUMNS = (
@@ -54,12 +61,44 @@ def vessel_scenario(case: int, colregs: bool, scale: ImazuScale | None = None) -
     return out
 
 
-def run_case(case: int, colregs: bool, scale: ImazuScale | None = None) -> dict[str, Any]:
-    """Simulate and judge one case; the table row plus ``track`` and ``encounters``."""
+def judge_run(
+    result: Any, targets: list[dict[str, Any]], scale: ImazuScale | None = None
+) -> list[Verdict]:
+    """Judge a run (a :class:`~usvplan.sim.simulator.SimResult`) among constant-velocity
+    ``targets`` (dicts as :func:`~usvplan.colregs.imazu.imazu_targets` gives).
+
+    The targets' tracks are sampled at the trace's times from their constant
+    velocities; the judge (:func:`usvplan.colregs.judge.judge`) gets own hull and
+    service speed of ``scale`` (its thresholds derived from them).
+    """
+    sc = scale or ImazuScale()
+    tr = result.trace
+    t = np.asarray(tr["t"], dtype=float)
+    tracks = []
+    for target in targets:
+        xy = target["start"][None] + t[:, None] * target["velocity"][None]
+        tracks.append(TargetTrack(target["name"], t, xy[:, 0], xy[:, 1], target["length"],
+                                  target["beam"]))  # fmt: skip
+    params = JudgeParams(own_length=sc.own_length, own_beam=sc.own_beam, own_speed=sc.own_speed)
+    return judge(t, tr["x"], tr["y"], tr["psi"], tracks, params)
+
+
+def judge_case(case: int, result: Any, scale: ImazuScale | None = None) -> list[Verdict]:
+    """Judge a simulated Imazu run (:func:`judge_run` with the case's targets)."""
+    return judge_run(result, imazu_targets(case, scale), scale)
+
+
+def run_case(
+    case: int, colregs: bool, scale: ImazuScale | None = None, **overrides: Any
+) -> dict[str, Any]:
+    """Simulate and judge one case; the table row plus ``track`` and ``encounters``.
+
+    Scenario keys in ``overrides`` replace the generated ones.
+    """
     import usvplan
 
     sc = scale or ImazuScale()
-    result = usvplan.simulate(vessel_scenario(case, colregs, sc))
+    result = usvplan.simulate({**vessel_scenario(case, colregs, sc), **overrides})
     verdicts = judge_case(case, result, sc)
     summary = result.summary()
     straight = 2 * sc.tcpa  # the straight run at own speed [s]
@@ -112,19 +151,23 @@ def _totals(rows: list[dict[str, Any]]) -> str:
     return "\n".join(out) + "\n"
 
 
-def run(out: Path, *, quick: bool = False, progress: bool = True) -> list[Path]:
-    """Run the cases (only 1-4 with ``quick``), write the table, the figure, the runs."""
+def run(
+    out: Path, *, quick: bool = False, progress: bool = True, scale: str | ImazuScale = "usv"
+) -> list[Path]:
+    """Run the cases (only 1-4 with ``quick``) at ``scale`` (a name of
+    :data:`~usvplan.colregs.imazu.SCALES`); write the table, the figure, the runs."""
     from tqdm import tqdm
 
     from usvplan.viz.imazu_plots import plot_imazu
 
     out = Path(out)
+    sc = scale_named(scale)
     cases = QUICK_CASES if quick else tuple(IMAZU_CASES)
     rows = []
     with tqdm(total=2 * len(cases), desc="reproduce imazu", disable=not progress) as bar:
         for case in cases:
             for colregs in (False, True):
-                rows.append(run_case(case, colregs))
+                rows.append(run_case(case, colregs, sc))
                 bar.update()
     md = out / "imazu_table.md"
     atomic_write_text(md, _totals(rows) + "\n" + markdown_table(rows))

@@ -43,6 +43,7 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from usvplan.colregs.log import COLREGS_COLUMNS, verdict_columns
 from usvplan.errors import ParameterError, ScenarioError
 
 __all__ = [
@@ -72,6 +73,7 @@ BATCH_COLUMNS: tuple[str, ...] = (
     "difficulty",
     "meta",
     "wall_time_s",
+    *COLREGS_COLUMNS,  # the judge's verdicts (usvplan.colregs.log.verdict_columns)
 )
 """Columns of a batch row: the scenario (path or name) and a SHA-256 of its content;
 ``outcome`` (the final event: reached, collision, gave_up, no_path, timeout, or
@@ -79,7 +81,9 @@ BATCH_COLUMNS: tuple[str, ...] = (
 ``time_s`` (simulated time [s]); ``path_length_m`` (driven [m]); least gaps between
 the hull and the map / a moving disc [m] (empty without discs); ``replans``;
 ``events`` (``kind@t`` joined by ``;``); ``detail`` (the final event's);
-``difficulty`` and ``meta`` (JSON) from the scenario's ``meta:``; ``wall_time_s``."""
+``difficulty`` and ``meta`` (JSON) from the scenario's ``meta:``; ``wall_time_s``;
+the COLREGs judge's verdicts (:data:`usvplan.colregs.log.COLREGS_COLUMNS`: compliant,
+``ok``/``violated`` per rule, encounter and warning counts; empty without vessels)."""
 
 MAX_JOBS = 64
 """Most worker processes of one batch."""
@@ -193,6 +197,7 @@ def _run_job(job: BatchJob) -> dict[str, Any]:
         detail=res.events[-1].detail if res.events else "",
         wall_time_s=s["wall_time_s"],
     )
+    row.update(verdict_columns({"judge": s["colregs"], **s}))
     return row
 
 

@@ -110,15 +110,15 @@ class SimResult:
             "evading_episodes": sum(e.kind == "evading" for e in self.events),
             "wall_time_s": self.wall_time_s,
             "events": [e.to_dict() for e in self.events],
-            "encounters": _encounter_log(self),
+            **_colregs_summary(self),
         }
 
 
-def _encounter_log(result: SimResult) -> list[dict[str, Any]]:
-    """COLREGs encounters with the run's vessels (:func:`usvplan.colregs.log.encounter_log`)."""
-    from usvplan.colregs.log import encounter_log
+def _colregs_summary(result: SimResult) -> dict[str, Any]:
+    """``encounters``, ``colregs`` (the judge) and ``warnings`` of :mod:`usvplan.colregs.log`."""
+    from usvplan.sim._colregs_report import colregs_summary
 
-    return encounter_log(result)
+    return colregs_summary(result)
 
 
 def _check_pose(sc: Scenario) -> None:
