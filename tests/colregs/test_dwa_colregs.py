@@ -68,11 +68,27 @@ def vessel(**kw):
             scenario(colregs=True, dwa={"critics": [{"type": "colregs", "own_beam": 0}]}),
             r"^dwa\.critics\[0\]\.own_beam",
         ),
+        (
+            scenario(dwa={"critics": [{"type": "colregs", "safe_dcpa_nm": "far"}]}),
+            r"^dwa\.critics\[0\]\.safe_dcpa_nm: expected a finite number",
+        ),
+        (
+            scenario(dwa={"critics": [{"type": "colregs", "safe_dcpa_nm": 1, "safe_dcpa": 9}]}),
+            r"^dwa\.critics\[0\]\.safe_dcpa_nm: give safe_dcpa or safe_dcpa_nm, not both",
+        ),
     ],
 )
 def test_bad_colregs_keys_raise_typed_errors_with_key_paths(data, message):
     with pytest.raises(ScenarioError, match=message):
         Scenario.from_dict(data)
+
+
+def test_nautical_miles_and_knots_at_the_edge():
+    critic = {"type": "colregs", "safe_dcpa_nm": 0.5, "own_speed_kn": 10, "risk_tcpa": 600}
+    sc = Scenario.from_dict(scenario(colregs=True, dwa={"critics": [critic]}))
+    (spec,) = [c for c in sc.critic_specs if isinstance(c, dict) and c["type"] == "colregs"]
+    assert spec["safe_dcpa"] == 926.0 and spec["own_speed"] == pytest.approx(5.1444, abs=1e-4)
+    assert spec["risk_tcpa"] == 600 and "safe_dcpa_nm" not in spec
 
 
 def test_vessel_obstacle_and_snapshot_carry_the_hull():

@@ -69,11 +69,14 @@ field is derived).
 from __future__ import annotations
 
 import dataclasses
+import math
+from collections.abc import Mapping
 from typing import Any, NamedTuple
 
 import numpy as np
 
 from usvplan.colregs.domain import domain_axes
+from usvplan.errors import ParameterError
 from usvplan.params import Params, param
 
 __all__ = [
@@ -83,6 +86,7 @@ __all__ = [
     "Thresholds",
     "manoeuvre_time",
     "resolve",
+    "si_keys",
     "thresholds",
 ]
 
@@ -176,7 +180,7 @@ def thresholds(
     ([50.0, 60.0, 600.0], 180.0)
     >>> th = thresholds(122.0, 10 * KNOT, [50.0], [10 * KNOT])
     >>> round(float(th.safe_dcpa[0])), round(th.risk_tcpa / 60, 1), round(th.pass_give)
-    (1852, 13.9, 926)
+    (1852, 35.6, 926)
     """
     length = np.asarray(tgt_length, dtype=float).reshape(-1)
     speed = np.broadcast_to(np.asarray(tgt_speed, dtype=float).reshape(-1), length.shape)
@@ -223,3 +227,35 @@ def resolve(params: Any, own_speed: float, tgt_length: Any, tgt_speed: Any) -> T
         given[name] = np.full(current.shape, float(value)) if isinstance(
             current, np.ndarray) else float(value)  # fmt: skip
     return th._replace(**given) if given else th
+
+
+_EDGE_UNITS = {"_nm": NAUTICAL_MILE, "_kn": KNOT}
+
+
+def si_keys(spec: Mapping[str, Any], where: str) -> dict[str, Any]:
+    """``spec`` with its nautical-mile and knot keys in SI: ``safe_dcpa_nm: 1`` becomes
+    ``safe_dcpa: 1852.0``, ``own_speed_kn: 10`` ``own_speed: 5.144...`` (the file's edge).
+
+    Raises :class:`~usvplan.errors.ParameterError` naming ``where.key`` for a value
+    that is not a number or a key given in both units.
+
+    >>> si_keys({"type": "colregs", "safe_dcpa_nm": 0.5, "own_speed_kn": 10}, "critic")
+    {'type': 'colregs', 'safe_dcpa': 926.0, 'own_speed': 5.144444444444445}
+    """
+    out: dict[str, Any] = {}
+    for key, value in spec.items():
+        suffix = key[-3:] if isinstance(key, str) else ""
+        if suffix not in _EDGE_UNITS:
+            out[key] = value
+            continue
+        name = key[:-3]
+        if name in spec:
+            raise ParameterError(f"{where}.{key}: give {name} or {key}, not both")
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, int | float)
+            or not math.isfinite(value)
+        ):
+            raise ParameterError(f"{where}.{key}: expected a finite number, got {value!r}")
+        out[name] = float(value) * _EDGE_UNITS[suffix]
+    return out

@@ -16,7 +16,7 @@ if TYPE_CHECKING:
     from usvplan.control.dwa import DWAParams
     from usvplan.sim.settings import VehicleSpec
 
-__all__ = ["_VESSEL_KEYS", "_colregs", "_hull_free", "_own_hull", "_vessel_hull"]
+__all__ = ["_VESSEL_KEYS", "_colregs", "_edge_units", "_hull_free", "_own_hull", "_vessel_hull"]
 
 
 def _mapping_or_empty(value: Any) -> Mapping[str, Any]:
@@ -100,6 +100,23 @@ def _colregs(
             _check_critic(spec, f"dwa.critics[{i}]")
         out.append(spec)
     return tuple(out)
+
+
+def _edge_units(critic_specs: Any) -> Any:
+    """``dwa.critics`` with the COLREGs critic's ``*_nm`` / ``*_kn`` keys in SI."""
+    if not isinstance(critic_specs, list | tuple):
+        return critic_specs
+    from usvplan.colregs.scaling import si_keys
+
+    out = []
+    for i, spec in enumerate(critic_specs):
+        if isinstance(spec, Mapping) and spec.get("type") == "colregs":
+            try:
+                spec = si_keys(spec, f"dwa.critics[{i}]")
+            except ParameterError as exc:
+                raise ScenarioError(str(exc)) from None
+        out.append(spec)
+    return type(critic_specs)(out)
 
 
 def _check_critic(spec: Mapping[str, Any], where: str) -> None:

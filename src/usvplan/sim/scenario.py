@@ -64,7 +64,7 @@ from usvplan.limits import (
 from usvplan.maps.grid import GridMap
 from usvplan.params import from_mapping
 from usvplan.sim._checks import check_work, is_number, is_number_like, numbers, positive, shown
-from usvplan.sim._vessels import _VESSEL_KEYS, _colregs, _hull_free, _vessel_hull
+from usvplan.sim._vessels import _VESSEL_KEYS, _colregs, _edge_units, _hull_free, _vessel_hull
 from usvplan.sim.obstacles import MovingObstacle
 from usvplan.sim.settings import SimSettings, VehicleSpec
 from usvplan.vehicle.model import VehicleParams
@@ -216,7 +216,7 @@ class Scenario:
         dwa_map["goal_tolerance"] = settings.goal_tolerance
         for key in _STUCK:
             dwa_map.pop(key, None)
-        critic_specs = dwa_map.pop("critics", None)
+        critic_specs = _edge_units(dwa_map.pop("critics", None))  # COLREGs' nm and kn
         for key in ("dt", "predict_time"):  # DWAParams divides them before its range check
             if is_number_like(dwa_map.get(key)) and not is_number(dwa_map[key]):
                 raise ScenarioError(
