@@ -49,7 +49,8 @@ COLREGS_COLUMNS = ("colregs_compliant", *("colregs_" + r.replace("-", "_") for r
 
 class OwnTrace(NamedTuple):
     """Own ship's trace: ``(N,)`` arrays of times [s], positions [m], heading [rad], surge
-    [m/s]; hull [m]; service speed [m/s]; control period [s]."""
+    [m/s]; hull [m]; service speed [m/s]; control period [s]; tactical diameter [m]
+    (``None``: 5 lengths)."""
 
     t: np.ndarray
     x: np.ndarray
@@ -60,6 +61,7 @@ class OwnTrace(NamedTuple):
     beam: float
     speed: float
     control_dt: float
+    tactical_diameter: float | None = None
 
 
 class VesselTracks(NamedTuple):
@@ -86,7 +88,8 @@ def encounter_log(
         return []
     step = max(1, round(own.control_dt / max(float(np.median(np.diff(t))), 1e-12)))
     psi = np.unwrap(np.asarray(own.psi, dtype=float))
-    tracker = EncounterTracker(ColregsParams(own_length=own.length, own_speed=own.speed))
+    tracker = EncounterTracker(ColregsParams(own_length=own.length, own_speed=own.speed,
+                                             tactical_diameter=own.tactical_diameter))  # fmt: skip
     for k in range(0, len(t), step):
         vel = vessels.velocity[k]
         tracker.update(
@@ -142,7 +145,8 @@ def colregs_report(own: OwnTrace, vessels: VesselTracks, *, colregs_on: bool) ->
                     float(vessels.length[i]), float(vessels.beam[i]))
         for i, vid in enumerate(vessels.ids)
     ]  # fmt: skip
-    params = JudgeParams(own_length=own.length, own_beam=own.beam, own_speed=own.speed)
+    params = JudgeParams(own_length=own.length, own_beam=own.beam, own_speed=own.speed,
+                         tactical_diameter=own.tactical_diameter)  # fmt: skip
     verdicts = judge(t, own.x, own.y, own.psi, tracks, params)
     warnings = []
     entered = [v.target for v in verdicts if v.domain_intrusion > 0.0]

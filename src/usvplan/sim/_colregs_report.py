@@ -39,8 +39,10 @@ def colregs_summary(result: SimResult) -> dict[str, Any]:
     radius = float(sc.vehicle.robot_radius)
     length = float((spec or {}).get("own_length", 2.0 * radius))
     beam = float((spec or {}).get("own_beam", radius))
+    diameter = (spec or {}).get("tactical_diameter")
     own = OwnTrace(t, tr["x"], tr["y"], tr["psi"], tr["u"], length, beam,
-                   float(sc.vehicle.v_max), float(sc.settings.control_dt))  # fmt: skip
+                   float(sc.vehicle.v_max), float(sc.settings.control_dt),
+                   None if diameter is None else float(diameter))  # fmt: skip
     ids = [i for i, ob in enumerate(sc.obstacles) if ob.vessel]
     if ids and len(t):
         vel = np.array([[sc.obstacles[i].velocity(tk) for i in ids] for tk in t])

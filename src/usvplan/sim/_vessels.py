@@ -45,17 +45,42 @@ def _vessel_hull(item: Mapping[str, Any], where: str) -> tuple[float, float] | N
     return length, beam
 
 
+def _ship(spec: Mapping[str, Any]) -> Any:
+    """The :class:`~usvplan.vehicle.nomoto.NomotoShip` of ``vehicle.ship`` (or ``None``)."""
+    if "ship" not in spec:
+        return None
+    from usvplan.vehicle.nomoto import ship_named
+
+    try:
+        return ship_named(spec["ship"], "vehicle.ship")
+    except ParameterError as exc:
+        raise ScenarioError(str(exc)) from None
+
+
 def _hull_free(data: Mapping[str, Any]) -> Any:
-    """The ``vehicle`` mapping without ``length``/``beam`` (read by :func:`_own_hull`)."""
+    """The ``vehicle`` mapping without ``length``/``beam`` (read by :func:`_own_hull`);
+    ``ship: <preset or trial figures>`` becomes the limits of a ship turning and slowing
+    as Nomoto's model of it (:func:`usvplan.vehicle.nomoto.vehicle_limits`), keys given
+    beside it overriding."""
     spec = data.get("vehicle")
     if not isinstance(spec, Mapping):
         return spec
-    return {k: v for k, v in spec.items() if k not in ("length", "beam")}
+    ship = _ship(spec)
+    limits: dict[str, Any] = {}
+    if ship is not None:
+        from usvplan.vehicle.nomoto import vehicle_limits
+
+        limits = vehicle_limits(ship)
+    limits.update({k: v for k, v in spec.items() if k not in ("length", "beam", "ship")})
+    return limits
 
 
 def _own_hull(data: Mapping[str, Any], vehicle_spec: VehicleSpec) -> tuple[float, float]:
     """Own ``(length, beam)`` [m] from ``vehicle: {length, beam}`` (default from the disc)."""
     spec = _mapping_or_empty(data.get("vehicle"))
+    ship = _ship(spec)
+    if ship is not None:  # the ship's hull unless given
+        spec = {"length": ship.length, "beam": ship.beam, **spec}
     length = (positive(spec, "length", "vehicle", "m") if "length" in spec
               else 2.0 * vehicle_spec.robot_radius)  # fmt: skip
     beam = (
@@ -95,6 +120,9 @@ def _colregs(
     for i, spec in enumerate(specs):
         if (spec.get("type") if isinstance(spec, Mapping) else spec) == "colregs":
             spec = {"type": "colregs", **(spec if isinstance(spec, Mapping) else {})}
+            ship = _ship(_mapping_or_empty(data.get("vehicle")))
+            if ship is not None:  # the thresholds' manoeuvring time from its turning circle
+                spec.setdefault("tactical_diameter", ship.tactical_diameter)
             spec.setdefault("own_length", length)
             spec.setdefault("own_beam", beam)
             _check_critic(spec, f"dwa.critics[{i}]")
