@@ -32,11 +32,12 @@ ship's manoeuvring trials, as the IMO *Standards for ship manoeuvrability*
 The simulator and the DWA use a rate-limited kinematic vehicle
 (:mod:`usvplan.vehicle.model`). :func:`vehicle_limits` maps a ship onto it: the yaw
 rate bound ``K delta_max``, the yaw acceleration ``K delta_max / (2 T)``, the surge
-acceleration ``U / (2 T_u)`` (a constant deceleration that stops the ship in its
-crash-stop reach ``U T_u``, as the first-order response does). The ramp to the
-hard-over yaw rate then takes ``2 T`` and lags the steady turn by ``K delta_max T``
-in heading, exactly as the first-order response does (which lags by ``r (T - T exp(-t / T))``, tending to ``r T``): the two
-turn the ship onto the same steady circle at the same place; in between the two
+acceleration ``U / (2 T_u)`` (a constant deceleration
+that stops the ship in its crash-stop reach ``U T_u``, as the first-order response
+does). The ramp to the hard-over yaw rate then takes ``2 T`` and lags the steady
+turn by ``K delta_max T`` in heading, exactly as the first-order response does
+(whose lag ``r (t - T (1 - exp(-t / T)))`` short of ``r t`` tends to ``r T``): the
+two turn the ship onto the same steady circle at the same place; in between their
 headings differ by at most ``0.17 K delta_max T`` (for the ferry preset 5.5 deg).
 :func:`turn_heading` gives either for comparison (tests compare the two).
 
