@@ -11,6 +11,8 @@ goal_tolerance: 5.0
 time_limit: 600.0
 physics_dt: 0.1
 control_dt: 0.5
+stuck_time: 30.0
+stuck_progress: 0.1
 planner: astar
 vehicle: {robot_radius: 2.0, v_max: 2.0, max_yaw_rate_deg: 15.0, a_v_max: 0.5, max_yaw_accel_deg: 15.0}
 dwa: {dt: 0.5, predict_time: 10.0, sensing_range: 100.0, safety_margin: 5.0, caution_margin: 10.0, clearance_cap: 30.0, lookahead: 40.0}

@@ -247,6 +247,9 @@ def encounter_scenario(
         "time_limit": r(4 * sc.tcpa),
         "physics_dt": step,
         "control_dt": r(5 * step),
+        # no progress for 3 manoeuvring times is stuck (30 s for the USV, the default)
+        "stuck_time": r(3 * tau),
+        "stuck_progress": r(reach / 200),
         "planner": "astar",
         "vehicle": {"robot_radius": 0.5 * sc.own_length, "v_max": sc.own_speed,
                     "max_yaw_rate_deg": r(150.0 / tau), "a_v_max": r(2.5 * sc.own_speed / tau),
