@@ -32,13 +32,13 @@ terms gets the same encounter in its own terms):
 =================  =====================================  ==========  ==============
 threshold          rule                                   4 m USV     300 m, 15 kn
 =================  =====================================  ==========  ==============
-``risk_dcpa``      ``1.2 safe_dcpa``                       60 m        2758 m
-``safe_dcpa``      (above)                                 50 m        2298 m (1.2 nm)
-``act_dcpa``       ``0.8 safe_dcpa``                       40 m        1838 m
-``clear_range``    ``2 safe_dcpa``                         100 m       4596 m
-``domain_buffer``  ``0.4 safe_dcpa``                       20 m        919 m
+``risk_dcpa``      ``1.2 safe_dcpa``                       60 m        2761 m
+``safe_dcpa``      (above)                                 50 m        2301 m (1.2 nm)
+``act_dcpa``       ``0.8 safe_dcpa``                       40 m        1840 m
+``clear_range``    ``2 safe_dcpa``                         100 m       4601 m
+``domain_buffer``  ``0.4 safe_dcpa``                       20 m        920 m
 ``risk_tcpa``      ``18 tau``                              180 s       3499 s (58 min)
-``detect_range``   ``(U + max(U, U_t)) 5/6 risk_tcpa``     600 m       44.9 km (24 nm)
+``detect_range``   ``(U + max(U, U_t)) 5/6 risk_tcpa``     600 m       45.0 km (24 nm)
 ``act_tcpa``       ``7.5 tau``                             75 s        1458 s (24 min)
 ``act_time``       ``1.2 act_tcpa`` (judge)                90 s        1750 s
 ``min_lead``       ``risk_tcpa / 6`` (judge)               30 s        583 s
