@@ -312,3 +312,28 @@ def test_reproduce_imazu_writes_the_table_and_the_figure(tmp_path, monkeypatch):
     assert (folder / "imazu_tracks.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     runs = json.loads((folder / "imazu_runs.json").read_text())
     assert [r["encounters"][0]["role"] for r in runs] == ["stand_on", "stand_on"]
+
+
+def test_a_vessel_on_its_route_is_given_way_to_after_its_course_change():
+    # a vessel on a two-leg route: westbound across own bow (no risk: DCPA about 250 m),
+    # then at its waypoint it turns south onto own track, head-on. The encounter starts
+    # at the turn, own ship alters to starboard then, passes port to port, outside the
+    # domain, and reaches the goal.
+    sc = vessel_scenario(1, True)
+    sc["obstacles"] = [{"name": "TS1", "kind": "vessel", "length": 10.0, "beam": 3.0,
+                        "radius": 5.0, "speed": 2.0,
+                        "waypoints": [[600.0, 650.0], [400.0, 650.0], [400.0, 0.0]]}]  # fmt: skip
+    result = usvplan.simulate(sc)
+    summary = result.summary()
+    assert result.outcome == "reached"
+    (enc,) = summary["encounters"]
+    assert (enc["type"], enc["role"]) == ("head_on", "give_way")
+    assert 100.0 <= enc["t_start"] <= 106.0  # the waypoint is reached at t = 100 s
+    assert enc["t_start"] <= enc["manoeuvre_t_s"] <= enc["t_start"] + 5.0
+    (verdict,) = summary["colregs"]["verdicts"]
+    # the starboard alteration comes after the turn and before the CPA; (the judge reads
+    # the situation at its window's start, when the vessel was still crossing clear: its
+    # rule is "none", a limit of the judge for vessels that change course)
+    assert verdict["course_change_deg"] >= 20.0 and 100.0 <= verdict["course_change_time"] < 120
+    assert verdict["domain_intrusion"] == 0.0 and verdict["passed_side"] == "port"
+    assert verdict["min_distance"] > 50.0
