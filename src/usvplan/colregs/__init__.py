@@ -6,8 +6,11 @@
 * :mod:`~usvplan.colregs.domain` — ship domains (Kijima & Furukawa 2003; Fujii & Tanaka 1971);
 * :mod:`~usvplan.colregs.cost` — :func:`colregs_cost` over DWA candidate trajectories;
 * :mod:`~usvplan.colregs.judge` — an independent compliance judge of a driven trace;
-* :mod:`~usvplan.colregs.imazu` — the 22 Imazu encounters as scenarios;
-* :mod:`~usvplan.colregs.encounters` — random head-on / crossing / overtaking scenarios.
+* :mod:`~usvplan.colregs.scaling` — distances and times derived from the ships' size,
+  speed and turning (a 4 m USV to a 300 m ship);
+* :mod:`~usvplan.colregs.imazu` — the 22 Imazu encounters as scenarios, at three scales;
+* :mod:`~usvplan.colregs.encounters` — random head-on / crossing / overtaking scenarios;
+* :mod:`~usvplan.colregs.log` — a run's encounters, verdicts and warnings from plain arrays.
 
 See ``docs/colregs.md``.
 """

@@ -14,8 +14,11 @@ the same time ``tcpa`` — and the target ahead in the overtaking cases (3, 7, 1
 give). Courses are marine (degrees clockwise from north) here, as in the source;
 the scenarios convert them to the library's ``psi``.
 
-The scale is a small USV's (``ImazuScale``): own ship 4 m x 1.5 m at 2 m/s, targets
-10 m x 3 m at 2 m/s (0.8 m/s when slow), collision 150 s (300 m) ahead, open water.
+The scale (:class:`ImazuScale`, :data:`SCALES`) is only the ships' sizes and speeds,
+everything else derived from them: the shipped ``usv`` scale is own ship 4 m x 1.5 m at
+2 m/s, targets 10 m x 3 m at 2 m/s (0.8 m/s when slow), collision 150 s (300 m) ahead;
+``coastal`` 30 m at 10 kn among 40 m ships; ``ship`` 150 m at 15 kn among 250 m ships,
+kilometres apart. The runner (simulate and judge) is :mod:`usvplan.experiments.imazu`.
 """
 
 from __future__ import annotations
