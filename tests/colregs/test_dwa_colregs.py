@@ -16,12 +16,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import usvplan
-from usvplan.colregs.imazu import judge_case
 from usvplan.control.critics import CRITICS, CriticContext
 from usvplan.control.critics_colregs import ColregsCritic
 from usvplan.control.trajectories import Trajectories
 from usvplan.errors import ScenarioError
-from usvplan.experiments.imazu import vessel_scenario
+from usvplan.experiments.imazu import judge_case, vessel_scenario
 from usvplan.sim.obstacles import ObstacleSet
 from usvplan.sim.scenario import Scenario
 from usvplan.snapshot import ObstacleSnapshot
@@ -69,11 +68,27 @@ def vessel(**kw):
             scenario(colregs=True, dwa={"critics": [{"type": "colregs", "own_beam": 0}]}),
             r"^dwa\.critics\[0\]\.own_beam",
         ),
+        (
+            scenario(dwa={"critics": [{"type": "colregs", "safe_dcpa_nm": "far"}]}),
+            r"^dwa\.critics\[0\]\.safe_dcpa_nm: expected a finite number",
+        ),
+        (
+            scenario(dwa={"critics": [{"type": "colregs", "safe_dcpa_nm": 1, "safe_dcpa": 9}]}),
+            r"^dwa\.critics\[0\]\.safe_dcpa_nm: give safe_dcpa or safe_dcpa_nm, not both",
+        ),
     ],
 )
 def test_bad_colregs_keys_raise_typed_errors_with_key_paths(data, message):
     with pytest.raises(ScenarioError, match=message):
         Scenario.from_dict(data)
+
+
+def test_nautical_miles_and_knots_at_the_edge():
+    critic = {"type": "colregs", "safe_dcpa_nm": 0.5, "own_speed_kn": 10, "risk_tcpa": 600}
+    sc = Scenario.from_dict(scenario(colregs=True, dwa={"critics": [critic]}))
+    (spec,) = [c for c in sc.critic_specs if isinstance(c, dict) and c["type"] == "colregs"]
+    assert spec["safe_dcpa"] == 926.0 and spec["own_speed"] == pytest.approx(5.1444, abs=1e-4)
+    assert spec["risk_tcpa"] == 600 and "safe_dcpa_nm" not in spec
 
 
 def test_vessel_obstacle_and_snapshot_carry_the_hull():
@@ -254,6 +269,19 @@ def test_summary_lists_the_encounters(runs):
     assert disc_only.summary()["encounters"] == []
 
 
+def test_summary_carries_the_judges_verdicts(runs):
+    # summary.json has the judge's verdict on every vessel (the same as judging the
+    # run from outside), and no warning when the encounter was classified
+    result, (v,) = runs(1, True)
+    summary = result.summary()
+    (seen,) = summary["colregs"]["verdicts"]
+    assert summary["colregs"]["compliant"] is True and summary["warnings"] == []
+    assert (seen["rule"], seen["compliant"]) == ("head-on", True)
+    assert seen["min_distance"] == pytest.approx(v.min_distance, abs=1e-3)
+    off = runs(1, False)[0].summary()["colregs"]
+    assert off["compliant"] is False and off["verdicts"][0]["domain_intrusion"] > 0.0
+
+
 def test_vessel_worlds_are_valid_scenarios_with_vessels(tmp_path):
     from usvplan.colregs.encounters import write_vessel_worlds
 
@@ -262,7 +290,7 @@ def test_vessel_worlds_are_valid_scenarios_with_vessels(tmp_path):
     for path in paths:
         sc = Scenario.from_yaml(path)
         (ob,) = sc.obstacles
-        assert ob.vessel and 6.0 <= ob.length <= 20.0
+        assert ob.vessel and 6.0 <= ob.length <= 20.0  # 0.6-2 x the 10 m target
         assert ob.beam == pytest.approx(ob.length / 3.5, abs=0.01)
         assert sc.critic_specs[-1]["type"] == "colregs"
         assert (sc.critic_specs[-1]["own_length"], sc.critic_specs[-1]["own_beam"]) == (4.0, 1.5)
@@ -284,3 +312,28 @@ def test_reproduce_imazu_writes_the_table_and_the_figure(tmp_path, monkeypatch):
     assert (folder / "imazu_tracks.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     runs = json.loads((folder / "imazu_runs.json").read_text())
     assert [r["encounters"][0]["role"] for r in runs] == ["stand_on", "stand_on"]
+
+
+def test_a_vessel_on_its_route_is_given_way_to_after_its_course_change():
+    # a vessel on a two-leg route: westbound across own bow (no risk: DCPA about 250 m),
+    # then at its waypoint it turns south onto own track, head-on. The encounter starts
+    # at the turn, own ship alters to starboard then, passes port to port, outside the
+    # domain, and reaches the goal.
+    sc = vessel_scenario(1, True)
+    sc["obstacles"] = [{"name": "TS1", "kind": "vessel", "length": 10.0, "beam": 3.0,
+                        "radius": 5.0, "speed": 2.0,
+                        "waypoints": [[600.0, 650.0], [400.0, 650.0], [400.0, 0.0]]}]  # fmt: skip
+    result = usvplan.simulate(sc)
+    summary = result.summary()
+    assert result.outcome == "reached"
+    (enc,) = summary["encounters"]
+    assert (enc["type"], enc["role"]) == ("head_on", "give_way")
+    assert 100.0 <= enc["t_start"] <= 106.0  # the waypoint is reached at t = 100 s
+    assert enc["t_start"] <= enc["manoeuvre_t_s"] <= enc["t_start"] + 5.0
+    (verdict,) = summary["colregs"]["verdicts"]
+    # the starboard alteration comes after the turn and before the CPA; (the judge reads
+    # the situation at its window's start, when the vessel was still crossing clear: its
+    # rule is "none", a limit of the judge for vessels that change course)
+    assert verdict["course_change_deg"] >= 20.0 and 100.0 <= verdict["course_change_time"] < 120
+    assert verdict["domain_intrusion"] == 0.0 and verdict["passed_side"] == "port"
+    assert verdict["min_distance"] > 50.0

@@ -38,6 +38,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--quiet", "--no-progress", dest="quiet", action="store_true",
                    help="no progress bars (off anyway when stderr is not a terminal)")  # fmt: skip
+    p.add_argument(
+        "--scale", choices=("usv", "coastal", "ship"), default="usv",
+        help="imazu: the ships' sizes and speeds (default usv: 4 m at 2 m/s)",
+    )  # fmt: skip
 
 
 def run(args: argparse.Namespace) -> int:
@@ -56,7 +60,8 @@ def run(args: argparse.Namespace) -> int:
             module = importlib.import_module(EXPERIMENTS[name])
             out = staging / name
             progress = not args.quiet and sys.stderr.isatty()
-            files = module.run(out, quick=args.quick, progress=progress)
+            extra = {"scale": args.scale} if name == "imazu" else {}
+            files = module.run(out, quick=args.quick, progress=progress, **extra)
             written += [args.out / path.relative_to(staging) for path in files]
     for path in written:
         print(path)

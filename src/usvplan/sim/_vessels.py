@@ -10,12 +10,13 @@ from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any
 
 from usvplan.errors import ParameterError, ScenarioError
+from usvplan.registry import spec_type
 from usvplan.sim._checks import positive
 
 if TYPE_CHECKING:
     from usvplan.sim.settings import VehicleSpec
 
-__all__ = ["_VESSEL_KEYS", "_colregs", "_hull_free", "_own_hull", "_vessel_hull"]
+__all__ = ["_VESSEL_KEYS", "_colregs", "_edge_units", "_hull_free", "_own_hull", "_vessel_hull"]
 
 
 def _mapping_or_empty(value: Any) -> Mapping[str, Any]:
@@ -44,17 +45,42 @@ def _vessel_hull(item: Mapping[str, Any], where: str) -> tuple[float, float] | N
     return length, beam
 
 
+def _ship(spec: Mapping[str, Any]) -> Any:
+    """The :class:`~usvplan.vehicle.nomoto.NomotoShip` of ``vehicle.ship`` (or ``None``)."""
+    if "ship" not in spec:
+        return None
+    from usvplan.vehicle.nomoto import ship_named
+
+    try:
+        return ship_named(spec["ship"], "vehicle.ship")
+    except ParameterError as exc:
+        raise ScenarioError(str(exc)) from None
+
+
 def _hull_free(data: Mapping[str, Any]) -> Any:
-    """The ``vehicle`` mapping without ``length``/``beam`` (read by :func:`_own_hull`)."""
+    """The ``vehicle`` mapping without ``length``/``beam`` (read by :func:`_own_hull`);
+    ``ship: <preset or trial figures>`` becomes the limits of a ship turning and slowing
+    as Nomoto's model of it (:func:`usvplan.vehicle.nomoto.vehicle_limits`), keys given
+    beside it overriding."""
     spec = data.get("vehicle")
     if not isinstance(spec, Mapping):
         return spec
-    return {k: v for k, v in spec.items() if k not in ("length", "beam")}
+    ship = _ship(spec)
+    limits: dict[str, Any] = {}
+    if ship is not None:
+        from usvplan.vehicle.nomoto import vehicle_limits
+
+        limits = vehicle_limits(ship)
+    limits.update({k: v for k, v in spec.items() if k not in ("length", "beam", "ship")})
+    return limits
 
 
 def _own_hull(data: Mapping[str, Any], vehicle_spec: VehicleSpec) -> tuple[float, float]:
     """Own ``(length, beam)`` [m] from ``vehicle: {length, beam}`` (default from the disc)."""
     spec = _mapping_or_empty(data.get("vehicle"))
+    ship = _ship(spec)
+    if ship is not None:  # the ship's hull unless given
+        spec = {"length": ship.length, "beam": ship.beam, **spec}
     length = (positive(spec, "length", "vehicle", "m") if "length" in spec
               else 2.0 * vehicle_spec.robot_radius)  # fmt: skip
     beam = (
@@ -87,9 +113,34 @@ def _colregs(
             )
         return spec
     composed = cls.compose_colregs(spec, params, on, _own_hull(data, vehicle_spec))
+    ship = _ship(_mapping_or_empty(data.get("vehicle")))
+    if ship is not None and "critics" in composed:  # thresholds' time from its turning circle
+        composed["critics"] = tuple(
+            {**c, "tactical_diameter": c.get("tactical_diameter", ship.tactical_diameter)}
+            if spec_type(c) == "colregs"
+            else c
+            for c in composed["critics"]
+        )
     where = "dwa" if "dwa" in data else "controller"
     try:
         check_options(cls, composed, where)
     except ParameterError as exc:
         raise ScenarioError(str(exc)) from None
     return composed
+
+
+def _edge_units(critic_specs: Any) -> Any:
+    """``dwa.critics`` with the COLREGs critic's ``*_nm`` / ``*_kn`` keys in SI."""
+    if not isinstance(critic_specs, list | tuple):
+        return critic_specs
+    from usvplan.colregs.scaling import si_keys
+
+    out = []
+    for i, spec in enumerate(critic_specs):
+        if isinstance(spec, Mapping) and spec.get("type") == "colregs":
+            try:
+                spec = si_keys(spec, f"dwa.critics[{i}]")
+            except ParameterError as exc:
+                raise ScenarioError(str(exc)) from None
+        out.append(spec)
+    return type(critic_specs)(out)

@@ -70,7 +70,7 @@ from usvplan.maps.grid import GridMap
 from usvplan.params import from_mapping
 from usvplan.registry import spec_params, spec_type
 from usvplan.sim._checks import check_work, is_number, is_number_like, numbers, positive, shown
-from usvplan.sim._vessels import _VESSEL_KEYS, _colregs, _hull_free, _vessel_hull
+from usvplan.sim._vessels import _VESSEL_KEYS, _colregs, _edge_units, _hull_free, _vessel_hull
 from usvplan.sim.obstacles import MovingObstacle
 from usvplan.sim.settings import SimSettings, VehicleSpec
 from usvplan.vehicle.model import VehicleParams
@@ -308,6 +308,8 @@ def _controller(data: Mapping[str, Any], goal_tolerance: float) -> tuple[Any, An
     if "goal_tolerance" in merged:
         raise ScenarioError(f"{where}.goal_tolerance: set goal_tolerance at the top level")
     merged, options = split_spec(cls, merged)
+    if "critics" in options:  # the COLREGs critic's nm and kn, in SI before the check
+        options["critics"] = _edge_units(options["critics"])
     if "goal_tolerance" in {f.name for f in dataclasses.fields(cls.Params)}:
         merged["goal_tolerance"] = goal_tolerance
     for key in ("dt", "predict_time"):  # DWAParams divides them before its range check

@@ -22,6 +22,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from usvplan.colregs.log import COLREGS_COLUMNS, verdict_columns
 from usvplan.errors import ScenarioError
 
 __all__ = [
@@ -60,6 +61,7 @@ BATCH_COLUMNS: tuple[str, ...] = (
     "started_utc",
     "host",
     "worker",
+    *COLREGS_COLUMNS,  # the judge's verdicts (usvplan.colregs.log.verdict_columns)
 )
 """Columns of a batch row. ``run_id`` (the stable id a resume looks a run up by:
 the resolved path of a scenario file, the name of a mapping, or a sweep's id),
@@ -76,7 +78,9 @@ without discs); ``replans``; ``events`` (``kind@t`` joined by ``;``); ``detail``
 (the final event's, or the error); ``difficulty`` and ``meta`` (JSON) from the
 scenario's ``meta:``; ``wall_time_s`` (the simulator's own [s]), ``elapsed_s``
 (the whole job in the worker, loading included [s]), ``started_utc`` (ISO 8601),
-``host`` and ``worker`` (the process id)."""
+``host`` and ``worker`` (the process id); the COLREGs judge's verdicts
+(:data:`usvplan.colregs.log.COLREGS_COLUMNS`: compliant, ``ok``/``violated`` per rule,
+encounter and warning counts; empty without vessels)."""
 
 OUTCOMES = ("reached", "collision", "timeout", "no_path", "gave_up", "error")
 """Every outcome of a row, in the order of the summary tables."""
@@ -264,6 +268,7 @@ def run_job(job: BatchJob) -> dict[str, Any]:
         wall_time_s=s["wall_time_s"],
         elapsed_s=time.perf_counter() - t0,
     )
+    row.update(verdict_columns({"judge": s["colregs"], **s}))
     return row
 
 
