@@ -111,6 +111,21 @@ class LandPieces:
         self.index = index
         self.polygon_tree = _PieceTree(index.polygons)
         self.shore_tree = _PieceTree(index.shores)
+        self.polygons = _PieceGeoms(index.polygons)
+
+
+class _PieceGeoms:
+    """The polygon pieces by id, read from the cache on demand: ``polygons[ids]`` is the
+    array of pieces ``ids`` (the tree queries' indices), as an array of polygons would give."""
+
+    def __init__(self, pieces: Any):
+        self.pieces = pieces
+
+    def __len__(self) -> int:
+        return len(self.pieces)
+
+    def __getitem__(self, ids: Any) -> np.ndarray:
+        return self.pieces.geoms(np.atleast_1d(np.asarray(ids, dtype=np.int64)))
 
 
 def _split(geom: Any, box: tuple[float, float, float, float], out: list[Any]) -> None:

@@ -140,6 +140,7 @@ class Scenario:
     def critic_specs(self) -> tuple[Any, ...] | None:
         """The controller's ``critics`` option (None: its default set)."""
         return self.controller_spec.get("critics")
+
     sensing_spec: Any = "perfect"  # sensing: a name or {type: name, ...} of SENSORS
 
     # convenient views of the settings
