@@ -31,10 +31,12 @@ ROUTES = {  # name: (south, west, north, east), start (lat, lon), goal (lat, lon
     "Solent: Spithead - Cowes": ((50.70, -1.40, 50.88, -1.12), (50.775, -1.135), (50.770, -1.30)),
     "Oslofjord: Oslo - Drobak": ((59.60, 10.45, 59.92, 10.80), (59.900, 10.735), (59.665, 10.625)),
     "Piraeus - Salamis": ((37.88, 23.45, 38.02, 23.70), (37.935, 23.615), (37.960, 23.520)),
-    "Sydney Harbour - the Heads": (
-        (-33.90, 151.18, -33.80, 151.32),
-        (-33.852, 151.235),
-        (-33.832, 151.290),
+    # Sydney Harbour itself is land in the OSM polygons of roaring-landmask (checked on
+    # its own point mask): Waitemata Harbour instead
+    "Auckland: Waitemata - Rangitoto Channel": (
+        (-36.88, 174.70, -36.75, 174.95),
+        (-36.835, 174.780),
+        (-36.810, 174.880),
     ),
     "Dardanelles": ((40.00, 26.10, 40.30, 26.50), (40.040, 26.200), (40.160, 26.395)),
     "Bosphorus": ((40.98, 28.95, 41.25, 29.15), (41.000, 29.000), (41.220, 29.120)),
