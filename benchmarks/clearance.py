@@ -86,6 +86,7 @@ def main() -> None:
     ap.add_argument("--resolution", type=float, default=50.0)
     ap.add_argument("--clearance", type=float, default=185.2, help="asked of standoff [m]")
     ap.add_argument("--hull-length", type=float, default=5.0)
+    ap.add_argument("--only", default="", help="routes whose name contains this")
     args = ap.parse_args()
     print(
         "| route | ends moved [m] | astar length [m] | astar clearance [m] | standoff length [m] "
@@ -93,6 +94,8 @@ def main() -> None:
     )
     print("|---|---|---|---|---|---|---|---|")
     for name, (box, a, b) in ROUTES.items():
+        if args.only not in name:
+            continue
         grid, frame = coast_grid(box, args.resolution)
         s0, g0 = snap_ends(grid, cell_of(grid, frame, a), cell_of(grid, frame, b),
                            (1000.0, 1000.0))  # fmt: skip
