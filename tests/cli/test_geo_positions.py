@@ -172,3 +172,41 @@ def test_simulate_trace_in_latlon_and_driven_track_gpx(tmp_path, capsys):
     code, _, err = run(capsys, "simulate", tmp_path / "s.yaml", "--out", tmp_path / "r2",
                        "--track", tmp_path / "t.kml")  # fmt: skip
     assert code == 2 and "--track: the driven track is written as GPX" in err
+
+
+def test_knots_on_the_command_line(tmp_path, capsys):
+    path = sydney_map(tmp_path)
+    out = tmp_path / "r.geojson"
+    code, _, _ = run(capsys, "plan", path, "--start-geo", geo(-795, 5), "--goal-geo",
+                     geo(795, 5), "--export", out, "--export-speed", "4kn")  # fmt: skip
+    assert code == 0
+    speeds = json.loads(out.read_text())["features"][0]["properties"]["speed"]
+    assert max(speeds) == pytest.approx(4 * 1852 / 3600)  # a straight run at the cruise speed
+    code, _, err = run(capsys, "plan", path, "--start-geo", geo(-795, 5), "--goal-geo",
+                       geo(795, 5), "--export", out, "--export-speed", "4 furlongs")  # fmt: skip
+    assert code == 2 and "expected a number with a unit" in err
+
+
+def test_a_first_compilation_is_announced_on_a_terminal(monkeypatch):
+    import io
+
+    import numba
+
+    from usvplan.cli import _compile_notice
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    screen = Terminal()
+    monkeypatch.setattr("sys.stderr", screen)
+    monkeypatch.setattr(_compile_notice, "_installed", [])
+    _compile_notice.install()
+    try:
+        numba.njit(lambda x: x + 1)(1)  # not cached: compiled here
+    finally:
+        from numba.core import event
+
+        event.unregister("numba:compile", _compile_notice._installed[0])
+    assert screen.getvalue().startswith("usvplan: compiling numba kernels (first run only")
+    assert "kernels compiled" in screen.getvalue()

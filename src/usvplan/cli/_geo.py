@@ -37,6 +37,7 @@ __all__ = [
     "map_box",
     "plan_frame",
     "snap_grid_ends",
+    "speed_arg",
     "where",
     "with_positions",
     "write_gpx_track",
@@ -84,6 +85,17 @@ def length_arg(text: str) -> float:
     return value
 
 
+def speed_arg(text: str) -> float:
+    """Parse a speed [m/s] (``2``, ``4kn``, ``7.2km/h``; see :func:`usvplan.marine.parse_speed`)."""
+    from usvplan.errors import ParameterError
+    from usvplan.marine import parse_speed
+
+    try:
+        return parse_speed(text)
+    except ParameterError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
 def describe(latlon: tuple[float, float]) -> str:
     """A position for messages: degrees and minutes, then the decimal degrees.
 
@@ -125,7 +137,8 @@ def add_export_option(p: argparse.ArgumentParser) -> None:
         help="write the route in latitude/longitude: .gpx, .geojson, .waypoints/.mission "
         "(ArduPilot/QGroundControl); needs a geo-referenced map",
     )
-    p.add_argument("--export-speed", type=float, metavar="M/S", help="cruise speed (2 m/s)")
+    p.add_argument("--export-speed", type=speed_arg, metavar="M/S",
+                   help="cruise speed (2 m/s; or 4kn)")  # fmt: skip
     p.add_argument("--export-radius", type=float, metavar="M", help="waypoint acceptance [m]")
     p.add_argument("--export-clearance", type=float, metavar="M", help="legs keep this [m]")
 

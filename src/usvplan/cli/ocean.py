@@ -40,7 +40,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--export", type=Path, metavar="FILE",
                    help="write the route: .gpx, .geojson, .waypoints/.mission "
                    "(ArduPilot/QGroundControl)")  # fmt: skip
-    p.add_argument("--export-speed", type=float, metavar="M/S", help="cruise speed (2 m/s)")
+    from usvplan.cli._geo import speed_arg
+
+    p.add_argument("--export-speed", type=speed_arg, metavar="M/S",
+                   help="cruise speed (2 m/s; or 4kn)")  # fmt: skip
     p.add_argument("--export-radius", type=float, metavar="M",
                    help=f"waypoint acceptance radius [m] ({DEFAULT_RADIUS:g})")  # fmt: skip
     from usvplan.cli._geo import length_arg
