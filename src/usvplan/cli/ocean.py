@@ -116,6 +116,9 @@ def run(args: argparse.Namespace) -> int:
         export = check_export_path(args.export)
     if args.start_geo == args.goal_geo:
         raise InvalidQuery("--start-geo and --goal-geo are the same point")
+    from usvplan.planning.ocean import check_ends
+
+    check_ends(args.start_geo, args.goal_geo)  # before the coastline is opened (or built)
     from usvplan.cli._geo import echo_ends
 
     echo_ends(args)

@@ -63,6 +63,7 @@ __all__ = [
     "MAX_WINDOW_CELLS",
     "OceanParams",
     "OceanRoute",
+    "check_ends",
     "ocean_route",
     "route_box",
 ]
@@ -181,6 +182,26 @@ def _same(p: np.ndarray, q: np.ndarray) -> bool:
     return abs(p[0] - q[0]) < 1e-12 and abs(float(wrap_lon(p[1] - q[1]))) < 1e-12
 
 
+def check_ends(start: Sequence[float], goal: Sequence[float]) -> None:
+    """Refuse an end that is not a latitude within 85 S-85 N and a longitude in
+    [-180, 180] [deg] (:class:`InvalidStart`, :class:`InvalidGoal`): before any land
+    data are read.
+
+    >>> check_ends((51.05, 1.45), (86.0, 0.0))
+    Traceback (most recent call last):
+    ...
+    usvplan.errors.InvalidGoal: goal: expected (lat, lon) [deg] within 85 S-85 N, got (86.0, 0.0)
+    """
+    for name, pt in (("start", start), ("goal", goal)):
+        try:
+            lat_pt, lon_pt = (float(v) for v in pt)
+        except (TypeError, ValueError):
+            lat_pt = lon_pt = math.nan
+        if not (-85.0 < lat_pt < 85.0 and -180.0 <= lon_pt <= 180.0):
+            error = InvalidStart if name == "start" else InvalidGoal
+            raise error(f"{name}: expected (lat, lon) [deg] within 85 S-85 N, got {pt!r}")
+
+
 def ocean_route(
     start: Sequence[float], goal: Sequence[float], params: OceanParams | None = None
 ) -> OceanRoute:
@@ -210,14 +231,7 @@ def ocean_route(
         The coarse lattice would exceed :data:`MAX_COARSE_CELLS`.
     """
     p = params or OceanParams()
-    for name, pt in (("start", start), ("goal", goal)):
-        try:
-            lat_pt, lon_pt = (float(v) for v in pt)
-        except (TypeError, ValueError):
-            lat_pt = lon_pt = math.nan
-        if not (-85.0 < lat_pt < 85.0 and -180.0 <= lon_pt <= 180.0):
-            error = InvalidStart if name == "start" else InvalidGoal
-            raise error(f"{name}: expected (lat, lon) [deg] within 85 S-85 N, got {pt!r}")
+    check_ends(start, goal)
     a0, b0 = np.array(start, float), np.array(goal, float)
     if _same(a0, b0):
         raise InvalidQuery(f"start and goal are the same point ({a0[0]:g}, {a0[1]:g})")
