@@ -31,10 +31,12 @@ ROUTES = {  # name: (south, west, north, east), start (lat, lon), goal (lat, lon
     "Solent: Spithead - Cowes": ((50.70, -1.40, 50.88, -1.12), (50.775, -1.135), (50.770, -1.30)),
     "Oslofjord: Oslo - Drobak": ((59.60, 10.45, 59.92, 10.80), (59.900, 10.735), (59.665, 10.625)),
     "Piraeus - Salamis": ((37.88, 23.45, 38.02, 23.70), (37.935, 23.615), (37.960, 23.520)),
-    "Sydney Harbour - the Heads": (
-        (-33.90, 151.18, -33.80, 151.32),
-        (-33.852, 151.235),
-        (-33.832, 151.290),
+    # Sydney Harbour itself is land in the OSM polygons of roaring-landmask (checked on
+    # its own point mask): Waitemata Harbour instead
+    "Auckland: Waitemata - Rangitoto Channel": (
+        (-36.88, 174.70, -36.75, 174.95),
+        (-36.835, 174.780),
+        (-36.810, 174.880),
     ),
     "Dardanelles": ((40.00, 26.10, 40.30, 26.50), (40.040, 26.200), (40.160, 26.395)),
     "Bosphorus": ((40.98, 28.95, 41.25, 29.15), (41.000, 29.000), (41.220, 29.120)),
@@ -84,6 +86,7 @@ def main() -> None:
     ap.add_argument("--resolution", type=float, default=50.0)
     ap.add_argument("--clearance", type=float, default=185.2, help="asked of standoff [m]")
     ap.add_argument("--hull-length", type=float, default=5.0)
+    ap.add_argument("--only", default="", help="routes whose name contains this")
     args = ap.parse_args()
     print(
         "| route | ends moved [m] | astar length [m] | astar clearance [m] | standoff length [m] "
@@ -91,6 +94,8 @@ def main() -> None:
     )
     print("|---|---|---|---|---|---|---|---|")
     for name, (box, a, b) in ROUTES.items():
+        if args.only not in name:
+            continue
         grid, frame = coast_grid(box, args.resolution)
         s0, g0 = snap_ends(grid, cell_of(grid, frame, a), cell_of(grid, frame, b),
                            (1000.0, 1000.0))  # fmt: skip

@@ -40,7 +40,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--export", type=Path, metavar="FILE",
                    help="write the route: .gpx, .geojson, .rtz (ECDIS), .kml, "
                    ".waypoints/.mission (ArduPilot/QGroundControl)")  # fmt: skip
-    p.add_argument("--export-speed", type=float, metavar="M/S", help="cruise speed (2 m/s)")
+    from usvplan.cli._geo import speed_arg
+
+    p.add_argument("--export-speed", type=speed_arg, metavar="M/S",
+                   help="cruise speed (2 m/s; or 4kn)")  # fmt: skip
     p.add_argument("--export-radius", type=float, metavar="M",
                    help=f"waypoint acceptance radius [m] ({DEFAULT_RADIUS:g})")  # fmt: skip
     from usvplan.cli._geo import length_arg
@@ -124,6 +127,9 @@ def run(args: argparse.Namespace) -> int:
         export = check_export_path(args.export)
     if args.start_geo == args.goal_geo:
         raise InvalidQuery("--start-geo and --goal-geo are the same point")
+    from usvplan.planning.ocean import check_ends
+
+    check_ends(args.start_geo, args.goal_geo)  # before the coastline is opened (or built)
     from usvplan.cli._geo import echo_ends
 
     echo_ends(args)
