@@ -12,12 +12,15 @@ planner** (what a GPX of it held before) and **as exported** (legs split until t
 readings agree within ``--tolerance`` m and half the leg's clearance, the clearance
 certified for all four: :func:`usvplan.export.safe.safe_route`).
 
-Independent checks of the exported route, per reading: the reading sampled every
-10 m on roaring-landmask's full-resolution point mask (a raster structure, not the
-polygons); and its clearance measured again from those samples in 1 km pieces,
+Independent checks of the exported route, per reading, on every leg that comes
+within 2 km of land (the prune's lower bound; the other legs are farther): the
+reading sampled every 10 m on roaring-landmask's full-resolution point mask (a
+raster structure, not the polygons); and its clearance measured again from those
+samples in 1 km pieces,
 every polygon within reach found by the STRtree's ``dwithin`` and measured in a
 transverse Mercator frame at the piece (not the certifier's chords, bounds and
-azimuthal frames). One process, routes in turn; the one-off loads not counted.
+azimuthal frames). One process, routes in turn (coastal first, then the pairs
+shortest first); the one-off loads not counted.
 """
 
 from __future__ import annotations
@@ -36,6 +39,7 @@ from usvplan.export.route import ExportParams, Route
 from usvplan.export.safe import safe_route
 from usvplan.maps.coast import _point_mask
 from usvplan.maps.landtiles import land_pieces
+from usvplan.planning._geodesic import chord_clearance_bounds
 from usvplan.planning.ocean import ocean_route
 
 COASTAL = [  # (name, start, goal): passages along coasts and through narrows
@@ -50,6 +54,8 @@ COASTAL = [  # (name, start, goal): passages along coasts and through narrows
     ("Strait of Messina", (38.30, 15.66), (38.08, 15.58)),
     ("Oresund: Helsingor - Copenhagen", (56.04, 12.63), (55.70, 12.64)),
 ]
+
+ISSUE = ("Cape Town - Durban (issue 26's example)", (-33.9, 18.4), (-29.87, 31.05))
 
 PIECE_POINTS = 100
 """Samples per piece of the independent clearance (every 10 m: 1 km pieces)."""
@@ -85,20 +91,34 @@ def independent_clearance(lat: np.ndarray, lon: np.ndarray, pieces, bound: float
     return best
 
 
-def judge(lat, lon, pieces, mask) -> dict[str, dict[str, float]]:
-    """Per reading: certified clearance / metres on land, and the independent checks."""
-    cert = certify(lat, lon, pieces)
+NEAR = 2000.0
+"""Legs whose lower bound (the prune's degree bound) is below this [m] are sampled
+every 10 m for the independent checks; the others are farther than it from land."""
+
+
+def _near_legs(lat, lon, reading, pieces) -> list[int]:
+    la, lo, leg = reading_polyline(reading, lat, lon, 1000.0)
+    bounds = chord_clearance_bounds(la, lo, pieces)
+    return sorted({int(k) for k in leg[bounds < NEAR]})
+
+
+def judge(lat, lon, pieces, mask, cert=None) -> dict[str, dict[str, float]]:
+    """Per reading: certified clearance / metres on land, and the independent checks
+    (on the legs within :data:`NEAR` of land)."""
+    cert = cert or certify(lat, lon, pieces)
     out = {}
     for reading in READINGS:
         check = cert.checks[reading]
-        la, lo, _ = reading_polyline(reading, lat, lon, 10.0)
-        samples = int(np.count_nonzero(mask.contains_many((lo + 180.0) % 360.0 - 180.0, la)))
-        indep = math.nan
-        if not check.on_land:
-            indep = independent_clearance(la, lo, pieces, check.clearance + 50.0)
+        samples, indep = 0, math.inf
+        for k in _near_legs(lat, lon, reading, pieces):
+            la, lo, _ = reading_polyline(reading, lat[k : k + 2], lon[k : k + 2], 10.0)
+            samples += int(np.count_nonzero(mask.contains_many((lo + 180.0) % 360.0 - 180.0, la)))
+            if not check.on_land:
+                indep = min(indep, independent_clearance(la, lo, pieces, check.clearance + 50.0))
         out[reading] = {"clearance": check.clearance, "land_m": check.land_m,
                         "land_at": check.land_at, "samples_on_land": samples,
-                        "independent": indep, "near": check.near}  # fmt: skip
+                        "independent": indep if not check.on_land else math.nan,
+                        "near": check.near}  # fmt: skip
     return out
 
 
@@ -112,14 +132,23 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--pairs", type=int, default=len(PAIRS))
     ap.add_argument("--coastal", type=int, default=len(COASTAL))
+    ap.add_argument("--issue", type=int, default=1, help="1: also issue 26's example route")
     ap.add_argument("--tolerance", type=float, default=10.0)
     args = ap.parse_args()
     t0 = time.perf_counter()
     pieces, mask = land_pieces("Osm"), _point_mask("Osm")
     mask.contains(0.0, 0.0)
     print(f"one-off loads {time.perf_counter() - t0:.1f} s")
-    routes = [(f"{a} - {b}", PORTS[a], PORTS[b]) for a, b in PAIRS[: args.pairs]]
-    routes += COASTAL[: args.coastal]
+    from pyproj import Geod
+
+    pairs = sorted(
+        PAIRS[: args.pairs],
+        key=lambda p: Geod(ellps="WGS84").inv(
+            PORTS[p[0]][1], PORTS[p[0]][0], PORTS[p[1]][1], PORTS[p[1]][0]
+        )[2],
+    )  # short first
+    routes = COASTAL[: args.coastal] + [ISSUE] * args.issue
+    routes += [(f"{a} - {b}", PORTS[a], PORTS[b]) for a, b in pairs]
     params = ExportParams(leg_tolerance=args.tolerance)
     rows, export_times = [], []
     for name, a, b in routes:
@@ -129,9 +158,9 @@ def main() -> None:
             continue
         before = judge(r.lat, r.lon, pieces, mask)
         t1 = time.perf_counter()
-        safe, _ = safe_route(as_route(r), pieces, params)
+        safe, cert = safe_route(as_route(r), pieces, params)
         export_times.append(time.perf_counter() - t1)
-        after = judge(safe.lat, safe.lon, pieces, mask)
+        after = judge(safe.lat, safe.lon, pieces, mask, cert)
         rows.append((name, r, safe, before, after, export_times[-1]))
         print(row_text(*rows[-1]), flush=True)
     summary(rows, export_times)
