@@ -182,7 +182,7 @@ def _text(s: dict[str, Any]) -> str:
     ]
     if "export" in s:
         clear = s["clearance_m"]
-        bound = f"{clear:.2f} m" if math.isfinite(clear) else "unbounded"
+        bound = f"{clear:.3g} m" if math.isfinite(clear) else "unbounded"
         lines.append(f"  exported -> {s['export']}: {s['exported_waypoints']} waypoints, legs "
                      f"{s['legs']}, clearance {bound} under every leg reading "
                      f"({', '.join(s['clearance_readings'])})")  # fmt: skip

@@ -150,7 +150,7 @@ def run(args: argparse.Namespace) -> int:
         route = export_route(result.path, grid, frame, export, params, result.planner)
         sys.stderr.write(
             f"route: {len(route.xy)} waypoints, {route.length:.1f} m, clearance "
-            f"{route.clearance:.2f} m under every leg reading ({', '.join(route.readings)}; "
+            f"{route.clearance:.3g} m under every leg reading ({', '.join(route.readings)}; "
             f"legs declared {route.legs}) -> {export}\n"
         )
     if args.json:

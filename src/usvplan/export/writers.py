@@ -48,11 +48,16 @@ def legs_statement(route: Route) -> str:
     text = f"legs are {LEG_TEXT.get(route.legs, route.legs)}"
     if route.readings:
         readings = ", ".join(route.readings)
-        text += (f"; clearance {route.clearance:.2f} m holds for legs read as {readings} "
+        text += (f"; clearance {_metres(route.clearance)} m holds for legs read as {readings} "
                  f"(readings within {route.spread:.2g} m of each other)")  # fmt: skip
     else:
-        text += f"; clearance {route.clearance:.2f} m for the planner's own legs only"
+        text += f"; clearance {_metres(route.clearance)} m for the planner's own legs only"
     return text
+
+
+def _metres(value: float) -> str:
+    """Centimetres from a metre up, three figures below (a 4 mm clearance is not 0.00)."""
+    return f"{value:.2f}" if value >= 1.0 else f"{value:.3g}"
 
 
 def _extension(tag: str, text: str, **attributes: str) -> Any:
