@@ -145,6 +145,24 @@ def test_a_plan_export_is_clear_under_every_reading_of_its_own_map(tmp_path, cap
     assert f"clearance {min(r['clearance_m'] for r in readings.values()):.2f} m holds" in stated
 
 
+def test_rtz_cross_track_limits_are_each_legs_own_clearance(tmp_path):
+    import xml.etree.ElementTree as ET
+
+    from usvplan.export import write_route
+    from usvplan.export.certify import polygon_land
+
+    route = fake_route([50.035, 50.035, 50.05, 50.09], [-0.01, 0.05, 0.1, 0.1])
+    written = write_route(route, tmp_path / "r.rtz", polygon_land([HEADLAND]))
+    root = ET.parse(tmp_path / "r.rtz").getroot()
+    xtd = [float(e.get("portsideXTD")) * 1852 for e in root.iter() if e.tag.endswith("leg")]
+    assert len(xtd) == len(written.lat) - 1
+    assert min(xtd) == pytest.approx(written.clearance, abs=0.01)
+    assert max(xtd) > 2 * min(xtd)  # the legs far from the headland get more room
+    for k, limit in enumerate(xtd):  # each leg's limit is no more than its own clearance
+        distance, first = independent(written.lat[k : k + 2], written.lon[k : k + 2], "rhumb")
+        assert first is None and limit <= distance + 0.01
+
+
 @pytest.mark.parametrize(
     "argv, message",
     [

@@ -60,7 +60,9 @@ class ReadingCheck:
     ``near`` (lat, lon) [deg]: the point of the route where it is least;
     ``land_m`` [m]: length of the legs on land; ``land_at`` (lat, lon) of the first
     place a leg meets land (``None`` when none does); ``land_legs``: indices of
-    the legs (their first waypoint) that meet land.
+    the legs (their first waypoint) that meet land; ``leg_bounds`` [m]: per leg, a
+    lower bound on its clearance (0 for a leg on land; the least of them is at most
+    ``clearance``).
     """
 
     reading: str
@@ -69,6 +71,7 @@ class ReadingCheck:
     land_m: float
     land_at: tuple[float, float] | None
     land_legs: tuple[int, ...]
+    leg_bounds: np.ndarray | None = None
 
     @property
     def on_land(self) -> bool:
@@ -92,6 +95,11 @@ class Certificate:
     @property
     def readings(self) -> tuple[str, ...]:
         return tuple(self.checks)
+
+    def leg_clearance(self) -> np.ndarray:
+        """Per leg, a lower bound [m] on its clearance under every reading (the RTZ
+        cross-track limits)."""
+        return np.min([c.leg_bounds for c in self.checks.values()], axis=0)
 
 
 class _Land:
@@ -301,15 +309,20 @@ def certify(
     lat, lon = np.asarray(lat, float), np.asarray(lon, float)
     if lat.shape != lon.shape or lat.ndim != 1 or len(lat) < 2:
         raise ParameterError(f"route: expected two or more waypoints, got {lat.shape}")
+    from usvplan.planning._geodesic import chord_clearance_bounds
+
     if not (np.all(np.isfinite(lat)) and np.all(np.isfinite(lon))):
         raise ParameterError("route: a waypoint is not a finite latitude/longitude")
     checks = {}
     for reading in readings:
         la, lo, leg = reading_polyline(reading, lat, lon, spacing)
         metres, first, legs = _on_land(la, lo, leg, land)
+        bounds = np.full(len(lat) - 1, np.inf)
+        np.minimum.at(bounds, leg, chord_clearance_bounds(la, lo, land))
         if legs:
-            checks[reading] = ReadingCheck(reading, 0.0, first, metres, first, legs)
+            bounds[list(legs)] = 0.0
+            checks[reading] = ReadingCheck(reading, 0.0, first, metres, first, legs, bounds)
             continue
         clearance, near = _clearance(la, lo, land)
-        checks[reading] = ReadingCheck(reading, clearance, near, 0.0, None, ())
+        checks[reading] = ReadingCheck(reading, clearance, near, 0.0, None, (), bounds)
     return Certificate(checks)

@@ -71,7 +71,8 @@ class Route:
     ``legs`` what the file declares its legs to be ("rhumb" or "geodesic"),
     ``readings`` the leg readings ``clearance`` was certified for (empty: only the
     planner's own reading, not certified), ``spread`` [m] the most any two readings
-    of one leg lie apart.
+    of one leg lie apart; ``leg_clearance`` [m] per leg, a lower bound on its
+    clearance under every reading (``None``: the route's ``clearance`` on each).
     """
 
     xy: np.ndarray
@@ -85,6 +86,7 @@ class Route:
     legs: str = "geodesic"
     readings: tuple[str, ...] = ()
     spread: float = math.nan
+    leg_clearance: np.ndarray | None = None
 
 
 def leg_clearance(grid: GridMap, a: np.ndarray, b: np.ndarray, cap: float = math.inf) -> float:

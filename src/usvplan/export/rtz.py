@@ -5,10 +5,11 @@ version="1.0"`` in the namespace ``http://www.cirm.org/RTZ/1/0``, its ``routeInf
 (``routeName``), one ``waypoint`` per waypoint (``id`` from 1, ``name`` WP0, WP1,
 ..., ``position lat lon``), and on every waypoint but the first the ``leg`` that
 arrives at it (RTZ's convention): ``geometryType`` Loxodrome (rhumb) or Orthodrome
-(geodesic), ``portsideXTD`` / ``starboardXTD`` [NM] the certified clearance of the
-leg (a lower bound for the leg under every reading, at most 9.99 NM, the schema's
-limit); a ``schedule`` of planned speeds [kn] (``sheduleElement``, the schema's
-spelling, per waypoint: the speed of the leg into it); and an ``extensions`` entry
+(geodesic), ``portsideXTD`` / ``starboardXTD`` [NM] the leg's certified clearance (a
+lower bound for the leg under every reading, at least the route's clearance; at most
+9.99 NM, the schema's limit); a ``schedule`` of planned speeds [kn]
+(``sheduleElement``, the schema's spelling, per waypoint: the speed of the leg into
+it); and an ``extensions`` entry
 stating the clearance and the leg readings it holds for.
 
 Read (:func:`read_rtz`): versions 1.0 and 1.1 (any ``http://www.cirm.org/RTZ/1/x``
@@ -52,12 +53,13 @@ def _lon_text(lon: float) -> str:
 
 
 def _nm(metres: float) -> str:
-    return f"{min(max(metres, 0.0) / METRES_PER_NM, MAX_XTD_NM):.5f}"
+    # rounded down: a cross-track limit must not exceed the clearance it comes from
+    return f"{math.floor(min(max(metres, 0.0) / METRES_PER_NM, MAX_XTD_NM) * 1e5) / 1e5:.5f}"
 
 
-def write_rtz(route: Route, path: str | os.PathLike[str], leg_clearance: Any = None) -> None:
-    """Write ``route`` as an RTZ 1.0 file (``leg_clearance``: per leg [m], default
-    the route's clearance on every leg)."""
+def write_rtz(route: Route, path: str | os.PathLike[str]) -> None:
+    """Write ``route`` as an RTZ 1.0 file (cross-track limits: ``route.leg_clearance``
+    per leg, else the route's clearance on every leg)."""
     ET.register_namespace("", RTZ_NAMESPACE)
     ET.register_namespace("usvplan", NAMESPACE)
     q = f"{{{RTZ_NAMESPACE}}}"
@@ -66,7 +68,9 @@ def write_rtz(route: Route, path: str | os.PathLike[str], leg_clearance: Any = N
     ET.SubElement(root, q + "routeInfo", {"routeName": name, "routeAuthor": "usvplan"})
     waypoints = ET.SubElement(root, q + "waypoints")
     n = len(route.lat)
-    clear = np.full(n - 1, route.clearance) if leg_clearance is None else leg_clearance
+    clear = route.leg_clearance
+    if clear is None or len(clear) != n - 1:
+        clear = np.full(n - 1, route.clearance)
     geometry = GEOMETRY_TYPES[route.legs]
     for k in range(n):
         wp = ET.SubElement(waypoints, q + "waypoint", {"id": str(k + 1), "name": f"WP{k}"})

@@ -86,5 +86,6 @@ def safe_route(
     safe = dataclasses.replace(
         route, xy=xy, lat=lat, lon=lon, speed=np.asarray(route.speed)[source],
         clearance=float(cert.clearance), legs=p.legs, readings=cert.readings, spread=worst,
+        leg_clearance=np.maximum(cert.leg_clearance(), cert.clearance),
     )  # fmt: skip
     return safe, cert
