@@ -131,7 +131,9 @@ def _text(s: dict[str, Any]) -> str:
     width = max(len(n) for n in s["readings"])
     for name, r in s["readings"].items():
         if r["clear"]:
-            what = f"clear, least clearance {r['clearance_m']:.2f} m at {_place(r['near'])}"
+            c = r["clearance_m"]
+            metres = f"{c:.2f}" if c >= 1.0 else f"{c:.3g}"  # a 4 mm clearance is not 0.00
+            what = f"clear, least clearance {metres} m at {_place(r['near'])}"
         else:
             legs = ", ".join(str(k) for k in r["land_legs"][:8])
             more = " ..." if len(r["land_legs"]) > 8 else ""
