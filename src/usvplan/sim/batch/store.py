@@ -257,11 +257,15 @@ def read_results(path: str | os.PathLike[str]) -> list[dict[str, Any]]:
     FileNotFoundError
         ``path`` does not exist.
     ParameterError
-        It is not a usvplan results dataset or batch CSV.
+        It is not a usvplan results dataset or batch CSV, or not a regular file.
     """
+    from usvplan._atomic import check_source
+
     p = Path(path)
     if not p.exists():
         raise FileNotFoundError(2, "No such file or directory", str(p))
+    if not p.is_dir():
+        check_source(p)  # a FIFO would block, /dev/zero never ends
     return open_store(p).rows()
 
 
