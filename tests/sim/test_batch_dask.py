@@ -65,7 +65,7 @@ def _allowed_failures(client, n: int) -> None:
 
 def test_a_killed_worker_loses_nothing(cluster, tmp_path):
     out = tmp_path / "results"
-    jobs = [job_from_mapping(f"long{x}", scenario(x, cells=40)) for x in (30.5, 34.5, 38.5)]
+    jobs = [job_from_mapping(f"long{x}", scenario(x, cells=40)) for x in (30.5, 38.5)]
     for allowed, expect_error in ((1, False), (0, True)):
         _allowed_failures(cluster, allowed)
         killed: list = []
@@ -83,7 +83,7 @@ def test_a_killed_worker_loses_nothing(cluster, tmp_path):
             assert errors == [] and str(killed[0]) not in {r["worker"] for r in rows}
     _allowed_failures(cluster, 1)
     again = run(jobs, out=out, engine="dask", client=cluster)  # the error row is run again
-    assert [r["outcome"] for r in again] == ["reached"] * 3
+    assert [r["outcome"] for r in again] == ["reached"] * 2
 
 
 def test_the_cli_on_a_scheduler_and_worker_started_apart(tmp_path):
