@@ -5,11 +5,12 @@ chart, a PGM, PNG, Moving AI ``.map``, text or ``.npy`` map) and times the libra
 call that reads it (``Scenario.from_yaml``, ``read_marinecadastre``, ``read_nmea``,
 ``read_chart``, ``load_map``) in a fresh process, imports excluded, once with the
 tree of ``--before`` (e.g. an unpacked ``git archive aa6c519 src``) and once with
-this tree, alternately, so that both see the same machine load. A call that has
-not returned after ``--timeout`` seconds is stopped and reported as ``>T``. The
-process CPU time is printed beside the wall time: on a shared machine it is the
-better measure of the work. Also timed: the issue's 200 000-obstacle scenario and
-a hybrid plan with ``safe_radius: 1e9``.
+this tree, alternately, so that both see the same machine load. The figure is the
+process CPU time of the call (on a shared machine the wall time, printed beside it,
+grows with the load); a call still running after ``--timeout`` CPU seconds is
+stopped (``ITIMER_PROF``) and reported as ``> T s CPU`` (a compiled kernel that
+never returns to Python is stopped by a wall-clock guard). Also timed: the
+issue's 200 000-obstacle scenario and a hybrid plan with ``safe_radius: 1e9``.
 
     nice python benchmarks/input_bounds.py --before /tmp/before/src --sizes 1,10,50
 """
@@ -32,15 +33,30 @@ HERE = Path(__file__).resolve().parents[1] / "src"
 MB = 1_000_000
 
 RUNNER = """
-import json, sys, time
+import json, signal, sys, time
 {imports}
 path = sys.argv[1]
+
+
+class OverBudget(Exception):
+    pass
+
+
+def over(*_):
+    raise OverBudget
+
+
+signal.signal(signal.SIGPROF, over)
+signal.setitimer(signal.ITIMER_PROF, {budget})  # process CPU time, whatever the load
 cpu, wall = time.process_time(), time.perf_counter()
 try:
     {call}
     outcome = "accepted"
 except ValueError as exc:
     outcome = "refused: " + str(exc)[-70:]
+except OverBudget:
+    outcome = "> {budget:g} s CPU"
+signal.setitimer(signal.ITIMER_PROF, 0)
 print(json.dumps({{"cpu": time.process_time() - cpu, "wall": time.perf_counter() - wall,
                    "outcome": outcome}}))
 """
@@ -177,19 +193,19 @@ KINDS: dict[str, tuple[str, str, Callable[[Path, int], None]]] = {
 
 def _time(src: Path, reader: str, path: Path, timeout: float) -> dict:
     imports, call = READERS[reader]
-    code = RUNNER.format(imports=imports, call=call)
+    code = RUNNER.format(imports=imports, call=call, budget=timeout)
     env = {**os.environ, "PYTHONPATH": str(src)}
     try:
         proc = subprocess.run(
             [sys.executable, "-c", code, str(path)],
             capture_output=True,
             text=True,
-            timeout=timeout + 30,  # the imports are not timed
+            timeout=5 * timeout + 30,  # a guard: the budget is CPU time, in the child
             env=env,
             check=False,
         )
     except subprocess.TimeoutExpired:
-        return {"cpu": None, "wall": None, "outcome": f"> {timeout:g} s"}
+        return {"cpu": None, "wall": None, "outcome": f"> {5 * timeout + 30:g} s wall"}
     lines = proc.stdout.strip().splitlines()
     if proc.returncode != 0 or not lines:
         return {"cpu": None, "wall": None, "outcome": f"error: {proc.stderr.strip()[-80:]}"}
@@ -197,9 +213,9 @@ def _time(src: Path, reader: str, path: Path, timeout: float) -> dict:
 
 
 def _shown(result: dict) -> str:
-    if result["wall"] is None:
-        return result["outcome"][:12]
-    return f"{result['wall']:.2f} ({result['cpu']:.2f})"
+    if result["wall"] is None or result["outcome"].startswith(">"):
+        return result["outcome"][:16]
+    return f"{result['cpu']:.2f} ({result['wall']:.2f})"
 
 
 def main() -> None:
@@ -207,7 +223,7 @@ def main() -> None:
     ap.add_argument("--before", type=Path, required=True, help="src folder of the old tree")
     ap.add_argument("--sizes", default="1,10,50", help="file sizes [MB]")
     ap.add_argument("--repeats", type=int, default=1)
-    ap.add_argument("--timeout", type=float, default=60.0, help="seconds per call")
+    ap.add_argument("--timeout", type=float, default=60.0, help="CPU seconds per call")
     ap.add_argument("--kinds", default="", help="comma-separated subset of the kinds")
     args = ap.parse_args()
     sizes = [float(s) for s in args.sizes.split(",")]
@@ -215,7 +231,7 @@ def main() -> None:
     work = Path(tempfile.mkdtemp(prefix="input_bounds."))
     cases = [(k, s) for k in wanted for s in sizes]
     cases += [("200 000 obstacles (issue 23)", 0.0), ("hybrid safe_radius 1e9 (40x40)", 0.0)]
-    print("| input | MB | before: wall s (CPU s) | after: wall s (CPU s) | after: outcome |")
+    print("| input | MB | before: CPU s (wall s) | after: CPU s (wall s) | after: outcome |")
     print("|---|---|---|---|---|")
     for kind, size in cases:
         if kind.startswith("200 000"):

@@ -10,7 +10,7 @@ KINDS = (
     "plan numbers", "bench scen", "ais csv", "traffic options", "scenario yaml values",
     "output is the input", "output not a regular file", "output folder refused", "output sets",
     "issue kinds (subprocess)", "python api edges", "input not a regular file",
-    "subprocess sweep", "interrupt (subprocess)",
+    "subprocess sweep", "interrupt (subprocess)", "input bounds",
 )  # fmt: skip
 
 

@@ -65,9 +65,12 @@ def _file_cells(path: Path, fmt: object) -> int:
             head = dict(line.split(None, 1) for line in (next(handle) for _ in range(3)))
         return int(head["height"]) * int(head["width"])
     if kind == "npy":
+        readers = {
+            (1, 0): np.lib.format.read_array_header_1_0,
+            (2, 0): np.lib.format.read_array_header_2_0,
+        }
         with open(path, "rb") as handle:
-            version = np.lib.format.read_magic(handle)
-            shape = np.lib.format._read_array_header(handle, version)[0]
+            shape = readers[np.lib.format.read_magic(handle)](handle)[0]
         return int(np.prod(shape, dtype=object))
     if kind == "geotiff":
         import rasterio
