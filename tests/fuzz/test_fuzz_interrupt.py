@@ -94,3 +94,47 @@ def test_sigint_stops_cleanly(interrupted, index):
     assert status == 130, (status, err[-2000:])
     assert err == "usvplan: interrupted\n", err[-2000:]
     check_files(before, after, status)
+
+
+SWALLOWED = """
+import os, signal, sys, time, weakref
+from usvplan.cli import _interrupt
+if sys.argv[1] == "usvplan":
+    _interrupt.install()
+    _interrupt.running()
+
+
+class Thing:
+    pass
+
+
+def callback(ref):
+    os.kill(os.getpid(), signal.SIGINT)
+    for _ in range(10**6):  # the KeyboardInterrupt is raised here, inside the callback
+        pass
+
+
+thing = Thing()
+ref = weakref.ref(thing, callback)
+try:
+    del thing  # Python reports the interrupt as 'Exception ignored' and drops it
+    start = time.monotonic()
+    while time.monotonic() - start < 2:
+        pass
+    print("went on")
+except KeyboardInterrupt:
+    print("interrupted", _interrupt.seen())
+"""
+
+
+@pytest.mark.parametrize(("handler", "out", "reported"), [
+    ("python", "went on", True), ("usvplan", "interrupted True", False)])  # fmt: skip
+def test_interrupt_swallowed_by_a_callback_is_sent_again(handler, out, reported):
+    """Python drops a KeyboardInterrupt raised inside a weakref callback (llvmlite's
+    object-cache callback is another); usvplan's handler sends it again, unreported."""
+    proc = subprocess.run(
+        [sys.executable, "-c", SWALLOWED, handler],
+        capture_output=True, text=True, timeout=HANG_GUARD_S, check=False,
+    )  # fmt: skip
+    assert proc.stdout.strip() == out, (proc.stdout, proc.stderr)
+    assert ("Exception ignored" in proc.stderr) is reported, proc.stderr

@@ -16,11 +16,12 @@ So :func:`install` replaces the handler. Until the command starts its work
 (imports, argument parsing: :func:`running` not yet called) nothing has been
 written, and the handler prints the line and ends the process at once. During
 the work it raises ``KeyboardInterrupt``, so that the command's ``with`` blocks
-remove their staged output, and re-sends the signal :data:`UNSEEN_S` later if the
-CLI has not caught it by then (a callback swallowed it; the ``Exception ignored``
-report of such an interrupt is dropped). A second Ctrl-C from the user ends the
-process at once. :func:`leave` ends the process without the interpreter's
-clean-up.
+remove their staged output (or the command handles it: it may print its own line
+and return 130); an interrupt that a callback swallowed reaches
+``sys.unraisablehook``, which drops its ``Exception ignored`` report and sends the
+signal again :data:`RESEND_S` later, until one reaches the command. A second
+Ctrl-C from the user ends the process at once. :func:`leave` ends the process
+without the interpreter's clean-up.
 """
 
 from __future__ import annotations
@@ -31,13 +32,12 @@ import sys
 import threading
 from types import FrameType
 
-__all__ = ["EXIT_INTERRUPTED", "UNSEEN_S", "install", "leave", "pending", "running", "seen"]
+__all__ = ["EXIT_INTERRUPTED", "RESEND_S", "install", "leave", "pending", "running", "seen"]
 
 EXIT_INTERRUPTED = 130
 """Exit status after SIGINT (128 + 2, as a shell reports it)."""
-UNSEEN_S = 1.0
-"""Delay [s] before an interrupt that was raised but has not reached the CLI (a
-callback swallowed it) is sent again: longer than the clean-up it unwinds."""
+RESEND_S = 0.05
+"""Delay [s] before an interrupt that a callback swallowed is sent again."""
 LINE = b"usvplan: interrupted\n"
 
 _state = {"working": False, "pending": False, "seen": False, "resent": False}
@@ -83,12 +83,8 @@ def _on_sigint(signum: int, frame: FrameType | None) -> None:
         os.write(2, LINE)  # nothing written yet, or the user pressed Ctrl-C again
         os._exit(EXIT_INTERRUPTED)
     _state["pending"] = True
-    if _state["seen"]:
-        return
-    timer = threading.Timer(UNSEEN_S, _resend)
-    timer.daemon = True
-    timer.start()
-    raise KeyboardInterrupt
+    if not _state["seen"]:
+        raise KeyboardInterrupt
 
 
 def _resend() -> None:
@@ -98,7 +94,11 @@ def _resend() -> None:
 
 
 def _unraisable(info: object) -> None:
-    """Drop a ``KeyboardInterrupt`` that a callback swallowed (it is re-sent)."""
-    if isinstance(getattr(info, "exc_value", None), KeyboardInterrupt):
-        return
-    sys.__unraisablehook__(info)
+    """A ``KeyboardInterrupt`` that a callback swallowed is sent again (its report
+    dropped); any other unraisable exception is reported as Python does."""
+    if not isinstance(getattr(info, "exc_value", None), KeyboardInterrupt):
+        sys.__unraisablehook__(info)
+    elif _state["pending"] and not _state["seen"]:
+        timer = threading.Timer(RESEND_S, _resend)  # from outside the callback
+        timer.daemon = True
+        timer.start()

@@ -113,12 +113,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         status = _dispatch(sys.argv[1:] if argv is None else list(argv))
     except KeyboardInterrupt:
+        status = None
+    interrupted = _interrupt.seen()
+    if status is None or (interrupted and status != _interrupt.EXIT_INTERRUPTED):
+        _fail("interrupted")  # a command that stops on its own returns 130 after its line
         status = _interrupt.EXIT_INTERRUPTED
-    if _interrupt.seen() or status == _interrupt.EXIT_INTERRUPTED:
-        _fail("interrupted")
-        if as_program:
-            _interrupt.leave(_interrupt.EXIT_INTERRUPTED)
-        return _interrupt.EXIT_INTERRUPTED
+    if status == _interrupt.EXIT_INTERRUPTED and as_program:
+        _interrupt.leave(status)
     return status
 
 
