@@ -138,3 +138,13 @@ def test_broken_run_folder_is_a_typed_error(tmp_path):
     (tmp_path / "summary.json").write_text("{}")
     with pytest.raises(UsvplanError, match="not a usvplan trace"):
         load_run(tmp_path)
+
+
+def test_a_trace_larger_than_any_run_is_refused_before_reading(tmp_path, monkeypatch):
+    import usvplan.limits
+
+    (tmp_path / "trace.csv").write_text("t,x\n" + "0,0\n" * 300)  # 1 204 bytes > 561
+    (tmp_path / "summary.json").write_text("{}")
+    monkeypatch.setattr(usvplan.limits, "MAX_PHYSICS_STEPS", 1)
+    with pytest.raises(UsvplanError, match="more than a run of MAX_PHYSICS_STEPS = 1 steps"):
+        load_run(tmp_path)

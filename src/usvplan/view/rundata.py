@@ -134,19 +134,34 @@ def _read_trace(path: Path) -> dict[str, np.ndarray]:
     return {name: table[:, i].copy() for i, name in enumerate(header)}
 
 
+def _check_size(path: Path) -> None:
+    """Refuse a trace larger than the longest run can write, before reading it."""
+    from usvplan.limits import MAX_PHYSICS_STEPS
+
+    # a row of trace_csv: 11 numbers of at most 16 characters ("%.9g") and their separators
+    most = (MAX_PHYSICS_STEPS + 2) * 11 * 17
+    size = path.stat().st_size
+    if size > most:
+        raise UsvplanError(
+            f"{path}: {size} bytes, more than a run of MAX_PHYSICS_STEPS = {MAX_PHYSICS_STEPS} "
+            f"steps writes ({most} bytes; see docs/limits.md)"
+        )
+
+
 def load_run(folder: str | os.PathLike[str]) -> RunData:
     """Read the run in ``folder`` (``trace.csv``, ``summary.json``, ``run.npz``).
 
     Raises
     ------
     UsvplanError
-        ``folder`` has no ``trace.csv`` or ``summary.json``, or one of them is not a
-        usvplan file.
+        ``folder`` has no ``trace.csv`` or ``summary.json``, one of them is not a
+        usvplan file, or the trace is larger than the longest run writes.
     """
     folder = Path(folder)
     for name in ("trace.csv", "summary.json"):
         if not (folder / name).is_file():
             raise UsvplanError(f"{folder}: no {name} (not a `usvplan simulate` folder)")
+    _check_size(folder / "trace.csv")
     trace = _read_trace(folder / "trace.csv")
     try:
         summary = json.loads((folder / "summary.json").read_text())
