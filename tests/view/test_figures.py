@@ -9,7 +9,7 @@ import pytest
 from PIL import Image
 
 from usvplan.maps.grid import GridMap
-from usvplan.viz._scene import Scene
+from usvplan.viz.scene import Scene
 from usvplan.viz.sim_plots import animation_rows
 
 

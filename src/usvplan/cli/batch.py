@@ -71,7 +71,7 @@ def _scenario_files(paths: list[Path]) -> list[tuple[Path, dict | None]]:
 
 def _check_map_total(files: list[tuple[Path, dict | None]]) -> None:
     from usvplan._yaml import read_yaml_file
-    from usvplan.maps._size import check_map_total
+    from usvplan.maps.size import check_map_total
 
     read = ((f, data if data is not None else read_yaml_file(f)) for f, data in files)
     check_map_total((str(f), d.get("map"), f.parent) for f, d in read if isinstance(d, dict))

@@ -136,7 +136,7 @@ def run(args: argparse.Namespace) -> int:
     from usvplan.maps.coast import _point_mask, land_samples
     from usvplan.maps.landtiles import land_pieces
     from usvplan.marine import NAUTICAL_MILE
-    from usvplan.planning._ocean_clearance import shortfalls
+    from usvplan.planning.geodesic import shortfalls
     from usvplan.planning.ocean import ocean_route
 
     t0 = time.perf_counter()  # the coastline loads once per process: timed apart

@@ -184,7 +184,8 @@ def _on_land(lat: np.ndarray, lon: np.ndarray, leg: np.ndarray, land: Any):
     are found by the prune's own test, then cut by the polygons they meet."""
     import shapely
 
-    from usvplan.planning._geodesic import _chord_shifts, land_chords
+    from usvplan.planning.geodesic import chord_shifts as _chord_shifts
+    from usvplan.planning.geodesic import land_chords
 
     hits = land_chords(lat, lon, land)
     if not hits.size:
@@ -248,7 +249,7 @@ def _chord_distance(lat: np.ndarray, lon: np.ndarray, land: Any, cap: float):
 
 def _clearance(lat: np.ndarray, lon: np.ndarray, land: Any):
     """(least distance [m], nearest route point) of the polyline to land."""
-    from usvplan.planning._geodesic import chord_clearance_bounds
+    from usvplan.planning.geodesic import chord_clearance_bounds
 
     bounds = chord_clearance_bounds(lat, lon, land)
     order = np.argsort(bounds, kind="stable")
@@ -309,7 +310,7 @@ def certify(
     lat, lon = np.asarray(lat, float), np.asarray(lon, float)
     if lat.shape != lon.shape or lat.ndim != 1 or len(lat) < 2:
         raise ParameterError(f"route: expected two or more waypoints, got {lat.shape}")
-    from usvplan.planning._geodesic import chord_clearance_bounds
+    from usvplan.planning.geodesic import chord_clearance_bounds
 
     if not (np.all(np.isfinite(lat)) and np.all(np.isfinite(lon))):
         raise ParameterError("route: a waypoint is not a finite latitude/longitude")

@@ -28,7 +28,7 @@ SOURCE_CHORD = 1000.0
 
 
 def _leg_tolerance(land: Any, fraction: float):
-    from usvplan.planning._geodesic import chord_clearance_bounds
+    from usvplan.planning.geodesic import chord_clearance_bounds
 
     def tolerance(lat1: float, lon1: float, lat2: float, lon2: float) -> float:
         lat, lon = reading_points("geodesic", lat1, lon1, lat2, lon2, SOURCE_CHORD)

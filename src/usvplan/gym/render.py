@@ -20,7 +20,7 @@ def draw(figure: Any, scenario: Any, observed: Any, size: int) -> tuple[Any, np.
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from usvplan.viz._scene import hull_outline
+    from usvplan.viz.scene import hull_outline
 
     if figure is None or figure[2] is not scenario:
         if figure is not None:

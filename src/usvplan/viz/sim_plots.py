@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from usvplan._atomic import atomic_write
-from usvplan.viz._scene import hull_outline, latlon_ticks, scene_of
+from usvplan.viz.scene import hull_outline, latlon_ticks, scene_of
 
 __all__ = ["animation_rows", "plot_fig14", "plot_fig15", "write_animation"]
 
@@ -133,7 +133,7 @@ def _draw_paths(ax: Any, result: Any) -> None:
 def plot_fig14(result: Any, path: str | os.PathLike[str], frame: Any = None) -> Path:
     """Map, paths, driven track, obstacle tracks and the closest approaches (paper Fig. 14).
 
-    Zoomed on the route (:class:`~usvplan.viz._scene.Scene`); every obstacle is drawn
+    Zoomed on the route (:class:`~usvplan.viz.scene.Scene`); every obstacle is drawn
     with its hull (or disc), heading and name at the instant of its closest approach,
     joined to own hull there by a dotted line; the five closest are annotated with the
     gap [m] and the time [s], the eight closest named. With ``frame`` (a GeoFrame) the
