@@ -145,4 +145,4 @@ def test_report_warns_when_no_encounter_was_seen_inside_a_domain():
     assert cols["colregs_head_on"] == "" and cols["colregs_encounters"] == 0
     empty = VesselTracks([], np.zeros((len(t), 0, 2)), np.zeros((len(t), 0, 2)),
                          np.zeros(0), np.zeros(0))  # fmt: skip
-    assert verdict_columns(colregs_report(own, empty, colregs_on=True))["colregs_compliant"] == ""
+    assert verdict_columns(colregs_report(own, empty, colregs_on=True))["colregs_compliant"] is None

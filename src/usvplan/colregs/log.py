@@ -177,7 +177,7 @@ def verdict_columns(report: dict[str, Any]) -> dict[str, Any]:
     'ok'
     """
     judged = report.get("judge", {})
-    out: dict[str, Any] = {"colregs_compliant": "" if judged.get("compliant") is None
+    out: dict[str, Any] = {"colregs_compliant": None if judged.get("compliant") is None
                            else bool(judged["compliant"])}  # fmt: skip
     for rule in RULES:
         these = [v for v in judged.get("verdicts", []) if v["rule"] == rule]

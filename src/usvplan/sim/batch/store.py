@@ -54,7 +54,8 @@ __all__ = [
 
 _FLOATS = ("time_to_goal_s", "time_s", "path_length_m", "min_clearance_map_m")
 _FLOATS += ("min_clearance_moving_m", "wall_time_s", "elapsed_s")
-_INTS = ("seed", "replans")
+_INTS = ("seed", "replans", "colregs_encounters", "colregs_warnings")
+_BOOLS = ("colregs_compliant",)  # empty (None) where no vessel was judged
 
 
 def resume_key(row: Mapping[str, Any]) -> tuple[str, str, str, str]:
@@ -70,7 +71,8 @@ def resume_key(row: Mapping[str, Any]) -> tuple[str, str, str, str]:
 def _schema() -> Any:
     import pyarrow as pa
 
-    kinds = {**dict.fromkeys(_FLOATS, pa.float64()), **dict.fromkeys(_INTS, pa.int64())}
+    kinds = {**dict.fromkeys(_FLOATS, pa.float64()), **dict.fromkeys(_INTS, pa.int64()),
+             **dict.fromkeys(_BOOLS, pa.bool_())}  # fmt: skip
     return pa.schema([(name, kinds.get(name, pa.string())) for name in BATCH_COLUMNS])
 
 
