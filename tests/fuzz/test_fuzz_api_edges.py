@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from _inputs import GOOD_SCENARIO
 from _promises import CASES
 
 import usvplan
-from conftest import GOOD_SCENARIO
 from usvplan.errors import UsvplanError
 from usvplan.maps import GridMap
 

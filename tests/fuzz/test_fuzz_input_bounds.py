@@ -15,9 +15,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from _inputs import GOOD_CSV, GOOD_SCENARIO, make_inputs
 from _promises import check_launch, launch
 
-from conftest import GOOD_CSV, GOOD_SCENARIO, make_inputs
 from usvplan import limits
 from usvplan.maps.formats._common import MAX_TEXT_BYTES
 

@@ -18,9 +18,8 @@ import concurrent.futures
 from pathlib import Path
 
 import pytest
+from _inputs import GOOD_CSV, GOOD_SCENARIO, make_inputs
 from _promises import check_launch, launch
-
-from conftest import GOOD_CSV, GOOD_SCENARIO, make_inputs
 
 HUGE = "1" + "0" * 400
 WORKERS = 4

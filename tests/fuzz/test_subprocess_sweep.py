@@ -14,10 +14,9 @@ import random
 from pathlib import Path
 
 import pytest
+from _inputs import make_inputs
 from _promises import check_launch, launch
 from strategies import SPECIAL_TEXT
-
-from conftest import make_inputs
 
 WORKERS = 4
 HANG_GUARD_S = 60.0
