@@ -89,9 +89,10 @@ MAX_TRACK_VALUES = 20_000_000
 #: arrays: 320 MB). ``dt: 1e-6`` would need 14 GB, ``predict_time: 1e6`` a MemoryError.
 MAX_ROLLOUT_POINTS = 5_000_000
 #: Largest scenario YAML file [bytes], refused from its size before it is parsed:
-#: PyYAML builds about 1 s of objects per MB (libyaml), 16 s at the limit, which
-#: holds 10 000 obstacles with 30 trajectory samples each (the traffic command's
-#: scenarios are far smaller); 200 000 obstacles (12 MB) are refused at the 10 001st.
+#: building and validating the objects takes about 2.4 s of CPU per MB (libyaml),
+#: 40 s at the limit, which holds 10 000 obstacles with 60 trajectory samples each (the
+#: traffic command's scenarios are far smaller); 200 000 obstacles (12 MB) are refused
+#: at the 10 001st, from the parser's events.
 MAX_SCENARIO_BYTES = 16 * 2**20
 #: Largest AIS CSV file [bytes]: the reader keeps about 200 bytes of Python objects
 #: per report of about 130 bytes (400 MB at the limit) and reads 10 MB a second.
