@@ -165,3 +165,21 @@ def test_ais_turning_mover_reports_faster_and_reports_get_lost():
         sent += 0 if r is None else len(r)
     due = 40 * 2000 * 0.1 / 10.0  # 40 movers, one report due every 10 s each
     assert sent / due == pytest.approx(0.7, abs=0.03)
+
+
+def test_sight_lines_in_small_blocks_give_the_same_answer(monkeypatch):
+    from usvplan.sensing import visibility
+
+    rng = np.random.default_rng(7)
+    pts = rng.uniform(0.5, 9.5, (60, 2))
+    occ = rng.random((10, 10)) < 0.03
+    occ[0, 0] = False
+    grid = GridMap(occ)
+    own, radii = np.array([0.2, 0.2]), np.full(60, 0.3)
+    whole = blocked_by_discs(own, pts, radii), blocked_by_map(grid, own, pts)
+    monkeypatch.setattr(visibility, "_SAMPLES", 7)  # blocks of a few lines (memory bound)
+    small = blocked_by_discs(own, pts, radii), blocked_by_map(grid, own, pts)
+    assert whole[0].tolist() == small[0].tolist() and whole[1].tolist() == small[1].tolist()
+    assert whole[0].any() and whole[1].any() and not whole[1].all()
+    far = blocked_by_map(grid, own, np.array([[500.0, 0.2]]))  # beyond the map's diagonal
+    assert far.tolist() == [True]

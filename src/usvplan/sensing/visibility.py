@@ -13,6 +13,9 @@ from usvplan.maps.grid import GridMap
 
 __all__ = ["blocked_by_discs", "blocked_by_map", "in_view"]
 
+_SAMPLES = 1 << 20
+"""Samples (or disc-line pairs) held at once: the memory of one block is a few tens of MB."""
+
 
 def in_view(
     own: np.ndarray, heading: float, points: np.ndarray, max_range: float, field_of_view: float
@@ -44,19 +47,27 @@ def blocked_by_map(grid: GridMap, own: np.ndarray, points: np.ndarray) -> np.nda
     [True, False]
     """
     n = len(points)
-    if n == 0:
-        return np.zeros(0, dtype=bool)
+    out = np.ones(n, dtype=bool)
     d = points - own[None, :]
     length = np.hypot(d[:, 0], d[:, 1])
-    k = max(2, math.ceil(float(length.max(initial=0.0)) / (0.25 * grid.resolution)) + 1)
+    # a sight line longer than the map's diagonal leaves the map: blocked, not sampled
+    diagonal = math.hypot(grid.width, grid.height) * grid.resolution
+    short = np.flatnonzero(length <= diagonal)
+    if short.size == 0:
+        return out
+    k = max(2, math.ceil(float(length[short].max()) / (0.25 * grid.resolution)) + 1)
     s = np.linspace(0.0, 1.0, k)[1:-1]  # (k - 2,) fractions along each segment
-    samples = own[None, None, :] + s[None, :, None] * d[:, None, :]  # (n, k - 2, 2)
-    cells = np.floor((samples - np.asarray(grid.origin)) / grid.resolution).astype(np.int64)
-    inside = grid.in_bounds(cells)
     occ = grid.occupancy
-    cx = np.clip(cells[..., 0], 0, grid.width - 1)
-    cy = np.clip(cells[..., 1], 0, grid.height - 1)
-    return (~inside | occ[cy, cx]).any(axis=1)
+    chunk = max(1, _SAMPLES // k)  # bounded memory: at most _SAMPLES samples at once
+    for lo in range(0, short.size, chunk):
+        idx = short[lo : lo + chunk]
+        samples = own[None, None, :] + s[None, :, None] * d[idx, None, :]  # (m, k - 2, 2)
+        cells = np.floor((samples - np.asarray(grid.origin)) / grid.resolution).astype(np.int64)
+        inside = grid.in_bounds(cells)
+        cx = np.clip(cells[..., 0], 0, grid.width - 1)
+        cy = np.clip(cells[..., 1], 0, grid.height - 1)
+        out[idx] = (~inside | occ[cy, cx]).any(axis=1)
+    return out
 
 
 def blocked_by_discs(own: np.ndarray, points: np.ndarray, radii: np.ndarray) -> np.ndarray:
@@ -68,15 +79,19 @@ def blocked_by_discs(own: np.ndarray, points: np.ndarray, radii: np.ndarray) -> 
     [False, True, False]
     """
     n = len(points)
+    out = np.zeros(n, dtype=bool)
     if n < 2:
-        return np.zeros(n, dtype=bool)
+        return out
     d = points - own[None, :]  # (n, 2): sight line j
     length2 = np.maximum((d * d).sum(axis=1), 1e-300)
-    # foot of disc i's centre on sight line j, as a fraction of that line
-    u = (d[None, :, :] * d[:, None, :]).sum(axis=2) / length2[None, :]  # (i, j)
-    foot = u[:, :, None] * d[None, :, :]
-    gap = np.hypot(*np.moveaxis(d[:, None, :] - foot, -1, 0))  # (i, j)
-    nearer = length2[:, None] < length2[None, :]
-    cover = (gap < radii[:, None]) & (u > 0.0) & (u < 1.0) & nearer
-    np.fill_diagonal(cover, False)
-    return cover.any(axis=0)
+    chunk = max(1, _SAMPLES // n)  # bounded memory: sight lines in blocks
+    for lo in range(0, n, chunk):
+        dj = d[lo : lo + chunk]  # (m, 2)
+        # foot of disc i's centre on sight line j, as a fraction of that line
+        u = (d[:, None, :] * dj[None, :, :]).sum(axis=2) / length2[None, lo : lo + chunk]
+        foot = u[:, :, None] * dj[None, :, :]
+        gap = np.hypot(*np.moveaxis(d[:, None, :] - foot, -1, 0))  # (i, j)
+        nearer = length2[:, None] < length2[None, lo : lo + chunk]  # i nearer than j: not j
+        cover = (gap < radii[:, None]) & (u > 0.0) & (u < 1.0) & nearer
+        out[lo : lo + chunk] = cover.any(axis=0)
+    return out
