@@ -34,6 +34,7 @@ import logging
 import multiprocessing
 import signal
 import threading
+import warnings
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
@@ -222,7 +223,10 @@ def dask_client(
     config = {"distributed.scheduler.allowed-failures": retries, "logging.distributed": "error"}
     cluster = client = None
     try:
-        with dask.config.set(config), sigint_blocked():  # the workers spawn deaf to Ctrl-C
+        with dask.config.set(config), sigint_blocked(), warnings.catch_warnings():
+            # the scheduler's HTTP routes (health, metrics) take port 8787 or, when another
+            # cluster has it, a random one with a UserWarning: noise on our stderr
+            warnings.filterwarnings("ignore", "Port .* is already in use", UserWarning)
             cluster = LocalCluster(
                 n_workers=workers,
                 threads_per_worker=1,
