@@ -147,6 +147,8 @@ def run(
     done = store.done() if store is not None and not rerun else {}
     rows, stale = _lookup(jobs, done, code_version())
     todo = [i for i, r in enumerate(rows) if r is None]
+    if store is not None and todo:
+        store.warm()
     if on_start is not None:
         on_start(Resume(len(jobs) - len(todo), len(jobs), stale))
     bar = tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc="runs", unit="run",

@@ -140,6 +140,15 @@ class ParquetStore:
         if len(self.buffer) >= self.chunk_rows or time.monotonic() - self._last >= self.flush_s:
             self.flush()
 
+    def warm(self) -> None:
+        """Pay pyarrow's one-off set-up of a first Parquet write (about a second) now,
+        into memory, before any run is in flight."""
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        table = pa.Table.from_pylist([dict.fromkeys(BATCH_COLUMNS)], schema=_schema())
+        pq.write_table(table, pa.BufferOutputStream(), compression="zstd")
+
     def flush(self) -> None:
         """Write the buffered rows as one part file (atomically), if there are any."""
         import pyarrow as pa
@@ -232,6 +241,9 @@ class CsvStore:
         self.handle.write(line)
         self.handle.flush()
         os.fsync(self.handle.fileno())
+
+    def warm(self) -> None:
+        """Nothing to set up."""
 
     def flush(self) -> None:
         """Nothing is buffered: every line is synced as it is added."""
