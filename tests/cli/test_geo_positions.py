@@ -210,3 +210,23 @@ def test_a_first_compilation_is_announced_on_a_terminal(monkeypatch):
         event.unregister("numba:compile", _compile_notice._installed[0])
     assert screen.getvalue().startswith("usvplan: compiling numba kernels (first run only")
     assert "kernels compiled" in screen.getvalue()
+
+
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        ("map: harbour.yaml\nstart: [1, 2, 0]\n", "harbour.yaml"),
+        ("start: [1, 2, 0]\nobstacles:\n  - {radius: 1, start: [0, 0]}\nmap: h.yaml\n", "h.yaml"),
+        ("map: {file: h.tif, x: 1}\n", {"file": "h.tif"}),
+        ("map: {a: {b: 1}, file: z.yaml}\n", {"file": "z.yaml"}),
+        ("map: {rows: ['...']}\n", None),
+        ("name: x\nmeta: {map: no.yaml}\nmap: yes.yaml\n", "yes.yaml"),
+        ("- a\n- b\n", None),
+        ("map: [1, 2\n", None),  # not YAML: no frame (the scenario loader says why)
+    ],
+)
+def test_the_trace_frame_is_found_without_parsing_the_whole_scenario(tmp_path, text, expected):
+    from usvplan.cli._geo import _top_level_map
+
+    (tmp_path / "s.yaml").write_text(text)
+    assert _top_level_map(tmp_path / "s.yaml") == expected

@@ -311,14 +311,63 @@ def scenario_frame(scenario_path: str | os.PathLike[str], option: str = "--expor
     from usvplan.errors import ParameterError
     from usvplan.maps.georef import map_spec_frame
 
-    data = read_yaml_file(scenario_path)
-    frame = map_spec_frame(data.get("map"), Path(scenario_path).parent)
+    if required:
+        data = read_yaml_file(scenario_path)
+        spec = data.get("map") if isinstance(data, dict) else None
+    else:  # every run: not a second parse of a large scenario, only up to its map entry
+        spec = _top_level_map(Path(scenario_path))
+    frame = map_spec_frame(spec, Path(scenario_path).parent)
     if frame is None and required:
         raise ParameterError(
             f"{option}: the map of {scenario_path} has no georeference (a .geo.json beside "
             "the map file, a ROS YAML geo_frame or a GeoTIFF CRS)"
         )
     return frame
+
+
+def _top_level_map(path: Path) -> Any:
+    """The scenario's top-level ``map`` entry when it is a file name or ``{file: NAME}``,
+    read from YAML events up to that entry only (``None`` otherwise)."""
+    import yaml
+
+    loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+    depth = 0  # 1: the top-level mapping
+    is_key = True  # the next top-level scalar or node is a key
+    in_map = False  # inside the top-level map's own {...}
+    inner_key, inner_file, want_map = True, False, False
+    try:
+        with path.open("rb") as f:
+            for event in yaml.parse(f, Loader=loader):
+                if isinstance(event, yaml.MappingStartEvent | yaml.SequenceStartEvent):
+                    depth += 1
+                    if depth == 2 and want_map and isinstance(event, yaml.MappingStartEvent):
+                        in_map = True
+                    continue
+                if isinstance(event, yaml.MappingEndEvent | yaml.SequenceEndEvent):
+                    depth -= 1
+                    inner_key = inner_key or depth == 2  # a nested value inside {...} ended
+                    if depth == 1:
+                        if in_map:
+                            return None  # {...} without a file entry
+                        is_key = True  # a nested value ended: a key comes next
+                    continue
+                if not isinstance(event, yaml.ScalarEvent):
+                    continue
+                if in_map and depth == 2:
+                    if inner_key:
+                        inner_file = event.value == "file"
+                    elif inner_file:
+                        return {"file": event.value}
+                    inner_key = not inner_key
+                elif depth == 1:
+                    if is_key:
+                        want_map = event.value == "map"
+                    elif want_map:
+                        return event.value
+                    is_key = not is_key
+    except (OSError, yaml.YAMLError):
+        return None
+    return None
 
 
 def check_track_path(path: Path) -> Path:
