@@ -40,7 +40,7 @@ from usvplan.export.safe import safe_route
 from usvplan.maps.coast import _point_mask
 from usvplan.maps.landtiles import land_pieces
 from usvplan.planning._geodesic import chord_clearance_bounds
-from usvplan.planning.ocean import ocean_route
+from usvplan.planning.ocean import OceanParams, ocean_route
 
 COASTAL = [  # (name, start, goal): passages along coasts and through narrows
     ("Solent: Cowes - Needles", (50.80, -1.30), (50.66, -1.62)),
@@ -134,6 +134,11 @@ def main() -> None:
     ap.add_argument("--coastal", type=int, default=len(COASTAL))
     ap.add_argument("--issue", type=int, default=1, help="1: also issue 26's example route")
     ap.add_argument("--tolerance", type=float, default=10.0)
+    ap.add_argument("--skip-pairs", type=int, default=0,
+                    help="leave out the N shortest pairs (already measured)")  # fmt: skip
+    ap.add_argument("--snap", type=float, default=5000.0,
+                    help="how far an end may move [m] (as benchmarks/ocean.py: some of its "
+                    "port positions lie up to 3 km inland)")  # fmt: skip
     args = ap.parse_args()
     t0 = time.perf_counter()
     pieces, mask = land_pieces("Osm"), _point_mask("Osm")
@@ -146,13 +151,14 @@ def main() -> None:
         key=lambda p: Geod(ellps="WGS84").inv(
             PORTS[p[0]][1], PORTS[p[0]][0], PORTS[p[1]][1], PORTS[p[1]][0]
         )[2],
-    )  # short first
+    )[args.skip_pairs :]  # short first
     routes = COASTAL[: args.coastal] + [ISSUE] * args.issue
     routes += [(f"{a} - {b}", PORTS[a], PORTS[b]) for a, b in pairs]
     params = ExportParams(leg_tolerance=args.tolerance)
+    ocean_params = OceanParams(snap_m=args.snap)
     rows, export_times = [], []
     for name, a, b in routes:
-        r = ocean_route(a, b)
+        r = ocean_route(a, b, ocean_params)
         if not r.found:
             print(f"| {name} | no path |")
             continue

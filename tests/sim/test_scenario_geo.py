@@ -64,7 +64,8 @@ def test_simulate_exports_the_global_route(tmp_path):
     assert main(["simulate", str(path), "--out", str(tmp_path / "run"), "--export", str(out)]) == 0
     points = gpxpy.parse(out.read_text()).routes[0].points
     assert [points[0].latitude, points[0].longitude] == pytest.approx(latlon(3.0, 12.0), abs=1e-6)
-    assert main(["simulate", str(path), "--out", str(tmp_path / "r2"), "--export", "x.kml"]) == 2
+    bad = str(tmp_path / "x.csv")  # not a route format (.kml is one since the RTZ/KML work)
+    assert main(["simulate", str(path), "--out", str(tmp_path / "r2"), "--export", bad]) == 2
 
 
 @pytest.mark.parametrize(("course", "heading"), [(0.0, 90.0), (90.0, 0.0), (225.0, -135.0)])
