@@ -25,7 +25,7 @@ import pytest
 from _promises import CASES, _limits, check_files, snapshot
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
-DELAYS_S = (0.3, 0.4, 0.55, 0.75, 1.0, 1.35, 1.8, 2.2, 2.6, 3.0)
+DELAYS_S = (0.3, 0.4, 0.55, 0.75, 1.0, 1.35, 1.8, 2.2, 2.6, 2.8, 3.0)
 WORKERS = 2
 HANG_GUARD_S = 60.0
 SIMULATE = ["simulate", "paper_dynamic.yaml", "--out", "D", "--animate"]

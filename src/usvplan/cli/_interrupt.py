@@ -83,8 +83,30 @@ def _on_sigint(signum: int, frame: FrameType | None) -> None:
         os.write(2, LINE)  # nothing written yet, or the user pressed Ctrl-C again
         os._exit(EXIT_INTERRUPTED)
     _state["pending"] = True
-    if not _state["seen"]:
-        raise KeyboardInterrupt
+    if _state["seen"]:
+        return
+    if _in_compiler(frame):  # numba loading or compiling a kernel: deliver it after
+        _resend_later()
+        return
+    raise KeyboardInterrupt
+
+
+def _in_compiler(frame: FrameType | None) -> bool:
+    """Whether the main thread is inside numba or llvmlite: an exception raised there
+    leaves a dispatcher with a half-loaded kernel that the next call jumps into (a
+    segmentation fault, seen when ``simulate`` was interrupted as its first rollout
+    loaded the cached kernel)."""
+    while frame is not None:
+        if frame.f_globals.get("__name__", "").startswith(("numba", "llvmlite")):
+            return True
+        frame = frame.f_back
+    return False
+
+
+def _resend_later() -> None:
+    timer = threading.Timer(RESEND_S, _resend)  # from outside the handler
+    timer.daemon = True
+    timer.start()
 
 
 def _resend() -> None:
@@ -99,6 +121,4 @@ def _unraisable(info: object) -> None:
     if not isinstance(getattr(info, "exc_value", None), KeyboardInterrupt):
         sys.__unraisablehook__(info)
     elif _state["pending"] and not _state["seen"]:
-        timer = threading.Timer(RESEND_S, _resend)  # from outside the callback
-        timer.daemon = True
-        timer.start()
+        _resend_later()
