@@ -17,7 +17,8 @@ shapely = pytest.importorskip("shapely", reason="optional dependency usvplan[geo
 pyproj = pytest.importorskip("pyproj", reason="optional dependency usvplan[geo] not installed")
 gpxpy = pytest.importorskip("gpxpy", reason="optional dependency usvplan[geo] not installed")
 
-from usvplan.cli.main import main  # noqa: E402
+from _cli import run  # noqa: E402
+
 from usvplan.export import EXPORTERS  # noqa: E402
 from usvplan.export.certify import reading_polyline  # noqa: E402
 from usvplan.export.route import Route  # noqa: E402
@@ -29,15 +30,6 @@ from usvplan.maps.grid import GridMap  # noqa: E402
 HEADLAND = shapely.Polygon([(0.0, 50.0), (0.03, 50.0), (0.03, 50.02), (0.045, 50.028),
                             (0.02, 50.027), (0.0, 50.027)])  # fmt: skip
 FRAME = pyproj.Proj("+proj=tmerc +ellps=WGS84 +lat_0=50.02 +lon_0=0.02")
-
-
-def run(capsys, *argv):
-    try:
-        code = main([str(a) for a in argv])
-    except SystemExit as exc:
-        code = exc.code
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def write_land(tmp_path):

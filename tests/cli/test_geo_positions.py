@@ -20,7 +20,8 @@ from hypothesis import strategies as st
 pytest.importorskip("pyproj", reason="optional dependency usvplan[geo] not installed")
 gpxpy = pytest.importorskip("gpxpy", reason="optional dependency usvplan[geo] not installed")
 
-from usvplan.cli.main import main  # noqa: E402
+from _cli import run  # noqa: E402
+
 from usvplan.errors import ParameterError  # noqa: E402
 from usvplan.geo import LocalFrame  # noqa: E402
 from usvplan.maps.georef import save_geo_map  # noqa: E402
@@ -28,15 +29,6 @@ from usvplan.maps.grid import GridMap  # noqa: E402
 from usvplan.marine import format_position, parse_length, parse_position  # noqa: E402
 
 SYDNEY = LocalFrame(-33.85, 151.25)  # a southern, eastern map: negative latitudes
-
-
-def run(capsys, *argv):
-    try:
-        code = main([str(a) for a in argv])
-    except SystemExit as exc:  # argparse usage errors
-        code = exc.code
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 @pytest.mark.parametrize(

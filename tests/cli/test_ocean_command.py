@@ -18,7 +18,8 @@ gpxpy = pytest.importorskip("gpxpy", reason="optional dependency usvplan[geo] no
 shapely = pytest.importorskip("shapely", reason="optional dependency usvplan[geo] not installed")
 mavwp = pytest.importorskip("pymavlink.mavwp", reason="usvplan[geo] not installed")
 
-from usvplan.cli.main import main  # noqa: E402
+from _cli import run  # noqa: E402
+
 from usvplan.maps.coast import _point_mask  # noqa: E402
 from usvplan.maps.landtiles import land_pieces  # noqa: E402
 from usvplan.planning.ocean import ocean_route  # noqa: E402
@@ -27,15 +28,6 @@ DOVER, CALAIS = (51.05, 1.45), (50.97, 1.80)  # both on water, the strait betwee
 ARGS = ("ocean", "--start-geo", "51.05,1.45", "--goal-geo", "50.97,1.80")
 ECHO = ("start: 51°03.000'N 001°27.000'E (51.05, 1.45)\n"
         "goal: 50°58.200'N 001°48.000'E (50.97, 1.8)\n")  # fmt: skip
-
-
-def run(capsys, *argv):
-    try:
-        code = main([str(a) for a in argv])
-    except SystemExit as exc:  # argparse usage errors
-        code = exc.code
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 @pytest.fixture(scope="module")

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 import pytest
+from _cli import run
 
 from usvplan.cli.main import main
 
@@ -32,15 +33,6 @@ def files(tmp_path):
     s = tmp_path / "m.map.scen"
     s.write_text(SCEN)
     return m, s
-
-
-def run(capsys, *argv):
-    try:
-        code = main([str(a) for a in argv])
-    except SystemExit as exc:  # argparse usage errors
-        code = exc.code
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def test_plan_json(files, capsys):
@@ -188,7 +180,6 @@ def test_garbage_is_one_line_exit_2(files, capsys, argv):
 
 
 def test_plot_must_be_a_png_and_is_refused_before_planning(tmp_path, capsys):
-    from usvplan.cli.main import main
 
     grid_file = tmp_path / "m.txt"
     grid_file.write_text("...\n...\n")
