@@ -24,8 +24,8 @@ from pathlib import Path
 import numpy as np
 
 import usvplan
-from usvplan.control import critics_colregs
-from usvplan.control.critics_colregs import ColregsCritic
+from usvplan.control.dwa.critics import colregs as critics_colregs
+from usvplan.control.dwa.critics.colregs import ColregsCritic
 from usvplan.experiments.imazu import vessel_scenario
 
 

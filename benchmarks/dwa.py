@@ -36,8 +36,8 @@ from pathlib import Path
 
 import numpy as np
 
-from usvplan.control._rollout import rollout
-from usvplan.control.dwa import DWA, DWAParams
+from usvplan.control.dwa._kernels.rollout import rollout
+from usvplan.control.dwa.controller import DWA, DWAParams
 from usvplan.maps.grid import GridMap
 from usvplan.snapshot import ObstacleSnapshot
 from usvplan.vehicle.model import State, VehicleParams

@@ -145,7 +145,7 @@ def prediction_error(paths: list[Path], name: str = "constant_turn") -> str:
     every 0.1 s for 60 s (exact positions and velocities), asked every 2 s."""
     import numpy as np
 
-    from usvplan.control.predictors import PREDICTORS
+    from usvplan.prediction.predictors import PREDICTORS
     from usvplan.snapshot import ObstacleSnapshot
 
     ages = np.array([1.0, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0])

@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from usvplan._yaml import read_yaml_file
-from usvplan.control.dwa import DWAParams, paper_critics
+from usvplan.control.dwa.controller import DWAParams, paper_critics
 from usvplan.sim.batch import job_from_mapping, run_jobs
 
 

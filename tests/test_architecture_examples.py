@@ -14,9 +14,9 @@ import pytest
 
 import usvplan
 from usvplan.control.base import CONTROLLERS
-from usvplan.control.critics import CRITICS
-from usvplan.control.predictors import PREDICTORS
+from usvplan.control.dwa.critics import CRITICS
 from usvplan.maps.io import FORMATS, load_map, save_map
+from usvplan.prediction.predictors import PREDICTORS
 
 DOC = Path(__file__).resolve().parent.parent / "docs" / "architecture.md"
 FAST = {"time_limit": 120, "physics_dt": 0.1, "control_dt": 0.2}

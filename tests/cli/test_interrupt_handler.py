@@ -33,5 +33,5 @@ def test_an_interrupt_inside_numba_is_delivered_after_it(working, module):
 
 def test_an_interrupt_in_our_code_unwinds_it(working):
     with pytest.raises(KeyboardInterrupt):
-        _interrupt._on_sigint(signal.SIGINT, _frame_in("usvplan.control.trajectories"))
+        _interrupt._on_sigint(signal.SIGINT, _frame_in("usvplan.control.dwa.generator"))
     assert working == [] and _interrupt.pending()

@@ -16,9 +16,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import usvplan
-from usvplan.control.critics import CRITICS, CriticContext
-from usvplan.control.critics_colregs import ColregsCritic
-from usvplan.control.trajectories import Trajectories
+from usvplan.control.dwa.critics import CRITICS, CriticContext
+from usvplan.control.dwa.critics.colregs import ColregsCritic
+from usvplan.control.dwa.generator import Trajectories
 from usvplan.errors import ScenarioError
 from usvplan.experiments.imazu import judge_case, vessel_scenario
 from usvplan.sim.obstacles import ObstacleSet

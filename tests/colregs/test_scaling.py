@@ -83,7 +83,7 @@ def test_explicit_values_override_and_a_tactical_diameter_shortens_the_times():
     with pytest.raises(ParameterError, match="own_speed"):
         ColregsParams(own_speed=-1.0)
     # the critic's parameters take the fields too (a YAML key: own_speed, safe_dcpa, ...)
-    from usvplan.control.critics_colregs import ColregsCriticParams
+    from usvplan.control.dwa.critics.colregs import ColregsCriticParams
 
     names = {f.name for f in dataclasses.fields(ColregsCriticParams)}
     assert {"own_speed", "tactical_diameter", "safe_dcpa", "risk_dcpa", "crossing_hold"} <= names

@@ -20,9 +20,9 @@ from usvplan.control.base import (
     capabilities_of,
     make_controller,
 )
-from usvplan.control.predictors import Predictor
 from usvplan.errors import ScenarioError
 from usvplan.maps.grid import GridMap
+from usvplan.prediction.predictors import Predictor
 from usvplan.sim.scenario import Scenario
 from usvplan.sim.simulator import run
 from usvplan.snapshot import ObstacleSnapshot

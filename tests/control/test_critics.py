@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from usvplan.control.critics import CRITICS, CriticContext
-from usvplan.control.trajectories import Trajectories
+from usvplan.control.dwa.critics import CRITICS, CriticContext
+from usvplan.control.dwa.generator import Trajectories
 from usvplan.errors import ParameterError, UnknownComponent
 
 CTX = CriticContext(

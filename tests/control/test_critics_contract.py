@@ -17,8 +17,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from usvplan.control.base import CommandStatus
-from usvplan.control.critics import CRITICS, Critic
-from usvplan.control.dwa import DWA, DWAParams
+from usvplan.control.dwa.controller import DWA, DWAParams
+from usvplan.control.dwa.critics import CRITICS, Critic
 from usvplan.maps.grid import GridMap
 from usvplan.snapshot import ObstacleSnapshot
 from usvplan.vehicle.model import State, VehicleParams

@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from usvplan.control.critics import CRITICS, CriticContext
-from usvplan.control.critics_path import project_on_path
-from usvplan.control.trajectories import Trajectories
+from usvplan.control.dwa.critics import CRITICS, CriticContext
+from usvplan.control.dwa.critics.path import project_on_path
+from usvplan.control.dwa.generator import Trajectories
 
 # an L-shaped path: east 4 m, then north 4 m
 PATH = np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 4.0]])

@@ -10,9 +10,9 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from usvplan.control._structs import ObstacleArrays, SampleSet
-from usvplan.control.dwa import DWA, DWAParams
-from usvplan.control.fallbacks import escape_at_end
+from usvplan.control.dwa._kernels.structs import ObstacleArrays, SampleSet
+from usvplan.control.dwa.controller import DWA, DWAParams
+from usvplan.control.dwa.recovery.fallbacks import escape_at_end
 from usvplan.errors import ParameterError
 from usvplan.maps.grid import GridMap
 from usvplan.snapshot import ObstacleSnapshot

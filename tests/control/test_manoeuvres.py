@@ -1,4 +1,4 @@
-"""The escape manoeuvres (usvplan.control.manoeuvres): replayed through the vehicle model,
+"""The escape manoeuvres (usvplan.control.dwa.recovery.escapes): replayed through the vehicle model,
 a returned manoeuvre keeps the map and every disc at the margins, by exact geometry."""
 
 from __future__ import annotations
@@ -9,7 +9,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from usvplan.control.manoeuvres import escape_manoeuvre
+from usvplan.control.dwa.recovery.escapes import escape_manoeuvre
 from usvplan.maps.grid import GridMap
 from usvplan.snapshot import ObstacleSnapshot
 from usvplan.vehicle.model import State, VehicleParams, step

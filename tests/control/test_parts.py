@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from usvplan.control.base import Command, CommandStatus, Controller, make_controller
-from usvplan.control.critics import CRITICS, Critic, CriticContext
-from usvplan.control.dwa import DWA, DWAParams, paper_critics
-from usvplan.control.trajectories import Trajectories
+from usvplan.control.dwa.controller import DWA, DWAParams, paper_critics
+from usvplan.control.dwa.critics import CRITICS, Critic, CriticContext
+from usvplan.control.dwa.generator import Trajectories
 from usvplan.errors import ParameterError, ScenarioError
 from usvplan.maps.grid import GridMap
 from usvplan.params import Params, param

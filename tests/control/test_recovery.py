@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from usvplan.control.base import Command, CommandStatus
-from usvplan.control.dwa import DWA, DWAParams
-from usvplan.control.recovery import BackOff
+from usvplan.control.dwa.controller import DWA, DWAParams
+from usvplan.control.dwa.recovery.backoff import BackOff
 from usvplan.maps.grid import GridMap
 from usvplan.sim.api import simulate
 from usvplan.snapshot import ObstacleSnapshot

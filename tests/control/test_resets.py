@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from usvplan.control.critics import CRITICS, CriticContext
-from usvplan.control.critics_path import project_on_path
-from usvplan.control.dwa import DWA, DWAParams
+from usvplan.control.dwa.controller import DWA, DWAParams
+from usvplan.control.dwa.critics import CRITICS, CriticContext
+from usvplan.control.dwa.critics.path import project_on_path
 from usvplan.maps.grid import GridMap
 from usvplan.snapshot import ObstacleSnapshot
 from usvplan.vehicle.model import VehicleParams

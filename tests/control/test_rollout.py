@@ -14,11 +14,16 @@ import numpy as np
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from usvplan.control import sampler
-from usvplan.control._motion import yaw_groups as _yaw_groups
-from usvplan.control._rollout import _threshold, rollout
-from usvplan.control._structs import KernelLimits, ObstacleArrays, RolloutSetup, SampleSet
-from usvplan.control.fallbacks import positions as _trajectories
+from usvplan.control.dwa import sampler
+from usvplan.control.dwa._kernels.motion import yaw_groups as _yaw_groups
+from usvplan.control.dwa._kernels.rollout import _threshold, rollout
+from usvplan.control.dwa._kernels.structs import (
+    KernelLimits,
+    ObstacleArrays,
+    RolloutSetup,
+    SampleSet,
+)
+from usvplan.control.dwa.recovery.fallbacks import positions as _trajectories
 from usvplan.maps.grid import GridMap
 from usvplan.snapshot import ObstacleSnapshot
 from usvplan.vehicle.model import VehicleParams

@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from usvplan.control.sampler import sample_window, window
+from usvplan.control.dwa.sampler import sample_window, window
 from usvplan.vehicle.model import VehicleParams
 
 LIM = VehicleParams(v_min=0.0, v_max=2.0, omega_max=1.0, a_v_max=0.5, a_omega_max=2.0)

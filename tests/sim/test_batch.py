@@ -225,7 +225,7 @@ def _register_plugin(name: str) -> None:
     from usvplan.control.base import CONTROLLERS
 
     if name not in CONTROLLERS:
-        CONTROLLERS.register(name, "usvplan.control.dwa:DWA")
+        CONTROLLERS.register(name, "usvplan.control.dwa.controller:DWA")
 
 
 @pytest.mark.parametrize("workers", [1, 2])

@@ -134,7 +134,7 @@ def test_a_generated_arena_as_written_is_crossed_on_its_timed_path():
 
 
 def _predicted_route(**kw) -> TimedRoute:
-    from usvplan.control.predictors import ConstantVelocity
+    from usvplan.prediction.predictors import ConstantVelocity
 
     grid = GridMap(np.zeros((60, 80), bool), resolution=0.1)
     p = SIPPParams(futures="predicted", **kw)

@@ -160,7 +160,7 @@ CONTROLLERS = Registry(
     "controller",
     {
         # name: "module:Class" — kept sorted
-        "dwa": "usvplan.control.dwa:DWA",
+        "dwa": "usvplan.control.dwa.controller:DWA",
         "pure_pursuit": "usvplan.control.pure_pursuit:PurePursuit",
     },
 )

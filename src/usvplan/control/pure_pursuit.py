@@ -20,7 +20,7 @@ Each control period:
    from the chosen one down to 0 (with the yaw rate of step 2 at that speed); the
    fastest whose arc keeps ``robot_radius + static_margin`` from the map and
    ``robot_radius + safety_margin`` from every predicted moving disc (``predictor`` of
-   :data:`~usvplan.control.predictors.PREDICTORS`) is commanded. If none does (not even
+   :data:`~usvplan.prediction.predictors.PREDICTORS`) is commanded. If none does (not even
    stopping where it is), the command is ``v_min`` at the pursuit's yaw rate, status
    ``braking``.
 
@@ -51,10 +51,10 @@ from typing import Any, ClassVar
 import numpy as np
 
 from usvplan.control.base import Capability, Command, CommandStatus, ControllerBase
-from usvplan.control.predictors import PREDICTORS, Predictor
 from usvplan.control.tracking import PathTracker, TimedTracker
 from usvplan.errors import ParameterError
 from usvplan.params import Params, param
+from usvplan.prediction.predictors import PREDICTORS, Predictor
 from usvplan.snapshot import ObstacleSnapshot
 from usvplan.vehicle.model import State
 

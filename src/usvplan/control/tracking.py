@@ -12,20 +12,16 @@ line keep); if there is none, the far point stays.
 
 from __future__ import annotations
 
-import dataclasses
 import itertools
 import math
 
 import numba
 import numpy as np
 
-from usvplan.control.critics import Critic, CriticContext
-from usvplan.control.trajectories import Trajectories
 from usvplan.maps.grid import GridMap
 from usvplan.maps.kernels import clearance_at
-from usvplan.params import Params, param
 
-__all__ = ["PathTracker", "TimedPathCritic", "TimedTracker"]
+__all__ = ["PathTracker", "TimedTracker"]
 
 
 class PathTracker:
@@ -229,39 +225,6 @@ class TimedTracker(PathTracker):
         along = max(0.0, lead_arc - float(self.arc[self.index]))
         off = math.hypot(x - self.path[self.index, 0], y - self.path[self.index, 1])
         return (along + off) / self.lead_time
-
-
-class TimedPathCritic(Critic):
-    """Closeness in space-time to a :class:`TimedTracker`'s timed path.
-
-    A sample's score is ``1 / (1 + d / scale)``, ``d`` the mean distance [m] over the
-    horizon between its trajectory and the timed path's points at the same times
-    (from the snapshot's time ``ctx.obstacles.t``): it rewards being where the plan
-    is *when* the plan is there, so it slows for a wait and hurries when late. 1 for
-    every sample while the tracker has no timed path. Built by the simulator with
-    the tracker it reads (not from a registry spec).
-    """
-
-    name = "timed_path"
-
-    @dataclasses.dataclass(frozen=True)
-    class Params(Params):
-        weight: float = param(2.0, low=0.0, doc="weight in Eq. 22")
-        scale: float = param(0.2, unit="m", low=0.0, low_open=True, doc="distance scale")
-
-    def __init__(self, params: Params, tracker: TimedTracker) -> None:
-        super().__init__(params)
-        self.tracker = tracker
-
-    def score(self, ctx: CriticContext, traj: Trajectories) -> np.ndarray:
-        tr = self.tracker
-        if tr.times is None or traj.xs is None or ctx.obstacles is None:
-            return np.ones(traj.v.shape)
-        at = ctx.obstacles.t + traj.times
-        px = np.interp(at, tr.times, tr.path[:, 0])
-        py = np.interp(at, tr.times, tr.path[:, 1])
-        d = np.hypot(traj.xs - px[:, None], traj.ys - py[:, None]).mean(axis=0)
-        return 1.0 / (1.0 + d / self.params.scale)
 
 
 def _densify(path: np.ndarray, spacing: float) -> np.ndarray:

@@ -16,7 +16,7 @@ from usvplan.errors import ScenarioError
 from usvplan.limits import MAX_COORDINATE, MAX_ROLLOUT_POINTS, MAX_SPEED, MAX_TIME, check_count
 
 if TYPE_CHECKING:
-    from usvplan.control.dwa import DWAParams
+    from usvplan.control.dwa.controller import DWAParams
     from usvplan.sim.settings import SimSettings
 
 __all__ = [
@@ -34,7 +34,7 @@ __all__ = [
 def check_work(settings: SimSettings, controller_params: Any, n_obstacles: int) -> None:
     """Refuse a run whose memory would exceed :mod:`usvplan.limits` before it starts
     (the DWA's rollouts, when the controller is the DWA, and the trace)."""
-    from usvplan.control.dwa_params import DWAParams
+    from usvplan.control.dwa.params import DWAParams
 
     if isinstance(controller_params, DWAParams):
         _check_rollouts(controller_params)

@@ -22,7 +22,7 @@ ranges and defaults in ``docs/simulation.md``):
     A name or ``{type: name, ...params}`` of :data:`usvplan.control.base.CONTROLLERS`
     (default ``dwa``: :class:`usvplan.control.dwa.DWAParams`, whose ``goal_tolerance``
     comes from the top level, plus ``critics: [{type: heading, weight: 1.0}, ...]`` of
-    :data:`usvplan.control.critics.CRITICS`, default the paper's set).
+    :data:`usvplan.control.dwa.critics.CRITICS`, default the paper's set).
 ``dwa``
     An alias kept for older files: the DWA's parameters (and ``critics``), as if given
     under ``controller: {type: dwa, ...}``; a key given in both places is refused.
@@ -40,7 +40,7 @@ ranges and defaults in ``docs/simulation.md``):
     (default ``perfect``): what the controller is told of the movers (docs/sensing.md).
 ``colregs: true``
     Asks the controller to keep the COLREGs (capability ``colregs``; the DWA adds its
-    COLREGs critic, :mod:`usvplan.control.critics_colregs`, default weight, unless its
+    COLREGs critic, :mod:`usvplan.control.dwa.critics.colregs`, default weight, unless its
     ``critics`` list it already); own hull from
     ``vehicle: {length, beam}`` [m] (default ``2 robot_radius`` by ``robot_radius``).
 

@@ -43,10 +43,10 @@ from typing import Any
 
 import numpy as np
 
-from usvplan.control.predictors import Predictor
 from usvplan.errors import ScenarioError
 from usvplan.maps.grid import GridMap
 from usvplan.planning.sipp import Movers, SIPPParams, TimedPlan, movers_from_obstacles, plan_timed
+from usvplan.prediction.predictors import Predictor
 from usvplan.registry import spec_params, spec_type
 from usvplan.snapshot import ObstacleSnapshot
 
@@ -101,8 +101,8 @@ def make_route(sc: Any, grid: GridMap, controller: Any) -> TimedRoute | None:
         The controller follows no timed path.
     """
     from usvplan.control.base import Capability, capabilities_of
-    from usvplan.control.predictors import PREDICTORS
     from usvplan.planning.registry import PLANNERS
+    from usvplan.prediction.predictors import PREDICTORS
 
     spec = _sipp_spec(sc)
     if spec is None:

@@ -44,7 +44,7 @@ DYNAMIC_TASK: dict[str, Any] = {
     **SMALL_VESSEL_TASK,
     # movers up to 4x faster than the vessel, on curves: predict their turn, grow the
     # predicted discs with time, and put the first contact off when nothing is clear
-    # (usvplan.control.predictors; opt-in here, the DWA's defaults are unchanged)
+    # (usvplan.prediction.predictors; opt-in here, the DWA's defaults are unchanged)
     # the movers' tracks are scheduled (written in the scenario): SIPP plans a timed path
     # against them and the DWA follows it in time (usvplan.sim.timed); the DWA reads the
     # same known tracks as its safety layer, whose margin is then the last few centimetres

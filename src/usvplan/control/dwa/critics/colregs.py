@@ -1,5 +1,5 @@
 """The COLREGs critic of the DWA (issue 13): :func:`~usvplan.colregs.cost.colregs_cost`
-as a member of :data:`~usvplan.control.critics.CRITICS` (name ``colregs``).
+as a member of :data:`~usvplan.control.dwa.critics.CRITICS` (name ``colregs``).
 
 It is a critic with state: an :class:`~usvplan.colregs.encounter.EncounterTracker`
 kept across control steps, so that an encounter is classified once, when it starts
@@ -36,8 +36,8 @@ A head-on vessel 100 m ahead: the straight-on and port samples are vetoed or cos
 more than the starboard one.
 
 >>> import numpy as np
->>> from usvplan.control.critics import CRITICS, CriticContext
->>> from usvplan.control.trajectories import Trajectories
+>>> from usvplan.control.dwa.critics import CRITICS, CriticContext
+>>> from usvplan.control.dwa.generator import Trajectories
 >>> from usvplan.snapshot import ObstacleSnapshot
 >>> snap = ObstacleSnapshot(np.array([[0.0, 100.0]]), np.array([[0.0, -2.0]]),
 ...     np.array([5.0]), np.array([True]), np.array([10.0]), np.array([3.0]), t=0.0)
@@ -72,8 +72,8 @@ from usvplan.colregs.cost import CostParams, Encounters, Targets, colregs_cost
 from usvplan.colregs.encounter import ColregsParams, Encounter, EncounterTracker, Role
 from usvplan.colregs.geometry import cpa_tcpa, velocity, wrap_pi
 from usvplan.colregs.scaling import resolve
-from usvplan.control.critics import Critic, CriticContext
-from usvplan.control.trajectories import Trajectories
+from usvplan.control.dwa.critics import Critic, CriticContext
+from usvplan.control.dwa.generator import Trajectories
 from usvplan.params import param
 from usvplan.snapshot import ObstacleSnapshot
 

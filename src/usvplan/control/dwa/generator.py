@@ -1,10 +1,10 @@
 """The DWA's trajectory generator: sampler + rollouts, whole trajectories as arrays.
 
 One :meth:`TrajectoryGenerator.generate` call samples the dynamic window V_m ∩ V_d
-(:mod:`usvplan.control.sampler`) over the control period, predicts the moving
-obstacles over the horizon (a predictor's track, :mod:`usvplan.control.predictors`;
+(:mod:`usvplan.control.dwa.sampler`) over the control period, predicts the moving
+obstacles over the horizon (a predictor's track, :mod:`usvplan.prediction.predictors`;
 constant velocity by default), rolls every sample out at once
-(:func:`usvplan.control._rollout.rollout`), which also screens it (collision-free,
+(:func:`usvplan.control.dwa._kernels.rollout.rollout`), which also screens it (collision-free,
 V_a of Eq. 18-19). The
 result, :class:`Rollout`, holds the kernel structures; :meth:`Rollout.trajectories`
 is the view the critics score (:class:`Trajectories`).
@@ -19,9 +19,9 @@ from typing import TYPE_CHECKING, NamedTuple
 import numba
 import numpy as np
 
-from usvplan.control import sampler
-from usvplan.control._rollout import rollout
-from usvplan.control._structs import (
+from usvplan.control.dwa import sampler
+from usvplan.control.dwa._kernels.rollout import rollout
+from usvplan.control.dwa._kernels.structs import (
     KernelLimits,
     ObstacleArrays,
     RolloutResult,
@@ -35,7 +35,7 @@ from usvplan.snapshot import ObstacleSnapshot
 from usvplan.vehicle.model import State, VehicleParams
 
 if TYPE_CHECKING:
-    from usvplan.control.dwa_params import DWAParams
+    from usvplan.control.dwa.params import DWAParams
 
 __all__ = ["Rollout", "Trajectories", "TrajectoryGenerator"]
 
@@ -45,7 +45,7 @@ class Trajectories(NamedTuple):
 
     The first five are what the paper's critics read; the rest let a critic compute
     its own per-sample quantities (e.g. distances to the moving obstacles of
-    :attr:`CriticContext.obstacles <usvplan.control.critics.CriticContext>` along
+    :attr:`CriticContext.obstacles <usvplan.control.dwa.critics.CriticContext>` along
     the way) without a kernel change. ``xs``/``ys`` are step-major ``(T + 1, S)``
     [m] at ``times`` ``(T + 1,)`` [s] from now (row 0 is the start); a trajectory
     ends at ``end_step`` (goal stop or first contact; later rows are where it would

@@ -23,8 +23,8 @@ import math
 
 import numpy as np
 
-from usvplan.control._escape import escape_margin
-from usvplan.control.trajectories import Rollout
+from usvplan.control.dwa._kernels.escape import escape_margin
+from usvplan.control.dwa.generator import Rollout
 from usvplan.snapshot import ObstacleSnapshot
 from usvplan.vehicle.model import State, VehicleParams, wrap_angle
 
@@ -48,7 +48,7 @@ def escape_at_end(
     minus ``robot_radius + safety_margin`` (closed-form closest approach of two
     linear motions); holding course into the map scores ``-inf``. ``>= 0``: the end
     has a way out (then the value may be that of stopping only;
-    :func:`usvplan.control._escape.escape_margin`).
+    :func:`usvplan.control.dwa._kernels.escape.escape_margin`).
     """
     return escape_margin(
         ro.samples,

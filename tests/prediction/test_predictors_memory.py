@@ -9,8 +9,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from usvplan.control.predictors import PREDICTORS, ConstantTurn, TrackMemory
 from usvplan.errors import ParameterError
+from usvplan.prediction.predictors import PREDICTORS, ConstantTurn, TrackMemory
 from usvplan.snapshot import ObstacleSnapshot
 
 

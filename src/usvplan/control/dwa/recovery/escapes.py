@@ -5,7 +5,7 @@ so from a straight run (``r = 0``) they turn at most ``a_omega_max * control_per
 [rad/s]: a 4 s horizon with ``a_omega_max = 50 deg/s^2`` and a 0.2 s control period
 sees turns of at most 40 degrees. A vessel running along a shore with a disc closing
 head-on then has no sample that gets out of the disc's way (every end is *trapped*,
-:func:`usvplan.control.fallbacks.prefer_ways_out`), although turning round would:
+:func:`usvplan.control.dwa.recovery.fallbacks.prefer_ways_out`), although turning round would:
 it slows down, stops in the disc's path and is hit (Monte Carlo seeds 227 and 741).
 
 :func:`escape_manoeuvre` rolls out manoeuvres the samples cannot express: for each
@@ -47,7 +47,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from usvplan.control.dwa_params import DWAParams
+from usvplan.control.dwa.params import DWAParams
 from usvplan.maps.grid import GridMap
 from usvplan.snapshot import ObstacleSnapshot
 from usvplan.vehicle.model import State, VehicleParams

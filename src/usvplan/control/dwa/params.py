@@ -1,6 +1,6 @@
 """The DWA's parameters (:class:`DWAParams`) and its default critic list.
 
-Apart from :mod:`usvplan.control.dwa` so that the parts the DWA is built from (the
+Apart from :mod:`usvplan.control.dwa.controller` so that the parts the DWA is built from (the
 escape manoeuvres, the fallbacks) can read them without importing the controller.
 """
 
@@ -10,9 +10,9 @@ import dataclasses
 import math
 from typing import Any
 
-from usvplan.control.predictors import PREDICTORS
 from usvplan.errors import ParameterError
 from usvplan.params import Params, param
+from usvplan.prediction.predictors import PREDICTORS
 
 __all__ = ["DWAParams", "paper_critics"]
 

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from test_predictors_memory import circle_snapshot, feed
 
-from usvplan.control.predictors import PREDICTORS
+from usvplan.prediction.predictors import PREDICTORS
 from usvplan.snapshot import ObstacleSnapshot
 
 

@@ -1,10 +1,10 @@
 """The Dynamic Window Approach with moving obstacles (paper 3.2, SPEC section 8).
 
 The DWA is built from parts: path tracking (:mod:`usvplan.control.tracking`), a
-trajectory generator (:mod:`usvplan.control.trajectories`: sampler + rollouts),
-critics from a registry (:mod:`usvplan.control.critics`, the list and weights from
+trajectory generator (:mod:`usvplan.control.dwa.generator`: sampler + rollouts),
+critics from a registry (:mod:`usvplan.control.dwa.critics`, the list and weights from
 the scenario's ``dwa: {critics: [...]}``, the paper's set by default) and the
-fallbacks (:mod:`usvplan.control.fallbacks`). One :meth:`DWA.compute` call:
+fallbacks (:mod:`usvplan.control.dwa.recovery.fallbacks`). One :meth:`DWA.compute` call:
 
 1. finds the look-ahead point: the path point ``max(lookahead, 1.5 v_max
    predict_time)`` metres (arc length) beyond the path point nearest to the USV
@@ -17,16 +17,16 @@ fallbacks (:mod:`usvplan.control.fallbacks`). One :meth:`DWA.compute` call:
    in a straight line, keeping what the rollouts keep (``robot_radius +
    static_margin``, or as much as the ends of the line keep); if there is none,
    the far point stays;
-2. samples the dynamic window V_m ∩ V_d (:mod:`usvplan.control.sampler`) over the
+2. samples the dynamic window V_m ∩ V_d (:mod:`usvplan.control.dwa.sampler`) over the
    control period, with the speed capped by ``sqrt(2 a_v_max d_goal)`` so that the
    USV can stop at the goal, and — once the look-ahead point is the goal — by
    ``d_goal / predict_time``, so that no trajectory overshoots it (else the heading
    critic turns around past the goal and the USV orbits it);
 3. predicts the moving obstacles over the horizon (``predictor``, of
-   :data:`~usvplan.control.predictors.PREDICTORS`: constant velocity by default, or
+   :data:`~usvplan.prediction.predictors.PREDICTORS`: constant velocity by default, or
    constant turn rate from the recent track), each predicted disc's radius grown by
    ``prediction_growth * t``, and rolls every sample out at once
-   (:mod:`usvplan.control._rollout`);
+   (:mod:`usvplan.control.dwa._kernels.rollout`);
 4. discards every sample whose hull disc (``robot_radius + static_margin`` against
    the true map, ``robot_radius + safety_margin`` against every moving obstacle
    within reach) is touched at a checked point of the horizon, the thresholds being
@@ -47,7 +47,7 @@ fallbacks (:mod:`usvplan.control.fallbacks`). One :meth:`DWA.compute` call:
    triggered discs go on; if one of the two keeps ``robot_radius + safety_margin``
    (and holding course stays clear of the map) the end has a way out. When no
    admissible sample has had one for a while, a clean escape manoeuvre is
-   commanded (:mod:`usvplan.control.manoeuvres`, which also gets a stalled USV
+   commanded (:mod:`usvplan.control.dwa.recovery.escapes`, which also gets a stalled USV
    going; ``escape_manoeuvres``, not on a timed path), else the samples within
    5 cm of the largest margin are kept (an early evasion);
 7. scores the admissible samples with the normalised critics of Eq. 22 (a critic
@@ -55,7 +55,7 @@ fallbacks (:mod:`usvplan.control.fallbacks`). One :meth:`DWA.compute` call:
    sample index (sample 0 is the current motion).
 
 A vessel that can go astern (``v_min < 0``) is sampled forward only; when it is
-stuck facing an obstacle it backs off (:mod:`usvplan.control.recovery`,
+stuck facing an obstacle it backs off (:mod:`usvplan.control.dwa.recovery.backoff`,
 ``backoff_after``, ``backoff_distance``; status ``backing_off``).
 
 A trajectory that enters the goal disc (``goal_tolerance``) ends there when its
@@ -86,17 +86,18 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from usvplan.control import fallbacks
 from usvplan.control.base import Capability, Command, CommandStatus
-from usvplan.control.critics import Critic, CriticContext, build_critics, choose_sample
-from usvplan.control.dwa_params import DWAParams, paper_critics
-from usvplan.control.manoeuvres import Escapes
-from usvplan.control.predictors import PREDICTORS, Predictor
-from usvplan.control.recovery import BackOff
-from usvplan.control.tracking import PathTracker, TimedPathCritic, TimedTracker
-from usvplan.control.trajectories import Rollout, TrajectoryGenerator
+from usvplan.control.dwa.critics import Critic, CriticContext, build_critics, choose_sample
+from usvplan.control.dwa.critics.timed import TimedPathCritic
+from usvplan.control.dwa.generator import Rollout, TrajectoryGenerator
+from usvplan.control.dwa.params import DWAParams, paper_critics
+from usvplan.control.dwa.recovery import fallbacks
+from usvplan.control.dwa.recovery.backoff import BackOff
+from usvplan.control.dwa.recovery.escapes import Escapes
+from usvplan.control.tracking import PathTracker, TimedTracker
 from usvplan.errors import ParameterError, UnknownComponent
 from usvplan.maps.grid import GridMap
+from usvplan.prediction.predictors import PREDICTORS, Predictor
 from usvplan.registry import spec_params, spec_type
 from usvplan.snapshot import ObstacleSnapshot
 from usvplan.vehicle.model import State, VehicleParams
@@ -117,12 +118,12 @@ class DWA:
         Time [s] a command is held; the window of Eq. 17 spans it. Default ``params.dt``.
     current : (float, float)
         Known uniform water current [m/s] (world frame); the rollouts drift with it.
-    critics : sequence of critic specs or :class:`~usvplan.control.critics.Critic`, optional
-        ``{"type": name, "weight": w, ...}`` of :data:`~usvplan.control.critics.CRITICS`;
+    critics : sequence of critic specs or :class:`~usvplan.control.dwa.critics.Critic`, optional
+        ``{"type": name, "weight": w, ...}`` of :data:`~usvplan.control.dwa.critics.CRITICS`;
         default :func:`paper_critics` of ``params``.
-    predictor : spec or :class:`~usvplan.control.predictors.Predictor`, optional
+    predictor : spec or :class:`~usvplan.prediction.predictors.Predictor`, optional
         A name or ``{"type": name, ...}`` of
-        :data:`~usvplan.control.predictors.PREDICTORS`; default ``params.predictor``.
+        :data:`~usvplan.prediction.predictors.PREDICTORS`; default ``params.predictor``.
 
     Examples
     --------
@@ -259,7 +260,7 @@ class DWA:
     def compose_colregs(
         cls, spec: Mapping[str, Any], params: DWAParams, on: bool, own_hull: tuple[float, float]
     ) -> dict[str, Any]:
-        """``spec`` with the COLREGs critic (:mod:`usvplan.control.critics_colregs`) added to
+        """``spec`` with the COLREGs critic (:mod:`usvplan.control.dwa.critics.colregs`) added to
         its ``critics`` (``on``; the default list of ``params`` if none is given) and the own
         hull ``(length, beam)`` [m] filled in every COLREGs critic it lists."""
         specs = spec.get("critics")

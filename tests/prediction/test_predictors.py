@@ -9,11 +9,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from usvplan.control._structs import SampleSet
-from usvplan.control.dwa import DWA, DWAParams
-from usvplan.control.predictors import PREDICTORS, ConstantTurn, ConstantVelocity
+from usvplan.control.dwa._kernels.structs import SampleSet
+from usvplan.control.dwa.controller import DWA, DWAParams
 from usvplan.errors import ParameterError
 from usvplan.maps.grid import GridMap
+from usvplan.prediction.predictors import PREDICTORS, ConstantTurn, ConstantVelocity
 from usvplan.sim.api import simulate
 from usvplan.snapshot import ObstacleSnapshot
 from usvplan.vehicle.model import State, VehicleParams

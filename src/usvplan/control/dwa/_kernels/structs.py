@@ -73,7 +73,7 @@ class ObstacleArrays(NamedTuple):
     ``active``: can matter within reach; ``in_range``: inside the sensing range.
     ``trigger_dist``: the present motion's closest approach below which an obstacle
     is triggered. ``track`` (K + 1, m, 2) [m]: the predicted centres at the rollout
-    steps (row 0 = ``pos``; any predictor, :mod:`usvplan.control.predictors`);
+    steps (row 0 = ``pos``; any predictor, :mod:`usvplan.prediction.predictors`);
     ``growth`` [m/s]: the predicted discs' radii grow by ``growth * t``.
     """
 
@@ -92,7 +92,8 @@ class ObstacleArrays(NamedTuple):
 
 
 class RolloutResult(NamedTuple):
-    """What :func:`usvplan.control._rollout.rollout` measures (``S`` samples, ``m`` obstacles).
+    """What :func:`~usvplan.control.dwa._kernels.rollout.rollout` measures (``S`` samples,
+    ``m`` obstacles).
 
     ``xs``/``ys`` are the trajectories step-major ``(n_steps + 1, S)`` [m] (row 0 is
     the start); ``end_step`` the last step that happens (goal stop or first contact).

@@ -8,7 +8,7 @@ Each end point is projected on the path's polyline near the USV: the segments fr
 ``reach`` metres beyond the look-ahead point (the nearest point is searched up to
 the look-ahead point only, so a path that comes back near itself cannot confuse
 it; at most 96 segments, every k-th path point). Scores are ``>= 0``, higher is
-better (:mod:`usvplan.control.critics`):
+better (:mod:`usvplan.control.dwa.critics`):
 
 * ``path_dist`` — ``1 - min(d, cap) / cap``, ``d`` [m] the end point's distance
   to the path (DWB PathDist); ``cap`` defaults to twice the hull radius.
@@ -25,8 +25,8 @@ None of them is in the default set; list them in ``dwa: {critics: [...]}``.
 Examples
 --------
 >>> import numpy as np
->>> from usvplan.control.critics import CriticContext
->>> from usvplan.control.trajectories import Trajectories
+>>> from usvplan.control.dwa.critics import CriticContext
+>>> from usvplan.control.dwa.generator import Trajectories
 >>> path = np.array([[0.0, 0.0], [4.0, 0.0]])
 >>> ctx = CriticContext(x=0.0, y=0.0, psi=0.0, target=np.array([4.0, 0.0]), v_max=1.0,
 ...     horizon=2.0, robot_radius=0.1, reach=2.0, path=path)
@@ -49,8 +49,8 @@ import math
 import numba
 import numpy as np
 
-from usvplan.control.critics import Critic, CriticContext
-from usvplan.control.trajectories import Trajectories
+from usvplan.control.dwa.critics import Critic, CriticContext
+from usvplan.control.dwa.generator import Trajectories
 from usvplan.params import Params, param
 
 __all__ = ["PathAlignCritic", "PathDistCritic", "PathProgressCritic", "project_on_path"]

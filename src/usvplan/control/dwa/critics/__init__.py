@@ -2,7 +2,7 @@
 
 A critic is one class: a frozen ``Params`` (with its ``weight``) and a
 ``score(ctx, traj)`` method that scores *every* sample's trajectory at once —
-``traj`` is a :class:`~usvplan.control.trajectories.Trajectories` (arrays over the
+``traj`` is a :class:`~usvplan.control.dwa.generator.Trajectories` (arrays over the
 ``S`` samples, the trajectories themselves step-major), ``ctx`` a
 :class:`CriticContext` (own state, look-ahead point, goal, path, the moving
 obstacles' snapshot with velocities) — and returns an ``(S,)`` raw score, *higher
@@ -33,7 +33,7 @@ and makes the weights scale-free) and adds them with the critics' weights:
 * ``smoothness`` — closeness of the yaw rate to the present one (against chatter).
 * ``path_dist``, ``path_align``, ``path_progress`` — distance to the global path,
   alignment with it and progress along it (DWB's PathDist, PathAlign, GoalDist;
-  :mod:`usvplan.control.critics_path`; not in the default set).
+  :mod:`usvplan.control.dwa.critics.path`; not in the default set).
 
 Examples
 --------
@@ -64,7 +64,7 @@ from typing import Any, ClassVar
 import numba
 import numpy as np
 
-from usvplan.control.trajectories import Trajectories
+from usvplan.control.dwa.generator import Trajectories
 from usvplan.params import Params, param
 from usvplan.registry import Registry
 from usvplan.snapshot import ObstacleSnapshot
@@ -270,16 +270,16 @@ def _progress(end_pose: np.ndarray, tx: float, ty: float, d0: float, reach: floa
 CRITICS = Registry(
     "critic",
     {
-        "clearance": "usvplan.control.critics:ClearanceCritic",
-        "colregs": "usvplan.control.critics_colregs:ColregsCritic",
-        "heading": "usvplan.control.critics:HeadingCritic",
-        "path_align": "usvplan.control.critics_path:PathAlignCritic",
-        "path_dist": "usvplan.control.critics_path:PathDistCritic",
-        "path_progress": "usvplan.control.critics_path:PathProgressCritic",
-        "progress": "usvplan.control.critics:ProgressCritic",
-        "smoothness": "usvplan.control.critics:SmoothnessCritic",
-        "time": "usvplan.control.critics:TimeCritic",
-        "velocity": "usvplan.control.critics:VelocityCritic",
+        "clearance": "usvplan.control.dwa.critics:ClearanceCritic",
+        "colregs": "usvplan.control.dwa.critics.colregs:ColregsCritic",
+        "heading": "usvplan.control.dwa.critics:HeadingCritic",
+        "path_align": "usvplan.control.dwa.critics.path:PathAlignCritic",
+        "path_dist": "usvplan.control.dwa.critics.path:PathDistCritic",
+        "path_progress": "usvplan.control.dwa.critics.path:PathProgressCritic",
+        "progress": "usvplan.control.dwa.critics:ProgressCritic",
+        "smoothness": "usvplan.control.dwa.critics:SmoothnessCritic",
+        "time": "usvplan.control.dwa.critics:TimeCritic",
+        "velocity": "usvplan.control.dwa.critics:VelocityCritic",
     },
 )
 
@@ -287,7 +287,7 @@ CRITICS = Registry(
 def build_critics(
     specs: Sequence[Mapping[str, Any] | str | Critic], where: str = "dwa.critics"
 ) -> list[Critic]:
-    """Critics from :data:`~usvplan.control.critics.CRITICS` specs (or ready instances)."""
+    """Critics from :data:`~usvplan.control.dwa.critics.CRITICS` specs (or ready instances)."""
     return [
         spec if isinstance(spec, Critic) else CRITICS.make(spec, where=f"{where}[{i}]")
         for i, spec in enumerate(specs)

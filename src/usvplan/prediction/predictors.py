@@ -356,8 +356,8 @@ class TrackMemory(Predictor):
 PREDICTORS = Registry(
     "predictor",
     {
-        "constant_velocity": "usvplan.control.predictors:ConstantVelocity",
-        "constant_turn": "usvplan.control.predictors:ConstantTurn",
-        "track_memory": "usvplan.control.predictors:TrackMemory",
+        "constant_velocity": "usvplan.prediction.predictors:ConstantVelocity",
+        "constant_turn": "usvplan.prediction.predictors:ConstantTurn",
+        "track_memory": "usvplan.prediction.predictors:TrackMemory",
     },
 )

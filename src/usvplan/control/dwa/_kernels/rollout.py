@@ -1,13 +1,13 @@
 """Numba kernel: roll out every (v, omega) sample over the horizon at once.
 
-The trajectories come from :func:`usvplan.control._motion.roll_all` (exact arcs of
+The trajectories come from :func:`usvplan.control.dwa._kernels.motion.roll_all` (exact arcs of
 Eq. 15, one per sample, step-major). At every step the kernel measures
 
 * the exact distance from the hull centre to the obstacle squares of the true map
   (:func:`usvplan.maps.kernels.clearance_at`, in cells; a cell whose centre
   clearance already exceeds the cap by more than half a diagonal is skipped), and
 * the centre distance minus radius to each active moving obstacle, whose positions
-  over the horizon are given (by a predictor, :mod:`usvplan.control.predictors`)
+  over the horizon are given (by a predictor, :mod:`usvplan.prediction.predictors`)
   and whose radius grows with time (``obs.growth``).
 
 The map distance is 1-Lipschitz along a trajectory, so after each exact
@@ -37,7 +37,7 @@ import math
 import numba
 import numpy as np
 
-from usvplan.control._motion import (
+from usvplan.control.dwa._kernels.motion import (
     _box_gap2,
     _scan_disc,
     _square_or_off,
@@ -47,7 +47,7 @@ from usvplan.control._motion import (
     roll_all,
     static_clearance,
 )
-from usvplan.control._structs import (
+from usvplan.control.dwa._kernels.structs import (
     KernelLimits,
     ObstacleArrays,
     RolloutResult,

@@ -12,8 +12,8 @@ import math
 import numba
 import numpy as np
 
-from usvplan.control._motion import map_distance
-from usvplan.control._structs import ObstacleArrays, SampleSet
+from usvplan.control.dwa._kernels.motion import map_distance
+from usvplan.control.dwa._kernels.structs import ObstacleArrays, SampleSet
 from usvplan.maps.grid import MapView
 
 __all__ = ["escape_margin"]
