@@ -46,7 +46,7 @@ def test_the_critic_example_steers_a_dwa_run(unregister):
     assert res.reached, res.events
     critics = res.scenario.make_controller().critics
     weights = [(c.name, c.weight) for c in critics]
-    assert weights == [("heading", 1.0), ("velocity", 1.0), ("starboard", 0.3)]
+    assert weights == [("heading", 1.0), ("velocity", 0.4), ("starboard", 0.3)]  # own defaults
     assert res.trace["y"].min() < 4.5 - 0.05  # pulled to starboard of the straight path
 
 

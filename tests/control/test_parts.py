@@ -64,6 +64,19 @@ def test_default_critics_are_the_papers_and_an_explicit_paper_list_changes_nothi
     )
 
 
+def test_the_default_critics_listed_by_name_alone_carry_the_papers_weights():
+    # the weights are declared once, in each critic's Params: the bare names give the
+    # default list's DWA, weights and the clearance cap included
+    names = [c["type"] for c in paper_critics(DWAParams())]
+    dwa, _ = straight_run(names)
+    assert [c.weight for c in dwa.critics] == [1.0, 0.3, 0.4, 0.3, 0.5, 0.2]
+    assert dwa.critics[1].params.cap == DWAParams().clearance_cap == 1.0
+    for y0 in (4.0, 5.0):
+        _, default = straight_run(y0=y0)
+        _, by_name = straight_run(names, y0=y0)
+        assert (default.surge, default.omega) == (by_name.surge, by_name.omega)
+
+
 def test_a_critic_from_outside_the_package_steers_the_choice(keep_left):
     # alone, a plug-in that wants the trajectory high up makes the USV turn left the most
     dwa, cmd = straight_run([{"type": "keep_left", "y_min": 5.0}])

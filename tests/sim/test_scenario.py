@@ -149,6 +149,43 @@ def test_a_hybrid_pipeline_as_a_list_of_stages_or_its_older_plus_name():
         Scenario.from_dict({**base, "planner": ["astar", "smooth"]})
 
 
+def test_a_pipeline_stage_given_with_its_parameters():
+    base = {"map": {"rows": ["." * 12] * 6}, "start": [0.5, 0.5, 0], "goal": [11.5, 5.5]}
+    stages = [
+        {"type": "improved_astar", "heuristic": "manhattan"},
+        "prune",
+        {"type": "g2", "r_min": 1.5},
+    ]
+    sc = Scenario.from_dict({**base, "planner": stages})
+    assert sc.planner_spec["heuristic"] == "manhattan" and sc.planner_spec["r_min"] == 1.5
+    planner = sc.make_planner()
+    assert (planner.params.heuristic, planner.params.r_min) == ("manhattan", 1.5)
+    assert planner._smoother.params.r_min == 1.5  # the stage was built with it
+    # a key the stage does not take, or two stages that disagree, are refused by position
+    with pytest.raises(ScenarioError, match=r"^planner\[1\]\.r_min: not a parameter of this stage"):
+        Scenario.from_dict({**base, "planner": ["astar", {"type": "prune", "r_min": 1.0}]})
+    # two stages sharing a parameter (here a smoother registered from outside that takes
+    # the pruner's safe_radius) may not set it differently: the pipeline carries one value
+    from usvplan.smoothing.prune import Prune
+    from usvplan.smoothing.registry import SMOOTHERS
+
+    SMOOTHERS.register("prune_again", Prune)
+    try:
+        with pytest.raises(ScenarioError, match=r"^planner\[2\]\.safe_radius: set to 0.5 by"):
+            Scenario.from_dict(
+                {
+                    **base,
+                    "planner": [
+                        "astar",
+                        {"type": "prune", "safe_radius": 0.5},
+                        {"type": "prune_again", "safe_radius": 0.7},
+                    ],
+                }
+            )
+    finally:
+        SMOOTHERS.unregister("prune_again")
+
+
 def test_a_predictor_with_its_parameters_from_the_scenario():
     base = {"map": {"rows": ["...."] * 3}, "start": [0.5, 0.5, 0], "goal": [3.5, 1.5]}
     turn = {"type": "constant_turn", "window": 2.5}

@@ -15,11 +15,12 @@ older names joined with ``+`` (``improved_astar+prune``) stay accepted.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping, Sequence
 from typing import Any
 
 from usvplan.errors import ParameterError
-from usvplan.registry import Registry
+from usvplan.registry import Registry, spec_params, spec_type
 
 __all__ = ["PLANNERS", "pipeline_spec"]
 
@@ -27,8 +28,15 @@ __all__ = ["PLANNERS", "pipeline_spec"]
 def pipeline_spec(spec: Any, where: str = "planner") -> Any:
     """``spec`` itself, or a list of stages as the hybrid planner's mapping.
 
+    A stage is a name or ``{type: name, **params}``; its parameters must be ones the
+    stage declares and the hybrid pipeline carries (:class:`~usvplan.planning.hybrid.
+    HybridParams`), and two stages may not set one differently.
+
     >>> pipeline_spec(["theta_star", "prune", "g2"])
     {'type': 'hybrid', 'search': 'theta_star', 'pruner': 'prune', 'smoothing': 'g2'}
+    >>> spec = pipeline_spec(["improved_astar", {"type": "prune", "safe_radius": 0.6}, "g2"])
+    >>> spec["pruner"], spec["safe_radius"]
+    ('prune', 0.6)
     >>> pipeline_spec(["astar", "g2", "prune"])
     Traceback (most recent call last):
     ...
@@ -39,10 +47,18 @@ def pipeline_spec(spec: Any, where: str = "planner") -> Any:
     from usvplan.smoothing.registry import SMOOTHERS
 
     stages = list(spec)
-    if not stages or not all(isinstance(s, str) for s in stages):
-        raise ParameterError(f"{where}: a pipeline is a list of stage names, got {spec!r}")
-    out = {"type": "hybrid", "search": stages[0], "pruner": "none", "smoothing": "none"}
-    for i, stage in enumerate(stages[1:], start=1):
+    names = [spec_type(s) for s in stages]
+    if not stages or not all(isinstance(n, str) for n in names):
+        raise ParameterError(
+            f"{where}: a pipeline is a list of stages (names or specs), got {spec!r}"
+        )
+    out: dict[str, Any] = {
+        "type": "hybrid",
+        "search": names[0],
+        "pruner": "none",
+        "smoothing": "none",
+    }
+    for i, stage in enumerate(names[1:], start=1):
         if stage not in SMOOTHERS:
             known = ", ".join(SMOOTHERS.names())
             raise ParameterError(f"{where}[{i}]: unknown stage {stage!r} (known: {known})")
@@ -54,7 +70,27 @@ def pipeline_spec(spec: Any, where: str = "planner") -> Any:
             raise ParameterError(f"{where}[{i}]: one smoother at most, got a second {stage!r}")
         else:
             out["smoothing"] = stage
+    for i, stage in enumerate(stages):
+        _merge_stage_params(out, stage, SMOOTHERS if i else PLANNERS, f"{where}[{i}]")
     return out
+
+
+def _merge_stage_params(out: dict[str, Any], stage: Any, registry: Any, where: str) -> None:
+    """Add a stage spec's parameters to the pipeline mapping ``out``."""
+    given = spec_params(stage)
+    if not given:
+        return
+    from usvplan.planning.hybrid import HybridParams
+
+    carried = {f.name for f in dataclasses.fields(HybridParams)} - {"search", "pruner", "smoothing"}
+    declared = {f.name for f in dataclasses.fields(registry.get(spec_type(stage)).Params)}
+    for key, value in given.items():
+        if key not in declared & carried:
+            known = ", ".join(sorted(declared & carried)) or "none"
+            raise ParameterError(f"{where}.{key}: not a parameter of this stage (known: {known})")
+        if key in out and out[key] != value:
+            raise ParameterError(f"{where}.{key}: set to {out[key]!r} by an earlier stage")
+        out[key] = value
 
 
 class _Planners(Registry):

@@ -153,6 +153,10 @@ class DWA:
         predictor: Mapping[str, Any] | str | Predictor | None = None,
     ) -> None:
         self.params = params
+        try:
+            self._last_resort = fallbacks.LAST_RESORTS.get(params.last_resort)
+        except UnknownComponent as exc:
+            raise ParameterError(f"dwa.last_resort: {exc}") from None
         self.current = (float(current[0]), float(current[1]))
         # the samples go forward only; a vessel that can go astern backs off when stuck
         self.backoff = None
@@ -451,10 +455,7 @@ class DWA:
         info: dict[str, Any],
     ) -> Command:
         """No sample to score: evade a closing obstacle, else brake."""
-        if self.params.last_resort == "time_to_contact":
-            k = fallbacks.latest_contact(ro, self.vehicle, obstacles)
-        else:
-            k = fallbacks.evasion(ro, state, self.vehicle, obstacles, self.params.predict_time)
+        k = self._last_resort(ro, state, self.vehicle, obstacles, self.params.predict_time)
         if k >= 0:
             return self._command(ro, k, CommandStatus.EVADING, info)
         omega = fallbacks.brake_yaw(ro, state, target, self.vehicle, obstacles, self.control_period)

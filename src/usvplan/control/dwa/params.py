@@ -10,11 +10,17 @@ import dataclasses
 import math
 from typing import Any
 
+from usvplan.control.dwa.critics import CRITICS
 from usvplan.errors import ParameterError
 from usvplan.params import Params, param
 from usvplan.prediction.predictors import PREDICTORS
 
 __all__ = ["DWAParams", "paper_critics"]
+
+
+def _critic_default(name: str, key: str = "weight") -> Any:
+    """The default of ``key`` in the ``Params`` of critic ``name`` of ``CRITICS``."""
+    return CRITICS.get(name).Params.__dataclass_fields__[key].default
 
 
 @dataclasses.dataclass(frozen=True)
@@ -31,13 +37,22 @@ class DWAParams(Params):
     omega_samples: int = param(
         18, low=1, high=200, doc="yaw-rate samples across the window (+ 0 and the present one)"
     )
-    alpha: float = param(1.0, low=0.0, doc="weight of the heading critic")
-    beta: float = param(0.3, low=0.0, doc="weight of the clearance critic")
-    gamma: float = param(0.4, low=0.0, doc="weight of the velocity critic")
-    delta: float = param(0.3, low=0.0, doc="weight of the time (to collision) critic")
-    progress_weight: float = param(0.5, low=0.0, doc="weight of the progress critic")
-    smoothness_weight: float = param(0.2, low=0.0, doc="weight of the smoothness critic")
-    clearance_cap: float = param(1.0, unit="m", low=0.0, low_open=True, doc="clearance cap")
+    # the default weights and cap are the critics' own (declared once, in each critic's Params)
+    alpha: float = param(_critic_default("heading"), low=0.0, doc="weight of the heading critic")
+    beta: float = param(_critic_default("clearance"), low=0.0, doc="weight of the clearance critic")
+    gamma: float = param(_critic_default("velocity"), low=0.0, doc="weight of the velocity critic")
+    delta: float = param(
+        _critic_default("time"), low=0.0, doc="weight of the time (to collision) critic"
+    )
+    progress_weight: float = param(
+        _critic_default("progress"), low=0.0, doc="weight of the progress critic"
+    )
+    smoothness_weight: float = param(
+        _critic_default("smoothness"), low=0.0, doc="weight of the smoothness critic"
+    )
+    clearance_cap: float = param(
+        _critic_default("clearance", "cap"), unit="m", low=0.0, low_open=True, doc="clearance cap"
+    )
     sensing_range: float = param(5.0, unit="m", low=0.0, doc="moving obstacles trigger range")
     safety_margin: float = param(
         0.4, unit="m", low=0.0, doc="kept between hull and moving obstacles (paper safe radius)"
@@ -68,8 +83,8 @@ class DWAParams(Params):
     )
     last_resort: str = param(
         "clearance",
-        choices=("clearance", "time_to_contact"),
-        doc="no collision-free sample: keep farthest away, or put the first contact off longest",
+        doc="no collision-free sample: a name in control.dwa.recovery.fallbacks.LAST_RESORTS "
+        "(clearance: keep farthest away; time_to_contact: put the first contact off longest)",
     )
     escape_manoeuvres: bool = param(
         True,

@@ -152,6 +152,10 @@ class HeadingCritic(Critic):
 
     name = "heading"
 
+    @dataclasses.dataclass(frozen=True)
+    class Params(Params):
+        weight: float = param(1.0, low=0.0, doc="weight in Eq. 22")
+
     def score(self, ctx: CriticContext, traj: Trajectories) -> np.ndarray:
         return _heading(
             traj.end_pose, float(ctx.target[0]), float(ctx.target[1]), ctx.goal_tolerance
@@ -165,8 +169,8 @@ class ClearanceCritic(Critic):
 
     @dataclasses.dataclass(frozen=True)
     class Params(Params):
-        weight: float = param(1.0, low=0.0, doc="weight in Eq. 22")
-        cap: float = param(2.0, unit="m", low=0.0, low_open=True, doc="gaps above count as cap")
+        weight: float = param(0.3, low=0.0, doc="weight in Eq. 22")
+        cap: float = param(1.0, unit="m", low=0.0, low_open=True, doc="gaps above count as cap")
 
     def score(self, ctx: CriticContext, traj: Trajectories) -> np.ndarray:
         return _clip(traj.gap, 1.0, 0.0, self.params.cap)
@@ -177,6 +181,10 @@ class VelocityCritic(Critic):
 
     name = "velocity"
 
+    @dataclasses.dataclass(frozen=True)
+    class Params(Params):
+        weight: float = param(0.4, low=0.0, doc="weight in Eq. 22")
+
     def score(self, ctx: CriticContext, traj: Trajectories) -> np.ndarray:
         return _clip(traj.v, 1.0 / ctx.v_max, 0.0, 1.0)
 
@@ -185,6 +193,10 @@ class TimeCritic(Critic):
     """Predicted time to the caution distance of a triggered moving obstacle, over the horizon."""
 
     name = "time"
+
+    @dataclasses.dataclass(frozen=True)
+    class Params(Params):
+        weight: float = param(0.3, low=0.0, doc="weight in Eq. 22")
 
     def score(self, ctx: CriticContext, traj: Trajectories) -> np.ndarray:
         return _clip(traj.time_to_caution, 1.0 / ctx.horizon, 0.0, 1.0)
@@ -199,6 +211,10 @@ class SmoothnessCritic(Critic):
 
     name = "smoothness"
 
+    @dataclasses.dataclass(frozen=True)
+    class Params(Params):
+        weight: float = param(0.2, low=0.0, doc="weight in Eq. 22")
+
     def score(self, ctx: CriticContext, traj: Trajectories) -> np.ndarray:
         if ctx.omega_max <= 0.0:
             return np.ones(traj.omega.shape)
@@ -209,6 +225,10 @@ class ProgressCritic(Critic):
     """Approach of the end point to the look-ahead point, in ``[0, 1]``."""
 
     name = "progress"
+
+    @dataclasses.dataclass(frozen=True)
+    class Params(Params):
+        weight: float = param(0.5, low=0.0, doc="weight in Eq. 22")
 
     def score(self, ctx: CriticContext, traj: Trajectories) -> np.ndarray:
         if ctx.reach <= 0.0:

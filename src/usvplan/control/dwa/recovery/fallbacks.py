@@ -12,6 +12,9 @@
   farthest from the moving obstacles (``status="evading"``).
 * :func:`latest_contact` — the same situation, ``last_resort: time_to_contact``:
   the map-safe sample whose first contact with a predicted disc comes latest.
+* ``LAST_RESORTS`` — the registry of the last two, chosen by the DWA's ``last_resort``
+  (each takes ``(ro, state, vehicle, obstacles, horizon)`` and returns a sample index
+  or -1 to brake; one more is one function and one line here).
 * :func:`brake_yaw` — nothing better than braking (``status="braking"``): the yaw
   rate of the hardest-braking sample whose collision comes latest, or, at rest, a
   turn in place toward an escape across the nearest closing obstacle's course.
@@ -25,10 +28,26 @@ import numpy as np
 
 from usvplan.control.dwa._kernels.escape import escape_margin
 from usvplan.control.dwa.generator import Rollout
+from usvplan.registry import Registry
 from usvplan.snapshot import ObstacleSnapshot
 from usvplan.vehicle.model import State, VehicleParams, wrap_angle
 
-__all__ = ["brake_yaw", "escape_at_end", "evasion", "latest_contact", "prefer_ways_out"]
+__all__ = [
+    "LAST_RESORTS",
+    "brake_yaw",
+    "escape_at_end",
+    "evasion",
+    "latest_contact",
+    "prefer_ways_out",
+]
+
+LAST_RESORTS = Registry(
+    "last resort",
+    {
+        "clearance": "usvplan.control.dwa.recovery.fallbacks:evasion",
+        "time_to_contact": "usvplan.control.dwa.recovery.fallbacks:latest_contact",
+    },
+)
 
 
 def escape_at_end(
@@ -132,7 +151,13 @@ def evasion(
     return -1 if vs[best] <= vs[1] + 1e-12 else best
 
 
-def latest_contact(ro: Rollout, vehicle: VehicleParams, obstacles: ObstacleSnapshot) -> int:
+def latest_contact(
+    ro: Rollout,
+    state: State,
+    vehicle: VehicleParams,
+    obstacles: ObstacleSnapshot,
+    horizon: float,
+) -> int:
     """The map-safe sample whose first contact with a predicted disc comes latest.
 
     The last resort when every sample meets a predicted (grown) disc within the
@@ -144,11 +169,11 @@ def latest_contact(ro: Rollout, vehicle: VehicleParams, obstacles: ObstacleSnaps
     the samples clear of the map over the horizon that can stop within their gap
     to it (as :func:`evasion`); ties go to the largest least hull-rim distance over
     the horizon, then to the lower index. -1 when there is no candidate or no
-    obstacle.
+    obstacle. ``state`` is unused (the rollout starts there); ``horizon`` [s]: the DWA's.
     """
     r, setup, obs = ro.result, ro.setup, ro.obstacles
     never = setup.n_steps + 1
-    idx = _stoppable(ro, vehicle, setup.horizon)
+    idx = _stoppable(ro, vehicle, horizon)
     if idx.size == 0 or len(obstacles) == 0:
         return -1
     t = setup.dt * np.arange(setup.n_steps + 1)
