@@ -19,14 +19,33 @@ usvplan.errors.UnknownComponent: unknown thing 'nope' (known: atomic)
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
 from collections.abc import Mapping
-from typing import Any
+from typing import Any, ClassVar
 
 from usvplan.errors import ParameterError, UnknownComponent
-from usvplan.params import from_mapping
+from usvplan.params import Params, from_mapping
 
-__all__ = ["Registry", "spec_params", "spec_type"]
+__all__ = ["Component", "Registry", "spec_params", "spec_type"]
+
+
+class Component:
+    """Base of a registered part: a ``name``, a ``Params`` dataclass (none by default) and
+    ``__init__(params=None)`` (the defaults when ``None``); what a registry builds.
+
+    >>> Component().params
+    Component.Params()
+    """
+
+    name: ClassVar[str] = ""
+
+    @dataclasses.dataclass(frozen=True)
+    class Params(Params):
+        pass
+
+    def __init__(self, params: Any = None) -> None:
+        self.params = params if params is not None else type(self).Params()
 
 
 def spec_type(spec: Any) -> Any:

@@ -29,14 +29,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Read, rasterise, save and describe."""
-    from usvplan._atomic import check_target
     from usvplan.maps.chart import chart_grid, read_chart
-    from usvplan.maps.georef import save_geo_map, sidecar_path
-    from usvplan.maps.io import detect_format
+    from usvplan.maps.georef import check_geo_map_target, save_geo_map
 
-    detect_format(args.out)
-    for target in (args.out, sidecar_path(args.out)):
-        check_target(target)
+    check_geo_map_target(args.out)
     chart = read_chart(args.chart)
     grid, frame = chart_grid(
         chart,

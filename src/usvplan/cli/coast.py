@@ -35,15 +35,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Build, save and describe the map."""
-    from usvplan._atomic import check_target
     from usvplan.maps.coast import LAND_SOURCES, coast_grid
-    from usvplan.maps.georef import save_geo_map, sidecar_path
-    from usvplan.maps.io import detect_format
+    from usvplan.maps.georef import check_geo_map_target, save_geo_map
 
     bounds = (args.south, args.west, args.north, args.east)
-    detect_format(args.out)  # an unknown extension fails before the land data are loaded
-    for target in (args.out, sidecar_path(args.out)):  # before the land is rasterised
-        check_target(target)
+    check_geo_map_target(args.out)  # before the land data are loaded and rasterised
     grid, frame = coast_grid(
         bounds,
         args.resolution,

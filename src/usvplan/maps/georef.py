@@ -31,6 +31,7 @@ from usvplan.maps.io import detect_format, save_map
 __all__ = [
     "EMBEDDED_READERS",
     "EMBEDDERS",
+    "check_geo_map_target",
     "load_frame",
     "map_spec_frame",
     "resolve_geo_endpoints",
@@ -43,6 +44,15 @@ def sidecar_path(path: str | os.PathLike[str]) -> Path:
     """``NAME.geo.json`` beside the map ``NAME.ext``."""
     path = Path(path)
     return path.with_name(path.stem + ".geo.json")
+
+
+def check_geo_map_target(path: str | os.PathLike[str]) -> None:
+    """Refuse, before any work, a map output :func:`save_geo_map` could not write: an
+    unknown format, or a map file or its sidecar that may not be written
+    (:func:`~usvplan._atomic.check_target`)."""
+    detect_format(path)
+    for target in (path, sidecar_path(path)):
+        check_target(target)
 
 
 def _embed_ros(path: Path, frame: GeoFrame) -> None:

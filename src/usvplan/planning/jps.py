@@ -46,7 +46,7 @@ import numpy as np
 from usvplan.maps.grid import GridMap
 from usvplan.params import Params
 from usvplan.planning import _kernels
-from usvplan.planning._kernels import CLOSED, FOUND, GROW, MORE, NO_PATH, SEEN
+from usvplan.planning._kernels import CLOSED, FOUND, MORE, NO_PATH, SEEN
 from usvplan.planning._paths import BudgetClock, GridSearch, cells_result, failed_result, run_chunks
 from usvplan.planning._planner import GridPlanner, Query
 from usvplan.planning.base import PlanResult, PlanStatus
@@ -169,18 +169,12 @@ def jps_search(
     dirs_y = np.empty(8, np.int64)
     tie = 1.0 - _kernels.TIE_EPS  # heap key = f - eps g: ties to the larger g
     expansions = 0
-    while size > 0:
-        if expansions >= quota:
-            return MORE, size, expansions
-        if size + 8 > hk.shape[0]:
-            return GROW, size, expansions
-        p, size = _kernels.heap_pop(hk, hn, size)
-        if state[p] & CLOSED:
-            continue
-        state[p] |= CLOSED
-        expansions += 1
-        if p == goal:
-            return FOUND, size, expansions
+    while True:
+        code, p, size, expansions = _kernels.next_to_expand(
+            state, hk, hn, size, expansions, quota, goal
+        )
+        if code != _kernels.EXPAND:
+            return code, size, expansions
         py = p // wp
         px = p - py * wp
         count = 0
@@ -237,7 +231,6 @@ def jps_search(
                 parent[n] = p
                 h = _kernels.heuristic(4, nx - gx, ny - gy)
                 size = _kernels.heap_push(hk, hn, size, tie * ng + h, n)
-    return NO_PATH, size, expansions
 
 
 @numba.njit(cache=True)

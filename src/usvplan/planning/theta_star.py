@@ -43,7 +43,7 @@ from usvplan.errors import ParameterError
 from usvplan.maps.grid import GridMap, as_gridmap
 from usvplan.params import Params, param
 from usvplan.planning import _kernels, _rules
-from usvplan.planning._kernels import CLOSED, FOUND, GROW, MORE, NO_PATH, SEEN
+from usvplan.planning._kernels import CLOSED, FOUND, MORE, NO_PATH, SEEN
 from usvplan.planning._paths import (
     BudgetClock,
     GridSearch,
@@ -138,18 +138,12 @@ def theta_search(
     gx = goal - gy * wp
     tie = 1.0 - _kernels.TIE_EPS  # heap key = f - eps g: ties to the larger g
     expansions = 0
-    while size > 0:
-        if expansions >= quota:
-            return MORE, size, expansions
-        if size + 8 > hk.shape[0]:
-            return GROW, size, expansions
-        p, size = _kernels.heap_pop(hk, hn, size)
-        if state[p] & CLOSED:
-            continue
-        state[p] |= CLOSED
-        expansions += 1
-        if p == goal:
-            return FOUND, size, expansions
+    while True:
+        code, p, size, expansions = _kernels.next_to_expand(
+            state, hk, hn, size, expansions, quota, goal
+        )
+        if code != _kernels.EXPAND:
+            return code, size, expansions
         blocked = _kernels.neighbour_mask(state, p, wp)
         allowed = table[blocked]
         q = parent[p]
@@ -176,7 +170,6 @@ def theta_search(
                 parent[n] = via
                 h = _kernels.heuristic(2, nx - gx, ny - gy)
                 size = _kernels.heap_push(hk, hn, size, tie * ng + h, n)
-    return NO_PATH, size, expansions
 
 
 @dataclasses.dataclass(frozen=True)

@@ -26,12 +26,11 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections import deque
-from typing import ClassVar
 
 import numpy as np
 
 from usvplan.params import Params, param
-from usvplan.registry import Registry
+from usvplan.registry import Component, Registry
 from usvplan.snapshot import ObstacleSnapshot
 
 __all__ = [
@@ -44,17 +43,8 @@ __all__ = [
 ]
 
 
-class Predictor:
+class Predictor(Component):
     """Base class: :meth:`observe` every snapshot, :meth:`predict` the horizon."""
-
-    name: ClassVar[str] = ""
-
-    @dataclasses.dataclass(frozen=True)
-    class Params(Params):
-        pass
-
-    def __init__(self, params: Params | None = None) -> None:
-        self.params = params if params is not None else type(self).Params()
 
     def reset(self) -> None:
         """Forget the history (a new run)."""

@@ -11,12 +11,12 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import ClassVar
 
 import numpy as np
 
 from usvplan.maps.grid import GridMap
 from usvplan.params import Params
+from usvplan.registry import Component
 
 __all__ = ["Report", "Sensor", "Truth"]
 
@@ -63,17 +63,11 @@ class Report:
         return int(self.values.shape[1])
 
 
-class Sensor:
+class Sensor(Component):
     """Base class of the sensor models: :meth:`reset` per run, :meth:`scan` per step."""
 
-    name: ClassVar[str] = ""
-
-    @dataclasses.dataclass(frozen=True)
-    class Params(Params):
-        pass
-
     def __init__(self, params: Params | None = None) -> None:
-        self.params = params if params is not None else type(self).Params()
+        super().__init__(params)
         self.rng = np.random.default_rng(0)
 
     def reset(self, rng: np.random.Generator) -> None:

@@ -66,12 +66,13 @@ import numpy as np
 
 from usvplan.control.dwa.generator import Trajectories
 from usvplan.params import Params, param
-from usvplan.registry import Registry
+from usvplan.registry import Component, Registry
 from usvplan.snapshot import ObstacleSnapshot
 
 __all__ = [
     "CRITICS",
     "ClearanceCritic",
+    "Critic",
     "CriticContext",
     "HeadingCritic",
     "ProgressCritic",
@@ -82,6 +83,7 @@ __all__ = [
     "best_sample",
     "build_critics",
     "choose_sample",
+    "weighted",
 ]
 
 
@@ -112,23 +114,27 @@ class CriticContext:
     memo: dict[str, Any] = dataclasses.field(default_factory=dict)
 
 
-class Critic:
+def weighted(default: float) -> type[Params]:
+    """A critic's ``Params`` with only its ``weight`` in Eq. 22, ``default`` by default."""
+
+    @dataclasses.dataclass(frozen=True)
+    class WeightParams(Params):
+        weight: float = param(default, low=0.0, doc="weight in Eq. 22")
+
+    return WeightParams
+
+
+class Critic(Component):
     """Base class: ``prepare`` once per control step, then ``score`` the samples.
 
     A subclass sets ``name``, may declare its own ``Params`` (keep a ``weight``
-    field) and implements :meth:`score`.
+    field; :func:`weighted` makes one with the weight alone) and implements
+    :meth:`score`.
     """
 
-    name: ClassVar[str] = ""
     # True if score() may return -inf (a veto): only then does the controller look
     may_veto: ClassVar[bool] = False
-
-    @dataclasses.dataclass(frozen=True)
-    class Params(Params):
-        weight: float = param(1.0, low=0.0, doc="weight in Eq. 22")
-
-    def __init__(self, params: Params) -> None:
-        self.params = params
+    Params = weighted(1.0)
 
     @property
     def weight(self) -> float:
@@ -152,9 +158,7 @@ class HeadingCritic(Critic):
 
     name = "heading"
 
-    @dataclasses.dataclass(frozen=True)
-    class Params(Params):
-        weight: float = param(1.0, low=0.0, doc="weight in Eq. 22")
+    Params = weighted(1.0)
 
     def score(self, ctx: CriticContext, traj: Trajectories) -> np.ndarray:
         return _heading(
@@ -181,9 +185,7 @@ class VelocityCritic(Critic):
 
     name = "velocity"
 
-    @dataclasses.dataclass(frozen=True)
-    class Params(Params):
-        weight: float = param(0.4, low=0.0, doc="weight in Eq. 22")
+    Params = weighted(0.4)
 
     def score(self, ctx: CriticContext, traj: Trajectories) -> np.ndarray:
         return _clip(traj.v, 1.0 / ctx.v_max, 0.0, 1.0)
@@ -194,9 +196,7 @@ class TimeCritic(Critic):
 
     name = "time"
 
-    @dataclasses.dataclass(frozen=True)
-    class Params(Params):
-        weight: float = param(0.3, low=0.0, doc="weight in Eq. 22")
+    Params = weighted(0.3)
 
     def score(self, ctx: CriticContext, traj: Trajectories) -> np.ndarray:
         return _clip(traj.time_to_caution, 1.0 / ctx.horizon, 0.0, 1.0)
@@ -211,9 +211,7 @@ class SmoothnessCritic(Critic):
 
     name = "smoothness"
 
-    @dataclasses.dataclass(frozen=True)
-    class Params(Params):
-        weight: float = param(0.2, low=0.0, doc="weight in Eq. 22")
+    Params = weighted(0.2)
 
     def score(self, ctx: CriticContext, traj: Trajectories) -> np.ndarray:
         if ctx.omega_max <= 0.0:
@@ -226,9 +224,7 @@ class ProgressCritic(Critic):
 
     name = "progress"
 
-    @dataclasses.dataclass(frozen=True)
-    class Params(Params):
-        weight: float = param(0.5, low=0.0, doc="weight in Eq. 22")
+    Params = weighted(0.5)
 
     def score(self, ctx: CriticContext, traj: Trajectories) -> np.ndarray:
         if ctx.reach <= 0.0:
