@@ -38,6 +38,9 @@ class MotionModel(Protocol):
     name: ClassVar[str]
     Params: ClassVar[type]
     keys: ClassVar[frozenset[str]]  # the item's keys besides radius and name
+    # a valid item (without radius): the docs' example and what the conformance suite
+    # (tests/sim/test_motion_contract.py) runs every registered model on
+    example: ClassVar[dict[str, Any]]
 
     def __init__(self, params: Any) -> None: ...
 
@@ -88,6 +91,7 @@ class ConstantVelocity(_Model):
     name: ClassVar[str] = "velocity"
     Params: ClassVar[type] = ConstantVelocityParams
     keys: ClassVar[frozenset[str]] = frozenset({"velocity", "start", "start_time"})
+    example: ClassVar[dict[str, Any]] = {"velocity": [0.5, -0.2], "start": [1.0, 8.0]}
 
     @classmethod
     def parse(cls, item: Mapping[str, Any], where: str) -> ConstantVelocityParams:
@@ -122,6 +126,12 @@ class Waypoints(_Model):
     name: ClassVar[str] = "waypoints"
     Params: ClassVar[type] = WaypointsParams
     keys: ClassVar[frozenset[str]] = frozenset({"waypoints", "speed", "loop", "start_time"})
+    example: ClassVar[dict[str, Any]] = {
+        "waypoints": [[1.0, 1.0], [8.0, 1.0], [8.0, 6.0]],
+        "speed": 0.8,
+        "loop": True,
+        "start_time": 2.0,
+    }
 
     @classmethod
     def parse(cls, item: Mapping[str, Any], where: str) -> WaypointsParams:
@@ -161,6 +171,10 @@ class SampledTrajectory(_Model):
     name: ClassVar[str] = "trajectory"
     Params: ClassVar[type] = SampledTrajectoryParams
     keys: ClassVar[frozenset[str]] = frozenset({"trajectory", "loop"})
+    example: ClassVar[dict[str, Any]] = {
+        "trajectory": [[0.0, 2.0, 2.0], [4.0, 4.0, 3.0], [9.0, 7.0, 7.0]],
+        "loop": False,
+    }
 
     @classmethod
     def parse(cls, item: Mapping[str, Any], where: str) -> SampledTrajectoryParams:
