@@ -95,6 +95,12 @@ def test_declared_capabilities_work(name):
         ctl.follow_timed_path(path, np.array([0.0, 7.0, 30.0, 40.0]))
         cmd = ctl.compute(State(8.5, 5.0, 0.0), ObstacleSnapshot.empty(), 10.0)
         assert cmd.surge <= 1e-9
+    if Capability.PROGRESS in can:
+        ctl = sc.make_controller(control_period=0.2)
+        ctl.reset(np.array([[1.5, 5.0], [18.5, 5.0]]))
+        before = ctl.remaining
+        ctl.observe(State(9.5, 5.0, 0.0), 1.0)  # told where the vessel is, not asked
+        assert ctl.remaining == pytest.approx(before - 8.0, abs=0.3)
 
 
 @pytest.mark.parametrize("name", NAMES)

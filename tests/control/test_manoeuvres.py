@@ -21,6 +21,8 @@ VEH = VehicleParams(
     omega_max=math.radians(45.0),
     a_omega_max=math.radians(50.0),
 )
+# the DWA's escapes: 0.2 s setpoints checked over 8 s, 0.1 m from the map, 0.3 m from discs
+LIMITS = {"control_period": 0.2, "horizon": 8.0, "static_margin": 0.1, "safety_margin": 0.3}
 
 
 def _replay(state: State, m, control_period: float) -> np.ndarray:
@@ -43,10 +45,7 @@ def test_open_water_turns_toward_the_target_at_full_speed():
         grid,
         ObstacleSnapshot.empty(),
         np.array([10.0, 19.0]),  # due north
-        0.2,
-        8.0,
-        0.1,
-        0.3,
+        **LIMITS,
     )
     assert m is not None
     assert math.isclose(m.heading, math.pi / 2)
@@ -61,7 +60,7 @@ def test_head_on_along_a_shore_turns_away_from_both():
     grid = GridMap(np.zeros((10, 14), bool))
     disc = ObstacleSnapshot(np.array([[6.0, 0.6]]), np.array([[-0.4, 0.0]]), np.array([0.5]))
     state = State(2.0, 0.5, 0.0, 0.3)
-    m = escape_manoeuvre(state, VEH, grid, disc, np.array([9.0, 1.0]), 0.2, 8.0, 0.1, 0.3)
+    m = escape_manoeuvre(state, VEH, grid, disc, np.array([9.0, 1.0]), **LIMITS)
     assert m is not None and m.omega > 0.0  # to port, off the shore
     assert 0.0 < m.heading <= math.pi
     # without the manoeuvre's turn (the DWA's straight run, slowing down) the disc hits
@@ -78,8 +77,9 @@ def test_boxed_in_returns_none():
     grid = GridMap(occ)
     disc = ObstacleSnapshot(np.array([[2.5, 2.5]]), np.zeros((1, 2)), np.array([0.2]))
     m = escape_manoeuvre(
-        State(1.5, 2.5, 0.0, 0.0), VEH, grid, disc, np.array([2.5, 2.5]), 0.2, 4.0, 0.1, 0.3
-    )
+        State(1.5, 2.5, 0.0, 0.0), VEH, grid, disc, np.array([2.5, 2.5]),
+        **{**LIMITS, "horizon": 4.0},
+    )  # fmt: skip
     assert m is None
 
 
@@ -116,11 +116,8 @@ def test_a_returned_manoeuvre_keeps_the_margins_when_replayed(seed, n_discs, con
         grid,
         snap,
         np.array([11.0, 5.0]),
-        control_period,
-        8.0,
-        0.1,
-        0.3,
-        growth,
+        **{**LIMITS, "control_period": control_period},
+        growth=growth,
     )
     if m is None:
         return

@@ -63,7 +63,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -81,7 +81,10 @@ from usvplan.colregs.scaling import OwnShip, resolve
 from usvplan.errors import ParameterError
 from usvplan.params import param
 
-__all__ = ["CostParams", "Encounters", "Targets", "colregs_cost"]
+__all__ = ["TERMS", "CostParams", "Encounters", "Targets", "colregs_cost"]
+
+# the terms of the cost (module docs), in the order they are summed
+TERMS = ("domain", "cpa", "apparent", "port", "astern", "side", "keep", "slow")
 
 _DEG = math.pi / 180.0
 
@@ -219,24 +222,68 @@ def colregs_cost(
     times = np.asarray(times, dtype=float)
     _check_shapes(traj_xy, traj_heading, times)
     n = traj_xy.shape[0]
-    tg_xy = np.stack([np.asarray(targets.x, float), np.asarray(targets.y, float)], axis=-1)
+    out: dict[str, np.ndarray] = {k: np.zeros(n) for k in TERMS}
     course = np.asarray(targets.course, dtype=float)
-    speed = np.asarray(targets.speed, dtype=float)
-    out: dict[str, np.ndarray] = {
-        k: np.zeros(n)
-        for k in ("domain", "cpa", "apparent", "port", "astern", "side", "keep", "slow")
-    }
     if len(course) == 0:
         return (np.zeros(n), out) if terms else np.zeros(n)
-    tg_v = velocity(course, speed)  # (K, 2)
+    speed = np.asarray(targets.speed, dtype=float)
     x0, y0, psi0, u0 = (float(v) for v in own)
-    th = resolve(ps, u0, targets.length, speed)  # per-target distances, times
+    scene = _Scene(
+        traj_xy=traj_xy,
+        traj_heading=traj_heading,
+        times=times,
+        own=(x0, y0, psi0, u0),
+        tg_xy=np.stack([np.asarray(targets.x, float), np.asarray(targets.y, float)], axis=-1),
+        tg_v=velocity(course, speed),
+        course=course,
+        axes=domain_axes(targets.length, speed, DomainParams(ps.domain_model, ps.domain_scale)),
+        th=resolve(ps, u0, targets.length, speed),  # per-target distances, times
+        ps=ps,
+    )
+    enters, least = _domain_gaps(scene)
+    out["domain"] = ps.w_domain * np.clip(1.0 - least / scene.th.domain_buffer, 0.0, 1.0).sum(
+        axis=1
+    )
+    _rule_terms(scene, encounters, _end_geometry(scene), out)
+    cost = sum(out.values())
+    cost = np.where(enters.any(axis=1), np.inf, cost)
+    return (cost, out) if terms else cost
 
+
+class _Scene(NamedTuple):
+    """What every term of :func:`colregs_cost` reads (SI units, ``K`` targets)."""
+
+    traj_xy: np.ndarray  # (S, T, 2) own hull centre along each candidate [m]
+    traj_heading: np.ndarray  # (S, T) [rad]
+    times: np.ndarray  # (T,) [s]
+    own: tuple[float, float, float, float]  # x, y, psi, u now
+    tg_xy: np.ndarray  # (K, 2) targets now [m]
+    tg_v: np.ndarray  # (K, 2) their velocities [m/s]
+    course: np.ndarray  # (K,) [rad]
+    axes: np.ndarray  # (K, 4) their domains' semi-axes [m]
+    th: Any  # the thresholds resolved per target (colregs.scaling.resolve)
+    ps: CostParams
+
+
+class _EndGeometry(NamedTuple):
+    """Each candidate's end state continued at its end velocity, against each target."""
+
+    dcpa: np.ndarray  # (S, K) [m]; the present distance when the CPA is past
+    s_along: np.ndarray  # (S, K) own position at CPA along the target's course [m]
+    q_starboard: np.ndarray  # (S, K) the target's offset to own starboard at CPA [m]
+    speed_end: np.ndarray  # (S,) [m/s]
+
+
+def _domain_gaps(sc: _Scene) -> tuple[np.ndarray, np.ndarray]:
+    """``(enters, least)``, both ``(S, K)``: whether a candidate enters a target's
+    domain (or, already inside, goes deeper) and its least gap to it [m]."""
+    ps, traj_xy, times = sc.ps, sc.traj_xy, sc.times
+    x0, y0, psi0, _ = sc.own
+    n, k = traj_xy.shape[0], len(sc.course)
     # Domain: own hull points at every time against each target's domain then.
-    axes = domain_axes(targets.length, speed, DomainParams(ps.domain_model, ps.domain_scale))
-    centres = tg_xy[None] + times[:, None, None] * tg_v[None]  # (T, K, 2)
+    centres = sc.tg_xy[None] + times[:, None, None] * sc.tg_v[None]  # (T, K, 2)
     hull_now = hull_points(np.array([x0, y0]), psi0, ps.own_length, ps.own_beam)
-    now = domain_distance(hull_now[:, None, :], tg_xy[None], course, axes)  # (7, K)
+    now = domain_distance(hull_now[:, None, :], sc.tg_xy[None], sc.course, sc.axes)  # (7, K)
     # Outside a domain, no hull point may enter it. Already inside, the hull centre
     # (the last of the points) may not go deeper: a turning hull swings its corners,
     # so "no point deeper than now" would leave only straight on, even to get out.
@@ -247,25 +294,29 @@ def colregs_cost(
     # nothing, so only the others get the (S, T, 7, K) hull-against-domain test.
     reach = np.hypot(traj_xy[:, :, None, 0] - centres[None, ..., 0],
                      traj_xy[:, :, None, 1] - centres[None, ..., 1]).min(axis=(0, 1))  # fmt: skip
-    bound = reach - 0.5 * math.hypot(ps.own_length, ps.own_beam) - axes.max(axis=-1)
-    near = inside | (bound < np.maximum(th.domain_buffer, ps.domain_margin))
-    least = np.broadcast_to(bound, (n, len(course))).copy()  # (S, K)
+    bound = reach - 0.5 * math.hypot(ps.own_length, ps.own_beam) - sc.axes.max(axis=-1)
+    near = inside | (bound < np.maximum(sc.th.domain_buffer, ps.domain_margin))
+    least = np.broadcast_to(bound, (n, k)).copy()  # (S, K)
     centre_least = least.copy()
     if near.any():  # the (S, T, 7, K near) hull-against-domain test, in a numba kernel
-        hull = HullTrack(traj_xy[..., 0], traj_xy[..., 1], np.cos(traj_heading),
-                         np.sin(traj_heading), hull_local(ps.own_length, ps.own_beam))  # fmt: skip
-        domains = VesselDomains(centres[..., 0], centres[..., 1], np.cos(course), np.sin(course),
-                                axes)  # fmt: skip
+        heading = sc.traj_heading
+        hull = HullTrack(traj_xy[..., 0], traj_xy[..., 1], np.cos(heading), np.sin(heading),
+                         hull_local(ps.own_length, ps.own_beam))  # fmt: skip
+        domains = VesselDomains(centres[..., 0], centres[..., 1], np.cos(sc.course),
+                                np.sin(sc.course), sc.axes)  # fmt: skip
         gaps, centre_gaps = hull_domain_gaps(hull, domains, near)
         least[:, near] = gaps[:, near]
         centre_least[:, near] = centre_gaps[:, near]
     enters = np.where(inside[None], centre_least < now[-1][None] - 1e-9, least < ps.domain_margin)
-    out["domain"] = ps.w_domain * np.clip(1.0 - least / th.domain_buffer, 0.0, 1.0).sum(axis=1)
+    return enters, least
 
-    # End state of each candidate, continued at its end velocity.
+
+def _end_geometry(sc: _Scene) -> _EndGeometry:
+    """The CPA of each candidate's end state, continued at its end velocity."""
+    traj_xy, times, course, tg_v = sc.traj_xy, sc.times, sc.course, sc.tg_v
     end_xy = traj_xy[:, -1]
     end_v = (traj_xy[:, -1] - traj_xy[:, -2]) / (times[-1] - times[-2])
-    tg_end = tg_xy + times[-1] * tg_v  # (K, 2)
+    tg_end = sc.tg_xy + times[-1] * tg_v  # (K, 2)
     dcpa, tcpa = cpa_tcpa(end_xy[:, None], end_v[:, None], tg_end[None], tg_v[None])  # (S, K)
     rel_end = tg_end[None] - end_xy[:, None]
     dcpa = np.where(tcpa > 0.0, dcpa, np.hypot(rel_end[..., 0], rel_end[..., 1]))
@@ -278,17 +329,25 @@ def colregs_cost(
     dir_end = np.where(
         speed_end[:, None] > 1e-9,
         end_v / np.maximum(speed_end, 1e-9)[:, None],
-        np.stack([np.cos(traj_heading[:, -1]), np.sin(traj_heading[:, -1])], -1),
+        np.stack([np.cos(sc.traj_heading[:, -1]), np.sin(sc.traj_heading[:, -1])], -1),
     )
     off = tgt_at_cpa - own_at_cpa
     q_starboard = off[..., 0] * dir_end[:, None, 1] - off[..., 1] * dir_end[:, None, 0]
+    return _EndGeometry(dcpa=dcpa, s_along=s_along, q_starboard=q_starboard, speed_end=speed_end)
 
-    # Present geometry: CPA past or not, stand-on acting or not.
-    dcpa_now, tcpa_now = cpa_tcpa(np.array([x0, y0]), velocity(psi0, u0), tg_xy, tg_v)
+
+def _rule_terms(
+    sc: _Scene, encounters: Encounters, end: _EndGeometry, out: dict[str, np.ndarray]
+) -> None:
+    """Fill the rules' terms of ``out`` (all but ``domain``) from the present geometry
+    (CPA past or not, stand-on acting or not) and each candidate's end state."""
+    ps, th, tg_xy, course = sc.ps, sc.th, sc.tg_xy, sc.course
+    x0, y0, psi0, u0 = sc.own
+    dcpa_now, tcpa_now = cpa_tcpa(np.array([x0, y0]), velocity(psi0, u0), tg_xy, sc.tg_v)
     kind = np.asarray(encounters.kind, dtype=np.int64)
     role = np.asarray(encounters.role, dtype=np.int64)
     start = np.asarray(encounters.course_start, dtype=float)
-    dpsi = wrap_pi(traj_heading[:, -1:] - start[None])  # (S, K), > 0 = to port
+    dpsi = wrap_pi(sc.traj_heading[:, -1:] - start[None])  # (S, K), > 0 = to port
     dpsi_now = wrap_pi(psi0 - start)  # (K,)
     before_cpa = tcpa_now > 0.0
     acting = (dcpa_now < th.act_dcpa) & before_cpa & (tcpa_now < th.act_tcpa)
@@ -297,7 +356,7 @@ def colregs_cost(
     rules_side = (kind == Encounter.HEAD_ON) | (kind == Encounter.CROSSING)
 
     cpa_on = give | (stand & acting)
-    cpa_term = ps.w_cpa * np.clip(1.0 - dcpa / th.safe_dcpa, 0.0, 1.0)
+    cpa_term = ps.w_cpa * np.clip(1.0 - end.dcpa / th.safe_dcpa, 0.0, 1.0)
     out["cpa"] = (cpa_term * cpa_on).sum(axis=1)
     apparent_on = give & rules_side & before_cpa
     apparent = ps.w_apparent * np.clip(1.0 + dpsi / ps.min_alteration, 0.0, 1.0)
@@ -309,10 +368,10 @@ def colregs_cost(
     forbidden = (to_port & (port_on & (before_cpa | forward))[None]).any(axis=1)
     out["port"] = np.where(forbidden, np.inf, 0.0)
     astern_on = give & (kind == Encounter.CROSSING) & before_cpa
-    ahead = ps.w_astern * np.clip(0.5 + s_along / (2 * th.safe_dcpa), 0.0, 1.0)
+    ahead = ps.w_astern * np.clip(0.5 + end.s_along / (2 * th.safe_dcpa), 0.0, 1.0)
     out["astern"] = (ahead * astern_on).sum(axis=1)
     side_on = give & (kind == Encounter.HEAD_ON) & before_cpa
-    side = ps.w_side * np.clip(0.5 + q_starboard / (2 * th.safe_dcpa), 0.0, 1.0)
+    side = ps.w_side * np.clip(0.5 + end.q_starboard / (2 * th.safe_dcpa), 0.0, 1.0)
     out["side"] = (side * side_on).sum(axis=1)
     # Rule 17 is written for two vessels: while own ship gives way to one, standing on
     # for another must not hold it on course (the port veto of 17(c) still holds).
@@ -320,7 +379,7 @@ def colregs_cost(
     # another the same way.
     keep_on = (stand & ~acting & before_cpa & ~(give & before_cpa).any()
                & ~(stand & acting).any())  # fmt: skip
-    du = np.abs(speed_end - u0) / max(u0, 1e-6)
+    du = np.abs(end.speed_end - u0) / max(u0, 1e-6)
     keep = 0.5 * ps.w_keep * (np.minimum(1.0, np.abs(dpsi) / ps.keep_tolerance)
                               + np.minimum(1.0, du)[:, None])  # fmt: skip
     out["keep"] = (keep * keep_on).sum(axis=1)
@@ -335,11 +394,7 @@ def colregs_cost(
     unit_now = np.stack([np.cos(course), np.sin(course)], axis=-1)
     rel_now = np.array([x0, y0])[None] - tg_xy
     off_starboard = rel_now[:, 0] * unit_now[:, 1] - rel_now[:, 1] * unit_now[:, 0]
-    clear = off_starboard > axes[:, 2] + th.domain_buffer
+    clear = off_starboard > sc.axes[:, 2] + th.domain_buffer
     slow_on = stand & acting & (kind == Encounter.CROSSING) & clear
-    slow = ps.w_slow * np.minimum(1.0, speed_end / max(u0, 1e-6))
+    slow = ps.w_slow * np.minimum(1.0, end.speed_end / max(u0, 1e-6))
     out["slow"] = slow * slow_on.any()
-
-    cost = sum(out.values())
-    cost = np.where(enters.any(axis=1), np.inf, cost)
-    return (cost, out) if terms else cost

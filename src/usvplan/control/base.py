@@ -54,13 +54,18 @@ class Capability(enum.StrEnum):
     * ``PREDICTOR`` — ``make_predictor()`` (a fresh predictor of its kind, for the
       timed route's plan) and ``set_predictor(predictor)`` (e.g. the known tracks);
     * ``COLREGS`` — a classmethod ``compose_colregs(spec, on, own_hull)`` that returns
-      its scenario spec with the COLREGs rules added (``colregs: true``).
+      its scenario spec with the COLREGs rules added (``colregs: true``);
+    * ``PROGRESS`` — ``observe(state, t)``: while a command from outside is held (an
+      agent of :mod:`usvplan.gym`), the progress along the path (``remaining``) still
+      advances as :meth:`Controller.compute` would advance it. Without it the stuck
+      detector sees progress only toward the goal during such commands.
     """
 
     TIMED_PATH = "timed_path"
     MARGINS = "margins"
     PREDICTOR = "predictor"
     COLREGS = "colregs"
+    PROGRESS = "progress"
 
 
 class CommandStatus(enum.StrEnum):

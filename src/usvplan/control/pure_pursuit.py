@@ -118,7 +118,7 @@ class PurePursuit(ControllerBase):
     name: ClassVar[str] = "pure_pursuit"
     Params: ClassVar[type] = PurePursuitParams
     capabilities: ClassVar[frozenset[Capability]] = frozenset(
-        {Capability.TIMED_PATH, Capability.MARGINS, Capability.PREDICTOR}
+        {Capability.TIMED_PATH, Capability.MARGINS, Capability.PREDICTOR, Capability.PROGRESS}
     )
 
     def setup(self) -> None:
@@ -179,6 +179,10 @@ class PurePursuit(ControllerBase):
         return Command(float(speeds[k]), float(rates[k]), CommandStatus.OK, info)
 
     # -- capabilities (usvplan.control.base.Capability) ----------------------------
+    def observe(self, state: State, t: float) -> None:
+        """A command from outside is held at ``t`` [s]: advance the progress along the path."""
+        self.tracker.lookahead_point(state.x, state.y, t)
+
     @property
     def static_margin(self) -> float:
         """Distance [m] kept between the hull and the map."""

@@ -35,12 +35,13 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from usvplan.control.base import Capability, capabilities_of
 from usvplan.errors import ScenarioError
+from usvplan.sim._loop import Recorder, StuckWatch, replan
 from usvplan.sim._route import RoutePlanner, margin_for
 from usvplan.sim.events import EPISODES, FINAL_EVENTS, Event  # noqa: F401 (re-exported)
 from usvplan.sim.obstacles import ObstacleSet
@@ -225,160 +226,136 @@ def _steps(scenario: Scenario, seed: int | None) -> Any:
     """The body of :func:`run` as a generator: yields each :class:`Decision`, is sent the
     command (``None``: the scenario's controller), returns the :class:`SimResult`."""
     wall0 = time.perf_counter()
-    sc = scenario
-    st = sc.settings
+    sc, st = scenario, scenario.settings
     dwa = sc.make_controller(control_period=st.control_dt, current=st.current)
-    margins = Capability.MARGINS in capabilities_of(dwa)  # what it keeps from the map
-    want = dwa.static_margin if margins else 0.0
+    can = capabilities_of(dwa)
+    want = dwa.static_margin if Capability.MARGINS in can else 0.0  # kept from the map
     _check_pose(sc, want)
     rng = np.random.default_rng(st.seed if seed is None else seed)
-    veh = sc.vehicle
     obstacles = ObstacleSet(sc.obstacles)
     perception = make_perception(sc, obstacles, rng)  # sensing: what the controller is told
     events: list[Event] = []
-    start = np.array(sc.start[:2], dtype=float)
     goal = np.array(sc.goal, dtype=float)
     planner = RoutePlanner(sc)
-    path = planner.plan(start, goal, 0.0, events)
-    n_ratio = round(st.control_dt / st.physics_dt)
-    n_physics = math.ceil(st.time_limit / st.physics_dt - 1e-9)
-    cols: dict[str, list[float]] = {c: [] for c in TRACE_COLUMNS}
-    tracks: list[np.ndarray] = []
-    state = State(float(start[0]), float(start[1]), float(sc.start[2]), u=st.start_speed)
+    path = planner.plan(np.array(sc.start[:2], dtype=float), goal, 0.0, events)
+    rec = Recorder(TRACE_COLUMNS, sc.grid, obstacles, sc.vehicle.robot_radius)
+    state = State(float(sc.start[0]), float(sc.start[1]), float(sc.start[2]), u=st.start_speed)
     paths: list[np.ndarray] = []
-
-    def record(t: float, s: State, cmd_v: float, cmd_w: float) -> tuple[float, float]:
-        obs_pos = obstacles.positions(t)
-        d_static = float(sc.grid.clearance([s.x, s.y])) - veh.robot_radius
-        if len(obstacles):
-            d_move = float(
-                (np.hypot(obs_pos[:, 0] - s.x, obs_pos[:, 1] - s.y) - obstacles.radii).min()
-                - veh.robot_radius
-            )
-        else:
-            d_move = math.inf
-        for name, val in zip(
-            TRACE_COLUMNS,
-            (t, s.x, s.y, s.psi, s.u, s.v, s.r, cmd_v, cmd_w, d_static, d_move),
-            strict=True,
-        ):
-            cols[name].append(val)
-        tracks.append(obs_pos)
-        return d_static, d_move
-
-    outcome = ""
     if path is None:
-        events.append(
-            Event(0.0, "no_path", f"no global path on the inflated map ({planner.failure})")
-        )
+        detail = f"no global path on the inflated map ({planner.failure})"
+        events.append(Event(0.0, "no_path", detail))
         outcome = "no_path"
-        record(0.0, state, 0.0, 0.0)
+        rec.record(0.0, state, 0.0, 0.0)
     else:
         paths.append(path)
-        # the controller's margin is given up only where the route's was (a passage only
-        # the hull fits); on a coarse map a route that keeps the margin can still pass land
-        # squares closely between its nodes, and the controller then keeps the margin itself
-        margin = margin_for(sc, path, want) if planner.hull_only else want
-        if margin < want:
-            events.append(
-                Event(
-                    0.0,
-                    "margin_relaxed",
-                    f"{dwa.name}.static_margin {want:g} m -> {margin:.3g} m: the "
-                    "route's narrowest passage leaves less",
-                )
-            )
-            dwa.relax_static_margin(margin)
-        dwa.reset(path)
-        route = make_route(sc, planner.inflated, dwa)  # planner: sipp, a timed path
-        cmd_v = cmd_w = 0.0
-        episode = ""
-        best_goal_dist = math.hypot(goal[0] - state.x, goal[1] - state.y)
-        best_remaining = dwa.remaining
-        last_progress_t = 0.0
-        replans = 0
-        for k in range(n_physics + 1):
-            t = k * st.physics_dt
-            d_static, d_move = record(t, state, cmd_v, cmd_w)
-            if d_static < 0.0 or d_move < 0.0:
-                what = "map" if d_static < 0.0 else "moving obstacle"
-                events.append(Event(t, "collision", f"hull overlaps a {what}"))
-                outcome = "collision"
-                break
-            d_goal = math.hypot(goal[0] - state.x, goal[1] - state.y)
-            if d_goal <= st.goal_tolerance:
-                events.append(Event(t, "reached", f"{d_goal:.3f} m from the goal"))
-                outcome = "reached"
-                break
-            if k == n_physics:
-                events.append(Event(t, "timeout", f"{d_goal:.3f} m from the goal"))
-                outcome = "timeout"
-                break
-            if k % n_ratio == 0:
-                # Progress: along the path (a detour may lead away from the goal for
-                # a while) or straight toward the goal.
-                if (
-                    d_goal < best_goal_dist - st.stuck_progress
-                    or dwa.remaining < best_remaining - st.stuck_progress
-                ):
-                    best_goal_dist = min(best_goal_dist, d_goal)
-                    best_remaining = min(best_remaining, dwa.remaining)
-                    last_progress_t = t
-                if t - last_progress_t >= st.stuck_time:
-                    events.append(Event(t, "stuck", f"no progress for {st.stuck_time:g} s"))
-                    replans += 1
-                    if replans > st.max_replans:
-                        events.append(Event(t, "gave_up", f"stuck after {st.max_replans} replans"))
-                        outcome = "gave_up"
-                        break
-                    else:
-                        here = np.array([state.x, state.y])
-                        stamp = None
-                        if st.stamp_obstacles and len(obstacles):
-                            stamp = (obstacles.positions(t), obstacles.radii)
-                        new = planner.plan(here, goal, t, events, stamp)
-                        if new is None and stamp is not None:
-                            new = planner.plan(here, goal, t, events)
-                        if new is None:
-                            events.append(
-                                Event(t, "replan_failed", f"no path from here ({planner.failure})")
-                            )
-                        else:
-                            events.append(Event(t, "replanned", f"{len(new)} points"))
-                            paths.append(new)
-                            dwa.reset(new)
-                    last_progress_t = t
-                    best_goal_dist = d_goal
-                    best_remaining = dwa.remaining
-                snap = perception.snapshot(t, state)
-                if route is not None:
-                    last_progress_t = t  # the timed route replans itself: a wait is no stall
-                    xy = np.array([state.x, state.y])
-                    timed, kind, detail = route.step(t, xy, goal, snap, dwa)
-                    if kind:
-                        events.append(Event(t, kind, detail))
-                    if timed is not None:
-                        paths.append(timed.path)
-                cmd = yield Decision(t, state, snap, dwa)
-                if cmd is None:
-                    cmd = dwa.compute(state, snap, t)
-                else:  # a command from outside: the controller still tracks the progress
-                    dwa.tracker.lookahead_point(state.x, state.y, t)
-                cmd_v, cmd_w = cmd.surge, cmd.omega
-                if cmd.status in EPISODES and cmd.status != episode:
-                    events.append(Event(t, cmd.status, EPISODES[cmd.status]))
-                episode = cmd.status
-            state = step(state, cmd_v, cmd_w, st.physics_dt, veh, st.current)
-    trace = {c: np.asarray(v, dtype=float) for c, v in cols.items()}
-    track_arr = np.asarray(tracks, dtype=float).reshape(len(tracks), len(obstacles), 2)
+        _follow(sc, dwa, planner, path, want, events)
+        run = _Run(sc, dwa, planner, perception, obstacles, rec, events, paths)
+        outcome = yield from _loop(run, state)
+    trace, tracks = rec.arrays()
     return SimResult(
         trace=trace,
         events=events,
         path=paths[0] if paths else np.zeros((0, 2)),
         paths=paths,
-        obstacle_tracks=track_arr,
+        obstacle_tracks=tracks,
         obstacle_radii=obstacles.radii.copy(),
         outcome=outcome,
         wall_time_s=time.perf_counter() - wall0,
         scenario=sc,
     )
+
+
+def _follow(sc: Scenario, dwa: Any, planner: RoutePlanner, path: np.ndarray, want: float,
+            events: list[Event]) -> None:  # fmt: skip
+    """Set the controller on the first route, its margin relaxed where the route's was."""
+    # the controller's margin is given up only where the route's was (a passage only the
+    # hull fits); on a coarse map a route that keeps the margin can still pass land
+    # squares closely between its nodes, and the controller then keeps the margin itself
+    margin = margin_for(sc, path, want) if planner.hull_only else want
+    if margin < want:
+        detail = (f"{dwa.name}.static_margin {want:g} m -> {margin:.3g} m: the route's "
+                  "narrowest passage leaves less")  # fmt: skip
+        events.append(Event(0.0, "margin_relaxed", detail))
+        dwa.relax_static_margin(margin)
+    dwa.reset(path)
+
+
+class _Run(NamedTuple):
+    """What the loop of one run works with (built once by :func:`_steps`)."""
+
+    sc: Scenario
+    dwa: Any  # the controller
+    planner: RoutePlanner
+    perception: Any  # what the controller is told (tracking.perception)
+    obstacles: ObstacleSet  # the truth the run is judged against
+    rec: Recorder
+    events: list[Event]
+    paths: list[np.ndarray]
+
+
+def _loop(run: _Run, state: State) -> Any:
+    """The physics steps from ``state`` until an end (a generator returning the outcome):
+    record and judge each step; every control period watch for a stall, ask for a command."""
+    sc, dwa, planner, events, paths = run.sc, run.dwa, run.planner, run.events, run.paths
+    st, veh = sc.settings, sc.vehicle
+    goal = np.array(sc.goal, dtype=float)
+    observes = Capability.PROGRESS in capabilities_of(dwa)
+    route = make_route(sc, planner.inflated, dwa)  # planner: sipp, a timed path
+    n_ratio = round(st.control_dt / st.physics_dt)
+    n_physics = math.ceil(st.time_limit / st.physics_dt - 1e-9)
+    cmd_v = cmd_w = 0.0
+    episode = ""
+    watch = StuckWatch(st, math.hypot(goal[0] - state.x, goal[1] - state.y), dwa.remaining)
+    for k in range(n_physics + 1):
+        t = k * st.physics_dt
+        d_static, d_move = run.rec.record(t, state, cmd_v, cmd_w)
+        d_goal = math.hypot(goal[0] - state.x, goal[1] - state.y)
+        ended = _ending(t, d_static, d_move, d_goal, st.goal_tolerance, k == n_physics)
+        if ended is not None:
+            events.append(ended)
+            return str(ended.kind)
+        if k % n_ratio == 0:
+            if watch.stuck(t, d_goal, dwa.remaining):
+                events.append(Event(t, "stuck", f"no progress for {st.stuck_time:g} s"))
+                watch.replans += 1
+                if watch.replans > st.max_replans:
+                    events.append(Event(t, "gave_up", f"stuck after {st.max_replans} replans"))
+                    return "gave_up"
+                new = replan(planner, state, goal, t, run.obstacles, st, events)
+                if new is not None:
+                    paths.append(new)
+                    dwa.reset(new)
+                watch.restart(t, d_goal, dwa.remaining)
+            snap = run.perception.snapshot(t, state)
+            if route is not None:
+                watch.hold(t)  # the timed route replans itself: a wait is no stall
+                timed, kind, detail = route.step(t, np.array([state.x, state.y]), goal, snap, dwa)
+                if kind:
+                    events.append(Event(t, kind, detail))
+                if timed is not None:
+                    paths.append(timed.path)
+            cmd = yield Decision(t, state, snap, dwa)
+            if cmd is None:
+                cmd = dwa.compute(state, snap, t)
+            elif observes:  # a command from outside: the controller still tracks the progress
+                dwa.observe(state, t)
+            cmd_v, cmd_w = cmd.surge, cmd.omega
+            if cmd.status in EPISODES and cmd.status != episode:
+                events.append(Event(t, cmd.status, EPISODES[cmd.status]))
+            episode = cmd.status
+        state = step(state, cmd_v, cmd_w, st.physics_dt, veh, st.current)
+    raise AssertionError("unreachable: the last step is a timeout")
+
+
+def _ending(t: float, d_static: float, d_move: float, d_goal: float, tolerance: float,
+            last: bool) -> Event | None:  # fmt: skip
+    """The event that ends the run at ``t`` [s], if any: a collision (a gap below 0 [m]),
+    the goal within ``tolerance`` [m], or the time limit (the ``last`` step)."""
+    if d_static < 0.0 or d_move < 0.0:
+        what = "map" if d_static < 0.0 else "moving obstacle"
+        return Event(t, "collision", f"hull overlaps a {what}")
+    if d_goal <= tolerance:
+        return Event(t, "reached", f"{d_goal:.3f} m from the goal")
+    if last:
+        return Event(t, "timeout", f"{d_goal:.3f} m from the goal")
+    return None

@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import Any, ClassVar
+from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 
@@ -131,25 +131,28 @@ def unit_blend_curvature(turn: float) -> float:
     return c4 * math.sin(beta) / math.cos(beta) ** 2
 
 
+class _Corner(NamedTuple):
+    """A corner for :func:`_largest_clear_blend`, in cells: the node and the unit
+    vectors back along the incoming leg and forward along the outgoing one."""
+
+    wx: float
+    wy: float
+    u1x: float
+    u1y: float
+    u2x: float
+    u2y: float
+
+
 @tiered(cache=True)
 def _largest_clear_blend(
-    left: np.ndarray,
-    right: np.ndarray,
-    wx: float,
-    wy: float,
-    u1x: float,
-    u1y: float,
-    u2x: float,
-    u2y: float,
-    d: float,
-    need: float,
-    shrink: float,
-    d_min: float,
-) -> float:
+    left: np.ndarray, right: np.ndarray, corner: _Corner, d: float, need: float,
+    shrink: float, d_min: float,
+) -> float:  # fmt: skip
     """Largest ``d = d0 * shrink^k >= d_min`` [cells] whose blend keeps clearance ``need``.
 
     Everything in cells; returns -1 when no such blend exists (leave the corner sharp).
     """
+    wx, wy, u1x, u1y, u2x, u2y = corner
     first = np.empty((4, 2))
     second = np.empty((4, 2))
     while d >= d_min:
@@ -197,16 +200,7 @@ class G2Smoother:
         need = p.robot_radius + p.margin
         n = len(nodes)
         if n < 3:
-            curve = PiecewiseBezier.from_polyline(nodes)
-            pts, kap = curve.sample(step)
-            info = {
-                "corners": [],
-                "clearance_certified": all(piece_keeps_clearance(g, c, need) for c in curve.pieces),
-                "sharp": 0,
-                "r_min_violations": 0,
-                "required_clearance": need,
-            }
-            return SmoothResult(curve, pts, kap, nodes, info)
+            return _result(PiecewiseBezier.from_polyline(nodes), nodes, [], g, need, step)
         legs = np.diff(nodes, axis=0)
         leg_len = np.hypot(legs[:, 0], legs[:, 1])
         dirs = legs / leg_len[:, None]
@@ -214,77 +208,22 @@ class G2Smoother:
         for i in range(1, n - 1):
             cross = dirs[i - 1, 0] * dirs[i, 1] - dirs[i - 1, 1] * dirs[i, 0]
             turns[i] = math.atan2(abs(cross), float(dirs[i - 1] @ dirs[i]))
-        max_turn = math.radians(p.max_turn_deg)
-        blendable = (turns > 1e-9) & (turns <= max_turn)
+        blendable = (turns > 1e-9) & (turns <= math.radians(p.max_turn_deg))
         blendable[0] = blendable[-1] = False
-        # R_min lower bounds, then the leg capacity each corner may use.
-        d_min = np.zeros(n)
-        k_unit = np.zeros(n)
+        k_unit = np.zeros(n)  # curvature of each corner's blend of size 1 m
         for i in np.flatnonzero(blendable):
             k_unit[i] = unit_blend_curvature(turns[i])
-            if p.r_min is not None:
-                d_min[i] = k_unit[i] * p.r_min * (1.0 + 1e-9)
-        cap = np.full(n, np.inf)
-        for i in np.flatnonzero(blendable):
-            for leg, other in ((i - 1, i - 1), (i, i + 1)):
-                if blendable[other] and 0 < other < n - 1:
-                    slack = leg_len[leg] - d_min[i] - d_min[other]
-                    share = (
-                        d_min[i] + 0.5 * slack
-                        if slack >= 0
-                        else leg_len[leg]
-                        * (
-                            d_min[i] / (d_min[i] + d_min[other])
-                            if d_min[i] + d_min[other] > 0
-                            else 0.5
-                        )
-                    )
-                else:
-                    share = leg_len[leg]
-                cap[i] = min(cap[i], share)
-        if p.max_blend is not None:
-            cap = np.minimum(cap, max(p.max_blend, 0.0))
+        cap = self._leg_shares(blendable, k_unit, leg_len)
+        ds = self._blend_sizes(g, nodes, dirs, blendable, cap, leg_len, need)
         pieces: list[np.ndarray] = []
         corners: list[dict[str, Any]] = []
         cursor = nodes[0]
-        min_d = p.min_blend_cells * g.resolution
-        res = g.resolution
-        left, right = g.row_tables
-
-        # pass 1: the largest clear blend within each corner's share of its legs
-        def search(i: int, d0: float) -> float:
-            wq = g.world_to_grid(nodes[i])
-            u1, u2 = -dirs[i - 1], dirs[i]
-            return res * _largest_clear_blend(
-                left, right, wq[0], wq[1], u1[0], u1[1], u2[0], u2[1],
-                d0 / res, need / res, p.shrink, min_d / res,
-            )  # fmt: skip
-
-        ds = np.zeros(n)
-        for i in np.flatnonzero(blendable):
-            ds[i] = max(search(i, float(cap[i])), 0.0)
-        # pass 2: a corner whose neighbour used less than its share (clearance, sharp)
-        # grows into the leftover, in order, never overlapping the neighbour's blend
-        for i in np.flatnonzero(blendable):
-            if ds[i] <= 0.0 or ds[i] < cap[i] * (1.0 - 1e-9):
-                continue  # sharp, or limited by clearance: a larger blend fails too
-            room = min(leg_len[i - 1] - ds[i - 1], leg_len[i] - ds[i + 1])
-            if p.max_blend is not None:
-                room = min(room, p.max_blend)
-            if room > ds[i] * (1.0 + 1e-6):
-                ds[i] = max(ds[i], search(i, room))
         for i in range(1, n - 1):
-            if not blendable[i]:
-                if turns[i] > 1e-9:
-                    corners.append({"node": i, "d": 0.0, "sharp": True, "r_min_ok": False})
-                pieces.append(np.array([cursor, nodes[i]]))
-                cursor = nodes[i]
-                continue
-            u1, u2 = -dirs[i - 1], dirs[i]
             d = float(ds[i])
-            chosen = blend_controls(nodes[i], u1, u2, d) if d > 0.0 else None
-            if chosen is None:
-                corners.append({"node": i, "d": 0.0, "sharp": True, "r_min_ok": False})
+            chosen = blend_controls(nodes[i], -dirs[i - 1], dirs[i], d) if d > 0.0 else None
+            if not blendable[i] or chosen is None:
+                if blendable[i] or turns[i] > 1e-9:
+                    corners.append({"node": i, "d": 0.0, "sharp": True, "r_min_ok": False})
                 pieces.append(np.array([cursor, nodes[i]]))
                 cursor = nodes[i]
                 continue
@@ -295,14 +234,10 @@ class G2Smoother:
                 first[0] = cursor
             pieces.extend((first, second))
             cursor = second[-1]
+            kappa = k_unit[i] / d
+            r_min_ok = p.r_min is None or kappa <= 1.0 / p.r_min * (1 + 1e-6)
             corners.append(
-                {
-                    "node": i,
-                    "d": d,
-                    "sharp": False,
-                    "kappa_max": k_unit[i] / d,
-                    "r_min_ok": p.r_min is None or k_unit[i] / d <= 1.0 / p.r_min * (1 + 1e-6),
-                }
+                {"node": i, "d": d, "sharp": False, "kappa_max": kappa, "r_min_ok": r_min_ok}
             )
         if np.hypot(*(nodes[-1] - cursor)) > 0.0:
             pieces.append(np.array([cursor, nodes[-1]]))
@@ -310,13 +245,76 @@ class G2Smoother:
             last = pieces[-1].copy()
             last[-1] = nodes[-1]
             pieces[-1] = last
-        curve = PiecewiseBezier(pieces)
-        pts, kap = curve.sample(step)
-        info = {
-            "corners": corners,
-            "clearance_certified": all(piece_keeps_clearance(g, c, need) for c in curve.pieces),
-            "sharp": sum(c["sharp"] for c in corners),
-            "r_min_violations": sum(not c["r_min_ok"] for c in corners),
-            "required_clearance": need,
-        }
-        return SmoothResult(curve, pts, kap, nodes, info)
+        return _result(PiecewiseBezier(pieces), nodes, corners, g, need, step)
+
+    def _leg_shares(
+        self, blendable: np.ndarray, k_unit: np.ndarray, leg_len: np.ndarray
+    ) -> np.ndarray:
+        """How far [m] along each of its legs a corner's blend may reach: the whole leg,
+        or its share of a leg it shares with a blended neighbour (the R_min lower bounds
+        first, the slack halved), at most ``max_blend``."""
+        p, n = self.params, len(blendable)
+        d_min = np.zeros(n)  # the R_min lower bounds
+        if p.r_min is not None:
+            d_min[blendable] = k_unit[blendable] * p.r_min * (1.0 + 1e-9)
+        cap = np.full(n, np.inf)
+        for i in np.flatnonzero(blendable):
+            for leg, other in ((i - 1, i - 1), (i, i + 1)):
+                if blendable[other] and 0 < other < n - 1:
+                    slack = leg_len[leg] - d_min[i] - d_min[other]
+                    pair = d_min[i] + d_min[other]
+                    if slack >= 0:
+                        share = d_min[i] + 0.5 * slack
+                    else:
+                        share = leg_len[leg] * (d_min[i] / pair if pair > 0 else 0.5)
+                else:
+                    share = leg_len[leg]
+                cap[i] = min(cap[i], share)
+        if p.max_blend is not None:
+            cap = np.minimum(cap, max(p.max_blend, 0.0))
+        return cap
+
+    def _blend_sizes(self, g: GridMap, nodes: np.ndarray, dirs: np.ndarray,
+                     blendable: np.ndarray, cap: np.ndarray, leg_len: np.ndarray,
+                     need: float) -> np.ndarray:  # fmt: skip
+        """Each corner's blend size ``d`` [m] (0: sharp), in two passes: the largest clear
+        blend within its share, then a corner whose neighbour used less than its share
+        (clearance, sharp) grows into the leftover, in order, never overlapping."""
+        p, res = self.params, g.resolution
+        left, right = g.row_tables
+        min_d = p.min_blend_cells * res
+
+        def search(i: int, d0: float) -> float:
+            wq = g.world_to_grid(nodes[i])
+            u1, u2 = -dirs[i - 1], dirs[i]
+            corner = _Corner(float(wq[0]), float(wq[1]), u1[0], u1[1], u2[0], u2[1])
+            return res * _largest_clear_blend(
+                left, right, corner, d0 / res, need / res, p.shrink, min_d / res
+            )
+
+        ds = np.zeros(len(nodes))
+        for i in np.flatnonzero(blendable):
+            ds[i] = max(search(i, float(cap[i])), 0.0)
+        for i in np.flatnonzero(blendable):
+            if ds[i] <= 0.0 or ds[i] < cap[i] * (1.0 - 1e-9):
+                continue  # sharp, or limited by clearance: a larger blend fails too
+            room = min(leg_len[i - 1] - ds[i - 1], leg_len[i] - ds[i + 1])
+            if p.max_blend is not None:
+                room = min(room, p.max_blend)
+            if room > ds[i] * (1.0 + 1e-6):
+                ds[i] = max(ds[i], search(i, room))
+        return ds
+
+
+def _result(curve: PiecewiseBezier, nodes: np.ndarray, corners: list[dict[str, Any]],
+            g: GridMap, need: float, step: float) -> SmoothResult:  # fmt: skip
+    """The smoothed path sampled every ``step`` [m], its clearance ``need`` [m] certified."""
+    pts, kap = curve.sample(step)
+    info = {
+        "corners": corners,
+        "clearance_certified": all(piece_keeps_clearance(g, c, need) for c in curve.pieces),
+        "sharp": sum(c["sharp"] for c in corners),
+        "r_min_violations": sum(not c["r_min_ok"] for c in corners),
+        "required_clearance": need,
+    }
+    return SmoothResult(curve, pts, kap, nodes, info)

@@ -195,6 +195,10 @@ class DWA:
         )
 
     # -- capabilities (usvplan.control.base.Capability) ----------------------------
+    def observe(self, state: State, t: float) -> None:
+        """A command from outside is held at ``t`` [s]: advance the progress along the path."""
+        self.tracker.lookahead_point(state.x, state.y, t)
+
     @property
     def static_margin(self) -> float:
         """Distance [m] kept between the hull and the map."""

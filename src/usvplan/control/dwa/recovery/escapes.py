@@ -84,6 +84,7 @@ def escape_manoeuvre(
     grid: GridMap,
     obstacles: ObstacleSnapshot,
     target: np.ndarray,
+    *,
     control_period: float,
     horizon: float,
     static_margin: float,
@@ -114,13 +115,54 @@ def escape_manoeuvre(
     previous : (heading [rad], speed [m/s]), optional
         The manoeuvre of the last control period (it wins ties).
     """
-    n_sub = max(1, math.ceil(control_period / _SUBSTEP - 1e-9))
-    h = control_period / n_sub
-    n_periods = max(1, math.ceil(horizon / control_period - 1e-9))
     heads = state.psi + 2.0 * np.pi * np.arange(n_headings) / n_headings
     speeds = vehicle.v_max * np.asarray(speed_fractions, dtype=float)
     heading = np.repeat(heads, speeds.size)
     speed = np.tile(speeds, n_headings)
+    pts, r_cmds, h = _roll_out(state, vehicle, heading, speed, control_period, horizon, current)
+    hull = vehicle.robot_radius
+    # the map: static_margin (no closer than now) at every substep (the physics step)
+    here = float(grid.clearance([state.x, state.y])) - hull
+    need_static = min(static_margin, max(here, 0.0)) - 1e-9
+    cap = hull + need_static + 1.0
+    static = grid.clearance(pts.reshape(-1, 2), cap=cap).reshape(pts.shape[:2]) - hull
+    clean = (static >= need_static).all(axis=0)
+    gap = np.full(heading.size, gap_cap)
+    if len(obstacles):
+        moving_clean, gap = _disc_gaps(state, obstacles, pts, h, hull, safety_margin, growth)
+        clean &= moving_clean
+        gap = np.minimum(gap, gap_cap)
+    if not clean.any():
+        return None
+    pick = _choose(clean, gap, heading, speed, pts[-1], target, previous, n_headings)
+    commands = np.column_stack([np.full(r_cmds.shape[0], speed[pick]), r_cmds[:, pick]])
+    return Manoeuvre(
+        surge=float(speed[pick]),
+        omega=float(r_cmds[0, pick]),
+        heading=float(_wrap(heading[pick : pick + 1])[0]),
+        speed=float(speed[pick]),
+        gap=float(gap[pick]),
+        commands=commands,
+        path=pts[:, pick].copy(),
+        substep=h,
+    )
+
+
+def _roll_out(
+    state: State,
+    vehicle: VehicleParams,
+    heading: np.ndarray,
+    speed: np.ndarray,
+    control_period: float,
+    horizon: float,
+    current: tuple[float, float],
+) -> tuple[np.ndarray, np.ndarray, float]:
+    """Turn onto each ``heading`` at each ``speed`` (``(C,)`` each) over ``horizon``:
+    the positions ``(P n, C, 2)`` [m] at every substep, the yaw-rate setpoints
+    ``(P, C)`` [rad/s] per control period and the substep [s]."""
+    n_sub = max(1, math.ceil(control_period / _SUBSTEP - 1e-9))
+    h = control_period / n_sub
+    n_periods = max(1, math.ceil(horizon / control_period - 1e-9))
     c = heading.size
     x, y, psi = np.full(c, state.x), np.full(c, state.y), np.full(c, state.psi)
     u, r = np.full(c, state.u), np.full(c, state.r)
@@ -142,58 +184,58 @@ def escape_manoeuvre(
             y = y + k * u * np.sin(mid) + current[1] * h
             psi = psi + r * h
             pts[p * n_sub + s] = np.column_stack([x, y])
-    n_pts = pts.shape[0]
-    flat = pts.reshape(-1, 2)
-    hull = vehicle.robot_radius
-    # the map: static_margin (no closer than now) at every substep (the physics step)
-    here = float(grid.clearance([state.x, state.y])) - hull
-    need_static = min(static_margin, max(here, 0.0)) - 1e-9
-    cap = hull + need_static + 1.0
-    static = grid.clearance(flat, cap=cap).reshape(n_pts, c) - hull
-    clean = (static >= need_static).all(axis=0)
-    gap = np.full(c, gap_cap)
-    if len(obstacles):
-        t = h * np.arange(1, n_pts + 1)
-        centres = obstacles.positions[None] + t[:, None, None] * obstacles.velocities[None]
-        radii = obstacles.radii[None, :] + growth * t[:, None]  # (K, m)
-        d = (
-            np.hypot(
-                pts[:, :, None, 0] - centres[:, None, :, 0],
-                pts[:, :, None, 1] - centres[:, None, :, 1],
-            )
-            - radii[:, None, :]
-            - hull
-        )  # (K, C, m)
-        now = np.hypot(*(np.array([state.x, state.y]) - obstacles.positions).T) - obstacles.radii
-        need = np.minimum(safety_margin, np.maximum(now - hull, 0.0)) - 1e-9  # (m,)
-        clean &= (d >= need[None, None, :]).all(axis=(0, 2))
-        gap = np.minimum(d.min(axis=(0, 2)), gap_cap)
-    if not clean.any():
-        return None
-    end = pts[-1]
+    return pts, r_cmds, h
+
+
+def _disc_gaps(
+    state: State,
+    obstacles: ObstacleSnapshot,
+    pts: np.ndarray,
+    h: float,
+    hull: float,
+    safety_margin: float,
+    growth: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per manoeuvre ``(C,)``: whether it keeps ``safety_margin`` (no closer than now)
+    from every predicted disc at every substep, and its least hull gap [m]."""
+    t = h * np.arange(1, pts.shape[0] + 1)
+    centres = obstacles.positions[None] + t[:, None, None] * obstacles.velocities[None]
+    radii = obstacles.radii[None, :] + growth * t[:, None]  # (K, m)
+    d = (
+        np.hypot(
+            pts[:, :, None, 0] - centres[:, None, :, 0],
+            pts[:, :, None, 1] - centres[:, None, :, 1],
+        )
+        - radii[:, None, :]
+        - hull
+    )  # (K, C, m)
+    now = np.hypot(*(np.array([state.x, state.y]) - obstacles.positions).T) - obstacles.radii
+    need = np.minimum(safety_margin, np.maximum(now - hull, 0.0)) - 1e-9  # (m,)
+    return (d >= need[None, None, :]).all(axis=(0, 2)), d.min(axis=(0, 2))
+
+
+def _choose(
+    clean: np.ndarray,
+    gap: np.ndarray,
+    heading: np.ndarray,
+    speed: np.ndarray,
+    end: np.ndarray,
+    target: np.ndarray,
+    previous: tuple[float, float] | None,
+    n_headings: int,
+) -> int:
+    """The clean manoeuvre with the largest gap (within ``_TIE``); of those the previous
+    one if it is there, else the one whose ``end`` ``(C, 2)`` is nearest ``target``."""
     to_target = np.hypot(end[:, 0] - target[0], end[:, 1] - target[1])
     best_gap = gap[clean].max()
     tied = clean & (gap >= best_gap - _TIE)
-    pick = -1
     if previous is not None:
         same = tied & (np.abs(_wrap(heading - previous[0])) < np.pi / n_headings + 1e-9)
         same &= np.abs(speed - previous[1]) < 1e-9
         if same.any():
-            pick = int(np.flatnonzero(same)[0])
-    if pick < 0:
-        cand = np.flatnonzero(tied)
-        pick = int(cand[np.argmin(to_target[cand])])
-    commands = np.column_stack([np.full(n_periods, speed[pick]), r_cmds[:, pick]])
-    return Manoeuvre(
-        float(speed[pick]),
-        float(r_cmds[0, pick]),
-        float(_wrap(heading[pick : pick + 1])[0]),
-        float(speed[pick]),
-        float(gap[pick]),
-        commands,
-        pts[:, pick].copy(),
-        h,
-    )
+            return int(np.flatnonzero(same)[0])
+    cand = np.flatnonzero(tied)
+    return int(cand[np.argmin(to_target[cand])])
 
 
 # Control steps in a row with every admissible end trapped before an escape manoeuvre:
@@ -267,13 +309,13 @@ class Escapes:
             self.grid,
             obstacles,
             target,
-            self.control_period,
-            2.0 * p.predict_time,
-            p.static_margin,
-            p.safety_margin,
-            p.prediction_growth,
-            self.current,
-            self._previous,
+            control_period=self.control_period,
+            horizon=2.0 * p.predict_time,
+            static_margin=p.static_margin,
+            safety_margin=p.safety_margin,
+            growth=p.prediction_growth,
+            current=self.current,
+            previous=self._previous,
         )
         self._previous = None if m is None else (m.heading, m.speed)
         return m
