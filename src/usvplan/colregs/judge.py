@@ -317,6 +317,15 @@ def _judge_one(t, own, heading, tr: TargetTrack, ps: JudgeParams, top: float) ->
             reasons.append(f"turned {math.degrees(port_turn):.0f} deg to port for a vessel on "
                            "the port side")  # fmt: skip
     return Verdict(
-        tr.name, rule, float(rng.min()), t_cpa, side, crossed_ahead, math.degrees(change),
-        t_change, intrusion, not reasons, tuple(reasons),
-    )  # fmt: skip
+        target=tr.name,
+        rule=rule,
+        min_distance=float(rng.min()),
+        t_cpa=t_cpa,
+        passed_side=side,
+        crossed_ahead=crossed_ahead,
+        course_change_deg=math.degrees(change),
+        course_change_time=t_change,
+        domain_intrusion=intrusion,
+        compliant=not reasons,
+        reasons=tuple(reasons),
+    )

@@ -147,7 +147,7 @@ def capabilities_of(controller: Any) -> frozenset[Capability]:
     """The capabilities a controller (class or instance) declares (none if it declares none).
 
     >>> sorted(str(c) for c in capabilities_of(CONTROLLERS.get("dwa")))
-    ['colregs', 'margins', 'predictor', 'timed_path']
+    ['colregs', 'margins', 'predictor', 'progress', 'timed_path']
     """
     return frozenset(getattr(controller, "capabilities", frozenset()))
 

@@ -112,18 +112,18 @@ class PathTracker:
             # steering at it drives into the pocket in front of it.
             v = self.grid.kernel_view
             j = _visible_target(
-                self.path,
-                self.index,
-                j,
-                x,
-                y,
-                v.left,
-                v.right,
-                v.origin_x,
-                v.origin_y,
-                v.resolution,
-                self.need,
-                4,  # path points every quarter cell (reset): back one cell at a time
+                path=self.path,
+                nearest=self.index,
+                target=j,
+                x=x,
+                y=y,
+                left=v.left,
+                right=v.right,
+                origin_x=v.origin_x,
+                origin_y=v.origin_y,
+                resolution=v.resolution,
+                need=self.need,
+                stride=4,
             )
         self.target_index = j
         return self.path[j]

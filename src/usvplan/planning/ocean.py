@@ -289,9 +289,16 @@ def ocean_route(
     lat, lon = pts[keep, 0], lons[keep]
     times["prune"] = time.perf_counter() - t1
     return OceanRoute(
-        "found", lat, lon, geodesic_length(lat, lon), offsets[0], offsets[1],
-        tuple(planner.cells), times, tuple(land_legs),
-    )  # fmt: skip
+        status="found",
+        lat=lat,
+        lon=lon,
+        length=geodesic_length(lat, lon),
+        start_offset=offsets[0],
+        goal_offset=offsets[1],
+        cells=tuple(planner.cells),
+        times=times,
+        land_legs=tuple(land_legs),
+    )
 
 
 def _failed(p: OceanParams, times: dict[str, float], cells: list[int]) -> OceanRoute:

@@ -205,9 +205,21 @@ class RRT(GridPlanner, name="rrt", params=RRTParams, optimal=False, any_angle=Tr
             draws = rng.random((min(chunk, limit - used), 3))
             chunk = min(2 * chunk, CHUNK)
             joined, count, done = _grow(
-                state, wp, xs, ys, parents, count, draws, float(grid.width),
-                float(grid.height), gx, gy, p.step_cells, p.goal_bias, p.goal_tolerance_cells,
-            )  # fmt: skip
+                state=state,
+                wp=wp,
+                xs=xs,
+                ys=ys,
+                parents=parents,
+                count=count,
+                draws=draws,
+                width=float(grid.width),
+                height=float(grid.height),
+                gx=gx,
+                gy=gy,
+                step=p.step_cells,
+                bias=p.goal_bias,
+                tolerance=p.goal_tolerance_cells,
+            )
             used += done
         info = {"tree_size": count}
         if joined >= 0:

@@ -301,9 +301,18 @@ def plan_timed(
         done = 0
         while True:
             code, part, found = _sipp.search(
-                gv, mv, iv, box["sa"], t[0], t[1], p.speed, p.departure_step, p.horizon,
-                quota - done, room,
-            )  # fmt: skip
+                grid=gv,
+                mv=mv,
+                iv=iv,
+                sa=box["sa"],
+                goal_x=t[0],
+                goal_y=t[1],
+                speed=p.speed,
+                step=p.departure_step,
+                horizon=p.horizon,
+                quota=quota - done,
+                room=room,
+            )
             done += part
             if code != _sipp.GROW:
                 box["goal"] = found

@@ -40,9 +40,18 @@ def colregs_summary(result: SimResult) -> dict[str, Any]:
     length = float((spec or {}).get("own_length", 2.0 * radius))
     beam = float((spec or {}).get("own_beam", radius))
     diameter = (spec or {}).get("tactical_diameter")
-    own = OwnTrace(t, tr["x"], tr["y"], tr["psi"], tr["u"], length, beam,
-                   float(sc.vehicle.v_max), float(sc.settings.control_dt),
-                   None if diameter is None else float(diameter))  # fmt: skip
+    own = OwnTrace(
+        t=t,
+        x=tr["x"],
+        y=tr["y"],
+        psi=tr["psi"],
+        u=tr["u"],
+        length=length,
+        beam=beam,
+        speed=float(sc.vehicle.v_max),
+        control_dt=float(sc.settings.control_dt),
+        tactical_diameter=None if diameter is None else float(diameter),
+    )
     ids = [i for i, ob in enumerate(sc.obstacles) if ob.vessel]
     if ids and len(t):
         vel = np.array([[sc.obstacles[i].velocity(tk) for i in ids] for tk in t])

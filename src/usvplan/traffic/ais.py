@@ -145,9 +145,18 @@ def read_marinecadastre(path: str | os.PathLike[str]) -> list[VesselTrack]:
         name, length, width = names[mmsi]
         course = np.arctan2(np.sin(data[:, 4]), np.cos(data[:, 4]))  # wrap to (-pi, pi]
         tracks.append(
-            VesselTrack(mmsi, name, length, width, data[:, 0], data[:, 1], data[:, 2],
-                        data[:, 3], course)
-        )  # fmt: skip
+            VesselTrack(
+                mmsi=mmsi,
+                name=name,
+                length=length,
+                width=width,
+                time=data[:, 0],
+                lat=data[:, 1],
+                lon=data[:, 2],
+                speed=data[:, 3],
+                course=course,
+            )
+        )
     return tracks
 
 

@@ -179,10 +179,19 @@ def read_nmea_reports(
                 continue  # 91 / 181: position not available
             sog = _float(getattr(msg, "speed", None))
             cog = _float(getattr(msg, "course", None))
-            reports.append(NmeaReport(
-                line, t, kind, mmsi, lat, lon, sog if 0.0 <= sog < 102.25 else math.nan,
-                cog if 0.0 <= cog < 360.0 else math.nan, int(getattr(msg, "second", 60) or 0),
-            ))  # fmt: skip
+            reports.append(
+                NmeaReport(
+                    line=line,
+                    time=t,
+                    msg_type=kind,
+                    mmsi=mmsi,
+                    lat=lat,
+                    lon=lon,
+                    sog_kn=sog if 0.0 <= sog < 102.25 else math.nan,
+                    cog_deg=cog if 0.0 <= cog < 360.0 else math.nan,
+                    second=int(getattr(msg, "second", 60) or 0),
+                )
+            )
     except OSError as exc:
         raise TrafficFormatError(f"{path}: cannot read: {exc.strerror}") from None
     return reports, static
@@ -249,8 +258,17 @@ def read_nmea(path: str | os.PathLike[str]) -> list[VesselTrack]:
             np.sin(np.pi / 2 - np.radians(cog)), np.cos(np.pi / 2 - np.radians(cog))
         )
         name, length, beam = static.get(mmsi, ("", math.nan, math.nan))
-        tracks.append(VesselTrack(
-            mmsi, name, length, beam, t[keep], np.array([r.lat for r in rows]),
-            np.array([r.lon for r in rows]), speed, course,
-        ))  # fmt: skip
+        tracks.append(
+            VesselTrack(
+                mmsi=mmsi,
+                name=name,
+                length=length,
+                width=beam,
+                time=t[keep],
+                lat=np.array([r.lat for r in rows]),
+                lon=np.array([r.lon for r in rows]),
+                speed=speed,
+                course=course,
+            )
+        )
     return tracks

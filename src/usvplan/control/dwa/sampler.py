@@ -80,7 +80,18 @@ def sample_window(
     v_cur = min(max(v0, v_lo), v_hi)
     w_cur = min(max(w0, w_lo), w_hi)
     extra = bool(accelerating and v_hi < min(limits.v_max, v_cap))
-    return _grid(v_lo, v_hi, v_cur, w_lo, w_hi, w_cur, n_v, n_w, extra, limits.a_v_max)
+    return _grid(
+        v_lo=v_lo,
+        v_hi=v_hi,
+        v_cur=v_cur,
+        w_lo=w_lo,
+        w_hi=w_hi,
+        w_cur=w_cur,
+        n_v=n_v,
+        n_w=n_w,
+        extra=extra,
+        a_v_max=limits.a_v_max,
+    )
 
 
 @numba.njit(cache=True)

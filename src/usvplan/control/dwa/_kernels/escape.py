@@ -120,16 +120,16 @@ def escape_margin(
     cap = hull * inv_res + 1.0
     stop_clear = np.empty(vs.shape[0], dtype=np.bool_)
     _stop_clear(
-        end_pose,
-        obs_pos,
-        obs_vel,
-        obs_radius,
-        triggered,
-        horizon,
-        drift_x,
-        drift_y,
-        need,
-        stop_clear,
+        end_pose=end_pose,
+        obs_pos=obs_pos,
+        obs_vel=obs_vel,
+        obs_radius=obs_radius,
+        triggered=triggered,
+        horizon=horizon,
+        drift_x=drift_x,
+        drift_y=drift_y,
+        need=need,
+        clear=stop_clear,
     )
     for i in range(vs.shape[0]):
         out[i] = -np.inf

@@ -178,9 +178,21 @@ def rollout(
     # Trajectories step-major (traj_x[k, i]): the moving obstacles are swept over all
     # samples at once (see _sweep_disc).
     traj_x, traj_y, k_goals, v_goals, v_peaks = roll_all(
-        x0, y0, psi0, vs, ws, accs, v_top, drift_x * dt, drift_y * dt, dt, n_steps,
-        goal_x, goal_y, goal_r2,
-    )  # fmt: skip
+        x0=x0,
+        y0=y0,
+        psi0=psi0,
+        vs=vs,
+        ws=ws,
+        accs=accs,
+        v_top=v_top,
+        drift_dx=drift_x * dt,
+        drift_dy=drift_y * dt,
+        dt=dt,
+        n_steps=n_steps,
+        goal_x=goal_x,
+        goal_y=goal_y,
+        goal_r2=goal_r2,
+    )
     chord_top = 0.0  # longest step over ground of samples 1..
     need_top = 0.0
     for i in range(n):
@@ -272,7 +284,15 @@ def rollout(
         caution = obs_caution[j]
         d_start = math.hypot(x0 - ox[0], y0 - oy[0]) - rad
         b2, k_hit, k_c = _scan_disc(
-            traj_x[:, 0], traj_y[:, 0], ox, oy, k_lim[0], tj + rad, caution + rad, grow, never
+            px=traj_x[:, 0],
+            py=traj_y[:, 0],
+            ox=ox,
+            oy=oy,
+            k_to=k_lim[0],
+            hit=tj + rad,
+            caution=caution + rad,
+            grow=grow,
+            never=never,
         )
         min_dyn0[j] = min(math.sqrt(b2) - rad, d_start)
         collide_step[0] = min(collide_step[0], k_hit)
@@ -296,18 +316,18 @@ def rollout(
         for i in range(1, n):
             k_caution[i] = 0 if close else never
         _sweep_disc(
-            traj_x,
-            traj_y,
-            ox,
-            oy,
-            k_lim,
-            tj + rad,
-            caution + rad if triggered[j] else -1.0,
-            grow,
-            never,
-            best2,
-            collide_step,
-            k_caution,
+            traj_x=traj_x,
+            traj_y=traj_y,
+            ox=ox,
+            oy=oy,
+            k_lim=k_lim,
+            hit=tj + rad,
+            caution=caution + rad if triggered[j] else -1.0,
+            grow=grow,
+            never=never,
+            best2=best2,
+            k_hit=collide_step,
+            k_caution=k_caution,
         )
         if triggered[j]:
             for i in range(1, n):
@@ -344,19 +364,19 @@ def rollout(
         )
         time_to_caution[i] = min(caution_step[i] * dt, horizon)
     return RolloutResult(
-        triggered,
-        min_dyn0,
-        min_static,
-        min_gap,
-        collide_step,
-        static_step,
-        caution_step,
-        end_pose,
-        end_step,
-        traj_x,
-        traj_y,
-        gap,
-        feasible,
-        admissible,
-        time_to_caution,
+        triggered=triggered,
+        min_dyn0=min_dyn0,
+        min_static=min_static,
+        min_gap=min_gap,
+        collide_step=collide_step,
+        static_step=static_step,
+        caution_step=caution_step,
+        end_pose=end_pose,
+        end_step=end_step,
+        xs=traj_x,
+        ys=traj_y,
+        gap=gap,
+        feasible=feasible,
+        admissible=admissible,
+        time_to_caution=time_to_caution,
     )

@@ -70,17 +70,17 @@ def escape_at_end(
     :func:`usvplan.control.dwa._kernels.escape.escape_margin`).
     """
     return escape_margin(
-        ro.samples,
-        ro.result.end_pose,
-        ro.obstacles,
-        ro.result.triggered,
-        float(horizon),
-        ro.setup.drift_x,
-        ro.setup.drift_y,
-        float(vehicle.robot_radius + safety_margin - 1e-9),
-        ro.view,
-        float(vehicle.robot_radius + static_margin),
-        wanted,
+        samples=ro.samples,
+        end_pose=ro.result.end_pose,
+        obs=ro.obstacles,
+        triggered=ro.result.triggered,
+        horizon=float(horizon),
+        drift_x=ro.setup.drift_x,
+        drift_y=ro.setup.drift_y,
+        need=float(vehicle.robot_radius + safety_margin - 1e-9),
+        view=ro.view,
+        hull=float(vehicle.robot_radius + static_margin),
+        wanted=wanted,
     )
 
 
@@ -132,16 +132,16 @@ def evasion(
     if idx.size == 0 or len(obstacles) == 0:
         return -1
     xy = positions(
-        state.x,
-        state.y,
-        state.psi,
-        vs[idx],
-        ws[idx],
-        accs[idx],
-        v_top,
-        (setup.drift_x, setup.drift_y),
-        setup.dt,
-        setup.n_steps,
+        x=state.x,
+        y=state.y,
+        psi=state.psi,
+        vs=vs[idx],
+        ws=ws[idx],
+        accs=accs[idx],
+        v_top=v_top,
+        current=(setup.drift_x, setup.drift_y),
+        dt=setup.dt,
+        n_steps=setup.n_steps,
     )  # (n, K, 2), steps 1..K
     k = np.arange(1, setup.n_steps + 1)[:, None] * setup.dt
     obs = obstacles.positions[None, :, :] + k[:, :, None] * obstacles.velocities[None, :, :]
