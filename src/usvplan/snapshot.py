@@ -33,9 +33,9 @@ class ObstacleSnapshot:
     t: float = 0.0
 
     @classmethod
-    def empty(cls) -> ObstacleSnapshot:
-        """No obstacles."""
-        return cls(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0))
+    def empty(cls, t: float = 0.0) -> ObstacleSnapshot:
+        """No obstacles, seen at time ``t`` [s]."""
+        return cls(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0), t=float(t))
 
     def __len__(self) -> int:
         return int(self.radii.shape[0])

@@ -201,3 +201,27 @@ def test_a_mover_that_leaves_its_predicted_disc_is_a_replan_and_a_failure_is_ret
     assert fresh.replan(57.0, start, goal, snap)[0] is None
     assert fresh.due(57.4, start, snap) == ""
     assert fresh.due(57.5, start, snap) == "no timed path yet"
+
+
+@pytest.mark.parametrize("goal_x", [19.5, 19.2, 18.8])
+def test_with_no_movers_the_timed_route_reaches_the_goal_at_cruise(goal_x):
+    # a regression: the empty snapshot said t = 0, so the timed-path critic held the
+    # vessel where the plan was at t = 0; and a plan from inside the goal's cell was the
+    # vessel's own point alone, so it stopped just outside the tolerance
+    sc = {
+        "map": {"rows": ["." * 20] * 5},
+        "start": [0.5, 2.5, 0.0],
+        "goal": [goal_x, 2.5],
+        "planner": "sipp",
+        "time_limit": 60.0,
+    }
+    res = simulate(sc)
+    assert res.outcome == "reached", res.events[-3:]
+    # 1 m/s top speed, 0.5 m/s^2: the crossing takes the distance at cruise plus the
+    # speed-up, well under twice the time at full speed
+    assert res.trace["t"][-1] < 2.0 * (goal_x - 0.5)
+
+
+def test_the_empty_snapshot_keeps_its_time():
+    assert ObstacleSnapshot.empty(7.5).t == 7.5
+    assert ObstacleSnapshot.empty().t == 0.0

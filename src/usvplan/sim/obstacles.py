@@ -169,7 +169,7 @@ class ObstacleSet:
     ) -> ObstacleSnapshot:
         """Positions and velocities at ``t``; optional Gaussian position noise [m]."""
         if not self.obstacles:
-            return ObstacleSnapshot.empty()
+            return ObstacleSnapshot.empty(t)
         pos = self.positions(t)
         vel = np.array([o.velocity(t) for o in self.obstacles])
         if noise > 0.0 and rng is not None:

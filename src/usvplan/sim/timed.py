@@ -249,7 +249,8 @@ class TimedRoute:
         # from the vessel itself, and on to the goal point beyond the goal's cell centre
         path = np.vstack([xy[None, :], res.path[1:]])
         times = t + res.times
-        last = float(np.hypot(*(goal - res.path[-1])))
+        # (from the path built: a plan inside the goal's cell is the vessel's point alone)
+        last = float(np.hypot(*(goal - path[-1])))
         if last > 1e-9:
             path = np.vstack([path, goal[None, :]])
             times = np.append(times, times[-1] + last / self.speed)

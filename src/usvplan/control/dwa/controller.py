@@ -390,7 +390,7 @@ class DWA:
                 return cmd
         k = -1
         if n_feasible:
-            k, score = self._choose(state, target, obstacles, ro, admissible)
+            k, score = self._choose(state, target, obstacles, ro, admissible, t)
             if k >= 0:
                 info.update(score=score, sample=k)
         if k < 0:
@@ -427,8 +427,10 @@ class DWA:
         obstacles: ObstacleSnapshot,
         ro: Rollout,
         admissible: np.ndarray,
+        t: float,
     ) -> tuple[int, float]:
-        """Best admissible sample by the weighted normalised critics (-1: all vetoed)."""
+        """Best admissible sample at ``t`` [s] by the weighted normalised critics (-1: all
+        vetoed)."""
         p, veh = self.params, self.vehicle
         ctx = CriticContext(
             x=float(state.x),
@@ -447,6 +449,7 @@ class DWA:
             path=self.path,
             obstacles=obstacles,
             triggered=ro.result.triggered,
+            t=t,
         )
         return choose_sample(self.critics, ctx, ro.trajectories(), admissible)
 

@@ -109,6 +109,7 @@ class CriticContext:
     path: np.ndarray | None = None  # (N, 2) the global path being followed [m]
     obstacles: ObstacleSnapshot | None = None  # the moving obstacles seen now
     triggered: np.ndarray | None = None  # (m,) bool: obstacles the DWA reacts to
+    t: float = 0.0  # time of this control step [s] (a snapshot's own t may be older)
     # what the critics of one control step share (e.g. the path critics' one projection);
     # it lives as long as this context, so nothing is kept across steps or controllers
     memo: dict[str, Any] = dataclasses.field(default_factory=dict)

@@ -19,7 +19,7 @@ class TimedPathCritic(Critic):
 
     A sample's score is ``1 / (1 + d / scale)``, ``d`` the mean distance [m] over the
     horizon between its trajectory and the timed path's points at the same times
-    (from the snapshot's time ``ctx.obstacles.t``): it rewards being where the plan
+    (from the control step's time ``ctx.t``): it rewards being where the plan
     is *when* the plan is there, so it slows for a wait and hurries when late. 1 for
     every sample while the tracker has no timed path. Built by the simulator with
     the tracker it reads (not from a registry spec).
@@ -38,9 +38,9 @@ class TimedPathCritic(Critic):
 
     def score(self, ctx: CriticContext, traj: Trajectories) -> np.ndarray:
         tr = self.tracker
-        if tr.times is None or traj.xs is None or ctx.obstacles is None:
+        if tr.times is None or traj.xs is None:
             return np.ones(traj.v.shape)
-        at = ctx.obstacles.t + traj.times
+        at = ctx.t + traj.times
         px = np.interp(at, tr.times, tr.path[:, 0])
         py = np.interp(at, tr.times, tr.path[:, 1])
         d = np.hypot(traj.xs - px[:, None], traj.ys - py[:, None]).mean(axis=0)
