@@ -47,6 +47,11 @@ EDGE_DEG = 0.0005
 """Polygon edges are cut into pieces of at most this [deg] (~50 m) before they are
 projected, so a long straight edge in degrees stays straight enough in metres."""
 
+EXACT_BELOW = 20_000.0
+"""Chord bounds [m] are computed chord by chord below this and by runs of chords above
+(:func:`~usvplan.planning._geodesic.chord_clearance_bounds`): above the RTZ's largest
+cross-track limit (9.99 NM), so every figure written is the same either way."""
+
 METRES_PER_RADIAN_MAX = 6_400_000.0
 """No displacement of ``d`` radians in (lon, lat) is longer than this times ``d`` [m]
 (the largest radius of curvature of WGS-84 is 6 399 594 m, at the poles)."""
@@ -251,7 +256,8 @@ def _clearance(lat: np.ndarray, lon: np.ndarray, land: Any):
     """(least distance [m], nearest route point) of the polyline to land."""
     from usvplan.planning.geodesic import chord_clearance_bounds
 
-    bounds = chord_clearance_bounds(lat, lon, land)
+    # looser bounds far from land only mean more exact distances in the loop below
+    bounds = chord_clearance_bounds(lat, lon, land, exact_below=EXACT_BELOW)
     order = np.argsort(bounds, kind="stable")
     best, near = math.inf, None
     for i in order:
@@ -319,7 +325,7 @@ def certify(
         la, lo, leg = reading_polyline(reading, lat, lon, spacing)
         metres, first, legs = _on_land(la, lo, leg, land)
         bounds = np.full(len(lat) - 1, np.inf)
-        np.minimum.at(bounds, leg, chord_clearance_bounds(la, lo, land))
+        np.minimum.at(bounds, leg, chord_clearance_bounds(la, lo, land, EXACT_BELOW))
         if legs:
             bounds[list(legs)] = 0.0
             checks[reading] = ReadingCheck(reading, 0.0, first, metres, first, legs, bounds)

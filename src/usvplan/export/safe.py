@@ -27,12 +27,17 @@ SOURCE_CHORD = 1000.0
 """Chords [m] of a leg's geodesic when its clearance is bounded for the tolerance."""
 
 
-def _leg_tolerance(land: Any, fraction: float):
+def _leg_tolerance(land: Any, fraction: float, tolerance_m: float):
+    """The split tolerance [m] of a leg: ``fraction`` of its clearance bound (the
+    splitter takes the least of it and ``tolerance_m``)."""
     from usvplan.planning.geodesic import chord_clearance_bounds
+
+    exact_below = tolerance_m / fraction if fraction > 0 else math.inf
 
     def tolerance(lat1: float, lon1: float, lat2: float, lon2: float) -> float:
         lat, lon = reading_points("geodesic", lat1, lon1, lat2, lon2, SOURCE_CHORD)
-        bounds = chord_clearance_bounds(lat, lon, land)
+        # exact where a fraction of the bound could be below the split tolerance
+        bounds = chord_clearance_bounds(lat, lon, land, exact_below=exact_below)
         return fraction * float(bounds.min()) if len(bounds) else math.inf
 
     return tolerance
@@ -75,7 +80,10 @@ def safe_route(
     """
     p = params or ExportParams()
     lat, lon, source, worst = split_legs(
-        route.lat, route.lon, p.leg_tolerance, leg_tolerance=_leg_tolerance(land, p.leg_fraction)
+        route.lat,
+        route.lon,
+        p.leg_tolerance,
+        leg_tolerance=_leg_tolerance(land, p.leg_fraction, p.leg_tolerance),
     )
     cert = certify(lat, lon, land)
     if frame is not None:

@@ -115,9 +115,81 @@ def clearance_bound(lat: np.ndarray, lon: np.ndarray, pieces: Any) -> float:
     return best
 
 
-def chord_clearance_bounds(lat: np.ndarray, lon: np.ndarray, pieces: Any) -> np.ndarray:
+def chord_clearance_bounds(
+    lat: np.ndarray, lon: np.ndarray, pieces: Any, exact_below: float = math.inf
+) -> np.ndarray:
     """A lower bound [m] per chord of the polyline ``(lat, lon)`` [deg] on its
-    distance to the land polygons (see :func:`clearance_bound`; inf with no land)."""
+    distance to the land polygons (see :func:`clearance_bound`; inf with no land).
+
+    With a finite ``exact_below`` [m], runs of :data:`BLOCK` chords are first bounded
+    together (:func:`_block_bounds`: one nearest-polygon query for the straight line
+    from the run's first point to its last, less the run's largest offset from it);
+    only the runs bounded below ``exact_below`` get the per-chord bound. Every bound
+    below ``exact_below`` is then the per-chord one, and the others are still lower
+    bounds, at least ``exact_below``: a caller that compares bounds only with
+    thresholds up to ``exact_below`` decides as with the per-chord bounds everywhere,
+    at a fraction of the queries far from land (one in :data:`BLOCK`).
+
+    >>> import shapely, types
+    >>> box = np.array([shapely.box(0.0, 0.0, 0.01, 0.01)], dtype=object)
+    >>> land = types.SimpleNamespace(polygons=box, polygon_tree=shapely.STRtree(box))
+    >>> lat = np.full(301, 0.02); lon = np.linspace(-1.0, 2.0, 301)
+    >>> exact = chord_clearance_bounds(lat, lon, land)
+    >>> fast = chord_clearance_bounds(lat, lon, land, exact_below=5000.0)
+    >>> near = exact < 5000.0
+    >>> bool(np.array_equal(fast[near], exact[near])), bool(np.all(fast[~near] >= 5000.0))
+    (True, True)
+    >>> bool(np.all(fast <= exact))
+    True
+    """
+    n = len(lat) - 1
+    if not math.isfinite(exact_below) or n <= BLOCK:
+        return _chord_bounds(lat, lon, pieces)
+    starts = np.arange(0, n, BLOCK)
+    coarse = _block_bounds(lat, lon, pieces, starts)
+    best = np.repeat(coarse, np.diff(np.append(starts, n)))
+    best = np.maximum(best, exact_below)  # a run's bound says only "at least this"
+    for b in np.flatnonzero(coarse < exact_below):
+        s, e = int(starts[b]), min(int(starts[b]) + BLOCK, n)
+        best[s:e] = _chord_bounds(lat[s : e + 1], lon[s : e + 1], pieces)
+    return best
+
+
+BLOCK = 64
+"""Chords bounded together by :func:`chord_clearance_bounds` far from land."""
+
+
+def _block_bounds(lat: np.ndarray, lon: np.ndarray, pieces: Any, starts: np.ndarray) -> np.ndarray:
+    """A lower bound [m] on the distance to land of the chords of each run ``[starts[b],
+    starts[b + 1])`` of the polyline: the bound of the straight line from the run's
+    first point to its last (in degrees), with ``d - dev`` for its nearest distance
+    ``d`` and ``top + d + dev`` for the highest latitude, ``dev`` the largest distance
+    [deg] of the run's points from that line (every chord of the run lies within
+    ``dev`` of it, the set of points within ``dev`` of a segment being convex)."""
+    n = len(lat) - 1
+    ends = np.append(starts[1:], n)
+    run = np.minimum(np.arange(n + 1) // BLOCK, len(starts) - 1)
+    ax, ay, bx, by = lon[starts][run], lat[starts][run], lon[ends][run], lat[ends][run]
+    dx, dy = bx - ax, by - ay
+    length2 = dx * dx + dy * dy
+    u = np.clip(((lon - ax) * dx + (lat - ay) * dy) / np.where(length2 > 0, length2, 1.0), 0, 1)
+    off = np.hypot(lon - (ax + u * dx), lat - (ay + u * dy))
+    dev = np.zeros(len(starts))
+    top = np.zeros(len(starts))
+    np.maximum.at(dev, run, off)
+    np.maximum.at(top, run, np.abs(lat))
+    pts = np.sort(np.unique(np.append(starts, n)))
+    best = np.full(len(starts), np.inf)
+    for _, moved in _chord_shifts(lat[pts], lon[pts]):
+        (i, _), d = pieces.polygon_tree.query_nearest(moved, return_distance=True)
+        lower = np.maximum(d - dev[i], 0.0)
+        cos = np.cos(np.radians(np.minimum(top[i] + d + dev[i], 90.0)))
+        np.minimum.at(best, i, MIN_RADIUS * np.radians(lower) * cos)
+    return best
+
+
+def _chord_bounds(lat: np.ndarray, lon: np.ndarray, pieces: Any) -> np.ndarray:
+    """:func:`chord_clearance_bounds` of every chord on its own."""
     top = np.maximum(np.abs(lat[:-1]), np.abs(lat[1:]))
     best = np.full(max(len(lat) - 1, 0), np.inf)
     for _, moved in _chord_shifts(lat, lon):
