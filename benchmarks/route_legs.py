@@ -98,7 +98,7 @@ every 10 m for the independent checks; the others are farther than it from land.
 
 def _near_legs(lat, lon, reading, pieces) -> list[int]:
     la, lo, leg = reading_polyline(reading, lat, lon, 1000.0)
-    bounds = chord_clearance_bounds(la, lo, pieces)
+    bounds = chord_clearance_bounds(la, lo, pieces, exact_below=NEAR)  # the same legs
     return sorted({int(k) for k in leg[bounds < NEAR]})
 
 

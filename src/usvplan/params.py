@@ -20,6 +20,8 @@ Examples
 Traceback (most recent call last):
 ...
 usvplan.errors.ParameterError: vehicle.sped: unknown parameter (known: mode, speed)
+>>> round(from_mapping(Demo, {"speed": "4 kn"}).speed, 4)  # a marine unit, unit m/s
+2.0578
 >>> Demo(speed=-1.0)
 Traceback (most recent call last):
 ...
@@ -31,6 +33,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+import re
 import types
 import typing
 from collections.abc import Mapping
@@ -192,6 +195,20 @@ def _coerce(name: str, value: Any, annotation: Any) -> Any:
     raise ParameterError(f"{name}: expected {expected}, got {_short(value)}")
 
 
+_WITH_UNIT = re.compile(r"\s*[-+]?(\d+(\.\d*)?|\.\d+)([eE][-+]?\d+)?\s*[A-Za-z][A-Za-z/]*\s*$")
+
+
+def _with_unit(name: str, value: Any, unit: str) -> Any:
+    """A length or speed written with a marine unit (``"0.5 nm"``, ``"2 cables"``,
+    ``"10 kn"``; :mod:`usvplan.marine`) as the number in the field's unit, m or m/s;
+    anything else unchanged (a plain number in text is read by :func:`_coerce`)."""
+    if not isinstance(value, str) or unit not in ("m", "m/s") or not _WITH_UNIT.match(value):
+        return value
+    from usvplan.marine import parse_length, parse_speed
+
+    return parse_length(value, name) if unit == "m" else parse_speed(value, name)
+
+
 def _flatten(annotation: Any) -> list[Any]:
     if typing.get_origin(annotation) in (typing.Union, types.UnionType):
         return [a for a in typing.get_args(annotation)]
@@ -210,7 +227,8 @@ def validate(obj: Any, where: str = "") -> None:
     prefix = f"{where}." if where else ""
     for f in dataclasses.fields(obj):
         name = prefix + f.name
-        value = _coerce(name, getattr(obj, f.name), hints[f.name])
+        value = _with_unit(name, getattr(obj, f.name), f.metadata.get("unit", ""))
+        value = _coerce(name, value, hints[f.name])
         object.__setattr__(obj, f.name, value)
         meta = f.metadata
         if value is None or not meta:

@@ -203,3 +203,25 @@ def test_a_predictor_with_its_parameters_from_the_scenario():
         )
     with pytest.raises(ScenarioError, match=r"predictor: unknown 'oracle'"):
         Scenario.from_dict({**base, "dwa": {"predictor": {"type": "oracle"}}})
+
+
+def test_lengths_and_speeds_in_marine_units_in_a_scenario():
+    base = {"map": {"rows": ["." * 12] * 6}, "start": [0.5, 0.5, 0], "goal": [11.5, 5.5]}
+    sc = Scenario.from_dict({
+        **base,
+        "vehicle": {"v_max": "2 kn", "robot_radius": "0.25 m"},
+        "dwa": {"lookahead": "0.001 nm", "sensing_range": "0.01 km"},
+        "obstacles": [{"radius": 0.3, "waypoints": [[6, 0.5], [6, 5.5]], "speed": "1 kn"}],
+    })  # fmt: skip
+    assert sc.vehicle.v_max == pytest.approx(2 * 1852 / 3600)
+    assert sc.vehicle.robot_radius == 0.25
+    assert (sc.controller_params.lookahead, sc.controller_params.sensing_range) == (1.852, 10.0)
+    # 1 kn along the 5 m leg: at 1852/3600 m/s it is 5 / 0.5144 s to the far end
+    ob = sc.obstacles[0]
+    assert ob.position(5.0 / (1852 / 3600))[1] == pytest.approx(5.5)
+    with pytest.raises(ScenarioError, match=r"^vehicle\.v_max: expected a number with a unit"):
+        Scenario.from_dict({**base, "vehicle": {"v_max": "2 knts"}})
+    with pytest.raises(ScenarioError, match=r"^obstacles\[0\]\.speed: expected a number with a"):
+        Scenario.from_dict(
+            {**base, "obstacles": [{"radius": 0.3, "waypoints": [[6, 0.5]], "speed": "1 mph"}]}
+        )

@@ -109,6 +109,17 @@ def positive(
     item: Mapping[str, Any], key: str, where: str, unit: str, limit: float = math.inf
 ) -> float:
     v = item[key]
+    if isinstance(v, str) and unit in ("m", "m/s"):  # "10 kn", "0.5 nm" (usvplan.marine)
+        from usvplan.marine import parse_length, parse_speed
+
+        try:
+            v = (
+                parse_length(v, f"{where}.{key}")
+                if unit == "m"
+                else parse_speed(v, f"{where}.{key}")
+            )
+        except ValueError as exc:
+            raise ScenarioError(str(exc)) from None
     if not is_number(v):
         raise ScenarioError(f"{where}.{key}: expected a finite number, got {shown(v)}")
     if v <= 0:
