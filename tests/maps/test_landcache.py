@@ -113,3 +113,10 @@ def test_point_test_and_nearest_agree_with_the_wheel_polygons(source):
     ours = land_pieces("Osm").polygon_tree.query(lines, predicate="intersects")
     assert sorted(set(ours[0].tolist())) == [k for k in range(30) if crossing[k]]
     assert 0 < sum(crossing) < 30
+    # dwithin with one distance per line, as shapely's STRtree takes it
+    # (half the distance for the even lines: found only if they meet land; a hair more for odd)
+    reach = np.where(np.arange(30) % 2 == 0, 0.5 * d_expected, d_expected + 1e-6)
+    within = land_pieces("Osm").polygon_tree.query(lines, predicate="dwithin", distance=reach)
+    expected_within = [k for k in range(30) if d_expected[k] <= reach[k]]
+    assert sorted(set(within[0].tolist())) == expected_within
+    assert 0 < len(expected_within) < 30

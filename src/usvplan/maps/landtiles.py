@@ -59,13 +59,15 @@ class _PieceTree:
 
         scalar = isinstance(geoms, shapely.Geometry)
         arr = np.atleast_1d(np.asarray(geoms, dtype=object))
-        pad = distance if predicate == "dwithin" else 0.0
-        bounds = shapely.bounds(arr) + np.array([-pad, -pad, pad, pad])
+        # a distance per geometry, as shapely's STRtree takes it, or one for all
+        pad = np.broadcast_to(np.asarray(distance if predicate == "dwithin" else 0.0, float),
+                              arr.shape)  # fmt: skip
+        bounds = shapely.bounds(arr) + np.column_stack([-pad, -pad, pad, pad])
         found = [np.zeros((2, 0), dtype=np.int64)]
         for tile, rows in self._by_tile(bounds).items():
             ids, tree = self.pieces.tile_tree(tile)
             if predicate == "dwithin":
-                hit = tree.query(arr[rows], predicate="dwithin", distance=distance)
+                hit = tree.query(arr[rows], predicate="dwithin", distance=pad[rows])
             else:  # boxes, then (intersects) the prepared piece's own test
                 hit = tree.query(arr[rows])
             if predicate == "intersects":
