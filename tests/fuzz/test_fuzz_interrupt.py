@@ -96,6 +96,50 @@ def test_sigint_stops_cleanly(interrupted, index):
     check_files(before, after, status)
 
 
+# (command line, the stream whose first line says the status is decided, that status):
+# issue 23 part 3, an error exit of 2 went on into the interpreter's shutdown and a
+# SIGINT there killed the process (status -2)
+AT_EXIT = [
+    (["montecarlo", "paper_40x40.txt", "--out", "mc", "--preset", "harbour"], "stderr", 2),
+    (["plan", "paper_40x40.txt", "--start", "0,0", "--goal", "99,99"], "stderr", 2),
+    (["plan", "missing.txt", "--start", "0,0", "--goal", "9,9"], "stderr", 2),
+    (["plan", "paper_40x40.txt", "--start", "0,0", "--goal", "7,0", "--json"], "stdout", 0),
+    (["info"], "stderr", 2),  # argparse's usage error
+]
+SIGNALS_AT_EXIT = 20
+
+
+@pytest.mark.parametrize(("argv", "stream", "expected"), AT_EXIT, ids=[a[0][0] for a in AT_EXIT])
+def test_sigint_during_shutdown_keeps_the_status(tmp_path, argv, stream, expected):
+    """SIGINTs sent as soon as the command has said its result (an error line, or its
+    output) change nothing: the status stands and no line is added."""
+    shutil.copy(SCENARIOS / "maps" / "paper_40x40.txt", tmp_path)
+    before = snapshot(tmp_path)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "usvplan.cli.main", *argv], cwd=tmp_path, text=True,
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, preexec_fn=_limits,
+    )  # fmt: skip
+    first = (proc.stderr if stream == "stderr" else proc.stdout).readline()
+    for _ in range(SIGNALS_AT_EXIT):  # through the whole way out
+        if proc.poll() is not None:
+            break
+        os.kill(proc.pid, signal.SIGINT)
+        time.sleep(0.002)
+    out, err = proc.communicate(timeout=HANG_GUARD_S)
+    err = first + err if stream == "stderr" else err
+    CASES["interrupt (subprocess)"] += 1
+    assert "Traceback" not in out + err and "Exception ignored" not in err, err[-2000:]
+    if expected == 0 and proc.returncode == 130:  # the signal came before the end: fine too
+        assert err == "usvplan: interrupted\n", err
+        return
+    assert proc.returncode == expected, (proc.returncode, err[-2000:])
+    if expected:  # the error's one line, nothing more
+        assert err.count("\n") == 1 and err.startswith("usvplan") and ": error: " in err, err
+    else:
+        assert err == "", err
+    check_files(before, snapshot(tmp_path), proc.returncode)
+
+
 SWALLOWED = """
 import os, signal, sys, time, weakref
 from usvplan.cli import _interrupt

@@ -20,8 +20,11 @@ remove their staged output (or the command handles it: it may print its own line
 and return 130); an interrupt that a callback swallowed reaches
 ``sys.unraisablehook``, which drops its ``Exception ignored`` report and sends the
 signal again :data:`RESEND_S` later, until one reaches the command. A second
-Ctrl-C from the user ends the process at once. :func:`leave` ends the process
-without the interpreter's clean-up.
+Ctrl-C from the user ends the process at once. Once the command's exit status
+is decided (:func:`close`), a SIGINT changes nothing: :func:`leave` then ends the
+process with that status, without the interpreter's clean-up, whatever the status
+(before, an error exit of 2 went on into the interpreter's shutdown, and a SIGINT
+there killed the process: status -2).
 """
 
 from __future__ import annotations
@@ -32,7 +35,9 @@ import sys
 import threading
 from types import FrameType
 
-__all__ = ["EXIT_INTERRUPTED", "RESEND_S", "install", "leave", "pending", "running", "seen"]
+__all__ = [
+    "EXIT_INTERRUPTED", "RESEND_S", "close", "install", "leave", "pending", "running", "seen",
+]  # fmt: skip
 
 EXIT_INTERRUPTED = 130
 """Exit status after SIGINT (128 + 2, as a shell reports it)."""
@@ -40,7 +45,7 @@ RESEND_S = 0.05
 """Delay [s] before an interrupt that a callback swallowed is sent again."""
 LINE = b"usvplan: interrupted\n"
 
-_state = {"working": False, "pending": False, "seen": False, "resent": False}
+_state = {"working": False, "pending": False, "seen": False, "resent": False, "closed": False}
 
 
 def install() -> None:
@@ -66,9 +71,19 @@ def seen() -> bool:
     return _state["seen"]
 
 
+def close() -> None:
+    """The exit status is decided: from now on a SIGINT is ignored (no line, no
+    ``KeyboardInterrupt``), so the process ends with that status. A no-op unless
+    :func:`install` set the handler (the CLI called from Python keeps Python's)."""
+    if signal.getsignal(signal.SIGINT) is _on_sigint:
+        _state["closed"] = True
+
+
 def leave(status: int) -> None:
     """Flush the streams and end the process with ``status``, skipping the
-    interpreter's clean-up (finalisers of objects an interrupt left half-built)."""
+    interpreter's clean-up (finalisers of objects an interrupt left half-built, and
+    the shutdown that a SIGINT would interrupt); a SIGINT from here on is ignored."""
+    close()
     for stream in (sys.stdout, sys.stderr):
         try:
             stream.flush()
@@ -78,6 +93,8 @@ def leave(status: int) -> None:
 
 
 def _on_sigint(signum: int, frame: FrameType | None) -> None:
+    if _state["closed"]:  # the command has ended: its status stands
+        return
     resent, _state["resent"] = _state["resent"], False
     if not _state["working"] or (_state["pending"] and not resent):
         os.write(2, LINE)  # nothing written yet, or the user pressed Ctrl-C again

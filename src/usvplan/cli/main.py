@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+import traceback
 from collections.abc import Sequence
 from types import ModuleType
 
@@ -62,6 +63,7 @@ class _Parser(argparse.ArgumentParser):
     """argparse with a one-line error message (no usage dump)."""
 
     def error(self, message: str) -> None:  # type: ignore[override]
+        _interrupt.close()  # the status is decided: a SIGINT must not add a second line
         sys.stderr.write(f"{self.prog}: error: {message}\n")
         raise SystemExit(EXIT_USAGE)
 
@@ -115,21 +117,48 @@ def needed_modules(argv: Sequence[str]) -> tuple[str, ...]:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; return the exit status (0 ok, 2 bad input, 1 no path/failed run,
-    130 interrupted: then one line on stderr, and a run from the command line
-    (``argv`` None) ends the process without the interpreter's clean-up)."""
-    as_program = argv is None
-    if as_program:  # first of all: Ctrl-C while the command's modules load stops cleanly too
-        _interrupt.install()
+    130 interrupted: then one line on stderr).
+
+    A run from the command line (``argv`` None) always ends through
+    :func:`usvplan.cli._interrupt.leave`, whatever the status (``--help`` and
+    argparse's usage errors included): the process ends without the interpreter's
+    clean-up, so a SIGINT after the status is decided can neither kill it nor add
+    a traceback or a second line.
+    """
+    if argv is not None:
+        return _run(list(argv))
+    _interrupt.install()  # first of all: Ctrl-C while the command's modules load stops cleanly
     try:
-        status = _dispatch(sys.argv[1:] if argv is None else list(argv))
+        status = _run(sys.argv[1:])
+    except SystemExit as exc:  # argparse: --help, --version, a usage error
+        _interrupt.close()
+        status = _exit_status(exc.code)
+    except BaseException:  # a bug of ours: its traceback, then the same clean end
+        _interrupt.close()
+        traceback.print_exc()
+        status = 1
+    _interrupt.leave(status)
+    return status  # not reached: leave ends the process
+
+
+def _exit_status(code: object) -> int:
+    """The status ``SystemExit(code)`` ends Python with (a message: printed, status 1)."""
+    if code is None or isinstance(code, int):
+        return int(code or 0)
+    sys.stderr.write(f"{code}\n")
+    return 1
+
+
+def _run(argv: list[str]) -> int:
+    try:
+        status = _dispatch(argv)
     except KeyboardInterrupt:
+        _interrupt.close()
         status = None
     interrupted = _interrupt.seen()
     if status is None or (interrupted and status != _interrupt.EXIT_INTERRUPTED):
         _fail("interrupted")  # a command that stops on its own returns 130 after its line
         status = _interrupt.EXIT_INTERRUPTED
-    if status == _interrupt.EXIT_INTERRUPTED and as_program:
-        _interrupt.leave(status)
     return status
 
 
@@ -137,28 +166,36 @@ def _dispatch(argv: list[str]) -> int:
     parser = build_parser(needed_modules(argv))
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
+        _interrupt.close()
         parser.print_help(sys.stderr)
         return EXIT_USAGE
     _interrupt.running()
+    # every way out closes first (the status is decided: a SIGINT from then on is
+    # ignored), then writes its line
     try:
         status = args.func(args)
     except BrokenPipeError:
         # The reader went away (`usvplan info MAP | head`): not an error of ours.
+        _interrupt.close()
         _silence_stdout()
         return 0
     except ModuleNotFoundError as exc:  # an optional dependency of this command is missing
         extra = OPTIONAL_PACKAGES.get((exc.name or "").partition(".")[0])
         if extra is None:
             raise
+        _interrupt.close()
         _fail(f"this command needs {exc.name}, not installed: pip install 'usvplan[{extra}]'")
         return EXIT_USAGE
     except ValueError as exc:  # every usvplan input error is a ValueError
+        _interrupt.close()
         _fail(str(exc))
         return EXIT_USAGE
     except OSError as exc:
+        _interrupt.close()
         name = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
         _fail(f"{name}{exc.strerror or exc}")
         return EXIT_USAGE
+    _interrupt.close()
     return int(status or 0)
 
 
