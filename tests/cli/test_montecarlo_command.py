@@ -4,11 +4,18 @@ from __future__ import annotations
 
 import csv
 import json
+import signal
+import subprocess
+import sys
+import time
 
 import pytest
 
 from usvplan.cli.main import main
 from usvplan.sim.montecarlo import RUN_COLUMNS
+
+HANG_GUARD_S = 120.0
+"""A guard against a hang (never a timing assertion)."""
 
 BASE = """\
 physics_dt: 0.1
@@ -104,3 +111,57 @@ def test_bad_base_is_one_line_naming_the_file(files, capsys, text, message):
     err = capsys.readouterr().err
     assert err.startswith(f"usvplan: error: {files / 'base.yaml'}: ") and message in err, err
     assert err.count("\n") == 1 and not out.exists()
+
+
+RESUME_RUNS = 16
+
+
+def _table(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def test_interrupted_then_run_again_resumes_to_the_uninterrupted_result(files, capsys):
+    """Ctrl-C (SIGINT to a real process) keeps the finished runs; the same command again
+    runs only the others and writes what an uninterrupted run with the seed writes."""
+    argv = ["montecarlo", str(files / "bay.txt"), "--base", str(files / "base.yaml"),
+            "--no-progress", "--runs", str(RESUME_RUNS), "--seed", "3"]  # fmt: skip
+    partial = files / "a" / "runs-partial.csv"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "usvplan.cli.main", *argv, "--out", str(files / "a")],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    deadline = time.monotonic() + HANG_GUARD_S
+    while proc.poll() is None and time.monotonic() < deadline:
+        if partial.exists() and partial.read_text().count("\n") >= 3:  # header + 2 runs
+            break
+        time.sleep(0.02)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=HANG_GUARD_S)
+    saved = {r["run_id"]: r for r in _table(partial)}
+    assert proc.returncode == 130 and out == "", (proc.returncode, err)
+    assert err == (
+        f"usvplan: interrupted: {len(saved)} of {RESUME_RUNS} runs saved in {partial}; "
+        "run the same `usvplan montecarlo` command again to resume\n"
+    )
+    assert 2 <= len(saved) < RESUME_RUNS and not (files / "a" / "runs.csv").exists()
+
+    assert main([*argv, "--out", str(files / "a")]) == 0
+    resumed_err = capsys.readouterr().err
+    assert resumed_err == (
+        f"resuming: {len(saved)} of {RESUME_RUNS} runs already in {partial} "
+        "(same scenario, parameters and code)\n"
+    )
+    assert main([*argv, "--out", str(files / "b")]) == 0  # uninterrupted
+    resumed, whole = _table(files / "a" / "runs.csv"), _table(files / "b" / "runs.csv")
+    for row in resumed:  # the saved runs were not run again: their own wall times
+        if f"run {row['run']}" in saved:
+            assert row["wall_time_s"] == saved[f"run {row['run']}"]["wall_time_s"]
+
+    def same(rows):
+        return [{k: v for k, v in r.items() if k != "wall_time_s"} for r in rows]
+
+    assert len(whole) == RESUME_RUNS and same(resumed) == same(whole)
+    assert not partial.exists()  # runs.csv holds them all
+    summaries = [json.loads((files / f / "summary.json").read_text()) for f in "ab"]
+    assert summaries[0]["outcomes"] == summaries[1]["outcomes"]

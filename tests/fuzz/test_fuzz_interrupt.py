@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import concurrent.futures
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -29,9 +30,17 @@ DELAYS_S = (0.3, 0.4, 0.55, 0.75, 1.0, 1.35, 1.8, 2.2, 2.6, 2.8, 3.0)
 WORKERS = 2
 HANG_GUARD_S = 60.0
 SIMULATE = ["simulate", "paper_dynamic.yaml", "--out", "D", "--animate"]
+# 50 runs of the small preset (picked for the 40 m map): ~15 s of work on an idle machine
+MONTECARLO = ["montecarlo", "paper_40x40.txt", "--out", "mc", "--runs", "50"]
+# an interrupted montecarlo keeps its finished runs for the resume, and says so
+MONTECARLO_STOP = re.compile(
+    r"usvplan: interrupted: (\d+) of 50 runs saved in mc/runs-partial\.csv; "
+    r"run the same `usvplan montecarlo` command again to resume\n"
+)
 # (command line, delay [s]): the paper case at every delay, and the other long commands
 CASES_RUN = [(SIMULATE, d) for d in DELAYS_S] + [
-    (["montecarlo", "paper_40x40.txt", "--out", "mc", "--runs", "50"], 1.5),
+    (MONTECARLO, 1.5),
+    (MONTECARLO, 4.0),
     (["plan", "paper_40x40.txt", "--start", "0,0", "--goal", "39,39", "--planner", "rrt",
       "--json"], 0.6),
 ]  # fmt: skip
@@ -92,7 +101,14 @@ def test_sigint_stops_cleanly(interrupted, index):
         assert status in (0, 1, 2), err
         return
     assert status == 130, (status, err[-2000:])
-    assert err == "usvplan: interrupted\n", err[-2000:]
+    stop = MONTECARLO_STOP.fullmatch(err)
+    if stop:  # its saved runs, and nothing else, stay for the resume
+        saved = int(stop.group(1))
+        kept = {"mc", "mc/runs-partial.csv"} if saved else set()
+        assert set(after) - set(before) == kept, sorted(set(after) - set(before))
+        after = {k: v for k, v in after.items() if k not in kept}
+    else:
+        assert err == "usvplan: interrupted\n", err[-2000:]
     check_files(before, after, status)
 
 

@@ -26,7 +26,8 @@ True
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+import os
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
@@ -38,10 +39,13 @@ from usvplan.maps.grid import GridMap
 
 __all__ = [
     "HARBOUR_USV",
+    "PRESETS",
     "RUN_COLUMNS",
+    "SMALL_MAX_SIDE_M",
     "SMALL_ROBOT",
     "crossing_scenario",
     "pair_clearance",
+    "pick_preset",
     "run_batch",
     "water_pairs",
 ]
@@ -101,6 +105,13 @@ SMALL_ROBOT: dict[str, Any] = {
 """A 0.5 m model boat at up to 0.8 m/s for 3-5 cm grids (ROS map_server maps); discs of
 0.2-0.4 m at 0.2-0.5 m/s."""
 
+PRESETS: dict[str, dict[str, Any]] = {"harbour": HARBOUR_USV, "small": SMALL_ROBOT}
+"""The presets by name, the larger first (:func:`pick_preset` tries them in this order)."""
+
+SMALL_MAX_SIDE_M = 500.0
+"""Largest map side [m] :func:`pick_preset` gives the small robot: at 0.8 m/s a run across
+it takes minutes of simulated time at 5 Hz (a coastline grid wants a vessel of its scale)."""
+
 
 def water_pairs(
     grid: GridMap,
@@ -122,7 +133,11 @@ def water_pairs(
     clear = grid.clearance_field >= clearance
     labels, n = ndimage.label(clear)
     if n == 0:
-        raise ScenarioError(f"no water cell keeps {clearance} m from the map")
+        most = float(np.max(grid.clearance_field, initial=0.0))
+        raise ScenarioError(
+            f"no water cell keeps {clearance:g} m from the map (its most open water is "
+            f"{most:.3g} m from it)"
+        )
     biggest = int(np.argmax(np.bincount(labels.ravel())[1:])) + 1
     ys, xs = np.nonzero(labels == biggest)
     span = min_fraction * max(grid.shape) * grid.resolution
@@ -240,6 +255,25 @@ def pair_clearance(grid: GridMap, base: Mapping[str, Any]) -> float:
     return 2.0 * (probe.vehicle.robot_radius + probe.settings.inflation_margin)
 
 
+def pick_preset(grid: GridMap) -> str:
+    """The name of the first preset of :data:`PRESETS` that fits ``grid``.
+
+    ``harbour`` when some water keeps its pairs' clearance (36 m); else ``small`` when
+    the map's larger side is at most :data:`SMALL_MAX_SIDE_M`; else ``harbour`` (whose
+    error then says the water is too narrow for it).
+
+    >>> pick_preset(GridMap(np.zeros((40, 40), dtype=bool), resolution=1.0))
+    'small'
+    >>> pick_preset(GridMap(np.zeros((40, 40), dtype=bool), resolution=25.0))
+    'harbour'
+    """
+    most = float(np.max(grid.clearance_field, initial=0.0))
+    if most >= pair_clearance(grid, HARBOUR_USV):
+        return "harbour"
+    side = max(grid.shape) * grid.resolution
+    return "small" if side <= SMALL_MAX_SIDE_M else "harbour"
+
+
 def run_batch(
     grid: GridMap,
     base: Mapping[str, Any],
@@ -251,6 +285,8 @@ def run_batch(
     progress: bool = False,
     pairs: list[tuple[np.ndarray, np.ndarray]] | None = None,
     workers: int = 1,
+    out: str | os.PathLike[str] | None = None,
+    on_start: Callable[[Any], None] | None = None,
 ) -> list[dict[str, Any]]:
     """Simulate ``count`` random crossing scenarios on ``grid``; one row per run.
 
@@ -258,16 +294,24 @@ def run_batch(
     ``obstacles`` (e.g. :data:`HARBOUR_USV`); it is checked before the first run
     (:func:`pair_clearance`, whose clearance the pairs keep from the map). ``pairs``
     drawn beforehand from the same ``rng`` (:func:`water_pairs`) give the same batch.
-    The runs go through :func:`usvplan.sim.batch.run_jobs` in ``workers`` processes;
+    The runs go through :func:`usvplan.sim.batch.run` in ``workers`` processes;
     every scenario is drawn before the first run, so the rows do not depend on
-    ``workers``.
+    ``workers``. With ``out`` (a batch results ``.csv`` file or folder) each run is
+    stored as it ends, and a run whose scenario (its content: map, base, start,
+    goal, discs), parameters and code version are already there is not run again:
+    an interrupted batch, called again with the same seed, resumes and gives the
+    rows of an uninterrupted one. ``on_start`` gets the batch's
+    :class:`~usvplan.sim.batch.Resume` before the first run.
 
     Raises
     ------
     ScenarioError
         A bad ``base`` (the message names the key) or no water for the pairs.
+    usvplan.sim.batch.BatchInterrupted
+        Ctrl-C, after the finished runs are stored in ``out``.
     """
-    from usvplan.sim.batch import job_from_mapping, run_jobs
+    from usvplan.sim.batch import job_from_mapping
+    from usvplan.sim.batch import run as run_jobs
 
     check_count("max_discs", max_discs, "MAX_OBSTACLES", "discs per run")
     check_count("count", count, "MAX_RUNS", "runs")
@@ -289,7 +333,7 @@ def run_batch(
         for a, b in pairs
     ]
     jobs = [job_from_mapping(f"run {k}", sc) for k, sc in enumerate(scenarios)]
-    results = run_jobs(jobs, workers, progress=progress)
+    results = run_jobs(jobs, workers, out, progress=progress, on_start=on_start)
     rows = []
     for k, ((a, b), sc, res) in enumerate(zip(pairs, scenarios, results, strict=True)):
         if res["outcome"] == "error":
