@@ -50,8 +50,9 @@ def run(args: argparse.Namespace) -> int:
         from usvplan.colregs.encounters import write_vessel_worlds
 
         written = write_vessel_worlds(
-            args.count, args.seed, args.out, colregs=args.colregs, scale=args.scale
-        )
+            args.count, args.seed, args.out, colregs=args.colregs, scale=args.scale,
+            progress=not args.quiet,
+        )  # fmt: skip
     else:
         from usvplan.worlds.io import write_worlds
 

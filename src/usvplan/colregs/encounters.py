@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -141,6 +142,7 @@ def write_encounter_worlds(
     out_dir: str | os.PathLike[str],
     *,
     scale: str | ImazuScale | None = None,
+    progress: bool = False,
 ) -> list[Path]:
     """Write ``count`` scenarios of each kind into ``out_dir`` (for ``usvplan batch``).
 
@@ -148,10 +150,24 @@ def write_encounter_worlds(
     ``open_water.txt``), ``encounters.csv`` (one row per scenario: file, kind, own
     role, target course [deg], speed [m/s], length, beam [m], DCPA [m], TCPA [s])
     and ``vessels.yaml`` (hull sizes per scenario). Returns the scenario paths.
+    ``progress``: a tqdm bar on stderr (off when it is not a terminal).
     """
-    import yaml
+    return _write_worlds(count, seed, out_dir, scale_named(scale), None, progress)
 
-    sc = scale_named(scale)
+
+def _write_worlds(
+    count: int,
+    seed: int,
+    out_dir: str | os.PathLike[str],
+    sc: ImazuScale,
+    dress: Callable[[dict[str, Any], dict[str, Any]], None] | None,
+    progress: bool,
+) -> list[Path]:
+    """:func:`write_encounter_worlds`; ``dress(scenario, target)`` changes each scenario
+    before it is written."""
+    import yaml
+    from tqdm import tqdm
+
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     cells = round(sc.map_size / sc.resolution)
@@ -159,21 +175,29 @@ def write_encounter_worlds(
     rows = ["file,kind,role,course_deg,speed,length,beam,dcpa,tcpa"]
     vessels: dict[str, Any] = {"own": {"length": sc.own_length, "beam": sc.own_beam}}
     paths = []
-    for kind in KINDS:
-        for scenario in generate(kind, count, seed, scale=sc):
-            enc = scenario.pop("encounter")
-            scenario["map"] = {"file": "open_water.txt", "resolution": sc.resolution,
-                               "origin": [0.0, 0.0]}  # fmt: skip
-            path = out / f"{scenario['name']}.yaml"
-            text = yaml.safe_dump(scenario, sort_keys=False, default_flow_style=None, width=10_000)
-            atomic_write_text(path, text)
-            tg = enc["target"]
-            rows.append(f"{path.name},{kind},{enc['role']},{math.degrees(tg['course']):.3f},"
-                        f"{tg['speed']:.4f},{tg['length']},{tg['beam']},{enc['dcpa']:.3f},"
-                        f"{enc['tcpa']:.3f}")  # fmt: skip
-            vessels[scenario["name"]] = [{"name": "TS1", "length": tg["length"],
-                                          "beam": tg["beam"]}]  # fmt: skip
-            paths.append(path)
+    bar = tqdm(total=len(KINDS) * count, desc="worlds encounters", unit="world",
+               disable=None if progress else True)  # fmt: skip
+    with bar:
+        for kind in KINDS:
+            for scenario in generate(kind, count, seed, scale=sc):
+                enc = scenario.pop("encounter")
+                tg = enc["target"]
+                scenario["map"] = {"file": "open_water.txt", "resolution": sc.resolution,
+                                   "origin": [0.0, 0.0]}  # fmt: skip
+                if dress is not None:
+                    dress(scenario, tg)
+                path = out / f"{scenario['name']}.yaml"
+                text = yaml.safe_dump(
+                    scenario, sort_keys=False, default_flow_style=None, width=10_000
+                )
+                atomic_write_text(path, text)
+                rows.append(f"{path.name},{kind},{enc['role']},{math.degrees(tg['course']):.3f},"
+                            f"{tg['speed']:.4f},{tg['length']},{tg['beam']},{enc['dcpa']:.3f},"
+                            f"{enc['tcpa']:.3f}")  # fmt: skip
+                vessels[scenario["name"]] = [{"name": "TS1", "length": tg["length"],
+                                              "beam": tg["beam"]}]  # fmt: skip
+                paths.append(path)
+                bar.update(1)
     atomic_write_text(out / "encounters.csv", "\n".join(rows) + "\n")
     atomic_write_text(out / "vessels.yaml", yaml.safe_dump(vessels, sort_keys=False))
     return paths
@@ -186,26 +210,22 @@ def write_vessel_worlds(
     *,
     colregs: bool = False,
     scale: str | ImazuScale | None = None,
+    progress: bool = False,
 ) -> list[Path]:
     """:func:`write_encounter_worlds` with the targets as ``kind: vessel`` obstacles.
 
     Each scenario's target gets its ``length`` and ``beam``, own ship its hull
     (``vehicle: {length, beam}``), and the top-level ``colregs`` key is set to
     ``colregs`` (the COLREGs critic on or off). Returns the scenario paths.
+    ``progress``: a tqdm bar on stderr (off when it is not a terminal).
     """
-    import yaml
-
     sc = scale_named(scale)
-    paths = write_encounter_worlds(count, seed, out_dir, scale=sc)
-    hulls = yaml.safe_load((Path(out_dir) / "vessels.yaml").read_text(encoding="utf-8"))
-    for path in paths:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-        data["obstacles"] = [
-            {**ob, "kind": "vessel", "length": h["length"], "beam": h["beam"]}
-            for ob, h in zip(data["obstacles"], hulls[data["name"]], strict=True)
-        ]
-        data["vehicle"] = {**data["vehicle"], "length": sc.own_length, "beam": sc.own_beam}
-        data["colregs"] = bool(colregs)
-        text = yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=10_000)
-        atomic_write_text(path, text)
-    return paths
+
+    def dress(scenario: dict[str, Any], target: dict[str, Any]) -> None:
+        hull = {"kind": "vessel", "length": target["length"], "beam": target["beam"]}
+        scenario["obstacles"] = [{**ob, **hull} for ob in scenario["obstacles"]]
+        scenario["vehicle"] = {**scenario["vehicle"], "length": sc.own_length,
+                               "beam": sc.own_beam}  # fmt: skip
+        scenario["colregs"] = bool(colregs)
+
+    return _write_worlds(count, seed, out_dir, sc, dress, progress)
