@@ -5,11 +5,13 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
 import threading
 import time
+from pathlib import Path
 
 import pytest
 import yaml
@@ -127,3 +129,67 @@ def test_the_cli_on_a_scheduler_and_worker_started_apart(tmp_path):
             except subprocess.TimeoutExpired:
                 proc.kill()
                 proc.wait()
+
+
+def _group(pgid: int) -> dict[int, str]:
+    """The processes of process group ``pgid``: pid -> state (``Z``: a zombie)."""
+    found = {}
+    for name in os.listdir("/proc"):
+        if name.isdigit():
+            try:
+                stat = Path(f"/proc/{name}/stat").read_text()
+            except OSError:
+                continue  # gone meanwhile
+            fields = stat[stat.rfind(")") + 2 :].split()  # after "pid (comm) "
+            if int(fields[2]) == pgid:
+                found[int(name)] = fields[0]
+    return found
+
+
+# moments of the LocalCluster's start-up, seen from outside: (processes in the group
+# besides the command, then seconds more): a first child spawning (the resource
+# tracker, a worker importing), both workers importing, the workers joining/warming up
+START_UP = [(1, 0.0), (3, 0.0), (3, 0.4), (3, 1.2)]
+STOP_LINE = re.compile(
+    r"usvplan: interrupted(: 0 of 3 runs saved in results; run the same `usvplan batch` "
+    r"command again to resume)?\n"
+)
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc"), reason="reads the process table in /proc")
+@pytest.mark.parametrize(("children", "then"), START_UP)
+def test_ctrl_c_during_the_local_cluster_start_up_is_one_line(tmp_path, children, then):
+    """SIGINT to the whole process group (a terminal's Ctrl-C) while the LocalCluster
+    starts: exit 130, one line, no traceback from any process, no process left.
+    Before, a worker interrupted in its imports printed its traceback, and a
+    LocalCluster interrupted half-built left its queues to the resource tracker's
+    "leaked semaphore objects" warning."""
+    folder = tmp_path / "worlds"
+    folder.mkdir()
+    for x in (3.5, 5.5, 7.5):
+        (folder / f"g{x}.yaml").write_text(yaml.safe_dump(scenario(x)))
+    argv = [sys.executable, "-m", "usvplan.cli.main", "batch", "worlds", "--out", "results",
+            "--engine", "dask", "--jobs", "2", "--quiet"]  # fmt: skip
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
+    proc = subprocess.Popen(argv, cwd=tmp_path, env=env, start_new_session=True, text=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)  # fmt: skip
+    try:
+        deadline = time.monotonic() + 120
+        while proc.poll() is None and time.monotonic() < deadline:
+            if len(_group(proc.pid)) > children:
+                break
+            time.sleep(0.005)
+        time.sleep(then)
+        assert proc.poll() is None, "the batch ended before the interrupt"
+        os.killpg(proc.pid, signal.SIGINT)
+        out, err = proc.communicate(timeout=120)  # to the end of every process's stderr
+        assert proc.returncode == 130 and out == "", (proc.returncode, err[-3000:])
+        assert STOP_LINE.fullmatch(err), err[-3000:]
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline and set(_group(proc.pid).values()) - {"Z"}:
+            time.sleep(0.1)
+        assert set(_group(proc.pid).values()) <= {"Z"}, _group(proc.pid)  # zombies: reaped
+    finally:
+        if proc.poll() is None or set(_group(proc.pid).values()) - {"Z"}:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()

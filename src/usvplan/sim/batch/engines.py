@@ -20,9 +20,11 @@ once (memory stays bounded however many jobs there are).
   writing the same cache files at once. A job whose worker dies is run again by
   the scheduler on another worker (``distributed.scheduler.allowed-failures``
   times: ``retries`` on a LocalCluster), then gets an ``error`` row naming the
-  error (``KilledWorker``): never lost. The workers of a LocalCluster ignore
-  SIGINT once they are set up (a worker plugin); one interrupted in the first
-  seconds, while it still imports, may print its own traceback.
+  error (``KilledWorker``): never lost. The worker processes of a LocalCluster
+  start with SIGINT ignored (:func:`spawned_ignoring_sigint`), so the terminal's
+  Ctrl-C reaches this process only, even while they import; the cluster is built
+  in a thread of its own, so that a Ctrl-C during its start-up lets it finish
+  and closes it whole (:func:`_start_local`).
 """
 
 from __future__ import annotations
@@ -32,7 +34,11 @@ import contextlib
 import itertools
 import logging
 import multiprocessing
+import os
+import shlex
+import shutil
 import signal
+import tempfile
 import threading
 import warnings
 from collections.abc import Callable, Iterator, Sequence
@@ -42,7 +48,15 @@ from typing import Any
 from usvplan.sim.batch import jobs as jobs_module
 from usvplan.sim.batch.jobs import BatchJob, error_row, light
 
-__all__ = ["dask_client", "run_dask", "run_pool", "run_serial", "sigint_blocked", "sigint_ignored"]
+__all__ = [
+    "dask_client",
+    "run_dask",
+    "run_pool",
+    "run_serial",
+    "sigint_blocked",
+    "sigint_ignored",
+    "spawned_ignoring_sigint",
+]
 
 Finish = Callable[[int, dict[str, Any]], None]
 Init = tuple[Callable[..., Any] | None, tuple[Any, ...]]
@@ -196,6 +210,37 @@ class _Setup:
 
 
 @contextlib.contextmanager
+def spawned_ignoring_sigint() -> Iterator[None]:
+    """Processes that :mod:`multiprocessing` spawns in the block start with SIGINT ignored.
+
+    Dask's nanny spawns each worker process from a thread of its event loop, and the
+    worker imports for seconds before it could ignore SIGINT itself; a terminal's
+    Ctrl-C, sent to the whole process group, then raised ``KeyboardInterrupt`` in
+    those imports and the worker printed its traceback. Python keeps SIGINT ignored
+    when it starts with it ignored (it installs its own handler only over the
+    default), and an ignored signal stays ignored across ``exec``: so the block's
+    spawns run a two-line shell wrapper, ``trap '' INT`` and ``exec`` of this
+    Python. POSIX only (elsewhere a no-op).
+    """
+    from multiprocessing import spawn
+
+    if os.name != "posix" or not os.access("/bin/sh", os.X_OK):
+        yield
+        return
+    python = os.fsdecode(spawn.get_executable())
+    folder = Path(tempfile.mkdtemp(prefix="usvplan-spawn-"))
+    wrapper = folder / "python"
+    wrapper.write_text(f"#!/bin/sh\ntrap '' INT\nexec {shlex.quote(python)} \"$@\"\n")
+    wrapper.chmod(0o700)
+    spawn.set_executable(str(wrapper))
+    try:
+        yield
+    finally:
+        spawn.set_executable(python)
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+@contextlib.contextmanager
 def dask_client(
     workers: int = 2,
     scheduler: str | None = None,
@@ -209,7 +254,7 @@ def dask_client(
     shared out) that retries a job whose worker died ``retries`` times.
     """
     import dask
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
     address = scheduler or dask.config.get("scheduler-address", None)
     if address:
@@ -222,32 +267,78 @@ def dask_client(
         return
     config = {"distributed.scheduler.allowed-failures": retries, "logging.distributed": "error"}
     cluster = client = None
+    with spawned_ignoring_sigint():  # the workers (restarted ones too) ignore Ctrl-C
+        try:
+            cluster, client = _start_local(workers, memory_limit, config)
+            client._usvplan_own = True  # its workers may ignore SIGINT (see _Setup)
+            yield client
+        except KeyboardInterrupt:
+            # stopping mid-flight makes the scheduler log lost connections: noise here
+            logging.getLogger("distributed").setLevel(logging.CRITICAL)
+            raise
+        finally:
+            _close(client, cluster)
+
+
+def _close(client: Any, cluster: Any) -> None:
+    with sigint_ignored():  # a second Ctrl-C must not interrupt the shutdown
+        if client is not None:
+            client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def _start_local(workers: int, memory_limit: str | float, config: dict) -> tuple[Any, Any]:
+    """A new LocalCluster and its Client, built in a thread of their own.
+
+    A ``KeyboardInterrupt`` raised in the middle of ``LocalCluster(...)`` left a
+    half-built cluster that nothing could close (its nannies' queues then showed
+    up as the resource tracker's "leaked semaphore" warning). Only the main thread
+    gets ``KeyboardInterrupt``: it waits here, and on Ctrl-C lets the start-up end,
+    closes what it built and raises.
+    """
+    import dask
+    from distributed import Client, LocalCluster
+
+    built: dict[str, Any] = {}
+    done = threading.Event()  # not Thread.join: interrupted, it can take the thread for ended
+
+    def build() -> None:
+        try:
+            with dask.config.set(config), warnings.catch_warnings():
+                # the scheduler's HTTP routes (health, metrics) take port 8787 or, when
+                # another cluster has it, a random one with a UserWarning: noise here
+                warnings.filterwarnings("ignore", "Port .* is already in use", UserWarning)
+                built["cluster"] = LocalCluster(
+                    n_workers=workers,
+                    threads_per_worker=1,
+                    processes=True,
+                    memory_limit=memory_limit,
+                    dashboard_address=None,
+                    # a worker's errors reach the client as its jobs' error rows; its
+                    # log lines would be noise (a heartbeat to a closing scheduler)
+                    silence_logs=logging.CRITICAL,
+                )
+                built["client"] = Client(built["cluster"])
+        except BaseException as exc:  # handed to the main thread
+            built["error"] = exc
+        finally:
+            done.set()
+
+    thread = threading.Thread(target=build, name="usvplan LocalCluster start", daemon=True)
+    thread.start()
     try:
-        with dask.config.set(config), sigint_blocked(), warnings.catch_warnings():
-            # the scheduler's HTTP routes (health, metrics) take port 8787 or, when another
-            # cluster has it, a random one with a UserWarning: noise on our stderr
-            warnings.filterwarnings("ignore", "Port .* is already in use", UserWarning)
-            cluster = LocalCluster(
-                n_workers=workers,
-                threads_per_worker=1,
-                processes=True,
-                memory_limit=memory_limit,
-                dashboard_address=None,
-                silence_logs=logging.ERROR,
-            )
-            client = Client(cluster)
-        client._usvplan_own = True  # its workers may ignore SIGINT (see _Setup)
-        yield client
+        while not done.wait(0.05):
+            pass
     except KeyboardInterrupt:
-        # stopping mid-flight makes the scheduler log lost connections: noise here
-        logging.getLogger("distributed").setLevel(logging.CRITICAL)
+        with sigint_ignored():
+            done.wait()
+        _close(built.get("client"), built.get("cluster"))
         raise
-    finally:
-        with sigint_ignored():  # a second Ctrl-C must not interrupt the shutdown
-            if client is not None:
-                client.close()
-            if cluster is not None:
-                cluster.close()
+    if "error" in built:
+        _close(built.get("client"), built.get("cluster"))
+        raise built["error"]
+    return built["cluster"], built["client"]
 
 
 def _workers(client: Any) -> list[str]:

@@ -11,7 +11,9 @@ finished so far are written and :class:`BatchInterrupted` (a
 from __future__ import annotations
 
 import collections
+import gc
 import os
+import traceback
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -168,11 +170,12 @@ def run(
             engines.run_serial(jobs, todo, finish, init)
         else:
             engines.run_pool(jobs, todo, workers, finish, init)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as stop:
         with engines.sigint_ignored():  # save first; a second Ctrl-C waits for it
             bar.close()
             if store is not None:
                 store.close()
+            _release(stop)
         saved = sum(r is not None for r in rows)
         raise BatchInterrupted(saved, len(jobs), out_path) from None
     finally:
@@ -183,6 +186,18 @@ def run(
     if csv is not None:
         write_csv(result, csv)
     return result
+
+
+def _release(stop: BaseException) -> None:
+    """Free what the interrupted engine held (a pool's or a LocalCluster's queues), now.
+
+    The interrupt's traceback keeps the engine's frames, and with them its
+    :mod:`multiprocessing` queues, alive; the CLI then ends the process without the
+    interpreter's clean-up, and the resource tracker warned of "leaked semaphore
+    objects" on stderr. Clearing the frames and collecting runs their finalizers.
+    """
+    traceback.clear_frames(stop.__traceback__)
+    gc.collect()
 
 
 def _on_dask(
