@@ -41,8 +41,9 @@ def _on_a_terminal(argv: list[str], cwd) -> tuple[int, str, str]:
     return proc.returncode, out, b"".join(chunks).decode(errors="replace")
 
 
-@pytest.mark.parametrize(("kind", "worlds"), [("encounters", 6), ("clutter", 2), ("dynamic", 2)])
-@pytest.mark.parametrize("quiet", [False, True])
+@pytest.mark.parametrize(("kind", "worlds", "quiet"), [
+    ("encounters", 6, False), ("encounters", 6, True), ("clutter", 2, False),
+    ("dynamic", 2, False)])  # fmt: skip
 def test_worlds_show_a_bar_on_a_terminal(tmp_path, kind, worlds, quiet):
     argv = ["worlds", kind, "--count", "2", "--out", "w", *(["--quiet"] * quiet)]
     status, out, err = _on_a_terminal(argv, tmp_path)

@@ -146,10 +146,11 @@ def _group(pgid: int) -> dict[int, str]:
     return found
 
 
-# moments of the LocalCluster's start-up, seen from outside: (processes in the group
-# besides the command, then seconds more): a first child spawning (the resource
-# tracker, a worker importing), both workers importing, the workers joining/warming up
-START_UP = [(1, 0.0), (3, 0.0), (3, 0.4), (3, 1.2)]
+# moments of the start-up, seen from outside: (engine, processes in the group besides
+# the command, then seconds more): a first child spawning (the resource tracker, a
+# worker importing), both workers importing, the workers joining and warming up
+START_UP = [("dask", 1, 0.0), ("dask", 3, 0.0), ("dask", 3, 0.8),
+            ("processes", 3, 0.0), ("processes", 3, 0.4)]  # fmt: skip
 STOP_LINE = re.compile(
     r"usvplan: interrupted(: 0 of 3 runs saved in results; run the same `usvplan batch` "
     r"command again to resume)?\n"
@@ -157,19 +158,20 @@ STOP_LINE = re.compile(
 
 
 @pytest.mark.skipif(not os.path.isdir("/proc"), reason="reads the process table in /proc")
-@pytest.mark.parametrize(("children", "then"), START_UP)
-def test_ctrl_c_during_the_local_cluster_start_up_is_one_line(tmp_path, children, then):
+@pytest.mark.parametrize(("engine", "children", "then"), START_UP)
+def test_ctrl_c_during_the_start_up_is_one_line(tmp_path, engine, children, then):
     """SIGINT to the whole process group (a terminal's Ctrl-C) while the LocalCluster
-    starts: exit 130, one line, no traceback from any process, no process left.
-    Before, a worker interrupted in its imports printed its traceback, and a
-    LocalCluster interrupted half-built left its queues to the resource tracker's
-    "leaked semaphore objects" warning."""
+    (or the pool) starts: exit 130, one line, no traceback from any process, no
+    process left. Before, a Dask worker interrupted in its imports printed its
+    traceback, a LocalCluster interrupted half-built left its queues to the resource
+    tracker's "leaked semaphore objects" warning, and the pool's idle workers could
+    outlive the command, waiting for jobs for ever."""
     folder = tmp_path / "worlds"
     folder.mkdir()
     for x in (3.5, 5.5, 7.5):
         (folder / f"g{x}.yaml").write_text(yaml.safe_dump(scenario(x)))
     argv = [sys.executable, "-m", "usvplan.cli.main", "batch", "worlds", "--out", "results",
-            "--engine", "dask", "--jobs", "2", "--quiet"]  # fmt: skip
+            "--engine", engine, "--jobs", "2", "--quiet"]  # fmt: skip
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
     proc = subprocess.Popen(argv, cwd=tmp_path, env=env, start_new_session=True, text=True,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)  # fmt: skip

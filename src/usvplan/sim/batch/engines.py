@@ -102,10 +102,17 @@ def run_serial(jobs: Sequence[BatchJob], todo: list[int], finish: Finish, init: 
 
 
 def _terminate(pool: concurrent.futures.ProcessPoolExecutor) -> None:
-    """Stop the pool's workers now (Python 3.14 has ``terminate_workers()`` for this)."""
+    """Stop the pool's workers now (Python 3.14 has ``terminate_workers()`` for this).
+
+    The processes are taken before ``shutdown``, which forgets them: taken after
+    it, none were stopped, and an interrupted batch left its idle workers behind,
+    waiting for jobs for ever (holding the terminal's stderr)."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())
     pool.shutdown(wait=False, cancel_futures=True)
-    for process in list((getattr(pool, "_processes", None) or {}).values()):
+    for process in processes:
         process.terminate()
+    for process in processes:
+        process.join(5.0)
 
 
 def run_pool(
