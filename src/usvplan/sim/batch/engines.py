@@ -106,13 +106,18 @@ def _terminate(pool: concurrent.futures.ProcessPoolExecutor) -> None:
 
     The processes are taken before ``shutdown``, which forgets them: taken after
     it, none were stopped, and an interrupted batch left its idle workers behind,
-    waiting for jobs for ever (holding the terminal's stderr)."""
+    waiting for jobs for ever (holding the terminal's stderr). Its manager thread is
+    waited for too: alive, it kept the pool's queues, whose semaphores the resource
+    tracker then reported as leaked when the CLI ended the process."""
     processes = list((getattr(pool, "_processes", None) or {}).values())
+    manager = getattr(pool, "_executor_manager_thread", None)
     pool.shutdown(wait=False, cancel_futures=True)
     for process in processes:
         process.terminate()
     for process in processes:
         process.join(5.0)
+    if manager is not None:
+        manager.join(5.0)
 
 
 def run_pool(
