@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+import os
 import signal
 import subprocess
 import sys
@@ -122,21 +123,23 @@ def _table(path):
 
 
 def test_interrupted_then_run_again_resumes_to_the_uninterrupted_result(files, capsys):
-    """Ctrl-C (SIGINT to a real process) keeps the finished runs; the same command again
-    runs only the others and writes what an uninterrupted run with the seed writes."""
+    """Ctrl-C (SIGINT to a real process group, as a terminal sends it) keeps the finished
+    runs; the same command again runs only the others and writes what an uninterrupted
+    run with the seed writes. (The pool's rows are those of one process:
+    tests/sim/test_batch.py; its Ctrl-C: tests/sim/test_batch_dask.py.)"""
     argv = ["montecarlo", str(files / "bay.txt"), "--base", str(files / "base.yaml"),
             "--no-progress", "--runs", str(RESUME_RUNS), "--seed", "3"]  # fmt: skip
     partial = files / "a" / "runs-partial.csv"
     proc = subprocess.Popen(
         [sys.executable, "-m", "usvplan.cli.main", *argv, "--out", str(files / "a")],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
     )  # fmt: skip
     deadline = time.monotonic() + HANG_GUARD_S
     while proc.poll() is None and time.monotonic() < deadline:
         if partial.exists() and partial.read_text().count("\n") >= 3:  # header + 2 runs
             break
         time.sleep(0.02)
-    proc.send_signal(signal.SIGINT)
+    os.killpg(proc.pid, signal.SIGINT)
     out, err = proc.communicate(timeout=HANG_GUARD_S)
     saved = {r["run_id"]: r for r in _table(partial)}
     assert proc.returncode == 130 and out == "", (proc.returncode, err)
