@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -17,6 +18,7 @@ from usvplan.sim.montecarlo import (
     HARBOUR_USV,
     SMALL_ROBOT,
     crossing_scenario,
+    pick_preset,
     run_batch,
     water_pairs,
 )
@@ -105,3 +107,29 @@ def test_closed_loop_on_real_maps_reaches_and_keeps_the_margins(
         assert row["min_dist_static_m"] >= base["dwa"]["static_margin"] - 1e-3
         if row["min_dist_moving_m"] is not None:
             assert row["min_dist_moving_m"] >= base["dwa"]["safety_margin"] - 1e-3
+
+
+@pytest.mark.parametrize(
+    ("rel", "preset"),
+    [
+        ("rosmaps/nav2/depot.yaml", "small"),
+        ("rosmaps/nav2/warehouse.yaml", "small"),
+        ("rosmaps/willow_garage/willow-full-0.05.yaml", "small"),
+        ("coast/nz_linz_topo50/wellington_harbour_25m.yaml", "harbour"),
+        ("coast/nz_linz_topo50/cook_strait_100m.yaml", "harbour"),
+        ("coast/globe_land_mask/oresund_500m.yaml", "harbour"),
+    ],
+)
+def test_auto_preset_is_the_one_chosen_by_hand_for_each_real_map(shared_data, rel, preset):
+    # benchmarks/real_maps.py pairs each shared map with its preset by hand
+    assert pick_preset(load_map(shared_data / rel)) == preset
+
+
+def test_auto_preset_on_small_maps_and_a_narrow_coast():
+    paper = load_map(Path(__file__).resolve().parents[2] / "scenarios/maps/paper_40x40.txt")
+    assert pick_preset(paper) == "small"  # 40 m of 1 m cells: its most open water is 7.5 m
+    channel = np.ones((40, 400), dtype=bool)
+    channel[19:21] = False  # a channel 2 cells of 25 m wide, 10 km long: narrower than 72 m
+    assert pick_preset(GridMap(channel, resolution=25.0)) == "harbour"  # too big for small
+    with pytest.raises(ScenarioError, match=r"keeps 36 m .*most open water is 12.5 m"):
+        water_pairs(GridMap(channel, resolution=25.0), 36.0, 1, np.random.default_rng(0))
