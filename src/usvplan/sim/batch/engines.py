@@ -225,10 +225,12 @@ class _Setup:
 def spawned_ignoring_sigint() -> Iterator[None]:
     """Processes that :mod:`multiprocessing` spawns in the block start with SIGINT ignored.
 
-    Dask's nanny spawns each worker process from a thread of its event loop, and the
-    worker imports for seconds before it could ignore SIGINT itself; a terminal's
-    Ctrl-C, sent to the whole process group, then raised ``KeyboardInterrupt`` in
-    those imports and the worker printed its traceback. Python keeps SIGINT ignored
+    Dask's nanny spawns each worker process from a thread of its event loop, where
+    SIGINT is not blocked (:mod:`multiprocessing`'s resource tracker, started there,
+    unblocks it after it spawns), and the worker imports for seconds before it could
+    ignore SIGINT itself; a terminal's Ctrl-C, sent to the whole process group, then
+    raised ``KeyboardInterrupt`` in those imports and the worker printed its
+    traceback. Python keeps SIGINT ignored
     when it starts with it ignored (it installs its own handler only over the
     default), and an ignored signal stays ignored across ``exec``: so the block's
     spawns run a two-line shell wrapper, ``trap '' INT`` and ``exec`` of this
