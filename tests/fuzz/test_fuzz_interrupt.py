@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import concurrent.futures
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -29,9 +30,17 @@ DELAYS_S = (0.3, 0.4, 0.55, 0.75, 1.0, 1.35, 1.8, 2.2, 2.6, 2.8, 3.0)
 WORKERS = 2
 HANG_GUARD_S = 60.0
 SIMULATE = ["simulate", "paper_dynamic.yaml", "--out", "D", "--animate"]
+# 50 runs of the small preset (picked for the 40 m map): ~15 s of work on an idle machine
+MONTECARLO = ["montecarlo", "paper_40x40.txt", "--out", "mc", "--runs", "50"]
+# an interrupted montecarlo keeps its finished runs for the resume, and says so
+MONTECARLO_STOP = re.compile(
+    r"usvplan: interrupted: (\d+) of 50 runs saved in mc/runs-partial\.csv; "
+    r"run the same `usvplan montecarlo` command again to resume\n"
+)
 # (command line, delay [s]): the paper case at every delay, and the other long commands
 CASES_RUN = [(SIMULATE, d) for d in DELAYS_S] + [
-    (["montecarlo", "paper_40x40.txt", "--out", "mc", "--runs", "50"], 1.5),
+    (MONTECARLO, 1.5),
+    (MONTECARLO, 4.0),
     (["plan", "paper_40x40.txt", "--start", "0,0", "--goal", "39,39", "--planner", "rrt",
       "--json"], 0.6),
 ]  # fmt: skip
@@ -92,8 +101,59 @@ def test_sigint_stops_cleanly(interrupted, index):
         assert status in (0, 1, 2), err
         return
     assert status == 130, (status, err[-2000:])
-    assert err == "usvplan: interrupted\n", err[-2000:]
+    stop = MONTECARLO_STOP.fullmatch(err)
+    if stop:  # its saved runs, and nothing else, stay for the resume
+        saved = int(stop.group(1))
+        kept = {"mc", "mc/runs-partial.csv"} if saved else set()
+        assert set(after) - set(before) == kept, sorted(set(after) - set(before))
+        after = {k: v for k, v in after.items() if k not in kept}
+    else:
+        assert err == "usvplan: interrupted\n", err[-2000:]
     check_files(before, after, status)
+
+
+# (command line, the stream whose first line says the status is decided, that status):
+# issue 23 part 3, an error exit of 2 went on into the interpreter's shutdown and a
+# SIGINT there killed the process (status -2)
+AT_EXIT = [
+    (["montecarlo", "paper_40x40.txt", "--out", "mc", "--preset", "harbour"], "stderr", 2),
+    (["plan", "paper_40x40.txt", "--start", "0,0", "--goal", "99,99"], "stderr", 2),
+    (["plan", "missing.txt", "--start", "0,0", "--goal", "9,9"], "stderr", 2),
+    (["plan", "paper_40x40.txt", "--start", "0,0", "--goal", "7,0", "--json"], "stdout", 0),
+    (["info"], "stderr", 2),  # argparse's usage error
+]
+SIGNALS_AT_EXIT = 20
+
+
+@pytest.mark.parametrize(("argv", "stream", "expected"), AT_EXIT, ids=[a[0][0] for a in AT_EXIT])
+def test_sigint_during_shutdown_keeps_the_status(tmp_path, argv, stream, expected):
+    """SIGINTs sent as soon as the command has said its result (an error line, or its
+    output) change nothing: the status stands and no line is added."""
+    shutil.copy(SCENARIOS / "maps" / "paper_40x40.txt", tmp_path)
+    before = snapshot(tmp_path)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "usvplan.cli.main", *argv], cwd=tmp_path, text=True,
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, preexec_fn=_limits,
+    )  # fmt: skip
+    first = (proc.stderr if stream == "stderr" else proc.stdout).readline()
+    for _ in range(SIGNALS_AT_EXIT):  # through the whole way out
+        if proc.poll() is not None:
+            break
+        os.kill(proc.pid, signal.SIGINT)
+        time.sleep(0.002)
+    out, err = proc.communicate(timeout=HANG_GUARD_S)
+    err = first + err if stream == "stderr" else err
+    CASES["interrupt (subprocess)"] += 1
+    assert "Traceback" not in out + err and "Exception ignored" not in err, err[-2000:]
+    if expected == 0 and proc.returncode == 130:  # the signal came before the end: fine too
+        assert err == "usvplan: interrupted\n", err
+        return
+    assert proc.returncode == expected, (proc.returncode, err[-2000:])
+    if expected:  # the error's one line, nothing more
+        assert err.count("\n") == 1 and err.startswith("usvplan") and ": error: " in err, err
+    else:
+        assert err == "", err
+    check_files(before, snapshot(tmp_path), proc.returncode)
 
 
 SWALLOWED = """
