@@ -16,7 +16,7 @@ import os
 import traceback
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 from usvplan.errors import ParameterError
 from usvplan.sim.batch import engines
@@ -162,14 +162,9 @@ def run(
             store.add(row)
         bar.update(1)
 
-    init = (initializer, initargs)
+    dask = _DaskTarget(client, scheduler, workers, retries, memory_limit)
     try:
-        if engine == "dask" and todo:
-            _on_dask(jobs, todo, finish, init, client, scheduler, workers, retries, memory_limit)
-        elif workers == 1 or len(todo) <= 1:
-            engines.run_serial(jobs, todo, finish, init)
-        else:
-            engines.run_pool(jobs, todo, workers, finish, init)
+        _execute(engine, jobs, todo, finish, (initializer, initargs), dask)
     except KeyboardInterrupt as stop:
         with engines.sigint_ignored():  # save first; a second Ctrl-C waits for it
             bar.close()
@@ -200,22 +195,31 @@ def _release(stop: BaseException) -> None:
     gc.collect()
 
 
-def _on_dask(
-    jobs: Sequence[BatchJob],
-    todo: list[int],
-    finish: engines.Finish,
-    init: engines.Init,
-    client: Any,
-    scheduler: str | None,
-    workers: int,
-    retries: int,
-    memory_limit: str | float,
-) -> None:
-    if client is not None:
-        engines.run_dask(jobs, todo, finish, client, init, retries)
-        return
-    with engines.dask_client(workers, scheduler, memory_limit, retries) as own:
-        engines.run_dask(jobs, todo, finish, own, init, retries)
+class _DaskTarget(NamedTuple):
+    """Where Dask runs the jobs: ``client``, else a client on ``scheduler``, else a new
+    LocalCluster of ``workers`` (``memory_limit`` each); ``retries`` after a worker died."""
+
+    client: Any
+    scheduler: str | None
+    workers: int
+    retries: int
+    memory_limit: str | float
+
+
+def _execute(engine: str, jobs: Sequence[BatchJob], todo: list[int], finish: engines.Finish,
+             init: engines.Init, dask: _DaskTarget) -> None:  # fmt: skip
+    """Run the jobs ``todo`` on ``engine`` (here when one process is enough)."""
+    if engine == "dask" and todo:
+        if dask.client is not None:
+            engines.run_dask(jobs, todo, finish, dask.client, init, dask.retries)
+            return
+        with engines.dask_client(dask.workers, dask.scheduler, dask.memory_limit,
+                                 dask.retries) as own:  # fmt: skip
+            engines.run_dask(jobs, todo, finish, own, init, dask.retries)
+    elif dask.workers == 1 or len(todo) <= 1:
+        engines.run_serial(jobs, todo, finish, init)
+    else:
+        engines.run_pool(jobs, todo, dask.workers, finish, init)
 
 
 def run_jobs(
