@@ -47,13 +47,13 @@ __all__ = [
     "heap_pop",
     "heap_push",
     "heuristic",
+    "improve",
     "neighbour_mask",
     "search",
     "trace_path",
 ]
 
 FOUND, NO_PATH, MORE, GROW = 0, 1, 2, 3
-EXPAND = 4  # next_to_expand: a node to expand (never returned by a search)
 BLOCKED, CLOSED, SEEN = np.uint8(1), np.uint8(2), np.uint8(4)
 #: Tie-breaking weight of ``g`` in the heap key (see the module docstring).
 TIE_EPS = 2.0**-36
@@ -196,27 +196,15 @@ def heap_pop(hk, hn, size):  # noqa: ANN001
 
 
 @tiered(cache=True, inline="always")
-def next_to_expand(state, hk, hn, size, expansions, quota, goal):  # noqa: ANN001
-    """Pop the heap until an open node comes up, close it and count it.
-
-    Returns ``(code, node, size, expansions)``: ``EXPAND`` with the node to expand, or
-    the search's answer: FOUND (``node`` is the goal), NO_PATH (the heap ran empty),
-    MORE (``quota`` expansions done) or GROW (fewer than 8 heap slots left). Stale
-    entries of nodes already closed are skipped; closed nodes are never re-opened.
-    """
-    cap = hk.shape[0] - 8
-    while size > 0:
-        if expansions >= quota:
-            return MORE, -1, size, expansions
-        if size > cap:
-            return GROW, -1, size, expansions
-        p, size = heap_pop(hk, hn, size)
-        if state[p] & CLOSED:
-            continue  # stale entry
-        state[p] |= CLOSED
-        expansions += 1
-        return (FOUND if p == goal else EXPAND), p, size, expansions
-    return NO_PATH, -1, size, expansions
+def improve(state, g, parent, n: int, ng: float, via: int) -> bool:  # noqa: ANN001
+    """Give node ``n`` the cost ``ng`` through ``via`` if it has none yet or a higher one
+    (marks it seen); whether it did (then the caller pushes it on the heap)."""
+    if state[n] & SEEN and ng >= g[n]:
+        return False
+    state[n] |= SEEN
+    g[n] = ng
+    parent[n] = via
+    return True
 
 
 @tiered(cache=True, inline="always")
@@ -267,10 +255,22 @@ def search(
     gx = goal - gy * wp
     tie = 1.0 - TIE_EPS  # key = f - eps g = tie * g + weight * h
     expansions = 0
-    while True:
-        code, p, size, expansions = next_to_expand(state, hk, hn, size, expansions, quota, goal)
-        if code != EXPAND:
-            return code, size, expansions
+    # The heap loop is written out in each search kernel (here, JPS, Theta*): a shared
+    # inline helper returning a code made this kernel 4-8 % slower (measured with
+    # benchmarks/before_after.py --figures kernels).
+    cap = hk.shape[0] - 8
+    while size > 0:
+        if expansions >= quota:
+            return MORE, size, expansions
+        if size > cap:
+            return GROW, size, expansions
+        p, size = heap_pop(hk, hn, size)
+        if state[p] & CLOSED:
+            continue  # stale entry
+        state[p] |= CLOSED
+        expansions += 1
+        if p == goal:
+            return FOUND, size, expansions
         gp = g[p]
         blocked = neighbour_mask(state, p, wp)
         allowed = start_table[blocked] if p == start else table[blocked]
@@ -287,12 +287,10 @@ def search(
             if state[n] & CLOSED:
                 continue
             ng = gp + cost[d]
-            if not state[n] & SEEN or ng < g[n]:
-                state[n] |= SEEN
-                g[n] = ng
-                parent[n] = p
+            if improve(state, g, parent, n, ng, p):
                 h = heuristic(hkind, px + ddx[d] - gx, py + ddy[d] - gy)
                 size = heap_push(hk, hn, size, tie * ng + weight * h, n)
+    return NO_PATH, size, expansions
 
 
 @tiered(cache=True)

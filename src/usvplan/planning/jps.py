@@ -46,7 +46,7 @@ import numpy as np
 from usvplan.maps.grid import GridMap
 from usvplan.params import Params
 from usvplan.planning import _kernels
-from usvplan.planning._kernels import CLOSED, FOUND, MORE, NO_PATH, SEEN
+from usvplan.planning._kernels import CLOSED, FOUND, GROW, MORE, NO_PATH
 from usvplan.planning._paths import BudgetClock, GridSearch, cells_result, failed_result, run_chunks
 from usvplan.planning._planner import GridPlanner, Query
 from usvplan.planning.base import PlanResult, PlanStatus
@@ -169,12 +169,21 @@ def jps_search(
     dirs_y = np.empty(8, np.int64)
     tie = 1.0 - _kernels.TIE_EPS  # heap key = f - eps g: ties to the larger g
     expansions = 0
-    while True:
-        code, p, size, expansions = _kernels.next_to_expand(
-            state, hk, hn, size, expansions, quota, goal
-        )
-        if code != _kernels.EXPAND:
-            return code, size, expansions
+    # The heap loop written out in each search kernel (as in _kernels.search): a shared
+    # inline helper returning a code made A* and Theta* 4-8 % slower.
+    cap = hk.shape[0] - 8
+    while size > 0:
+        if expansions >= quota:
+            return MORE, size, expansions
+        if size > cap:
+            return GROW, size, expansions
+        p, size = _kernels.heap_pop(hk, hn, size)
+        if state[p] & CLOSED:
+            continue  # stale entry
+        state[p] |= CLOSED
+        expansions += 1
+        if p == goal:
+            return FOUND, size, expansions
         py = p // wp
         px = p - py * wp
         count = 0
@@ -225,12 +234,10 @@ def jps_search(
             nx = n - ny * wp
             steps = max(abs(nx - px), abs(ny - py))
             ng = gp + (steps * sqrt2 if ddx != 0 and ddy != 0 else float(steps))
-            if not state[n] & SEEN or ng < g[n]:
-                state[n] |= SEEN
-                g[n] = ng
-                parent[n] = p
+            if _kernels.improve(state, g, parent, n, ng, p):
                 h = _kernels.heuristic(4, nx - gx, ny - gy)
                 size = _kernels.heap_push(hk, hn, size, tie * ng + h, n)
+    return NO_PATH, size, expansions
 
 
 @numba.njit(cache=True)

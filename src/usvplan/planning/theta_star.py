@@ -43,7 +43,7 @@ from usvplan.errors import ParameterError
 from usvplan.maps.grid import GridMap, as_gridmap
 from usvplan.params import Params, param
 from usvplan.planning import _kernels, _rules
-from usvplan.planning._kernels import CLOSED, FOUND, MORE, NO_PATH, SEEN
+from usvplan.planning._kernels import CLOSED, FOUND, GROW, MORE, NO_PATH
 from usvplan.planning._paths import (
     BudgetClock,
     GridSearch,
@@ -138,12 +138,21 @@ def theta_search(
     gx = goal - gy * wp
     tie = 1.0 - _kernels.TIE_EPS  # heap key = f - eps g: ties to the larger g
     expansions = 0
-    while True:
-        code, p, size, expansions = _kernels.next_to_expand(
-            state, hk, hn, size, expansions, quota, goal
-        )
-        if code != _kernels.EXPAND:
-            return code, size, expansions
+    # The heap loop written out in each search kernel (as in _kernels.search): a shared
+    # inline helper returning a code made this kernel 4-8 % slower.
+    cap = hk.shape[0] - 8
+    while size > 0:
+        if expansions >= quota:
+            return MORE, size, expansions
+        if size > cap:
+            return GROW, size, expansions
+        p, size = _kernels.heap_pop(hk, hn, size)
+        if state[p] & CLOSED:
+            continue  # stale entry
+        state[p] |= CLOSED
+        expansions += 1
+        if p == goal:
+            return FOUND, size, expansions
         blocked = _kernels.neighbour_mask(state, p, wp)
         allowed = table[blocked]
         q = parent[p]
@@ -164,12 +173,10 @@ def theta_search(
             else:
                 ng = g[p] + cost[d]
                 via = p
-            if not state[n] & SEEN or ng < g[n]:
-                state[n] |= SEEN
-                g[n] = ng
-                parent[n] = via
+            if _kernels.improve(state, g, parent, n, ng, via):
                 h = _kernels.heuristic(2, nx - gx, ny - gy)
                 size = _kernels.heap_push(hk, hn, size, tie * ng + h, n)
+    return NO_PATH, size, expansions
 
 
 @dataclasses.dataclass(frozen=True)
