@@ -51,7 +51,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from usvplan.control.base import Capability, Command, CommandStatus, ControllerBase
-from usvplan.control.tracking import PathTracker, TimedTracker
+from usvplan.control.tracking import PathFollowing, PathTracker, TimedTracker
 from usvplan.errors import ParameterError
 from usvplan.params import Params, param
 from usvplan.prediction.predictors import PREDICTORS, Predictor
@@ -100,7 +100,7 @@ class PurePursuitParams(Params):
             )
 
 
-class PurePursuit(ControllerBase):
+class PurePursuit(PathFollowing, ControllerBase):
     """Pure-pursuit path tracker that brakes for obstacles (see the module docs).
 
     Parameters
@@ -141,11 +141,6 @@ class PurePursuit(ControllerBase):
         self.tracker.reset(path)
         self.predictor.reset()
 
-    @property
-    def remaining(self) -> float:
-        """Arc length [m] still to go along the path (only shrinks)."""
-        return self.tracker.remaining
-
     def compute(self, state: State, obstacles: ObstacleSnapshot, t: float = 0.0) -> Command:
         """The command for the next control period at time ``t`` [s]."""
         p, veh = self.params, self.vehicle
@@ -179,15 +174,6 @@ class PurePursuit(ControllerBase):
         return Command(float(speeds[k]), float(rates[k]), CommandStatus.OK, info)
 
     # -- capabilities (usvplan.control.base.Capability) ----------------------------
-    def observe(self, state: State, t: float) -> None:
-        """A command from outside is held at ``t`` [s]: advance the progress along the path."""
-        self.tracker.lookahead_point(state.x, state.y, t)
-
-    @property
-    def static_margin(self) -> float:
-        """Distance [m] kept between the hull and the map."""
-        return self.params.static_margin
-
     def relax_static_margin(self, margin: float) -> None:
         """Keep ``margin`` [m] from the map instead (a route whose passage leaves less)."""
         self.params = dataclasses.replace(self.params, static_margin=float(margin))

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from typing import Any
 
 import numba
 import numpy as np
@@ -21,7 +22,31 @@ import numpy as np
 from usvplan.maps.grid import GridMap
 from usvplan.maps.kernels import clearance_at
 
-__all__ = ["PathTracker", "TimedTracker"]
+__all__ = ["PathFollowing", "PathTracker", "TimedTracker"]
+
+
+class PathFollowing:
+    """What a controller following its path with a :class:`PathTracker` (``self.tracker``)
+    and keeping ``self.params.static_margin`` from the map shares: the protocol's
+    ``remaining``, the ``progress`` capability's ``observe`` and the ``margins``
+    capability's ``static_margin`` (:class:`usvplan.control.base.Capability`)."""
+
+    tracker: PathTracker
+    params: Any
+
+    @property
+    def remaining(self) -> float:
+        """Arc length [m] of the path from the progress index to the goal (only shrinks)."""
+        return self.tracker.remaining
+
+    @property
+    def static_margin(self) -> float:
+        """Distance [m] kept between the hull and the map."""
+        return self.params.static_margin
+
+    def observe(self, state: Any, t: float) -> None:
+        """A command from outside is held at ``t`` [s]: advance the progress along the path."""
+        self.tracker.lookahead_point(state.x, state.y, t)
 
 
 class PathTracker:

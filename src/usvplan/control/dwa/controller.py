@@ -94,7 +94,7 @@ from usvplan.control.dwa.params import DWAParams, paper_critics
 from usvplan.control.dwa.recovery import fallbacks
 from usvplan.control.dwa.recovery.backoff import BackOff
 from usvplan.control.dwa.recovery.escapes import Escapes
-from usvplan.control.tracking import PathTracker, TimedTracker
+from usvplan.control.tracking import PathFollowing, PathTracker, TimedTracker
 from usvplan.errors import ParameterError, UnknownComponent
 from usvplan.maps.grid import GridMap
 from usvplan.prediction.predictors import PREDICTORS, Predictor
@@ -105,7 +105,7 @@ from usvplan.vehicle.model import State, VehicleParams
 __all__ = ["DWA", "Command", "DWAParams", "paper_critics"]
 
 
-class DWA:
+class DWA(PathFollowing):
     """DWA controller for one vehicle on one map.
 
     Parameters
@@ -195,15 +195,6 @@ class DWA:
         )
 
     # -- capabilities (usvplan.control.base.Capability) ----------------------------
-    def observe(self, state: State, t: float) -> None:
-        """A command from outside is held at ``t`` [s]: advance the progress along the path."""
-        self.tracker.lookahead_point(state.x, state.y, t)
-
-    @property
-    def static_margin(self) -> float:
-        """Distance [m] kept between the hull and the map."""
-        return self.params.static_margin
-
     def relax_static_margin(self, margin: float) -> None:
         """Keep ``margin`` [m] from the map instead (a route whose passage leaves less)."""
         p = dataclasses.replace(self.params, static_margin=float(margin))
@@ -314,11 +305,6 @@ class DWA:
     def goal(self) -> np.ndarray:
         """Last point of the path [m]."""
         return self.tracker.goal
-
-    @property
-    def remaining(self) -> float:
-        """Arc length [m] of the path from the progress index to the goal (only shrinks)."""
-        return self.tracker.remaining
 
     def lookahead_point(self, x: float, y: float) -> np.ndarray:
         """Advance the progress index to the nearest path point; return the look-ahead point."""
