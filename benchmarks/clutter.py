@@ -16,9 +16,18 @@ moving discs' rims as points, its Config set to the vessel's limits and radius)
 and gets its own rows (results in ``pythonrobotics.csv``, resumable too). It is
 slow (~0.3 s per control step in pure Python), hence the separate count.
 
+With ``--set passages`` the worlds are those of ``usvplan worlds clutter --set
+passages`` (posts off the lattice; every route passes a gap of 0.40-0.42 m). With
+``--compare``, every world is run twice, one run after the other in the same process:
+``before`` (the DWA's defaults until the passages work: the paper's critic list and
+V_a on the least gap, written out as scenario overrides) and ``after`` (today's
+defaults, no overrides); each gets its rows (``results.csv`` holds both).
+
 Run::
 
     python benchmarks/clutter.py --count 300 --jobs 2 --out /tmp/clutter300
+    python benchmarks/clutter.py --set passages --compare --count 300 --jobs 1 \
+        --out /tmp/passages300
     python benchmarks/clutter.py --count 300 --jobs 1 --out /tmp/clutter300 \
         --pythonrobotics PATH/dynamic_window_approach.py --peer-count 30
 """
@@ -27,6 +36,7 @@ from __future__ import annotations
 
 import argparse
 import collections
+import dataclasses
 import statistics
 from pathlib import Path
 
@@ -37,6 +47,43 @@ from usvplan.worlds.io import write_worlds
 
 OUTCOMES = ("reached", "collision", "timeout", "no_path", "gave_up")
 ORDER = ("easy", "medium", "hard")
+
+BEFORE = {
+    "va_distance": "gap",
+    "critics": [
+        {"type": "heading", "weight": 1.0},
+        {"type": "clearance", "weight": 0.3, "cap": 1.0},
+        {"type": "velocity", "weight": 0.4},
+        {"type": "time", "weight": 0.3},
+        {"type": "progress", "weight": 0.5},
+        {"type": "smoothness", "weight": 0.2},
+    ],
+}
+"""The DWA's defaults before the passages work (``dwa:`` keys): the look-ahead point's
+heading and progress critics, V_a on the least hull gap along the sample."""
+CONFIGS = {"before": BEFORE, "after": {}}
+
+
+def compare_jobs(paths: list[Path]) -> list:
+    """Each world under every :data:`CONFIGS` entry, interleaved (world by world)."""
+    from usvplan._yaml import read_yaml_file
+
+    jobs = []
+    for p in paths:
+        base = job_from_path(p)
+        data = read_yaml_file(p)
+        for name, dwa in CONFIGS.items():
+            scenario = {**data, "dwa": {**(data.get("dwa") or {}), **dwa}}
+            jobs.append(
+                dataclasses.replace(
+                    base,
+                    scenario=scenario,
+                    params={"config": name, "dwa": dwa},
+                    run_id=f"{base.run_id}#{name}",
+                    base_dir=str(p.parent),
+                )
+            )
+    return jobs
 
 
 def full_speed_time(sc: Scenario) -> float:
@@ -85,12 +132,21 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--out", type=Path, required=True, help="folder for worlds and results.csv")
+    ap.add_argument("--set", default="standard", help="clutter set: standard or passages")
+    ap.add_argument("--compare", action="store_true", help="before/after, interleaved")
     ap.add_argument("--pythonrobotics", type=Path, help="path of dynamic_window_approach.py")
     ap.add_argument("--peer-count", type=int, help="worlds the peer runs (default: all)")
     args = ap.parse_args()
-    paths = write_worlds("clutter", args.count, args.seed, args.out)
-    jobs = [job_from_path(p) for p in paths]
-    runs = {"usvplan": run_jobs(jobs, args.jobs, out=args.out / "results.csv", progress=True)}
+    paths = write_worlds("clutter", args.count, args.seed, args.out, variant=args.set)
+    if args.compare:
+        rows = run_jobs(compare_jobs(paths), args.jobs, out=args.out / "results.csv", progress=True)
+        runs = {f"usvplan {name}": [] for name in CONFIGS}
+        for r in rows:
+            runs["usvplan " + r["run_id"].rsplit("#", 1)[1]].append(r)
+    else:
+        jobs = [job_from_path(p) for p in paths]
+        rows = run_jobs(jobs, args.jobs, out=args.out / "results.csv", progress=True)
+        runs = {"usvplan": rows}
     if args.pythonrobotics:
         from _pythonrobotics import run_peer
 
@@ -102,7 +158,7 @@ def main() -> None:
             same = {str(p) for p in peer_paths}
             runs["usvplan, same worlds"] = [r for r in runs["usvplan"] if r["scenario"] in same]
     ideal = {str(p): full_speed_time(Scenario.from_yaml(p)) for p in paths}
-    print(f"{args.count} clutter worlds, seed {args.seed}, usvplan defaults:\n")
+    print(f"{args.count} clutter worlds ({args.set}), seed {args.seed}:\n")
     print(table(runs, ideal))
     for method, rows in runs.items():
         details = collections.Counter(

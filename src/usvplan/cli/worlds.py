@@ -2,7 +2,8 @@
 
 Write --count worlds (a map PNG and a scenario YAML each, with the difficulty in its meta:)
 into --out. clutter: a 4.5 m field of 0.15 m posts (10-35 % fill, cellular-automaton
-smoothing) that a 0.4 m-wide hull can cross, 10 m start to goal. dynamic: a walled 22 m
+smoothing) that a 0.4 m-wide hull can cross, 10 m start to goal (--set passages: posts
+off the lattice, and every route passes a gap of 0.40-0.42 m). dynamic: a walled 22 m
 arena with 5-25 looping discs of 0.5 m at 0.5-2 m/s, 20 m start to goal. encounters: random
 head-on, crossing and overtaking situations with one vessel each, within the rules'
 definitions (--colregs turns the COLREGs critic on; --scale usv|coastal|ship picks the ships'
@@ -31,6 +32,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--colregs", action="store_true", help="encounters: scenarios with colregs: true"
     )
+    p.add_argument(
+        "--set", dest="variant", choices=("standard", "passages"), default="standard",
+        help="clutter: standard, or passages (posts off the lattice; every route passes a "
+        "0.40-0.42 m gap)",
+    )  # fmt: skip
     p.add_argument("--quiet", action="store_true", help="no progress bar (off when not a tty)")
     p.add_argument(
         "--scale", choices=("usv", "coastal", "ship"), default="usv",
@@ -46,6 +52,8 @@ def run(args: argparse.Namespace) -> int:
         raise ParameterError(f"--count: must be an integer in [1, 100000], got {args.count}")
     if args.seed < 0:
         raise ParameterError(f"--seed: must be an integer >= 0, got {args.seed}")
+    if args.kind == "encounters" and args.variant != "standard":
+        raise ParameterError(f"--set: encounters have no set {args.variant!r} (only standard)")
     if args.kind == "encounters":  # vessels and COLREGs: usvplan.colregs's own generator
         from usvplan.colregs.encounters import write_vessel_worlds
 
@@ -55,6 +63,8 @@ def run(args: argparse.Namespace) -> int:
     else:
         from usvplan.worlds.io import write_worlds
 
-        written = write_worlds(args.kind, args.count, args.seed, args.out, not args.quiet)
+        written = write_worlds(
+            args.kind, args.count, args.seed, args.out, not args.quiet, args.variant
+        )
     print(f"{len(written)} {args.kind} worlds in {args.out}")
     return 0

@@ -14,6 +14,12 @@ a hull of radius 0.2 m at 0.5 m/s and 90 deg/s with the yaw acceleration to turn
 the spot. The difficulty is graded by the narrowest passage of the best route
 (``passage_width_m``, twice the guaranteed clearance of the widest route).
 
+The ``passages`` set (:data:`CLUTTER_SETS`) moves every post off its lattice point by
+up to ``jitter`` in x and y (so that gaps take every width, not the lattice's steps of
+0.45, 0.47, 0.49 m ...) and keeps only worlds whose best route is narrower than
+``passage_high``: every route from start to goal passes a gap only a little wider
+than the hull.
+
 Examples
 --------
 >>> w = clutter_world(np.random.default_rng(3))
@@ -23,6 +29,9 @@ Examples
 (True, True)
 >>> w.scenario["start"], w.scenario["goal"]
 ([1.0, 2.25, 0.0], [11.0, 2.25])
+>>> h = clutter_world(np.random.default_rng(3), CLUTTER_SETS["passages"])
+>>> bool(0.4 <= h.meta["passage_width_m"] < 0.42), h.meta["difficulty"]
+(True, 'hard')
 """
 
 from __future__ import annotations
@@ -40,7 +49,14 @@ from usvplan.params import Params, param
 from usvplan.worlds._common import SMALL_VESSEL_TASK, grade, scenario_of
 from usvplan.worlds._passage import route_clearance
 
-__all__ = ["CLUTTER_TASK", "ClutterParams", "World", "clutter_difficulty", "clutter_world"]
+__all__ = [
+    "CLUTTER_SETS",
+    "CLUTTER_TASK",
+    "ClutterParams",
+    "World",
+    "clutter_difficulty",
+    "clutter_world",
+]
 
 CLUTTER_TASK: dict[str, Any] = {
     **SMALL_VESSEL_TASK,
@@ -59,6 +75,12 @@ class ClutterParams(Params):
     fill_low: float = param(0.10, low=0.0, high=1.0, doc="least fraction of lattice posts")
     fill_high: float = param(0.35, low=0.0, high=1.0, doc="largest fraction of lattice posts")
     crossing_radius: float = param(0.2, unit="m", low=0.0, low_open=True, doc="must fit through")
+    passage_high: float = param(
+        math.inf, unit="m", low=0.0, low_open=True, doc="the best route's passage is narrower"
+    )
+    jitter: float = param(
+        0.0, unit="m", low=0.0, high=0.5, doc="posts moved off the lattice by up to this in x, y"
+    )
     max_tries: int = param(2000, low=1, high=100_000, doc="draws before giving up")
 
     def _check(self) -> None:
@@ -66,6 +88,21 @@ class ClutterParams(Params):
             raise ParameterError(f"fill_low: must be <= fill_high ({self.fill_high})")
         if self.lattice < 2 * self.resolution:
             raise ParameterError("lattice: must be at least two map cells")
+        if self.passage_high <= 2 * self.crossing_radius:
+            raise ParameterError(
+                f"passage_high: must exceed twice crossing_radius ({2 * self.crossing_radius})"
+            )
+
+
+CLUTTER_SETS: dict[str, ClutterParams] = {
+    "standard": ClutterParams(),
+    # posts up to 6 cm off the lattice, so that gaps take every width, and only worlds
+    # whose best route must pass a gap of 0.40-0.42 m: the 0.4 m hull and at most the
+    # DWA's relaxed margin, 0.01 m, a side (docs/simulation.md); fill 20-35 % (below, a
+    # best route that narrow is rare: 0 of 65 draws at 10 %)
+    "passages": ClutterParams(fill_low=0.2, jitter=0.06, passage_high=0.42, max_tries=20_000),
+}
+"""Named parameter sets of the clutter worlds (``usvplan worlds clutter --set NAME``)."""
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -87,17 +124,20 @@ def _automaton(rng: np.random.Generator, n: int, p0: float, steps: int) -> np.nd
     return lattice
 
 
-def _rasterise(lattice: np.ndarray, p: ClutterParams) -> GridMap:
-    """The map: posts as discs of diameter ``lattice`` at the lattice cell centres."""
+def _rasterise(lattice: np.ndarray, p: ClutterParams, offsets: np.ndarray | None) -> GridMap:
+    """The map: posts as discs of diameter ``lattice`` at the lattice cell centres, each
+    moved by its row of ``offsets`` (n_posts, 2) [m] if given."""
     res = p.resolution
     width = round((2 * p.approach + p.field) / res)
     height = round(p.field / res)
     occ = np.zeros((height, width), dtype=bool)
     r = 0.5 * p.lattice
     span = math.ceil(r / res) + 1
-    for ly, lx in zip(*np.nonzero(lattice), strict=True):
+    for k, (ly, lx) in enumerate(zip(*np.nonzero(lattice), strict=True)):
         cx = p.approach + (lx + 0.5) * p.lattice
         cy = (ly + 0.5) * p.lattice
+        if offsets is not None:
+            cx, cy = cx + offsets[k, 0], cy + offsets[k, 1]
         ix0 = math.floor(cx / res)
         iy0 = math.floor(cy / res)
         xs = ix0 + np.arange(-span, span + 1)
@@ -139,11 +179,14 @@ def clutter_world(rng: np.random.Generator, params: ClutterParams | None = None)
         fill = float(lattice.mean())
         if abs(fill - target) > 0.025 or not p.fill_low <= fill <= p.fill_high:
             continue
-        grid = _rasterise(lattice, p)
+        offsets = None
+        if p.jitter > 0.0:  # (no draw without it: the standard worlds stay as they were)
+            offsets = rng.uniform(-p.jitter, p.jitter, (int(lattice.sum()), 2))
+        grid = _rasterise(lattice, p, offsets)
         clear = route_clearance(grid, start, goal)
-        if clear < p.crossing_radius:
-            continue
         width = 2.0 * clear
+        if clear < p.crossing_radius or width >= p.passage_high:
+            continue
         meta = {
             "generator": "clutter",
             "fill": round(fill, 4),
@@ -157,5 +200,5 @@ def clutter_world(rng: np.random.Generator, params: ClutterParams | None = None)
         return World(grid, scenario_of(CLUTTER_TASK, start, goal), meta)
     raise ParameterError(
         f"max_tries: no clutter world met fill {p.fill_low}-{p.fill_high} and a "
-        f"{2 * p.crossing_radius} m passage in {p.max_tries} draws"
+        f"{2 * p.crossing_radius}-{p.passage_high} m passage in {p.max_tries} draws"
     )

@@ -20,6 +20,7 @@ Examples
 
 from __future__ import annotations
 
+import functools
 import os
 from collections.abc import Callable
 from pathlib import Path
@@ -28,7 +29,7 @@ import numpy as np
 import yaml
 
 from usvplan.errors import ParameterError
-from usvplan.worlds.clutter import World, clutter_world
+from usvplan.worlds.clutter import CLUTTER_SETS, World, clutter_world
 from usvplan.worlds.dynamic import dynamic_world
 
 __all__ = ["GENERATORS", "MAX_WORLDS", "write_worlds"]
@@ -45,20 +46,30 @@ MAX_WORLDS = 10_000
 _DESCRIPTIONS = {
     "clutter": "cross a 4.5 m x 4.5 m field of 0.15 m posts, 10 m start to goal",
     "dynamic": "cross a walled 22 m arena of looping 0.5 m discs, 20 m start to goal",
+    "clutter_passages": "cross a 4.5 m field of 0.15 m posts off the lattice whose every "
+    "route passes a gap of 0.40-0.42 m, 10 m start to goal",
 }
 
 
 def write_worlds(
-    kind: str, count: int, seed: int, out: str | os.PathLike[str], progress: bool = False
+    kind: str,
+    count: int,
+    seed: int,
+    out: str | os.PathLike[str],
+    progress: bool = False,
+    variant: str = "standard",
 ) -> list[Path]:
     """Write ``count`` worlds of ``kind`` into folder ``out``; return the scenario paths.
 
-    ``progress``: a tqdm bar on stderr (off when it is not a terminal).
+    ``progress``: a tqdm bar on stderr (off when it is not a terminal). ``variant``:
+    for ``clutter``, a name of :data:`~usvplan.worlds.clutter.CLUTTER_SETS`; files of a
+    set other than ``standard`` are named ``clutter_SET_IIII``.
 
     Raises
     ------
     ParameterError
-        Unknown ``kind``, ``count`` outside [1, :data:`MAX_WORLDS`] or ``seed < 0``.
+        Unknown ``kind`` or ``variant``, ``count`` outside [1, :data:`MAX_WORLDS`] or
+        ``seed < 0``.
     """
     from usvplan._atomic import atomic_write_text, ensure_dir
     from usvplan.maps.io import save_map
@@ -69,18 +80,25 @@ def write_worlds(
         raise ParameterError(f"--count: must be an integer in [1, {MAX_WORLDS}], got {count!r}")
     if not isinstance(seed, int) or seed < 0:
         raise ParameterError(f"--seed: must be an integer >= 0, got {seed!r}")
+    sets = CLUTTER_SETS if kind == "clutter" else {"standard": None}
+    if variant not in sets:
+        raise ParameterError(f"--set: unknown {kind} set {variant!r} (known: {', '.join(sets)})")
+    make = GENERATORS[kind]
+    if variant != "standard":
+        make = functools.partial(clutter_world, params=CLUTTER_SETS[variant])
+    stem = kind if variant == "standard" else f"{kind}_{variant}"
     from tqdm import tqdm
 
     folder = ensure_dir(out)
     written = []
     for i in tqdm(range(count), desc=f"worlds {kind}", unit="world",
                   disable=None if progress else True):  # fmt: skip
-        world = GENERATORS[kind](np.random.default_rng([seed, i]))
-        name = f"{kind}_{i:04d}"
+        world = make(np.random.default_rng([seed, i]))
+        name = f"{stem}_{i:04d}"
         save_map(world.grid, folder / f"{name}.png")
         doc = {
             "name": name,
-            "description": _DESCRIPTIONS[kind],
+            "description": _DESCRIPTIONS[kind if variant == "standard" else stem],
             "map": {
                 "file": f"{name}.png",
                 "resolution": world.grid.resolution,
