@@ -66,12 +66,13 @@ import numpy as np
 
 from usvplan.control.dwa.generator import Trajectories
 from usvplan.params import Params, param
-from usvplan.registry import Registry
+from usvplan.registry import Component, Registry
 from usvplan.snapshot import ObstacleSnapshot
 
 __all__ = [
     "CRITICS",
     "ClearanceCritic",
+    "Critic",
     "CriticContext",
     "HeadingCritic",
     "ProgressCritic",
@@ -82,6 +83,7 @@ __all__ = [
     "best_sample",
     "build_critics",
     "choose_sample",
+    "weighted",
 ]
 
 
@@ -112,23 +114,27 @@ class CriticContext:
     memo: dict[str, Any] = dataclasses.field(default_factory=dict)
 
 
-class Critic:
+def weighted(default: float) -> type[Params]:
+    """A critic's ``Params`` with only its ``weight`` in Eq. 22, ``default`` by default."""
+
+    @dataclasses.dataclass(frozen=True)
+    class WeightParams(Params):
+        weight: float = param(default, low=0.0, doc="weight in Eq. 22")
+
+    return WeightParams
+
+
+class Critic(Component):
     """Base class: ``prepare`` once per control step, then ``score`` the samples.
 
     A subclass sets ``name``, may declare its own ``Params`` (keep a ``weight``
-    field) and implements :meth:`score`.
+    field; :func:`weighted` makes one with the weight alone) and implements
+    :meth:`score`.
     """
 
-    name: ClassVar[str] = ""
     # True if score() may return -inf (a veto): only then does the controller look
     may_veto: ClassVar[bool] = False
-
-    @dataclasses.dataclass(frozen=True)
-    class Params(Params):
-        weight: float = param(1.0, low=0.0, doc="weight in Eq. 22")
-
-    def __init__(self, params: Params) -> None:
-        self.params = params
+    Params = weighted(1.0)
 
     @property
     def weight(self) -> float:
@@ -152,6 +158,8 @@ class HeadingCritic(Critic):
 
     name = "heading"
 
+    Params = weighted(1.0)
+
     def score(self, ctx: CriticContext, traj: Trajectories) -> np.ndarray:
         return _heading(
             traj.end_pose, float(ctx.target[0]), float(ctx.target[1]), ctx.goal_tolerance
@@ -165,8 +173,8 @@ class ClearanceCritic(Critic):
 
     @dataclasses.dataclass(frozen=True)
     class Params(Params):
-        weight: float = param(1.0, low=0.0, doc="weight in Eq. 22")
-        cap: float = param(2.0, unit="m", low=0.0, low_open=True, doc="gaps above count as cap")
+        weight: float = param(0.3, low=0.0, doc="weight in Eq. 22")
+        cap: float = param(1.0, unit="m", low=0.0, low_open=True, doc="gaps above count as cap")
 
     def score(self, ctx: CriticContext, traj: Trajectories) -> np.ndarray:
         return _clip(traj.gap, 1.0, 0.0, self.params.cap)
@@ -177,6 +185,8 @@ class VelocityCritic(Critic):
 
     name = "velocity"
 
+    Params = weighted(0.4)
+
     def score(self, ctx: CriticContext, traj: Trajectories) -> np.ndarray:
         return _clip(traj.v, 1.0 / ctx.v_max, 0.0, 1.0)
 
@@ -185,6 +195,8 @@ class TimeCritic(Critic):
     """Predicted time to the caution distance of a triggered moving obstacle, over the horizon."""
 
     name = "time"
+
+    Params = weighted(0.3)
 
     def score(self, ctx: CriticContext, traj: Trajectories) -> np.ndarray:
         return _clip(traj.time_to_caution, 1.0 / ctx.horizon, 0.0, 1.0)
@@ -199,6 +211,8 @@ class SmoothnessCritic(Critic):
 
     name = "smoothness"
 
+    Params = weighted(0.2)
+
     def score(self, ctx: CriticContext, traj: Trajectories) -> np.ndarray:
         if ctx.omega_max <= 0.0:
             return np.ones(traj.omega.shape)
@@ -209,6 +223,8 @@ class ProgressCritic(Critic):
     """Approach of the end point to the look-ahead point, in ``[0, 1]``."""
 
     name = "progress"
+
+    Params = weighted(0.5)
 
     def score(self, ctx: CriticContext, traj: Trajectories) -> np.ndarray:
         if ctx.reach <= 0.0:
