@@ -19,9 +19,8 @@ slow (~0.3 s per control step in pure Python), hence the separate count.
 With ``--set passages`` the worlds are those of ``usvplan worlds clutter --set
 passages`` (posts off the lattice; every route passes a gap of 0.40-0.42 m). With
 ``--compare``, every world is run twice, one run after the other in the same process:
-``before`` (the DWA's defaults until the passages work: the paper's critic list and
-V_a on the least gap, written out as scenario overrides) and ``after`` (today's
-defaults, no overrides); each gets its rows (``results.csv`` holds both).
+``before`` (``dwa: {passage_mode: false}``: the DWA as it was before passage mode)
+and ``after`` (today's defaults, no overrides); each gets its rows (``results.csv`` holds both).
 
 Run::
 
@@ -48,19 +47,9 @@ from usvplan.worlds.io import write_worlds
 OUTCOMES = ("reached", "collision", "timeout", "no_path", "gave_up")
 ORDER = ("easy", "medium", "hard")
 
-BEFORE = {
-    "va_distance": "gap",
-    "critics": [
-        {"type": "heading", "weight": 1.0},
-        {"type": "clearance", "weight": 0.3, "cap": 1.0},
-        {"type": "velocity", "weight": 0.4},
-        {"type": "time", "weight": 0.3},
-        {"type": "progress", "weight": 0.5},
-        {"type": "smoothness", "weight": 0.2},
-    ],
-}
-"""The DWA's defaults before the passages work (``dwa:`` keys): the look-ahead point's
-heading and progress critics, V_a on the least hull gap along the sample."""
+BEFORE = {"passage_mode": False}
+"""The DWA as it was before passage mode (``dwa:`` keys): the look-ahead point's heading
+and progress critics, V_a on the least hull gap, constant-speed samples only."""
 CONFIGS = {"before": BEFORE, "after": {}}
 
 

@@ -90,7 +90,7 @@ from usvplan.control.base import Capability, Command, CommandStatus
 from usvplan.control.dwa.critics import Critic, CriticContext, build_critics, choose_sample
 from usvplan.control.dwa.critics.timed import TimedPathCritic
 from usvplan.control.dwa.generator import Rollout, TrajectoryGenerator
-from usvplan.control.dwa.params import DWAParams, paper_critics
+from usvplan.control.dwa.params import DWAParams, paper_critics, passage_critics
 from usvplan.control.dwa.recovery import fallbacks
 from usvplan.control.dwa.recovery.backoff import BackOff
 from usvplan.control.dwa.recovery.escapes import Escapes
@@ -184,6 +184,7 @@ class DWA:
         self.critics: list[Critic] = build_critics(
             paper_critics(params) if critics is None else critics
         )
+        self._paper_critics = critics is None  # (passage mode swaps only the default set)
         if predictor is None or isinstance(predictor, (str, Mapping)):
             self._predictor_spec = predictor or params.predictor
             predictor = PREDICTORS.make(self._predictor_spec, where="dwa.predictor")
@@ -201,8 +202,16 @@ class DWA:
         return self.params.static_margin
 
     def relax_static_margin(self, margin: float) -> None:
-        """Keep ``margin`` [m] from the map instead (a route whose passage leaves less)."""
+        """Keep ``margin`` [m] from the map instead (a route whose passage leaves less).
+
+        With ``passage_mode`` the DWA also takes its passage set there: the route's
+        critics instead of the look-ahead point's (unless the scenario lists its own),
+        braking samples and V_a on the run to the first contact (module docs)."""
         p = dataclasses.replace(self.params, static_margin=float(margin))
+        if p.passage_mode:
+            p = dataclasses.replace(p, braking_samples=True, va_distance="stopping")
+            if self._paper_critics:
+                self.critics = build_critics(passage_critics(p))
         self.params = p
         self.generator = TrajectoryGenerator(p, self.vehicle, self.grid, self.control_period,
                                              self.current)  # fmt: skip

@@ -169,7 +169,10 @@ class TrajectoryGenerator:
         )
         vs[0], ws[0] = min(max(state.u, veh.v_min), veh.v_max), state.r  # present motion
         samples = SampleSet(vs, ws, accs, float(min(veh.v_max, v_cap)))
-        return self.roll(state, samples, obstacles, goal, track)
+        ro = self.roll(state, samples, obstacles, goal, track)
+        if p.braking_samples and _horizon_binds(ro):
+            ro = self.roll(state, _with_braking(samples, veh.a_v_max), obstacles, goal, track)
+        return ro
 
     def roll(
         self,
@@ -246,9 +249,10 @@ class TrajectoryGenerator:
             float(veh.robot_radius),
         )
         result = rollout(setup, samples, view, limits, obs)
-        screening = Screening(
-            result.gap, result.feasible, result.admissible, result.time_to_caution
-        )
+        admissible = result.admissible
+        if p.va_distance == "stopping" and p.va_static_only:
+            admissible = _stops_in_time(result, samples, setup, veh.a_v_max)
+        screening = Screening(result.gap, result.feasible, admissible, result.time_to_caution)
         return Rollout(samples, setup, view, limits, obs, result, screening)
 
 
@@ -290,3 +294,54 @@ def _prepare_obstacles(
         active[j] = math.sqrt(closest2) - radii[j] - grown <= reach + margin + step
         in_range[j] = d0[j] <= sensing
     return speed, d0, active, in_range
+
+
+def _stops_in_time(
+    result: RolloutResult, samples: SampleSet, setup: RolloutSetup, a_v_max: float
+) -> np.ndarray:
+    """V_a with ``dist`` = the run before the first contact (``va_distance: stopping``).
+
+    A collision-free sample is admissible when its peak speed can be braked to rest
+    (at ``a_v_max``) within the distance it runs over the horizon, all of it clear of
+    the map; one that ends at the goal was checked for stopping there by the kernel.
+    The least gap beside the way (the ``gap`` reading) does not bound the speed: a
+    passage a hair wider than the hull is driven at the speed its length allows.
+    """
+    xs, ys, end = result.xs, result.ys, result.end_step
+    steps = np.hypot(np.diff(xs, axis=0), np.diff(ys, axis=0))  # (T, S) [m]
+    run = np.cumsum(steps, axis=0)[-1]
+    v_peak = np.where(
+        samples.accel > 0.0,
+        np.minimum(samples.v_top, samples.surge + samples.accel * setup.horizon),
+        samples.surge,
+    )
+    at_goal = end < setup.n_steps
+    stops = v_peak * v_peak <= 2.0 * a_v_max * run + 1e-12
+    return result.feasible & (stops | at_goal)
+
+
+def _horizon_binds(ro: Rollout) -> bool:
+    """No moving obstacle can matter, and every sample at the window's top speed (above
+    rest) meets the map within the horizon: the constant-speed samples' horizon, not
+    the vessel's ability to stop, limits the speed (a bend in a narrow passage)."""
+    s = ro.samples
+    if ro.obstacles.active.any() or s.surge.size < 4:
+        return False
+    top = s.surge[3:].max()
+    at_top = (s.surge == top) & (s.accel == 0.0)
+    return bool(top > 0.0 and not np.any(ro.screening.feasible & at_top))
+
+
+def _with_braking(samples: SampleSet, a_v_max: float) -> SampleSet:
+    """``samples`` and a braking copy of each constant-speed one under way (its first
+    step at its speed, then slowing at ``a_v_max`` to rest, yaw rate held): the
+    dynamic window of Fox et al. (1997), where a command is admissible when the vessel
+    can still stop on its arc before the first contact."""
+    moving = np.flatnonzero((samples.accel == 0.0) & (samples.surge > 0.0))
+    moving = moving[moving >= 3]  # (0-2: the present motion and the two brakes)
+    return SampleSet(
+        np.concatenate([samples.surge, samples.surge[moving]]),
+        np.concatenate([samples.yaw_rate, samples.yaw_rate[moving]]),
+        np.concatenate([samples.accel, np.full(moving.size, -a_v_max)]),
+        samples.v_top,
+    )

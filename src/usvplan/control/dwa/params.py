@@ -15,7 +15,7 @@ from usvplan.errors import ParameterError
 from usvplan.params import Params, param
 from usvplan.prediction.predictors import PREDICTORS
 
-__all__ = ["DWAParams", "paper_critics"]
+__all__ = ["DWAParams", "paper_critics", "passage_critics"]
 
 
 def _critic_default(name: str, key: str = "weight") -> Any:
@@ -69,6 +69,25 @@ class DWAParams(Params):
     va_static_only: bool = param(
         True,
         doc="V_a (Eq. 18-19) counts the map only: braking is no defence from a moving disc",
+    )
+    va_distance: str = param(
+        "gap",
+        choices=("gap", "stopping"),
+        doc="V_a's dist for the map: the least hull gap along the sample (the paper's reading), "
+        "or the run before its first contact (Fox et al. 1997: can it stop in time?)",
+    )
+    passage_mode: bool = param(
+        True,
+        doc="on a route that passes where the margin had to be relaxed: passage_critics, "
+        "braking samples and V_a on the run to the first contact",
+    )
+    passage_velocity_weight: float = param(
+        1.2, low=0.0, doc="weight of the velocity critic in passage_critics"
+    )
+    braking_samples: bool = param(
+        False,
+        doc="where no mover can matter and no sample at the window's top speed is clear over "
+        "the horizon: add samples that brake to rest after their first step (Fox et al. 1997)",
     )
     accelerating_samples: bool = param(
         True, doc="add samples whose rollouts keep accelerating to the top speed"
@@ -124,5 +143,35 @@ def paper_critics(params: DWAParams) -> list[dict[str, Any]]:
         {"type": "velocity", "weight": p.gamma},
         {"type": "time", "weight": p.delta},
         {"type": "progress", "weight": p.progress_weight},
+        {"type": "smoothness", "weight": p.smoothness_weight},
+    ]
+
+
+def passage_critics(params: DWAParams) -> list[dict[str, Any]]:
+    """The critic list of ``passage_mode``: the route's critics
+    (:mod:`usvplan.control.dwa.critics.path`) in place of the look-ahead point's.
+
+    In a bend of a passage only the hull fits, the look-ahead point is pulled back to
+    what the hull can see (``lookahead_visible``), a few centimetres ahead; the
+    heading and progress critics then score every sample that runs past it as turned
+    away, and the best is one that stops short of it: the vessel crawls, then stops.
+    Scored along the route instead (arc length gained, alignment with its tangent,
+    distance off it), a sample that follows the passage is the best however far it
+    goes. Weights: ``path_align`` = ``alpha``, ``path_progress`` =
+    ``progress_weight``, ``path_dist`` = ``progress_weight``, velocity =
+    ``passage_velocity_weight``; clearance, time and smoothness as in
+    :func:`paper_critics`.
+
+    >>> [c["type"] for c in passage_critics(DWAParams())]
+    ['path_align', 'clearance', 'velocity', 'time', 'path_progress', 'path_dist', 'smoothness']
+    """
+    p = params
+    return [
+        {"type": "path_align", "weight": p.alpha},
+        {"type": "clearance", "weight": p.beta, "cap": p.clearance_cap},
+        {"type": "velocity", "weight": p.passage_velocity_weight},
+        {"type": "time", "weight": p.delta},
+        {"type": "path_progress", "weight": p.progress_weight},
+        {"type": "path_dist", "weight": p.progress_weight},
         {"type": "smoothness", "weight": p.smoothness_weight},
     ]

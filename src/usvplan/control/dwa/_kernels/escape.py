@@ -139,6 +139,8 @@ def escape_margin(
             out[i] = 0.0
             continue
         v_end = min(v_top, vs[i] + accs[i] * horizon) if accs[i] > 0.0 else vs[i]
+        if accs[i] < 0.0:  # a braking sample
+            v_end = max(0.0, vs[i] + accs[i] * horizon)
         ex, ey = end_pose[i, 0], end_pose[i, 1]
         hx, hy = math.cos(end_pose[i, 2]), math.sin(end_pose[i, 2])
         best = -np.inf

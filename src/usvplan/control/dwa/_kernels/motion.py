@@ -155,7 +155,9 @@ def roll_all(
 
     ``drift_d*`` is the current's displacement per step. Constant-speed samples are
     ``start + v * unit arc + k * drift``, row by row over all samples (contiguous
-    writes, vectorised); the few accelerating ones add their growing steps one by one.
+    writes, vectorised); the few accelerating ones add their growing steps one by one,
+    and so do the braking ones (``accs < 0``: the first step at ``vs``, then slower by
+    ``|accs| dt`` a step down to rest).
     """
     n = vs.shape[0]
     never = n_steps + 1
@@ -185,7 +187,7 @@ def roll_all(
     v_goal = vs.copy()
     v_peak = vs.copy()
     for i in range(n):
-        if accs[i] <= 0.0:
+        if accs[i] == 0.0:
             continue
         a_w = yaw_of[i]
         v = vs[i]
@@ -193,13 +195,13 @@ def roll_all(
         for k in range(1, n_steps + 1):
             traj_x[k, i] = traj_x[k - 1, i] + v * step_x[k, a_w] + drift_dx
             traj_y[k, i] = traj_y[k - 1, i] + v * step_y[k, a_w] + drift_dy
-            v = min(v_top, v + accs[i] * dt)
+            v = min(v_top, v + accs[i] * dt) if accs[i] > 0.0 else max(0.0, v + accs[i] * dt)
             if k_goal[i] == never:
                 gdx, gdy = traj_x[k, i] - goal_x, traj_y[k, i] - goal_y
                 if gdx * gdx + gdy * gdy <= goal_r2:
                     k_goal[i] = k
                     v_goal[i] = v
-        v_peak[i] = max(vs[i], v)  # speeds only grow
+        v_peak[i] = max(vs[i], v)  # speeds only grow, or only fall
     return traj_x, traj_y, k_goal, v_goal, v_peak
 
 

@@ -245,12 +245,12 @@ def positions(
     """Positions (n, n_steps, 2) [m] of the samples at steps 1..n_steps, as the kernel rolls them.
 
     Exact arcs per step (chord ``v dt sinc(w dt / 2)`` at the mid-step heading); the
-    accelerating samples' speed grows by ``acc dt`` per step up to ``v_top``.
+    accelerating samples' speed grows by ``acc dt`` per step up to ``v_top``, the braking
+    ones' (``acc < 0``) falls to rest.
     """
     k = np.arange(n_steps)[None, :]
-    speed = np.where(
-        accs[:, None] > 0.0, np.minimum(v_top, vs[:, None] + accs[:, None] * k * dt), vs[:, None]
-    )
+    ramp = vs[:, None] + accs[:, None] * k * dt
+    speed = np.where(accs[:, None] > 0.0, np.minimum(v_top, ramp), np.maximum(ramp, 0.0))
     sinc = dt * np.sinc(ws * dt / (2.0 * np.pi))  # numpy's sinc is sin(pi x) / (pi x)
     mid = psi + (k + 0.5) * ws[:, None] * dt
     step_x = speed * sinc[:, None] * np.cos(mid) + current[0] * dt
