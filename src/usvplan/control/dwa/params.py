@@ -166,12 +166,12 @@ def passage_critics(params: DWAParams) -> list[dict[str, Any]]:
     ['path_align', 'clearance', 'velocity', 'time', 'path_progress', 'path_dist', 'smoothness']
     """
     p = params
-    return [
-        {"type": "path_align", "weight": p.alpha},
-        {"type": "clearance", "weight": p.beta, "cap": p.clearance_cap},
-        {"type": "velocity", "weight": p.passage_velocity_weight},
-        {"type": "time", "weight": p.delta},
-        {"type": "path_progress", "weight": p.progress_weight},
-        {"type": "path_dist", "weight": p.progress_weight},
-        {"type": "smoothness", "weight": p.smoothness_weight},
-    ]
+    route = {
+        "heading": [{"type": "path_align", "weight": p.alpha}],
+        "velocity": [{"type": "velocity", "weight": p.passage_velocity_weight}],
+        "progress": [
+            {"type": "path_progress", "weight": p.progress_weight},
+            {"type": "path_dist", "weight": p.progress_weight},
+        ],
+    }
+    return [c for paper in paper_critics(p) for c in route.get(paper["type"], [paper])]
