@@ -23,6 +23,7 @@ from usvplan.control.dwa._kernels.structs import (
     RolloutSetup,
     SampleSet,
 )
+from usvplan.control.dwa.generator import _with_braking
 from usvplan.control.dwa.recovery.fallbacks import positions as _trajectories
 from usvplan.maps.grid import GridMap
 from usvplan.snapshot import ObstacleSnapshot
@@ -53,6 +54,9 @@ def scene(seed: int) -> dict:
     )
     goal_dist = rng.uniform(0.2, 3.0)
     goal_ang = rng.uniform(-math.pi, math.pi)
+    if rng.random() < 0.5:  # braking copies (passage mode): first step at speed, then to rest
+        braking = _with_braking(SampleSet(vs, ws, accs, VEH.v_max), VEH.a_v_max)
+        vs, ws, accs = braking.surge, braking.yaw_rate, braking.accel
     return {
         "grid": grid,
         "x": x,
@@ -131,9 +135,9 @@ def reference(s: dict) -> dict:
     obs = s["pos"][:, None, :] + (k[None, :, None] * DT) * s["vel"][:, None, :]  # (m, K+1, 2)
     rel = pts[:, None, :, :] - obs[None]
     dyn = np.hypot(rel[..., 0], rel[..., 1]) - s["radius"][None, :, None]  # (n, m, K+1)
-    speed_at = np.where(
-        accs[:, None] > 0, np.minimum(s["v_top"], vs[:, None] + accs[:, None] * k * DT), vs[:, None]
-    )  # speed reached after step k
+    ramp = vs[:, None] + accs[:, None] * k * DT
+    speed_at = np.where(accs[:, None] > 0, np.minimum(s["v_top"], ramp), np.maximum(ramp, 0.0))
+    # speed reached after step k (braking samples: down to rest)
     drift = math.hypot(*s["drift"]) * DT
     step_top = max(s["v_top"], vs.max()) * DT + drift
     sag = step_top * np.abs(ws).max() * DT / 8

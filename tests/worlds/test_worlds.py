@@ -16,7 +16,12 @@ from usvplan.errors import ParameterError
 from usvplan.maps.grid import GridMap
 from usvplan.sim.scenario import Scenario
 from usvplan.worlds._passage import bottleneck_clearance, route_clearance
-from usvplan.worlds.clutter import ClutterParams, clutter_difficulty, clutter_world
+from usvplan.worlds.clutter import (
+    CLUTTER_SETS,
+    ClutterParams,
+    clutter_difficulty,
+    clutter_world,
+)
 from usvplan.worlds.dynamic import DynamicParams, dynamic_difficulty, dynamic_world
 from usvplan.worlds.io import write_worlds
 
@@ -125,6 +130,57 @@ def test_passage_width_is_the_widest_route():
     assert labels[s[1], s[0]] != labels[g[1], g[0]]
     exact = route_clearance(w.grid, np.array([1.0, 2.25]), np.array([11.0, 2.25]))
     assert exact == pytest.approx(half, abs=5e-5)
+
+
+@pytest.mark.parametrize("index", [0, 5])
+def test_passage_world_bottleneck_is_within_the_stated_width(index):
+    """Every route of a passages world passes a gap of 0.40-0.42 m (the best one too), its
+    posts are lattice posts moved by at most the jitter, and its draw is reproducible."""
+    p = CLUTTER_SETS["passages"]
+    w = clutter_world(np.random.default_rng([13, index]), p)
+    start, goal = np.array(w.scenario["start"][:2]), np.array(w.scenario["goal"])
+    grid = w.grid
+    s = tuple(int(v) for v in grid.world_to_cell(start))
+    g = tuple(int(v) for v in grid.world_to_cell(goal))
+    # an independent widest-path search on the exact clearance field, less half a cell
+    best = widest_path_dijkstra(grid.clearance_field, s, g) - grid.resolution / 2
+    assert 0.2 <= best < 0.21
+    assert w.meta["passage_width_m"] == pytest.approx(2 * best, abs=5e-5)
+    assert w.meta["difficulty"] == "hard" and 0.20 <= w.meta["fill"] <= 0.35
+    # a disc wider than the passage by two cells cannot cross at all: no wider way round
+    labels, _ = ndimage.label(~grid.inflate(best + 2 * grid.resolution).occupancy)
+    assert labels[s[1], s[0]] != labels[g[1], g[0]]
+    # every blocked cell centre lies in a post disc (0.075 m) moved <= jitter in x and y
+    ys, xs = np.nonzero(grid.occupancy)
+    pts = grid.cell_to_world(np.column_stack([xs, ys]))
+    reach = 0.075 + p.jitter * math.sqrt(2) + 1e-9
+    lattice_x = p.approach + (np.floor((pts[:, 0] - p.approach) / p.lattice) + 0.5) * p.lattice
+    lattice_y = (np.floor(pts[:, 1] / p.lattice) + 0.5) * p.lattice
+    near = np.full(len(pts), np.inf)
+    for dx in (-1, 0, 1):
+        for dy in (-1, 0, 1):
+            d = np.hypot(
+                pts[:, 0] - lattice_x - dx * p.lattice, pts[:, 1] - lattice_y - dy * p.lattice
+            )
+            near = np.minimum(near, d)
+    assert near.max() <= reach
+    assert clutter_world(np.random.default_rng([13, index]), p).grid == grid
+
+
+def test_passage_set_files_and_bad_sets(tmp_path, capsys):
+    paths = write_worlds("clutter", 1, 2, tmp_path, variant="passages")
+    assert [q.name for q in paths] == ["clutter_passages_0000.yaml"]
+    sc = Scenario.from_yaml(paths[0])
+    assert sc.grid == clutter_world(np.random.default_rng([2, 0]), CLUTTER_SETS["passages"]).grid
+    with pytest.raises(ParameterError, match="unknown dynamic set 'passages'"):
+        write_worlds("dynamic", 1, 0, tmp_path, variant="passages")
+    for kind in ("dynamic", "encounters"):
+        argv = ["worlds", kind, "--set", "passages", "--out", str(tmp_path / "x")]
+        assert main(argv) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and "--set" in err[0]
+    with pytest.raises(ParameterError, match="passage_high"):
+        ClutterParams(passage_high=0.4)
 
 
 def test_difficulty_classes():

@@ -205,11 +205,11 @@ class DWA:
         """Keep ``margin`` [m] from the map instead (a route whose passage leaves less).
 
         With ``passage_mode`` the DWA also takes its passage set there: the route's
-        critics instead of the look-ahead point's (unless the scenario lists its own),
-        braking samples and V_a on the run to the first contact (module docs)."""
+        critics instead of the look-ahead point's (unless the scenario lists its own)
+        and V_a on the run to the first contact (module docs)."""
         p = dataclasses.replace(self.params, static_margin=float(margin))
         if p.passage_mode:
-            p = dataclasses.replace(p, braking_samples=True, va_distance="stopping")
+            p = dataclasses.replace(p, va_distance="stopping")
             if self._paper_critics:
                 self.critics = build_critics(passage_critics(p))
         self.params = p

@@ -78,8 +78,8 @@ class DWAParams(Params):
     )
     passage_mode: bool = param(
         True,
-        doc="on a route that passes where the margin had to be relaxed: passage_critics, "
-        "braking samples and V_a on the run to the first contact",
+        doc="on a route that passes where the margin had to be relaxed: passage_critics "
+        "and V_a on the run to the first contact",
     )
     passage_velocity_weight: float = param(
         1.2, low=0.0, doc="weight of the velocity critic in passage_critics"
@@ -87,7 +87,8 @@ class DWAParams(Params):
     braking_samples: bool = param(
         False,
         doc="where no mover can matter and no sample at the window's top speed is clear over "
-        "the horizon: add samples that brake to rest after their first step (Fox et al. 1997)",
+        "the horizon: add samples that brake to rest after their first step (Fox et al. 1997; "
+        "opt-in: in the passages it led the vessel into bends at speed, docs/performance.md)",
     )
     accelerating_samples: bool = param(
         True, doc="add samples whose rollouts keep accelerating to the top speed"

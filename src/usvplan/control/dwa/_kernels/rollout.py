@@ -95,7 +95,8 @@ def rollout(
     """Roll every sample out; measure the map and the moving obstacles along each.
 
     Sample ``i`` starts at speed ``vs[i]`` and yaw rate ``ws[i]``; its speed grows
-    by ``accs[i]`` [m/s^2] per second up to ``v_top`` (0 = constant speed); a
+    by ``accs[i]`` [m/s^2] per second up to ``v_top`` (0 = constant speed; below 0,
+    a braking sample: it falls after the first step, down to rest); a
     known water current ``(drift_x, drift_y)`` [m/s] drifts every trajectory.
     (Names as in the structures: ``vs, ws, accs`` = ``samples.surge, yaw_rate,
     accel``; ``obs_*`` = ``obs.*``; the rest are fields of ``setup`` and ``limits``.)
