@@ -56,12 +56,16 @@ def _check_rollouts(dwa: DWAParams) -> None:
         )
     steps = math.ceil(ratio)
     samples = 3 + (dwa.v_samples + 1) * (dwa.omega_samples + 2)  # docs/simulation.md, dwa
+    formula = "3 + (v_samples + 1) x (omega_samples + 2)"
+    if dwa.braking_samples:  # a braking copy of every constant-speed sample under way
+        samples += dwa.v_samples * (dwa.omega_samples + 2)
+        formula = "3 + (2 v_samples + 1) x (omega_samples + 2), braking_samples"
     check_count(
         "dwa",
         samples * steps,
         "MAX_ROLLOUT_POINTS",
-        f"rollout poses per control step ({samples} samples = 3 + (v_samples + 1) x "
-        f"(omega_samples + 2), x {steps} steps = ceil(predict_time / dt))",
+        f"rollout poses per control step ({samples} samples = {formula}, x {steps} steps = "
+        "ceil(predict_time / dt))",
     )
 
 

@@ -54,6 +54,11 @@ fallbacks (:mod:`usvplan.control.dwa.recovery.fallbacks`). One :meth:`DWA.comput
    may veto samples with ``-inf``) and returns the best; ties go to the lowest
    sample index (sample 0 is the current motion).
 
+Passage mode (``passage_mode``): where the simulator relaxes ``static_margin``
+(:meth:`DWA.relax_static_margin`), the route's critics replace the look-ahead point's
+(:func:`~usvplan.control.dwa.params.passage_critics`, which says why) and V_a counts
+the run to the first contact (``va_distance: stopping``).
+
 A vessel that can go astern (``v_min < 0``) is sampled forward only; when it is
 stuck facing an obstacle it backs off (:mod:`usvplan.control.dwa.recovery.backoff`,
 ``backoff_after``, ``backoff_distance``; status ``backing_off``).
@@ -202,11 +207,9 @@ class DWA:
         return self.params.static_margin
 
     def relax_static_margin(self, margin: float) -> None:
-        """Keep ``margin`` [m] from the map instead (a route whose passage leaves less).
-
-        With ``passage_mode`` the DWA also takes its passage set there: the route's
-        critics instead of the look-ahead point's (unless the scenario lists its own)
-        and V_a on the run to the first contact (module docs)."""
+        """Keep ``margin`` [m] from the map instead (a route whose passage leaves less);
+        with ``passage_mode``, passage mode too (module docs; a scenario's own
+        ``critics`` are kept)."""
         p = dataclasses.replace(self.params, static_margin=float(margin))
         if p.passage_mode:
             p = dataclasses.replace(p, va_distance="stopping")
