@@ -20,7 +20,8 @@ better (:mod:`usvplan.control.dwa.critics`):
   (DWB GoalDist measured along the path; it counts the way round an obstacle,
   where the straight distance to the look-ahead point does not).
 
-None of them is in the default set; list them in ``dwa: {critics: [...]}``.
+None of them is in the paper's default set; list them in ``dwa: {critics: [...]}``. Passage
+mode uses all three (:func:`usvplan.control.dwa.params.passage_critics`).
 
 Examples
 --------
