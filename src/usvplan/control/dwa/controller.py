@@ -201,6 +201,10 @@ class DWA:
         )
 
     # -- capabilities (usvplan.control.base.Capability) ----------------------------
+    def observe(self, state: State, t: float) -> None:
+        """A command from outside is held at ``t`` [s]: advance the progress along the path."""
+        self.tracker.lookahead_point(state.x, state.y, t)
+
     @property
     def static_margin(self) -> float:
         """Distance [m] kept between the hull and the map."""
@@ -398,7 +402,7 @@ class DWA:
                 return cmd
         k = -1
         if n_feasible:
-            k, score = self._choose(state, target, obstacles, ro, admissible)
+            k, score = self._choose(state, target, obstacles, ro, admissible, t)
             if k >= 0:
                 info.update(score=score, sample=k)
         if k < 0:
@@ -435,8 +439,10 @@ class DWA:
         obstacles: ObstacleSnapshot,
         ro: Rollout,
         admissible: np.ndarray,
+        t: float,
     ) -> tuple[int, float]:
-        """Best admissible sample by the weighted normalised critics (-1: all vetoed)."""
+        """Best admissible sample at ``t`` [s] by the weighted normalised critics (-1: all
+        vetoed)."""
         p, veh = self.params, self.vehicle
         ctx = CriticContext(
             x=float(state.x),
@@ -455,6 +461,7 @@ class DWA:
             path=self.path,
             obstacles=obstacles,
             triggered=ro.result.triggered,
+            t=t,
         )
         return choose_sample(self.critics, ctx, ro.trajectories(), admissible)
 
