@@ -74,7 +74,8 @@ class DWAParams(Params):
         "gap",
         choices=("gap", "stopping"),
         doc="V_a's dist for the map: the least hull gap along the sample (the paper's reading), "
-        "or the run before its first contact (Fox et al. 1997: can it stop in time?)",
+        "or the run before its first contact (Fox et al. 1997: can it stop in time?; with "
+        "va_static_only, else the gap)",
     )
     passage_mode: bool = param(
         True,
