@@ -54,6 +54,11 @@ fallbacks (:mod:`usvplan.control.dwa.recovery.fallbacks`). One :meth:`DWA.comput
    may veto samples with ``-inf``) and returns the best; ties go to the lowest
    sample index (sample 0 is the current motion).
 
+Passage mode (``passage_mode``): where the simulator relaxes ``static_margin``
+(:meth:`DWA.relax_static_margin`), the route's critics replace the look-ahead point's
+(:func:`~usvplan.control.dwa.params.passage_critics`, which says why) and V_a counts
+the run to the first contact (``va_distance: stopping``).
+
 A vessel that can go astern (``v_min < 0``) is sampled forward only; when it is
 stuck facing an obstacle it backs off (:mod:`usvplan.control.dwa.recovery.backoff`,
 ``backoff_after``, ``backoff_distance``; status ``backing_off``).
@@ -90,7 +95,7 @@ from usvplan.control.base import Capability, Command, CommandStatus
 from usvplan.control.dwa.critics import Critic, CriticContext, build_critics, choose_sample
 from usvplan.control.dwa.critics.timed import TimedPathCritic
 from usvplan.control.dwa.generator import Rollout, TrajectoryGenerator
-from usvplan.control.dwa.params import DWAParams, paper_critics
+from usvplan.control.dwa.params import DWAParams, paper_critics, passage_critics
 from usvplan.control.dwa.recovery import fallbacks
 from usvplan.control.dwa.recovery.backoff import BackOff
 from usvplan.control.dwa.recovery.escapes import Escapes
@@ -184,6 +189,7 @@ class DWA(PathFollowing):
         self.critics: list[Critic] = build_critics(
             paper_critics(params) if critics is None else critics
         )
+        self._paper_critics = critics is None  # (passage mode swaps only the default set)
         if predictor is None or isinstance(predictor, (str, Mapping)):
             self._predictor_spec = predictor or params.predictor
             predictor = PREDICTORS.make(self._predictor_spec, where="dwa.predictor")
@@ -196,8 +202,14 @@ class DWA(PathFollowing):
 
     # -- capabilities (usvplan.control.base.Capability) ----------------------------
     def relax_static_margin(self, margin: float) -> None:
-        """Keep ``margin`` [m] from the map instead (a route whose passage leaves less)."""
+        """Keep ``margin`` [m] from the map instead (a route whose passage leaves less);
+        with ``passage_mode``, passage mode too (module docs; a scenario's own
+        ``critics`` are kept)."""
         p = dataclasses.replace(self.params, static_margin=float(margin))
+        if p.passage_mode:
+            p = dataclasses.replace(p, va_distance="stopping")
+            if self._paper_critics:
+                self.critics = build_critics(passage_critics(p))
         self.params = p
         self.generator = TrajectoryGenerator(p, self.vehicle, self.grid, self.control_period,
                                              self.current)  # fmt: skip
