@@ -90,6 +90,16 @@ def _kind(mode: int) -> str:
     return next((words for test, words in kinds if test(mode)), "not a regular file")
 
 
+def _check_regular(path: Path, mode: int, verb: str) -> None:
+    """Raise unless ``mode`` (of ``path``, from ``os.stat``) is a regular file's."""
+    if stat.S_ISDIR(mode):
+        raise IsADirectoryError(errno.EISDIR, os.strerror(errno.EISDIR), str(path))
+    if not stat.S_ISREG(mode):
+        raise ParameterError(
+            f"{path}: is {_kind(mode)}, not a regular file; usvplan {verb} only regular files"
+        )
+
+
 def _same_file(a: Path, b: Path) -> bool:
     """Whether writing ``a`` would land on file ``b`` (same inode, also via links).
 
@@ -161,12 +171,7 @@ def check_source(path: PathLike) -> Path:
         mode = os.stat(source).st_mode
     except OSError as exc:
         raise type(exc)(exc.errno, exc.strerror, str(source)) from None
-    if stat.S_ISDIR(mode):
-        raise IsADirectoryError(errno.EISDIR, os.strerror(errno.EISDIR), str(source))
-    if not stat.S_ISREG(mode):
-        raise ParameterError(
-            f"{source}: is {_kind(mode)}, not a regular file; usvplan reads only regular files"
-        )
+    _check_regular(source, mode, "reads")
     return source
 
 
@@ -188,9 +193,10 @@ def check_target(path: PathLike, *, inputs: Iterable[PathLike] = ()) -> Path:
 
     Examples
     --------
-    >>> check_target("/dev/null")  # doctest: +ELLIPSIS
+    >>> check_target("/tmp/usvplan-example/results.csv").name  # the folder is made later
+    'results.csv'
+    >>> check_target("/dev/null", inputs=["/dev/null"])  # doctest: +ELLIPSIS
     Traceback (most recent call last):
-    ...
     usvplan.errors.ParameterError: /dev/null: is a character device, not a regular file; ...
     """
     target = Path(path)
@@ -200,12 +206,8 @@ def check_target(path: PathLike, *, inputs: Iterable[PathLike] = ()) -> Path:
         mode = None
     except NotADirectoryError:
         mode = None  # a parent is a file: reported below
-    if mode is not None and stat.S_ISDIR(mode):
-        raise IsADirectoryError(errno.EISDIR, os.strerror(errno.EISDIR), str(target))
-    if mode is not None and not stat.S_ISREG(mode):
-        raise ParameterError(
-            f"{target}: is {_kind(mode)}, not a regular file; usvplan writes only regular files"
-        )
+    if mode is not None:
+        _check_regular(target, mode, "writes")
     for parent in target.parents:
         if parent.exists():
             if not parent.is_dir():

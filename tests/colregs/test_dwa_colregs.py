@@ -48,7 +48,10 @@ def vessel(**kw):
     [
         (scenario(obstacles=[vessel(kind="ship")]), r"^obstacles\[0\]\.kind: expected one of"),
         (scenario(obstacles=[vessel(length=-1)]), r"^obstacles\[0\]\.length: must be > 0"),
-        (scenario(obstacles=[vessel(beam="wide")]), r"^obstacles\[0\]\.beam: expected a finite"),
+        (
+            scenario(obstacles=[vessel(beam="wide")]),
+            r"^obstacles\[0\]\.beam: expected a number with a unit \(m, km, nm",
+        ),
         (scenario(obstacles=[vessel(draught=2.0)]), r"^obstacles\[0\]\.draught: unknown key"),
         (
             scenario(obstacles=[{"radius": 2.0, "velocity": [0, 1], "start": [0, 0], "length": 5}]),

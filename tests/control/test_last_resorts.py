@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from usvplan.control.base import make_controller
 from usvplan.control.dwa import DWA, DWAParams
 from usvplan.control.dwa.recovery import fallbacks
 from usvplan.errors import ParameterError
@@ -61,3 +62,16 @@ def test_an_unknown_last_resort_is_refused_naming_the_key():
     grid = GridMap(np.zeros((20, 20), bool), resolution=0.1)
     with pytest.raises(ParameterError, match=r"dwa\.last_resort: unknown last resort 'hope'"):
         DWA(DWAParams(last_resort="hope"), VEHICLE, grid)
+
+
+def test_a_last_resort_is_given_in_the_one_spec_form_of_every_part():
+    grid = GridMap(np.zeros((20, 20), bool), resolution=0.1)
+    spec = {"type": "dwa", "last_resort": {"type": "time_to_contact"}}
+    dwa = make_controller(spec, VEHICLE, grid)
+    # the parameters still name the chosen part; the function is the registered one
+    assert dwa.params.last_resort == "time_to_contact"
+    assert dwa._last_resort is fallbacks.LAST_RESORTS.get("time_to_contact")
+    with pytest.raises(ParameterError, match=r"controller\.last_resort: 'clearance' takes no"):
+        DWA.check_options({"last_resort": {"type": "clearance", "k": 1}}, "controller")
+    with pytest.raises(ParameterError, match=r"controller\.last_resort: unknown last resort"):
+        DWA.check_options({"last_resort": {"type": "hope"}}, "controller")

@@ -129,6 +129,10 @@ class DWA(PathFollowing):
     predictor : spec or :class:`~usvplan.prediction.predictors.Predictor`, optional
         A name or ``{"type": name, ...}`` of
         :data:`~usvplan.prediction.predictors.PREDICTORS`; default ``params.predictor``.
+    last_resort : spec, optional
+        A name or ``{"type": name}`` of
+        :data:`~usvplan.control.dwa.recovery.fallbacks.LAST_RESORTS` (they take no
+        parameters); default ``params.last_resort``.
 
     Examples
     --------
@@ -145,7 +149,7 @@ class DWA(PathFollowing):
     name: ClassVar[str] = "dwa"
     Params: ClassVar[type] = DWAParams
     capabilities: ClassVar[frozenset[Capability]] = frozenset(Capability)
-    spec_options: ClassVar[tuple[str, ...]] = ("critics", "predictor")
+    spec_options: ClassVar[tuple[str, ...]] = ("critics", "predictor", "last_resort")
 
     def __init__(
         self,
@@ -156,12 +160,12 @@ class DWA(PathFollowing):
         current: tuple[float, float] = (0.0, 0.0),
         critics: Sequence[Mapping[str, Any] | str | Critic] | None = None,
         predictor: Mapping[str, Any] | str | Predictor | None = None,
+        last_resort: Mapping[str, Any] | str | None = None,
     ) -> None:
         self.params = params
-        try:
-            self._last_resort = fallbacks.LAST_RESORTS.get(params.last_resort)
-        except UnknownComponent as exc:
-            raise ParameterError(f"dwa.last_resort: {exc}") from None
+        self._last_resort = _last_resort(
+            params.last_resort if last_resort is None else last_resort, "dwa.last_resort"
+        )
         self.current = (float(current[0]), float(current[1]))
         # the samples go forward only; a vessel that can go astern backs off when stuck
         self.backoff = None
@@ -248,8 +252,11 @@ class DWA(PathFollowing):
 
     @classmethod
     def check_options(cls, options: Mapping[str, Any], where: str = "dwa") -> None:
-        """Validate the scenario's ``critics`` (errors name ``where.critics[i]``) and
-        ``predictor`` (a name or ``{type: name, ...params}`` of PREDICTORS) options."""
+        """Validate the scenario's ``critics`` (errors name ``where.critics[i]``),
+        ``predictor`` (a name or ``{type: name, ...params}`` of PREDICTORS) and
+        ``last_resort`` (a name or ``{type: name}`` of LAST_RESORTS) options."""
+        if "last_resort" in options:
+            _last_resort(options["last_resort"], f"{where}.last_resort")
         if "predictor" in options:
             try:
                 PREDICTORS.make(options["predictor"], where=f"{where}.predictor")
@@ -478,3 +485,16 @@ class DWA(PathFollowing):
             info.update(sample=k)
         info.update(acc=float(s.accel[k]), v_top=s.v_top)
         return Command(float(s.surge[k]), float(s.yaw_rate[k]), status, info)
+
+
+def _last_resort(spec: Mapping[str, Any] | str, where: str) -> Any:
+    """The function of LAST_RESORTS that ``spec`` (a name or ``{type: name}``) names."""
+    if spec_params(spec):
+        raise ParameterError(
+            f"{where}: {spec_type(spec)!r} takes no parameters "
+            f"(got {', '.join(sorted(map(str, spec_params(spec))))})"
+        )
+    try:
+        return fallbacks.LAST_RESORTS.get(spec_type(spec))
+    except UnknownComponent as exc:
+        raise ParameterError(f"{where}: {exc}") from None

@@ -105,7 +105,8 @@ class DWAParams(Params):
     last_resort: str = param(
         "clearance",
         doc="no collision-free sample: a name in control.dwa.recovery.fallbacks.LAST_RESORTS "
-        "(clearance: keep farthest away; time_to_contact: put the first contact off longest)",
+        "(in a scenario also {type: name}; clearance: keep farthest away; time_to_contact: "
+        "put the first contact off longest)",
     )
     escape_manoeuvres: bool = param(
         True,

@@ -20,6 +20,7 @@ __all__ = [
     "finite_number",
     "read_lines",
     "read_text_bytes",
+    "shown_value",
 ]
 
 MAX_CELLS = 2**27
@@ -88,6 +89,19 @@ def read_lines(path: str | os.PathLike[str]) -> list[str]:
         return data.decode("latin-1").splitlines()
 
 
+def shown_value(value: object, limit: int = 60) -> str:
+    """``repr(value)`` for a message; longer than ``limit`` (>= 20), its first
+    ``limit - 20`` characters and its length (a file's megabyte-long value stays one line).
+
+    >>> shown_value([1.5, "x"]), shown_value("y" * 100, 30)
+    ("[1.5, 'x']", "'yyyyyyyyy...(102 characters)")
+    """
+    shown = repr(value)
+    if len(shown) <= limit:
+        return shown
+    return f"{shown[: limit - 20]}...({len(shown)} characters)"
+
+
 def finite_number(value: object) -> float | None:
     """``value`` as a float if it is a finite real number (not a bool), else ``None``."""
     if isinstance(value, bool) or not isinstance(value, int | float):
@@ -112,8 +126,7 @@ def check_resolution(
     number = finite_number(value)
     low, high = RESOLUTION_RANGE
     if number is None or not low <= number <= high:
-        shown = repr(value)
-        shown = shown if len(shown) <= 40 else f"{shown[:20]}...({len(shown)} characters)"
+        shown = shown_value(value, 40)
         raise MapFormatError(
             f"{what} must be a number in [{low:g}, {high:g}] m/cell, got {shown} "
             "(RESOLUTION_RANGE: a micrometre to 10 000 km)",
@@ -131,8 +144,7 @@ def check_origin(
         raise MapFormatError(f"{what} must be [x, y] in metres, got {value!r}", path, line=line)
     pair = tuple(finite_number(v) for v in value)
     if None in pair:
-        shown = repr(value)
-        shown = shown if len(shown) <= 60 else f"{shown[:40]}...({len(shown)} characters)"
+        shown = shown_value(value)
         raise MapFormatError(f"{what} must be two finite numbers, got {shown}", path, line=line)
     return pair  # type: ignore[return-value]
 

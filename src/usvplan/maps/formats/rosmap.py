@@ -30,7 +30,12 @@ import yaml
 from usvplan._atomic import atomic_write_bytes, atomic_write_text, check_target
 from usvplan._yaml import load_yaml
 from usvplan.errors import MapFormatError
-from usvplan.maps.formats._common import check_resolution, check_unit_interval, finite_number
+from usvplan.maps.formats._common import (
+    check_resolution,
+    check_unit_interval,
+    finite_number,
+    shown_value,
+)
 from usvplan.maps.formats.image import check_unknown, encode_image, load_pixels
 from usvplan.maps.grid import GridMap
 
@@ -190,8 +195,7 @@ def _origin(value: object, path: Path, line: int | None) -> tuple[float, float]:
         raise MapFormatError(f"origin must be [x, y, yaw], got {value!r}", path, line=line)
     numbers = [finite_number(item) for item in value]
     if None in numbers:
-        shown = repr(value)
-        shown = shown if len(shown) <= 60 else f"{shown[:40]}...({len(shown)} characters)"
+        shown = shown_value(value)
         raise MapFormatError(f"origin must hold finite numbers, got {shown}", path, line=line)
     if len(numbers) == 3 and numbers[2] != 0.0:
         raise MapFormatError(
