@@ -53,8 +53,9 @@ class Capability(enum.StrEnum):
       ``relax_static_margin(margin)`` (the route's narrowest passage leaves less);
     * ``PREDICTOR`` — ``make_predictor()`` (a fresh predictor of its kind, for the
       timed route's plan) and ``set_predictor(predictor)`` (e.g. the known tracks);
-    * ``COLREGS`` — a classmethod ``compose_colregs(spec, on, own_hull)`` that returns
-      its scenario spec with the COLREGs rules added (``colregs: true``);
+    * ``COLREGS`` — a classmethod ``compose_colregs(spec, params, on, own_hull)`` that
+      returns its scenario spec with the COLREGs rules added (``colregs: true``; ``params``
+      its parameters, ``own_hull`` the own ``(length, beam)`` [m]);
     * ``PROGRESS`` — ``observe(state, t)``: while a command from outside is held (an
       agent of :mod:`usvplan.gym`), the progress along the path (``remaining``) still
       advances as :meth:`Controller.compute` would advance it. Without it the stuck

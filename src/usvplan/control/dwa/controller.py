@@ -92,6 +92,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from usvplan.control.base import Capability, Command, CommandStatus
+from usvplan.control.dwa import spec
 from usvplan.control.dwa.critics import Critic, CriticContext, build_critics, choose_sample
 from usvplan.control.dwa.critics.timed import TimedPathCritic
 from usvplan.control.dwa.generator import Rollout, TrajectoryGenerator
@@ -100,10 +101,8 @@ from usvplan.control.dwa.recovery import fallbacks
 from usvplan.control.dwa.recovery.backoff import BackOff
 from usvplan.control.dwa.recovery.escapes import Escapes
 from usvplan.control.tracking import PathFollowing, PathTracker, TimedTracker
-from usvplan.errors import ParameterError, UnknownComponent
 from usvplan.maps.grid import GridMap
 from usvplan.prediction.predictors import PREDICTORS, Predictor
-from usvplan.registry import spec_params, spec_type
 from usvplan.snapshot import ObstacleSnapshot
 from usvplan.vehicle.model import State, VehicleParams
 
@@ -163,7 +162,7 @@ class DWA(PathFollowing):
         last_resort: Mapping[str, Any] | str | None = None,
     ) -> None:
         self.params = params
-        self._last_resort = _last_resort(
+        self._last_resort = spec.last_resort(
             params.last_resort if last_resort is None else last_resort, "dwa.last_resort"
         )
         self.current = (float(current[0]), float(current[1]))
@@ -252,50 +251,17 @@ class DWA(PathFollowing):
 
     @classmethod
     def check_options(cls, options: Mapping[str, Any], where: str = "dwa") -> None:
-        """Validate the scenario's ``critics`` (errors name ``where.critics[i]``),
-        ``predictor`` (a name or ``{type: name, ...params}`` of PREDICTORS) and
-        ``last_resort`` (a name or ``{type: name}`` of LAST_RESORTS) options."""
-        if "last_resort" in options:
-            _last_resort(options["last_resort"], f"{where}.last_resort")
-        if "predictor" in options:
-            try:
-                PREDICTORS.make(options["predictor"], where=f"{where}.predictor")
-            except UnknownComponent as exc:
-                raise UnknownComponent(f"{where}.predictor: {exc}") from None
-        specs = options.get("critics")
-        if specs is None:
-            return
-        if not isinstance(specs, Sequence) or isinstance(specs, str):
-            raise ParameterError(
-                f"{where}.critics: expected a list of {{type: name, weight: w, ...}}"
-            )
-        try:
-            build_critics(specs, where=f"{where}.critics")
-        except UnknownComponent as exc:
-            raise UnknownComponent(f"{where}.critics: {exc}") from None
+        """Validate the scenario's ``critics``, ``predictor`` and ``last_resort`` options
+        (:func:`usvplan.control.dwa.spec.check_options`)."""
+        spec.check_options(options, where)
 
     @classmethod
     def compose_colregs(
-        cls, spec: Mapping[str, Any], params: DWAParams, on: bool, own_hull: tuple[float, float]
+        cls, options: Mapping[str, Any], params: DWAParams, on: bool, own_hull: tuple[float, float]
     ) -> dict[str, Any]:
-        """``spec`` with the COLREGs critic (:mod:`usvplan.control.dwa.critics.colregs`) added to
-        its ``critics`` (``on``; the default list of ``params`` if none is given) and the own
-        hull ``(length, beam)`` [m] filled in every COLREGs critic it lists."""
-        specs = spec.get("critics")
-        listed = specs is not None and any(spec_type(c) == "colregs" for c in specs)
-        if not on and not listed:
-            return dict(spec)
-        specs = [*(paper_critics(params) if specs is None else specs)]
-        if not listed:
-            specs.append("colregs")
-        out = []
-        for c in specs:
-            if spec_type(c) == "colregs":
-                c = {"type": "colregs", **spec_params(c)}
-                c.setdefault("own_length", own_hull[0])
-                c.setdefault("own_beam", own_hull[1])
-            out.append(c)
-        return {**spec, "critics": tuple(out)}
+        """``options`` with the COLREGs critic composed in
+        (:func:`usvplan.control.dwa.spec.compose_colregs`)."""
+        return spec.compose_colregs(options, params, on, own_hull)
 
     # -- path -------------------------------------------------------------------
     def reset(self, path: np.ndarray) -> None:
@@ -485,16 +451,3 @@ class DWA(PathFollowing):
             info.update(sample=k)
         info.update(acc=float(s.accel[k]), v_top=s.v_top)
         return Command(float(s.surge[k]), float(s.yaw_rate[k]), status, info)
-
-
-def _last_resort(spec: Mapping[str, Any] | str, where: str) -> Any:
-    """The function of LAST_RESORTS that ``spec`` (a name or ``{type: name}``) names."""
-    if spec_params(spec):
-        raise ParameterError(
-            f"{where}: {spec_type(spec)!r} takes no parameters "
-            f"(got {', '.join(sorted(map(str, spec_params(spec))))})"
-        )
-    try:
-        return fallbacks.LAST_RESORTS.get(spec_type(spec))
-    except UnknownComponent as exc:
-        raise ParameterError(f"{where}: {exc}") from None
