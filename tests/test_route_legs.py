@@ -91,7 +91,8 @@ def test_spread_lies_between_two_independent_measures(leg):
     frame = pyproj.Proj(f"+proj=aeqd +ellps=WGS84 +lat_0={mid_lat} +lon_0={mid_lon}")
     geodesic = shapely.LineString(np.column_stack(frame(g_lon, g_lat)))
     lower = geodesic.distance(shapely.Point(0.0, 0.0))
-    assert got >= lower - 0.01
+    # (spread samples 32 points a reading: it finds the widest gap to 1 %, as it says)
+    assert got >= 0.99 * lower - 0.01
 
 
 @settings(max_examples=10, deadline=None)
@@ -155,3 +156,26 @@ def test_certified_clearance_matches_shapely_on_densified_legs(seed, lat0):
             # 10 m sampling and the 1e-4 degree edges of the independent measure: 2 cm
             assert check.clearance == pytest.approx(distance, abs=0.02 + 1e-5 * distance)
             assert on_land == 0.0
+
+
+def test_a_leg_past_the_tangent_planes_horizon_has_every_reading_and_is_certified():
+    # the planner's raw Balboa - Shanghai route holds such a leg (24.3 N, 111.7 W to
+    # 31.1 N, 141.1 E: 10 140 km); the orthographic frame has no point for its far end
+    lat1, lon1, lat2, lon2 = 24.31175, -111.72008, 31.105, 141.08543
+    ortho = pyproj.Proj(f"+proj=ortho +ellps=WGS84 +lat_0={lat1} +lon_0={lon1}")
+    assert not np.isfinite(ortho(lon2, lat2)[0])
+    for reading in READINGS:
+        lat, lon = reading_points(reading, lat1, lon1, lat2, lon2, 50_000.0)
+        assert np.all(np.isfinite(lat)) and np.all(np.isfinite(lon)), reading
+        assert (lat[-1], (lon[-1] + 180) % 360 - 180) == pytest.approx((lat2, lon2))
+    # read locally, it is the straight line of the start's azimuthal equidistant frame
+    lat, lon = reading_points("local", lat1, lon1, lat2, lon2, 50_000.0)
+    aeqd = pyproj.Proj(f"+proj=aeqd +ellps=WGS84 +lat_0={lat1} +lon_0={lon1}")
+    x, y = aeqd(lon, lat)
+    d = np.array([x[-1] - x[0], y[-1] - y[0]])
+    off = np.abs(d[0] * (y - y[0]) - d[1] * (x - x[0])) / np.hypot(*d)
+    assert off.max() < 1e-3
+    # certified under all four readings, against an island beside the leg's start
+    island = polygon_land([shapely.box(-111.0, 23.0, -110.5, 23.5)])
+    cert = certify(np.array([lat1, lat2]), np.array([lon1, lon2]), island)
+    assert not cert.on_land and 50_000.0 < cert.clearance < 200_000.0

@@ -13,7 +13,9 @@ readings of a leg from ``(lat1, lon1)`` to ``(lat2, lon2)`` [deg] on WGS-84:
 ``local``
     a straight line in the flat frame tangent to the ellipsoid at the leg's start
     (east/north of the local level frame, an orthographic projection there: the
-    frame an autopilot's navigation filter steers in);
+    frame an autopilot's navigation filter steers in; a leg whose far end lies
+    beyond that frame's horizon, over a quarter of the globe away, is read in the
+    start's azimuthal equidistant frame instead);
 ``latlon``
     a straight line in latitude and longitude (plotting tools, simple autopilot code;
     ArduPilot's north/east offsets scaled by a fixed cosine are the same line).
@@ -112,6 +114,14 @@ def _rhumb(lat1: float, lon1: float, lat2: float, lon2: float, t: np.ndarray):
 
 def _local(lat1: float, lon1: float, lat2: float, lon2: float, t: np.ndarray):
     definition = f"+proj=ortho +ellps=WGS84 +lat_0={lat1!r} +lon_0={lon1!r}"
+    lat, lon = _straight_in(definition, lat1, lon1, lat2, lon2, t)
+    if np.all(np.isfinite(lat)) and np.all(np.isfinite(lon)):
+        return lat, lon
+    # The far end lies beyond the tangent plane's horizon (a leg of some 10 000 km, as an
+    # ocean planner's raw route may hold): the orthographic frame has no point for it.
+    # The straight line of the start's azimuthal equidistant frame is the same frame's
+    # east/north near the start and reaches every point but the antipode.
+    definition = f"+proj=aeqd +ellps=WGS84 +lat_0={lat1!r} +lon_0={lon1!r}"
     return _straight_in(definition, lat1, lon1, lat2, lon2, t)
 
 
@@ -161,6 +171,11 @@ def reading_points(
     lon = np.asarray(lon, float)
     lon = lon1 + (lon - lon1 + 180.0) % 360.0 - 180.0  # continue from lon1 across 180
     lat, lon = np.asarray(lat, float), lon
+    if not (np.all(np.isfinite(lat)) and np.all(np.isfinite(lon))):
+        raise ParameterError(
+            f"leg ({lat1:.6f}, {lon1:.6f}) -> ({lat2:.6f}, {lon2:.6f}): no {reading} line "
+            "between these points (antipodal ends?)"
+        )
     lat[[0, -1]], lon[[0, -1]] = (lat1, lat2), (lon1, lon2)  # the waypoints exactly
     return lat, lon
 
