@@ -12,7 +12,6 @@ line keep); if there is none, the far point stays.
 
 from __future__ import annotations
 
-import itertools
 import math
 from typing import Any
 
@@ -46,7 +45,9 @@ class PathFollowing:
 
     def observe(self, state: Any, t: float) -> None:
         """A command from outside is held at ``t`` [s]: advance the progress along the path."""
-        self.tracker.lookahead_point(state.x, state.y, t)
+        # progress only: the look-ahead point (and its line-of-sight search, the costliest
+        # part) is of use to the controller's own command, which finds it afresh
+        self.tracker.advance(state.x, state.y)
 
 
 class PathTracker:
@@ -127,6 +128,11 @@ class PathTracker:
     def speed_cap(self, x: float, y: float, t: float) -> float:
         """Speed [m/s] the path asks for at ``(x, y)`` at time ``t``: none (a timed path's)."""
         return math.inf
+
+    def advance(self, x: float, y: float) -> None:
+        """Advance the progress index to the nearest path point (as :meth:`lookahead_point`
+        does) without finding the look-ahead point."""
+        self.index, _ = _lookahead(self.path, self.arc, self.index, self.window, x, y, 0.0)
 
     def lookahead_point(self, x: float, y: float, t: float = 0.0) -> np.ndarray:
         """Advance the progress index to the nearest path point; return the look-ahead point
@@ -253,14 +259,21 @@ class TimedTracker(PathTracker):
 
 
 def _densify(path: np.ndarray, spacing: float) -> np.ndarray:
-    """Insert points so that consecutive path points are at most ``spacing`` apart."""
+    """Insert points so that consecutive path points are at most ``spacing`` apart.
+
+    Segment ``a -> b`` cut into ``n`` gets the points ``a + (b - a) * (i / n)``, ``i = 1
+    .. n``, the same arithmetic per element for all segments at once (a planner's path
+    has thousands of segments; a loop over them was most of a reset's time).
+    """
     if len(path) < 2:
         return path.copy()
-    out = [path[:1]]
-    for a, b in itertools.pairwise(path):
-        n = max(1, math.ceil(float(np.hypot(*(b - a))) / spacing))
-        out.append(a + (b - a) * (np.arange(1, n + 1)[:, None] / n))
-    return np.vstack(out)
+    a, b = path[:-1], path[1:]
+    d = b - a
+    n = np.maximum(1, np.ceil(np.hypot(d[:, 0], d[:, 1]) / spacing)).astype(np.int64)
+    seg = np.repeat(np.arange(len(n)), n)
+    i = np.arange(1, len(seg) + 1) - np.repeat(np.cumsum(n) - n, n)  # 1 .. n per segment
+    f = (i / n[seg])[:, None]
+    return np.vstack([path[:1], a[seg] + d[seg] * f])
 
 
 @numba.njit(cache=True)

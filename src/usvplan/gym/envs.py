@@ -46,7 +46,7 @@ from gymnasium import spaces
 
 from usvplan.control.base import Command, CommandStatus
 from usvplan.errors import ParameterError
-from usvplan.gym.observation import FEATURES, kinematics, lidar
+from usvplan.gym.observation import FEATURES, Lidar, kinematics
 from usvplan.gym.rewards import Rewards
 from usvplan.sim.scenario import Scenario, load_scenario
 from usvplan.sim.simulator import Simulation
@@ -146,6 +146,12 @@ class USVEnv(gymnasium.Env):
         rng = self.config["obs_range"] or max(20.0 * veh.robot_radius, 10.0 * veh.v_max)
         self._range = float(rng)
         self.sim = Simulation(self.scenario)
+        obs = self.config["observation"]
+        self._lidar = (
+            Lidar(self.scenario.grid, int(obs["beams"]), self._range)
+            if obs["type"] == "lidar"
+            else None
+        )
         self.rewards = Rewards(self.scenario, self.config["reward"])
         self._last = self._observed()
         self.rewards.start(self._last)
@@ -173,9 +179,8 @@ class USVEnv(gymnasium.Env):
     def _observation(self, observed: Any) -> np.ndarray:
         _, state, snap = observed
         sc = self.scenario
-        if self.config["observation"]["type"] == "lidar":
-            beams = int(self.config["observation"]["beams"])
-            return lidar(state, sc.grid, snap, beams, self._range)
+        if self._lidar is not None:
+            return self._lidar(state, snap)
         gap = float(sc.grid.clearance([state.x, state.y])) - sc.vehicle.robot_radius
         k = int(self.config["observation"]["obstacles_count"])
         return kinematics(state, np.asarray(sc.goal), snap, gap, sc.vehicle, k, self._range)

@@ -24,9 +24,10 @@ from __future__ import annotations
 import math
 from typing import Any
 
+import numba
 import numpy as np
 
-__all__ = ["FEATURES", "kinematics", "lidar"]
+__all__ = ["FEATURES", "Lidar", "kinematics", "lidar"]
 
 FEATURES = 7
 """Columns of the kinematics observation."""
@@ -76,6 +77,73 @@ def kinematics(
     return np.clip(out, -1.0, 1.0)
 
 
+class Lidar:
+    """The lidar observation (module docs) on one map, its rays' directions and samples
+    laid out once (an environment builds one per episode and calls it every step).
+
+    Parameters
+    ----------
+    grid : GridMap
+        The map the rays sample (every half cell; outside it is a wall).
+    beams : int
+        Rays, evenly spaced from dead ahead, counter-clockwise.
+    rng : float
+        Range [m]; the observation is the distance over it.
+    """
+
+    def __init__(self, grid: Any, beams: int, rng: float) -> None:
+        self.offsets = 2.0 * math.pi * np.arange(beams) / beams  # [rad] from the heading
+        step = 0.5 * grid.resolution
+        self.samples = np.arange(step, rng + step, step)  # [m] along a ray
+        self.occupancy = np.ascontiguousarray(grid.occupancy, dtype=np.bool_)
+        self.origin = (float(grid.origin[0]), float(grid.origin[1]))
+        self.resolution = float(grid.resolution)
+        self.rng = float(rng)
+        self.out = np.empty(beams, dtype=np.float32)
+
+    def __call__(self, state: Any, snapshot: Any) -> np.ndarray:
+        """The ``(beams,)`` float32 observation of own ``state`` among ``snapshot``'s discs."""
+        angles = state.psi + self.offsets
+        pos = np.asarray(snapshot.positions, dtype=float).reshape(-1, 2)
+        radii = np.asarray(snapshot.radii, dtype=float).reshape(-1)
+        _rays(float(state.x), float(state.y), np.cos(angles), np.sin(angles), self.samples,
+              self.occupancy, self.origin[0], self.origin[1], self.resolution, pos, radii,
+              self.rng, self.out)  # fmt: skip
+        return self.out.copy()  # the caller may keep it; the buffer is refilled next step
+
+
+@numba.njit(cache=True)
+def _rays(x: float, y: float, ux: np.ndarray, uy: np.ndarray, samples: np.ndarray,
+          occupancy: np.ndarray, origin_x: float, origin_y: float, resolution: float,
+          pos: np.ndarray, radii: np.ndarray, rng: float, out: np.ndarray) -> None:  # fmt: skip
+    """Fill ``out`` with each ray's first blocked sample, or disc entry, over ``rng``.
+
+    Each ray stops at its first blocked sample (the array version sampled all of them);
+    the arithmetic is the array version's, element by element, so the distances are the
+    same to the bit.
+    """
+    h, w = occupancy.shape
+    for b in range(ux.shape[0]):
+        dist = rng
+        for k in range(samples.shape[0]):
+            col = math.floor((x + ux[b] * samples[k] - origin_x) / resolution)
+            row = math.floor((y + uy[b] * samples[k] - origin_y) / resolution)
+            if col < 0 or col >= w or row < 0 or row >= h or occupancy[row, col]:
+                dist = samples[k]  # outside the map is a wall
+                break
+        enter = math.inf  # ray-disc: |p + s u - c| = r, the smaller root ahead
+        for i in range(pos.shape[0]):
+            cx, cy = pos[i, 0] - x, pos[i, 1] - y
+            along = ux[b] * cx + uy[b] * cy
+            perp2 = cx * cx + cy * cy - along * along
+            r2 = radii[i] * radii[i]
+            half = math.sqrt(max(r2 - perp2, 0.0))
+            if perp2 <= r2 and along + half > 0.0:
+                enter = min(enter, along - half)
+        dist = min(dist, max(enter, 0.0))
+        out[b] = min(dist, rng) / rng
+
+
 def lidar(state: Any, grid: Any, snapshot: Any, beams: int, rng: float) -> np.ndarray:
     """The lidar observation (module docs): ``(beams,)`` distances over ``rng`` [m].
 
@@ -89,26 +157,4 @@ def lidar(state: Any, grid: Any, snapshot: Any, beams: int, rng: float) -> np.nd
     (East: the wall 15 m off, beyond the range; north: the disc, exactly; west and south:
     the map's edge 5 m off, found at the first half-cell sample past it.)
     """
-    angles = state.psi + 2.0 * math.pi * np.arange(beams) / beams
-    ux, uy = np.cos(angles), np.sin(angles)
-    dist = np.full(beams, rng)
-    step = 0.5 * grid.resolution
-    s = np.arange(step, rng + step, step)
-    px = state.x + ux[:, None] * s[None, :]
-    py = state.y + uy[:, None] * s[None, :]
-    col = np.floor((px - grid.origin[0]) / grid.resolution).astype(np.int64)
-    row = np.floor((py - grid.origin[1]) / grid.resolution).astype(np.int64)
-    inside = (col >= 0) & (col < grid.width) & (row >= 0) & (row < grid.height)
-    blocked = ~inside  # outside the map is a wall
-    blocked[inside] = grid.occupancy[row[inside], col[inside]]
-    hit = blocked.any(axis=1)
-    dist[hit] = s[np.argmax(blocked[hit], axis=1)]
-    pos = np.asarray(snapshot.positions, dtype=float).reshape(-1, 2)
-    if len(pos):  # ray-disc: |p + s u - c| = r, the smaller root ahead
-        cx, cy = pos[:, 0] - state.x, pos[:, 1] - state.y
-        along = ux[:, None] * cx + uy[:, None] * cy
-        perp2 = cx**2 + cy**2 - along**2
-        half = np.sqrt(np.maximum(snapshot.radii**2 - perp2, 0.0))
-        enter = np.where((perp2 <= snapshot.radii**2) & (along + half > 0), along - half, np.inf)
-        dist = np.minimum(dist, np.maximum(enter.min(axis=1), 0.0))
-    return (np.minimum(dist, rng) / rng).astype(np.float32)
+    return Lidar(grid, beams, rng)(state, snapshot)
