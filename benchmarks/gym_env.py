@@ -1,67 +1,99 @@
 """Environment steps per second of usvplan.gym, against the bare simulator and CartPole.
 
 Interleaved rounds; in each, ``--steps`` steps of every configuration with seeded
-random actions (an episode that ends is reset, and the reset is counted in the time):
+random actions, drawn before the clock starts (an episode that ends is reset from a
+fresh seed):
 
 * ``Navigate-v0`` (a clutter world, lidar of 36 beams), the target configuration
-  (10 000 steps/s was asked for);
+  (10 000 steps/s was asked for), timed twice: with the resets counted (what a training
+  loop sees) and steps only (the resets' time left out);
 * ``Navigate-v0`` with the kinematics observation (no ray casting);
 * ``Traffic-v0`` (movers as vessels, kinematics, COLREGs reward terms);
 * ``Simulation.step`` on the clutter world with the same commands and no observation
   or reward: the floor the environment adds to;
-* ``CartPole-v1`` (Gymnasium's classic-control reference: a pure-Python step).
+* ``CartPole-v1`` (Gymnasium's classic-control reference: a pure-Python step);
+* ``reset`` of ``Navigate-v0`` alone: resets per second (a new world, its global plan).
 
-Prints the median steps per second of each and the ratios to the bare simulator.
+Prints the median of each and the ratios to CartPole. With ``--before SRC`` every round
+runs in two child processes, one with ``PYTHONPATH=SRC`` (e.g. a tree of main) and one
+with this checkout's ``src``, alternating which goes first, and prints both and their
+ratio (load changes hit both alike).
 
 Run::
 
     python benchmarks/gym_env.py --rounds 5 --steps 400
+    git archive main src | tar -x -C /tmp/gym_before
+    python benchmarks/gym_env.py --rounds 5 --steps 400 --before /tmp/gym_before/src
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
 import statistics
+import subprocess
+import sys
 import time
+from pathlib import Path
 
-import gymnasium
 import numpy as np
 
-import usvplan.gym  # noqa: F401 (registers the environments)
-from usvplan.control.base import Command, CommandStatus
-from usvplan.sim.simulator import Simulation
+SRC = Path(__file__).resolve().parents[1] / "src"
 
 
-def env_rate(env, steps: int, seed: int) -> float:
+def env_rates(env, steps: int, seed: int) -> tuple[float, float, int]:
+    """(steps/s with resets, steps/s without them, resets) of seeded random actions."""
     rng = np.random.default_rng(seed)
     env.action_space.seed(seed)
+    # drawn before the clock starts: Box.sample alone costs about half a usvplan step
+    actions = [env.action_space.sample() for _ in range(steps)]
     env.reset(seed=seed)
+    in_resets, resets = 0.0, 0
     t0 = time.perf_counter()
-    for _ in range(steps):
-        _, _, terminated, truncated, _ = env.step(env.action_space.sample())
+    for action in actions:
+        _, _, terminated, truncated, _ = env.step(action)
         if terminated or truncated:
+            r0 = time.perf_counter()
             env.reset(seed=int(rng.integers(1 << 30)))
-    return steps / (time.perf_counter() - t0)
+            in_resets, resets = in_resets + time.perf_counter() - r0, resets + 1
+    total = time.perf_counter() - t0
+    return steps / total, steps / (total - in_resets), resets
+
+
+def reset_rate(env, resets: int, seed: int) -> float:
+    """Resets per second (a fresh seed each)."""
+    rng = np.random.default_rng(seed)
+    t0 = time.perf_counter()
+    for _ in range(resets):
+        env.reset(seed=int(rng.integers(1 << 30)))
+    return resets / (time.perf_counter() - t0)
 
 
 def bare_rate(scenario, steps: int, seed: int) -> float:
+    """``Simulation.step`` per second with random commands (restarted at an end)."""
+    from usvplan.control.base import Command, CommandStatus
+    from usvplan.sim.simulator import Simulation
+
     rng = np.random.default_rng(seed)
     veh = scenario.vehicle
+    commands = [Command(veh.v_max * (a[0] + 1) / 2, a[1] * veh.omega_max, CommandStatus.OK)
+                for a in rng.uniform(-1, 1, (steps, 2))]  # fmt: skip
     sim = Simulation(scenario)
     t0 = time.perf_counter()
-    for _ in range(steps):
-        a = rng.uniform(-1, 1, 2)
-        sim.step(Command(veh.v_max * (a[0] + 1) / 2, a[1] * veh.omega_max, CommandStatus.OK))
+    for command in commands:
+        sim.step(command)
         if sim.done:
             sim = Simulation(scenario)
     return steps / (time.perf_counter() - t0)
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--rounds", type=int, default=5)
-    parser.add_argument("--steps", type=int, default=400)
-    args = parser.parse_args()
+def one_round(steps: int, seed: int, warm: bool) -> dict[str, float]:
+    """Every configuration's rate in this process, once."""
+    import gymnasium
+
+    import usvplan.gym  # noqa: F401 (registers the environments)
+
     envs = {
         "Navigate-v0 lidar": gymnasium.make("usvplan/Navigate-v0"),
         "Navigate-v0 kinematics": gymnasium.make(
@@ -70,19 +102,68 @@ def main() -> None:
         "Traffic-v0": gymnasium.make("usvplan/Traffic-v0"),
         "CartPole-v1": gymnasium.make("CartPole-v1"),
     }
+    if warm:  # numba's cache loads and first calls out of the timed part
+        for env in envs.values():
+            env_rates(env, 20, seed + 1000)
+    out: dict[str, float] = {}
+    for name, env in envs.items():
+        with_resets, steps_only, resets = env_rates(env, steps, seed)
+        out[name] = with_resets
+        if name == "Navigate-v0 lidar":
+            out[f"{name}, steps only"] = steps_only
+            out[f"{name}: resets in the run"] = resets
     probe = envs["Navigate-v0 lidar"]
-    probe.reset(seed=1)
-    scenario = probe.unwrapped.scenario
-    rates = {name: [] for name in [*envs, "Simulation.step"]}
+    out["Navigate-v0 reset (per s)"] = reset_rate(probe, 5, seed)
+    probe.reset(seed=seed)
+    out["Simulation.step"] = bare_rate(probe.unwrapped.scenario, steps, seed)
+    return out
+
+
+def _child(src: str, steps: int, seed: int) -> dict[str, float]:
+    env = {**os.environ, "PYTHONPATH": src}
+    cmd = [sys.executable, __file__, "--child", "--steps", str(steps), "--seed", str(seed)]
+    done = subprocess.run(cmd, env=env, capture_output=True, text=True, check=True)
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def _table(rates: dict[str, list[float]], rounds: int) -> dict[str, float]:
+    med = {name: statistics.median(values) for name, values in rates.items()}
+    cart = med["CartPole-v1"]
+    for name, m in med.items():
+        ratio = "" if "resets in" in name else f", {m / cart:.4f}x CartPole"
+        print(f"{name:>38}: {m:11.1f} (median of {rounds}){ratio}")
+    return med
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--rounds", type=int, default=5)
+    parser.add_argument("--steps", type=int, default=400)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--before", help="a source tree to compare (child processes)")
+    parser.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.child:
+        print(json.dumps(one_round(args.steps, args.seed, warm=True)))
+        return
+    trees = {"before": args.before, "after": str(SRC)} if args.before else {"here": None}
+    rates: dict[str, dict[str, list[float]]] = {tree: {} for tree in trees}
     for r in range(args.rounds):
-        for name, env in envs.items():
-            rates[name].append(env_rate(env, args.steps, seed=r))
-        rates["Simulation.step"].append(bare_rate(scenario, args.steps, seed=r))
-    floor = statistics.median(rates["Simulation.step"])
-    for name, values in rates.items():
-        med = statistics.median(values)
-        print(f"{name:>24}: {med:9.0f} steps/s (median of {args.rounds}), "
-              f"{med / floor:.2f}x Simulation.step")  # fmt: skip
+        order = list(trees) if r % 2 == 0 else list(trees)[::-1]
+        for tree in order:
+            got = (_child(trees[tree], args.steps, r) if trees[tree]
+                   else one_round(args.steps, r, warm=r == 0))  # fmt: skip
+            for name, value in got.items():
+                rates[tree].setdefault(name, []).append(value)
+    meds = {}
+    for tree in trees:
+        print(f"-- {tree}" + (f" ({trees[tree]})" if trees[tree] else ""))
+        meds[tree] = _table(rates[tree], args.rounds)
+    if args.before:
+        print("-- after / before (ratio of the medians)")
+        for name, m in meds["after"].items():
+            if "resets in" not in name:
+                print(f"{name:>38}: {m / meds['before'][name]:.2f}x")
 
 
 if __name__ == "__main__":

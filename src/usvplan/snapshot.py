@@ -12,6 +12,9 @@ import numpy as np
 
 __all__ = ["ObstacleSnapshot"]
 
+_NO_XY = np.zeros((0, 2))
+_NO_R = np.zeros(0)
+
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class ObstacleSnapshot:
@@ -35,7 +38,9 @@ class ObstacleSnapshot:
     @classmethod
     def empty(cls, t: float = 0.0) -> ObstacleSnapshot:
         """No obstacles, seen at time ``t`` [s]."""
-        return cls(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0), t=float(t))
+        # the empty arrays are shared by every empty snapshot: they hold nothing to
+        # change, and a run without movers asks for one every control period
+        return cls(_NO_XY, _NO_XY, _NO_R, t=float(t))
 
     def __len__(self) -> int:
         return int(self.radii.shape[0])

@@ -205,9 +205,10 @@ class USVEnv(gymnasium.Env):
             i, j = divmod(int(action), 3)
             return Command((0.0, 0.5 * veh.v_max, veh.v_max)[i],
                            (j - 1) * veh.omega_max, CommandStatus.OK)  # fmt: skip
-        a = np.clip(np.asarray(action, dtype=float).reshape(2), -1.0, 1.0)
-        surge = veh.v_min + 0.5 * (a[0] + 1.0) * (veh.v_max - veh.v_min)
-        return Command(float(surge), float(a[1] * veh.omega_max), CommandStatus.OK)
+        # Python floats, not a clipped array: the same values, a fraction of the time
+        a0, a1 = (min(max(float(a), -1.0), 1.0) for a in np.asarray(action).reshape(2))
+        surge = veh.v_min + 0.5 * (a0 + 1.0) * (veh.v_max - veh.v_min)
+        return Command(surge, a1 * veh.omega_max, CommandStatus.OK)
 
     def action_of(self, command: Command) -> np.ndarray:
         """The continuous action whose :meth:`command` is ``command`` (within rounding)."""

@@ -95,9 +95,7 @@ class Lidar:
         self.offsets = 2.0 * math.pi * np.arange(beams) / beams  # [rad] from the heading
         step = 0.5 * grid.resolution
         self.samples = np.arange(step, rng + step, step)  # [m] along a ray
-        self.occupancy = np.ascontiguousarray(grid.occupancy, dtype=np.bool_)
-        self.origin = (float(grid.origin[0]), float(grid.origin[1]))
-        self.resolution = float(grid.resolution)
+        self.view = grid.kernel_view
         self.rng = float(rng)
         self.out = np.empty(beams, dtype=np.float32)
 
@@ -106,31 +104,43 @@ class Lidar:
         angles = state.psi + self.offsets
         pos = np.asarray(snapshot.positions, dtype=float).reshape(-1, 2)
         radii = np.asarray(snapshot.radii, dtype=float).reshape(-1)
-        _rays(float(state.x), float(state.y), np.cos(angles), np.sin(angles), self.samples,
-              self.occupancy, self.origin[0], self.origin[1], self.resolution, pos, radii,
+        v = self.view  # its arrays one by one: a named tuple costs numba ~4 us to dispatch
+        _rays(v.occupancy, v.field, v.origin_x, v.origin_y, v.resolution, float(state.x),
+              float(state.y), np.cos(angles), np.sin(angles), self.samples, pos, radii,
               self.rng, self.out)  # fmt: skip
         return self.out.copy()  # the caller may keep it; the buffer is refilled next step
 
 
+# A point's distance to the map is at least its cell centre's less half the cell's
+# diagonal (the distance is 1-Lipschitz); a little more than sqrt(1/2) [cells].
+_HALF_DIAGONAL = 0.7072
+
+
 @numba.njit(cache=True)
-def _rays(x: float, y: float, ux: np.ndarray, uy: np.ndarray, samples: np.ndarray,
-          occupancy: np.ndarray, origin_x: float, origin_y: float, resolution: float,
+def _rays(occ: np.ndarray, field: np.ndarray, origin_x: float, origin_y: float, res: float,
+          x: float, y: float, ux: np.ndarray, uy: np.ndarray, samples: np.ndarray,
           pos: np.ndarray, radii: np.ndarray, rng: float, out: np.ndarray) -> None:  # fmt: skip
     """Fill ``out`` with each ray's first blocked sample, or disc entry, over ``rng``.
 
-    Each ray stops at its first blocked sample (the array version sampled all of them);
-    the arithmetic is the array version's, element by element, so the distances are the
-    same to the bit.
+    A ray's samples are those of the array version (every half cell), each placed and
+    looked up with the same arithmetic, so the first blocked one is the same; the
+    samples that the map's clearance at the last one (``field`` [cells], less half a
+    cell's diagonal and 1 nm for rounding) shows to be in open water are passed over.
     """
-    h, w = occupancy.shape
+    h, w = occ.shape
+    n = samples.shape[0]
+    spacing = samples[1] - samples[0] if n > 1 else 1.0
     for b in range(ux.shape[0]):
         dist = rng
-        for k in range(samples.shape[0]):
-            col = math.floor((x + ux[b] * samples[k] - origin_x) / resolution)
-            row = math.floor((y + uy[b] * samples[k] - origin_y) / resolution)
-            if col < 0 or col >= w or row < 0 or row >= h or occupancy[row, col]:
+        k = 0
+        while k < n:
+            col = math.floor((x + ux[b] * samples[k] - origin_x) / res)
+            row = math.floor((y + uy[b] * samples[k] - origin_y) / res)
+            if col < 0 or col >= w or row < 0 or row >= h or occ[row, col]:
                 dist = samples[k]  # outside the map is a wall
                 break
+            reach = samples[k] + (field[row, col] - _HALF_DIAGONAL) * res - 1e-9
+            k = _first_at(samples, k + 1, reach, spacing)
         enter = math.inf  # ray-disc: |p + s u - c| = r, the smaller root ahead
         for i in range(pos.shape[0]):
             cx, cy = pos[i, 0] - x, pos[i, 1] - y
@@ -142,6 +152,19 @@ def _rays(x: float, y: float, ux: np.ndarray, uy: np.ndarray, samples: np.ndarra
                 enter = min(enter, along - half)
         dist = min(dist, max(enter, 0.0))
         out[b] = min(dist, rng) / rng
+
+
+@numba.njit(cache=True, inline="always")
+def _first_at(samples: np.ndarray, k: int, reach: float, spacing: float) -> int:
+    """The first index from ``k`` on whose sample is at least ``reach`` (``len`` if none):
+    guessed from the even ``spacing``, then settled by comparing the samples themselves."""
+    n = samples.shape[0]
+    j = min(max(k, int((reach - samples[0]) / spacing)), n)
+    while j < n and samples[j] < reach:
+        j += 1
+    while j > k and samples[j - 1] >= reach:
+        j -= 1
+    return j
 
 
 def lidar(state: Any, grid: Any, snapshot: Any, beams: int, rng: float) -> np.ndarray:

@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from usvplan.maps.grid import GridMap
+from usvplan.maps.kernels import clearance_at
 from usvplan.sim._route import RoutePlanner
 from usvplan.sim.events import Event
 from usvplan.sim.obstacles import ObstacleSet
@@ -22,33 +23,49 @@ __all__ = ["Recorder", "StuckWatch", "replan"]
 
 
 class Recorder:
-    """The trace, one row per physics step, and the movers' positions at each."""
+    """The trace, one row per physics step, and the movers' positions at each.
+
+    A row is kept as one tuple and the columns are made once at the end (:meth:`arrays`);
+    the hull's gap to the map is read from the map's row tables for the one point, without
+    the array round trip of :meth:`GridMap.clearance` (the same kernel and arithmetic, so
+    the same value): the record is a good part of a physics step's time.
+    """
 
     def __init__(self, columns: tuple[str, ...], grid: GridMap, obstacles: ObstacleSet,
                  robot_radius: float) -> None:  # fmt: skip
         self.columns = columns
-        self.cols: dict[str, list[float]] = {c: [] for c in columns}
+        self.rows: list[tuple[float, ...]] = []
         self.tracks: list[np.ndarray] = []
         self.grid, self.obstacles, self.robot_radius = grid, obstacles, robot_radius
+        self._left, self._right = grid.row_tables
+        self._origin = (float(grid.origin[0]), float(grid.origin[1]))
+        self._resolution = float(grid.resolution)
+        self._none = np.zeros((0, 2))  # every row's track without movers (never written)
 
     def record(self, t: float, s: State, cmd_v: float, cmd_w: float) -> tuple[float, float]:
         """Add the row of time ``t`` [s]; return the hull's gaps [m] to the map and to the
         nearest moving disc (``inf`` without movers): below 0 is a collision."""
-        obs_pos = self.obstacles.positions(t)
-        d_static = float(self.grid.clearance([s.x, s.y])) - self.robot_radius
+        res = self._resolution
+        gx, gy = (s.x - self._origin[0]) / res, (s.y - self._origin[1]) / res
+        if not (math.isfinite(gx) and math.isfinite(gy)):  # as GridMap.clearance: 0
+            gx = gy = -1.0
+        d_static = float(clearance_at(self._left, self._right, gx, gy, 1e300)) * res
+        d_static -= self.robot_radius
         d_move = math.inf
         if len(self.obstacles):
+            obs_pos = self.obstacles.positions(t)
             rims = np.hypot(obs_pos[:, 0] - s.x, obs_pos[:, 1] - s.y) - self.obstacles.radii
             d_move = float(rims.min() - self.robot_radius)
-        row = (t, s.x, s.y, s.psi, s.u, s.v, s.r, cmd_v, cmd_w, d_static, d_move)
-        for name, val in zip(self.columns, row, strict=True):
-            self.cols[name].append(val)
+        else:
+            obs_pos = self._none
+        self.rows.append((t, s.x, s.y, s.psi, s.u, s.v, s.r, cmd_v, cmd_w, d_static, d_move))
         self.tracks.append(obs_pos)
         return d_static, d_move
 
     def arrays(self) -> tuple[dict[str, np.ndarray], np.ndarray]:
         """The trace columns and the movers' tracks ``(steps, m, 2)`` [m]."""
-        trace = {c: np.asarray(v, dtype=float) for c, v in self.cols.items()}
+        table = np.asarray(self.rows, dtype=float).reshape(-1, len(self.columns))
+        trace = {c: table[:, i].copy() for i, c in enumerate(self.columns)}
         n = len(self.tracks)
         return trace, np.asarray(self.tracks, dtype=float).reshape(n, len(self.obstacles), 2)
 
