@@ -176,7 +176,11 @@ def margin_for(sc: Scenario, path: np.ndarray, want: float) -> float:
     steps = np.linspace(0.0, 1.0, 9)[:-1, None]
     legs = path[:-1, None, :] + steps * (path[1:, None, :] - path[:-1, None, :])
     points = np.vstack([legs.reshape(-1, 2), path[-1:]])
-    gap = float(np.min(sc.grid.clearance(points))) - sc.vehicle.robot_radius
+    # Below the cap the capped distance is the exact one; at or above it only "at least
+    # 2 want" matters, and a cell more than that keeps rounding off the decision. The
+    # cap spares the distance search its rows far from land (most of a clutter reset).
+    cap = sc.vehicle.robot_radius + 2.0 * want + sc.grid.resolution
+    gap = float(np.min(sc.grid.clearance(points, cap))) - sc.vehicle.robot_radius
     if gap >= 2.0 * want:
         return want
     floor = min(want, 0.05 * sc.vehicle.robot_radius)

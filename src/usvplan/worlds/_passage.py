@@ -5,14 +5,14 @@ centres and 1-Lipschitz in between, so a 4-connected chain of cell centres whose
 clearances are all at least ``c`` keeps at least ``c - resolution / 2`` everywhere
 on the straight segments between them. :func:`bottleneck_clearance` finds the
 largest ``c`` for which start and goal are joined by such a chain (the maximin
-path value, found exactly by bisection over the field's distinct values with a
-connected-component labelling per probe).
+path value, found exactly: the cells are joined widest first until start and goal
+are in one set).
 """
 
 from __future__ import annotations
 
+import numba
 import numpy as np
-from scipy import ndimage
 
 from usvplan.maps.grid import GridMap
 
@@ -32,18 +32,48 @@ def bottleneck_clearance(field: np.ndarray, start: tuple[int, int], goal: tuple[
     sx, sy = start
     gx, gy = goal
     cap = min(float(field[sy, sx]), float(field[gy, gx]))
-    values = np.unique(field[(field > 0) & (field <= cap)])
-    lo, hi = 0, len(values) - 1  # invariant: values[lo - 1] joins (or lo == 0)
-    best = 0.0
-    while lo <= hi:
-        mid = (lo + hi) // 2
-        labels, _ = ndimage.label(field >= values[mid])
-        if labels[sy, sx] != 0 and labels[sy, sx] == labels[gy, gx]:
-            best = float(values[mid])
-            lo = mid + 1
-        else:
-            hi = mid - 1
-    return best
+    if cap <= 0.0:
+        return 0.0
+    flat = np.ascontiguousarray(field, dtype=np.float64).ravel()
+    order = np.argsort(-flat)  # widest first (the order among equals does not matter)
+    w = field.shape[1]
+    return float(_join_value(flat, order, w, sy * w + sx, gy * w + gx))
+
+
+@numba.njit(cache=True)
+def _join_value(flat: np.ndarray, order: np.ndarray, w: int, s: int, g: int) -> float:
+    """Add the cells widest first, joining each to its added 4-neighbours (union-find),
+    until ``s`` and ``g`` are joined: the field value of the cell that joined them is
+    the largest ``c`` for which cells of ``field >= c`` connect them (all cells added by
+    then are at least as wide, and without that cell's value they were apart). The
+    bisection this replaced labelled the components once per probed value."""
+    n = flat.shape[0]
+    h = n // w
+    parent = np.full(n, -1, dtype=np.int64)  # -1: not added yet
+    for c in order:
+        v = flat[c]
+        if v <= 0.0:
+            break
+        parent[c] = c
+        y, x = c // w, c % w
+        for dy, dx in ((-1, 0), (1, 0), (0, -1), (0, 1)):
+            yy, xx = y + dy, x + dx
+            if 0 <= yy < h and 0 <= xx < w and parent[yy * w + xx] >= 0:
+                a, b = _root(parent, c), _root(parent, yy * w + xx)
+                if a != b:
+                    parent[a] = b
+        if parent[s] >= 0 and parent[g] >= 0 and _root(parent, s) == _root(parent, g):
+            return v
+    return 0.0
+
+
+@numba.njit(cache=True, inline="always")
+def _root(parent: np.ndarray, c: int) -> int:
+    """The representative of ``c``'s set (halving the path on the way)."""
+    while parent[c] != c:
+        parent[c] = parent[parent[c]]
+        c = parent[c]
+    return c
 
 
 def route_clearance(grid: GridMap, start: np.ndarray, goal: np.ndarray) -> float:

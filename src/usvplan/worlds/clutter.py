@@ -40,8 +40,8 @@ import dataclasses
 import math
 from typing import Any
 
+import numba
 import numpy as np
-from scipy import ndimage
 
 from usvplan.errors import ParameterError
 from usvplan.maps.grid import GridMap
@@ -115,13 +115,29 @@ class World:
 
 
 def _automaton(rng: np.random.Generator, n: int, p0: float, steps: int) -> np.ndarray:
+    """A random ``n x n`` fill of ``p0`` and ``steps`` steps of the cave rule."""
     lattice = rng.random((n, n)) < p0
-    kernel = np.ones((3, 3), dtype=int)
-    kernel[1, 1] = 0
     for _ in range(steps):
-        count = ndimage.convolve(lattice.astype(int), kernel, mode="constant")
-        lattice = np.where(lattice, count >= 4, count >= 5)
+        lattice = _cave_step(lattice)
     return lattice
+
+
+@numba.njit(cache=True)
+def _cave_step(lattice: np.ndarray) -> np.ndarray:
+    """One step of the cave rule: a post stays with at least 4 of its 8 neighbours, an
+    empty cell fills with at least 5 (outside the lattice counts as empty). Compiled:
+    a world takes some 30 draws of 3-5 steps each before one has the fill asked for."""
+    n, m = lattice.shape
+    out = np.zeros((n, m), dtype=np.bool_)
+    for y in range(n):
+        for x in range(m):
+            count = 0
+            for yy in range(max(y - 1, 0), min(y + 2, n)):
+                for xx in range(max(x - 1, 0), min(x + 2, m)):
+                    if (yy != y or xx != x) and lattice[yy, xx]:
+                        count += 1
+            out[y, x] = count >= 4 if lattice[y, x] else count >= 5
+    return out
 
 
 def _rasterise(lattice: np.ndarray, p: ClutterParams, offsets: np.ndarray | None) -> GridMap:
@@ -131,25 +147,35 @@ def _rasterise(lattice: np.ndarray, p: ClutterParams, offsets: np.ndarray | None
     width = round((2 * p.approach + p.field) / res)
     height = round(p.field / res)
     occ = np.zeros((height, width), dtype=bool)
-    r = 0.5 * p.lattice
+    ly, lx = np.nonzero(lattice)
+    moved = np.zeros((len(ly), 2)) if offsets is None else np.asarray(offsets, dtype=float)
+    _stamp_posts(occ, ly, lx, moved, float(p.approach), float(p.lattice), float(res))
+    return GridMap(occ, resolution=res)
+
+
+@numba.njit(cache=True)
+def _stamp_posts(occ: np.ndarray, ly: np.ndarray, lx: np.ndarray, moved: np.ndarray,
+                 approach: float, lattice: float, res: float) -> None:  # fmt: skip
+    """Block every cell whose centre is strictly inside a post: the post of lattice cell
+    ``(ly[k], lx[k])`` is a disc of diameter ``lattice`` at the cell's centre (``approach``
+    [m] east of the map's edge) moved by ``moved[k]`` [m]. The cells looked at are those
+    within ``ceil(r / res) + 1`` of the centre's cell. Compiled: a reset of the clutter
+    environment draws a world, and this loop over thousands of posts was most of it."""
+    height, width = occ.shape
+    r = 0.5 * lattice
     span = math.ceil(r / res) + 1
-    for k, (ly, lx) in enumerate(zip(*np.nonzero(lattice), strict=True)):
-        cx = p.approach + (lx + 0.5) * p.lattice
-        cy = (ly + 0.5) * p.lattice
-        if offsets is not None:
-            cx, cy = cx + offsets[k, 0], cy + offsets[k, 1]
+    for k in range(ly.shape[0]):
+        # unmoved posts add 0.0, which leaves the (positive) centre as it is
+        cx = approach + (lx[k] + 0.5) * lattice + moved[k, 0]
+        cy = (ly[k] + 0.5) * lattice + moved[k, 1]
         ix0 = math.floor(cx / res)
         iy0 = math.floor(cy / res)
-        xs = ix0 + np.arange(-span, span + 1)
-        ys = iy0 + np.arange(-span, span + 1)
-        dx = (xs + 0.5) * res - cx
-        dy = (ys + 0.5) * res - cy
-        inside = dx[None, :] ** 2 + dy[:, None] ** 2 < r * r
-        ok_y = (ys >= 0) & (ys < height)
-        ok_x = (xs >= 0) & (xs < width)
-        sub = inside[np.ix_(ok_y, ok_x)]
-        occ[np.ix_(ys[ok_y], xs[ok_x])] |= sub
-    return GridMap(occ, resolution=res)
+        for y in range(max(iy0 - span, 0), min(iy0 + span + 1, height)):
+            dy = (y + 0.5) * res - cy
+            for x in range(max(ix0 - span, 0), min(ix0 + span + 1, width)):
+                dx = (x + 0.5) * res - cx
+                if dx * dx + dy * dy < r * r:
+                    occ[y, x] = True
 
 
 def clutter_difficulty(passage_width: float) -> str:
