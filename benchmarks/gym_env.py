@@ -12,7 +12,9 @@ fresh seed):
 * ``Simulation.step`` on the clutter world with the same commands and no observation
   or reward: the floor the environment adds to;
 * ``CartPole-v1`` (Gymnasium's classic-control reference: a pure-Python step);
-* ``reset`` of ``Navigate-v0`` alone: resets per second (a new world, its global plan).
+* ``reset`` of ``Navigate-v0`` alone: resets per second, from fresh seeds (a new world,
+  its global plan) and from one seed seen before (the world kept by seed, if the code
+  keeps one; the plan is made again).
 
 Prints the median of each and the ratios to CartPole. With ``--before SRC`` every round
 runs in two child processes, one with ``PYTHONPATH=SRC`` (e.g. a tree of main) and one
@@ -61,12 +63,16 @@ def env_rates(env, steps: int, seed: int) -> tuple[float, float, int]:
     return steps / total, steps / (total - in_resets), resets
 
 
-def reset_rate(env, resets: int, seed: int) -> float:
-    """Resets per second (a fresh seed each)."""
+def reset_rate(env, resets: int, seed: int, again: bool = False) -> float:
+    """Resets per second: a fresh seed each, or (``again``) one seed seen before."""
     rng = np.random.default_rng(seed)
+    seeds = [int(rng.integers(1 << 30)) for _ in range(resets)]
+    if again:
+        env.reset(seed=seeds[0])
+        seeds = seeds[:1] * resets
     t0 = time.perf_counter()
-    for _ in range(resets):
-        env.reset(seed=int(rng.integers(1 << 30)))
+    for s in seeds:
+        env.reset(seed=s)
     return resets / (time.perf_counter() - t0)
 
 
@@ -114,6 +120,7 @@ def one_round(steps: int, seed: int, warm: bool) -> dict[str, float]:
             out[f"{name}: resets in the run"] = resets
     probe = envs["Navigate-v0 lidar"]
     out["Navigate-v0 reset (per s)"] = reset_rate(probe, 5, seed)
+    out["Navigate-v0 reset, seed seen (per s)"] = reset_rate(probe, 5, seed, again=True)
     probe.reset(seed=seed)
     out["Simulation.step"] = bare_rate(probe.unwrapped.scenario, steps, seed)
     return out

@@ -129,3 +129,36 @@ def test_render_is_an_rgb_array_of_the_map():
 def test_bad_config_is_a_parameter_error(config, message):
     with pytest.raises(ParameterError, match=message):
         usvplan.gym.NavigateEnv(config)
+
+
+def test_a_seed_seen_again_replays_its_world_and_what_follows():
+    actions = [np.array([0.9, 0.2 * np.cos(k)], dtype=np.float32) for k in range(12)]
+
+    def play(env, seeds):
+        out, worlds = [], []
+        for seed in seeds:
+            obs, _ = env.reset(seed=seed)
+            out.append(obs)
+            worlds.append(env.unwrapped.scenario)
+            for a in actions:
+                obs, reward, terminated, truncated, _ = env.step(a)
+                out.append(np.append(obs, reward))
+                if terminated or truncated:
+                    break
+        return out, worlds
+
+    seeds = [5, 6, 5, None, 5, None]  # None: the env's generator goes on from the last
+    got, worlds = play(gymnasium.make("usvplan/Navigate-v0"), seeds)
+    expected, _ = play(gymnasium.make("usvplan/Navigate-v0", config={"world_cache": 0}), seeds)
+    assert worlds[2] is worlds[0] and worlds[4] is worlds[0]  # kept, not drawn again
+    assert worlds[3] is not worlds[0] and worlds[5] is not worlds[0]
+    assert len(got) == len(expected)
+    for a, b in zip(got, expected, strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_the_world_cache_keeps_the_most_recent_seeds():
+    env = gymnasium.make("usvplan/Navigate-v0", config={"world_cache": 2}).unwrapped
+    for seed in (1, 2, 1, 3):
+        env.reset(seed=seed)
+    assert list(env._worlds) == [1, 3]  # 2 was the least recently used

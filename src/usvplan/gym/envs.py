@@ -19,6 +19,10 @@ Configuration (HighwayEnv style: :meth:`USVEnv.default_config`, overridden by th
   ``v_max`` (+1), yaw rate from ``-max_yaw_rate`` (starboard) to ``+max_yaw_rate``
   (port); ``discrete`` — ``Discrete(9)``: ``3 * i + j`` is surge ``(0, v_max / 2,
   v_max)[i]`` with yaw rate ``(-max, 0, +max)[j]``;
+* ``world_cache``: how many generated worlds are kept by the ``seed`` given to
+  ``reset`` (default 16, a few MB each; 0: none): a seed seen again replays its world
+  without drawing it (``np_random`` is left where the draw left it: the episodes are
+  the same either way);
 * ``reward`` weights: ``progress`` (per metre toward the goal, over the distance run at
   ``v_max`` in one step), ``time`` (each step), ``reached`` / ``collision`` (once),
   ``proximity`` (times ``1 - gap / dwa.safety_margin`` for the nearest moving obstacle
@@ -85,6 +89,7 @@ class USVEnv(gymnasium.Env):
             "reward": {"progress": 1.0, "time": -0.01, "reached": 10.0, "collision": -10.0,
                        "proximity": -0.5, "domain": -0.5, "port_turn": -0.2},
             "render_size": 320,
+            "world_cache": 16,  # generated worlds kept by reset seed (0: none)
         }  # fmt: skip
 
     def __init__(self, config: Mapping[str, Any] | None = None, render_mode: str | None = None):
@@ -113,6 +118,7 @@ class USVEnv(gymnasium.Env):
             )
         self.sim: Simulation | None = None
         self.scenario: Scenario | None = None
+        self._worlds: dict[int, tuple[Scenario, dict]] = {}  # reset seed -> world, generator
         self._figure: Any = None
 
     # -- episode ---------------------------------------------------------------------
@@ -138,10 +144,29 @@ class USVEnv(gymnasium.Env):
             return load_scenario({**scenario, "planner": "astar"})
         raise ParameterError(f"world: 'clutter' or 'traffic', got {kind!r}")
 
+    def _scenario_for(self, seed: int | None) -> Scenario:
+        """The episode's scenario: for a ``seed`` seen in the last ``world_cache`` resets
+        the world drawn then (with the maps' derived fields it has cached), and
+        ``np_random`` set to where that draw left it, so what follows is the same."""
+        keep = int(self.config["world_cache"])
+        if self._fixed is not None or seed is None or keep <= 0:
+            return self._draw_scenario()
+        key = int(seed)
+        if key in self._worlds:
+            scenario, state = self._worlds.pop(key)  # (re-inserted: the most recent)
+            self.np_random.bit_generator.state = copy.deepcopy(state)
+        else:
+            scenario = self._draw_scenario()
+            state = copy.deepcopy(self.np_random.bit_generator.state)
+        self._worlds[key] = (scenario, state)
+        while len(self._worlds) > keep:
+            self._worlds.pop(next(iter(self._worlds)))  # the least recently used
+        return scenario
+
     def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple:
         """Start an episode (a new world from ``seed`` when no scenario is configured)."""
         super().reset(seed=seed)
-        self.scenario = self._draw_scenario()
+        self.scenario = self._scenario_for(seed)
         veh = self.scenario.vehicle
         rng = self.config["obs_range"] or max(20.0 * veh.robot_radius, 10.0 * veh.v_max)
         self._range = float(rng)
