@@ -16,10 +16,12 @@ fresh seed):
   its global plan) and from one seed seen before (the world kept by seed, if the code
   keeps one; the plan is made again).
 
-Prints the median of each and the ratios to CartPole. With ``--before SRC`` every round
-runs in two child processes, one with ``PYTHONPATH=SRC`` (e.g. a tree of main) and one
-with this checkout's ``src``, alternating which goes first, and prints both and their
-ratio (load changes hit both alike).
+Prints the median of each and the median of its ratios to CartPole in the same round.
+With ``--before SRC`` every round runs in two child processes, one with
+``PYTHONPATH=SRC`` (e.g. a tree of main) and one with this checkout's ``src``,
+alternating which goes first, and prints both and the ratio of their CartPole ratios
+(on a shared machine the load changes between processes; against the CartPole run in
+the same process it mostly cancels).
 
 Run::
 
@@ -134,12 +136,18 @@ def _child(src: str, steps: int, seed: int) -> dict[str, float]:
 
 
 def _table(rates: dict[str, list[float]], rounds: int) -> dict[str, float]:
-    med = {name: statistics.median(values) for name, values in rates.items()}
-    cart = med["CartPole-v1"]
-    for name, m in med.items():
-        ratio = "" if "resets in" in name else f", {m / cart:.4f}x CartPole"
-        print(f"{name:>38}: {m:11.1f} (median of {rounds}){ratio}")
-    return med
+    """Print each configuration's median and its median ratio to CartPole in the same
+    round (the same process, a minute apart: the load of a shared machine changes by 2x
+    between rounds); return those ratios."""
+    cart = rates["CartPole-v1"]
+    ratios = {}
+    for name, values in rates.items():
+        line = f"{name:>38}: {statistics.median(values):11.1f} (median of {rounds})"
+        if "resets in" not in name:
+            ratios[name] = statistics.median(v / c for v, c in zip(values, cart, strict=True))
+            line += f", {ratios[name]:.4f}x CartPole"
+        print(line)
+    return ratios
 
 
 def main() -> None:
@@ -167,10 +175,9 @@ def main() -> None:
         print(f"-- {tree}" + (f" ({trees[tree]})" if trees[tree] else ""))
         meds[tree] = _table(rates[tree], args.rounds)
     if args.before:
-        print("-- after / before (ratio of the medians)")
+        print("-- after / before (of the median ratios to CartPole)")
         for name, m in meds["after"].items():
-            if "resets in" not in name:
-                print(f"{name:>38}: {m / meds['before'][name]:.2f}x")
+            print(f"{name:>38}: {m / meds['before'][name]:.2f}x")
 
 
 if __name__ == "__main__":
