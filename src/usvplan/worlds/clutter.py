@@ -160,7 +160,8 @@ def _stamp_posts(occ: np.ndarray, ly: np.ndarray, lx: np.ndarray, moved: np.ndar
     ``(ly[k], lx[k])`` is a disc of diameter ``lattice`` at the cell's centre (``approach``
     [m] east of the map's edge) moved by ``moved[k]`` [m]. The cells looked at are those
     within ``ceil(r / res) + 1`` of the centre's cell. Compiled: a reset of the clutter
-    environment draws a world, and this loop over thousands of posts was most of it."""
+    environment draws a world, and a numpy stamp for each of its hundreds of posts was
+    about half of the draw's time."""
     height, width = occ.shape
     r = 0.5 * lattice
     span = math.ceil(r / res) + 1
