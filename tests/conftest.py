@@ -23,10 +23,13 @@ os.environ.setdefault(
     "USVPLAN_CACHE_DIR", str(Path(__import__("tempfile").gettempdir()) / "usvplan-test-cache")
 )
 
-settings.register_profile("ci", derandomize=True, print_blob=True, database=None)
+# No profile has a deadline: an example's time is the machine's load, not a verdict
+# (speed is measured in benchmarks/); a 200 ms deadline failed a geo test at load 6.
+settings.register_profile("ci", derandomize=True, print_blob=True, database=None, deadline=None)
 settings.register_profile("long", derandomize=False, print_blob=True, deadline=None)
+settings.register_profile("dev", deadline=None)
 PROFILE = os.environ.get("HYPOTHESIS_PROFILE") or (
-    "ci" if os.environ.get("CI", "").lower() not in ("", "0", "false") else "default"
+    "ci" if os.environ.get("CI", "").lower() not in ("", "0", "false") else "dev"
 )
 settings.load_profile(PROFILE)
 #: Under the long profile every property test runs this many times its own
