@@ -209,3 +209,31 @@ def test_far_targets_skipped_exactly(rows):
     domain, enters = _domain_reference(xy, head, own, tg, ps)
     np.testing.assert_allclose(terms["domain"], domain, rtol=0, atol=1e-12)
     np.testing.assert_array_equal(np.isinf(cost), enters)
+
+
+def test_a_port_turn_past_180_deg_from_the_start_is_still_a_port_turn():
+    # head-on give-way, encounter started heading north; own ship now heads west (already
+    # 90 deg to port) and the candidates turn up to 120 deg more: 210 deg to port is not
+    # 150 to starboard (the wrapped end heading let such turns through)
+    own = (0.0, 0.0, WEST, 2.0)
+    tg = targets((0.0, 250.0, SOUTH, 2.0))
+    enc = Encounters(np.array([Encounter.HEAD_ON]), np.array([Role.GIVE_WAY]), np.array([NORTH]))
+    cost, _, _, w = best(own, tg, enc)
+    assert np.all(np.isinf(cost[w > math.radians(1)]))  # every further turn to port
+    assert np.all(np.isfinite(cost[w <= 0]))  # turning back to starboard is allowed
+
+
+def test_spare_least_port_keeps_the_least_port_turn_admissible():
+    # a ship turning to port faster than it can take off within a step: every candidate
+    # ends further to port than now; the DWA's critic spares those turning least
+    own = (0.0, 0.0, NORTH, 2.0)
+    tg = targets((5.0, 250.0, SOUTH, 2.0))
+    enc = encounters_for(own, tg)
+    xy, head, _, w = fan(*own[:3])
+    port = w > math.radians(2)
+    args = (xy[port], head[port], TIMES, own, tg, enc)
+    assert np.all(np.isinf(colregs_cost(*args)))  # the pure cost: every one vetoed
+    spared = colregs_cost(*args, spare_least_port=True)
+    least = w[port] == w[port].min()
+    assert np.all(np.isfinite(spared[least]))
+    assert np.all(np.isinf(spared[~least]))

@@ -27,8 +27,11 @@ marks an inadmissible candidate. The terms, per target, are:
     A turn to port of the course at the start, beyond ``port_tolerance`` and further
     to port than the present heading, is **inadmissible** (rule 14(a): each alters
     to starboard; rule 15 with 16; rule 17(c): the stand-on vessel "shall not alter
-    course to port for a vessel on her own port side"). "Further than now" keeps
-    some candidate admissible whatever the present heading. It holds before the
+    course to port for a vessel on her own port side"). The turn is counted along
+    the candidate (:func:`turn_along`: 200 deg to port is not 160 to starboard).
+    "Further than now" keeps some candidate admissible whatever the present heading
+    if own ship can take off its yaw rate within a step; a ship that cannot has
+    ``spare_least_port``. It holds before the
     CPA of the present motion and, after it, while the target is still forward of
     own beam: a vessel on the port bow that closes in again on the way back to the
     route is still one "on her own port side"; one abaft the beam and opening is not.
@@ -81,7 +84,7 @@ from usvplan.colregs.scaling import OwnShip, resolve
 from usvplan.errors import ParameterError
 from usvplan.params import param
 
-__all__ = ["TERMS", "CostParams", "Encounters", "Targets", "colregs_cost"]
+__all__ = ["TERMS", "CostParams", "Encounters", "Targets", "colregs_cost", "turn_along"]
 
 # the terms of the cost (module docs), in the order they are summed
 TERMS = ("domain", "cpa", "apparent", "port", "astern", "side", "keep", "slow")
@@ -172,6 +175,7 @@ def colregs_cost(
     params: CostParams | None = None,
     *,
     terms: bool = False,
+    spare_least_port: bool = False,
 ) -> np.ndarray | tuple[np.ndarray, dict[str, np.ndarray]]:
     """COLREGs cost of each candidate trajectory (lower is better, ``inf`` inadmissible).
 
@@ -192,6 +196,12 @@ def colregs_cost(
     params : CostParams, optional
     terms : bool
         Also return the ``(S,)`` array of every term (module docs), summed over targets.
+    spare_least_port : bool
+        The candidates are all own ship can do (a DWA's samples): where every one of
+        them ends further to port than now, the ``port`` veto spares those that turn
+        least to port. A ship turning to port at a rate it cannot take off within a
+        control period has no candidate that ends short of its present heading, and a
+        veto of every candidate leaves the choice to fallbacks that know no rules.
 
     Returns
     -------
@@ -244,7 +254,7 @@ def colregs_cost(
     out["domain"] = ps.w_domain * np.clip(1.0 - least / scene.th.domain_buffer, 0.0, 1.0).sum(
         axis=1
     )
-    _rule_terms(scene, encounters, _end_geometry(scene), out)
+    _rule_terms(scene, encounters, _end_geometry(scene), out, spare_least_port)
     cost = sum(out.values())
     cost = np.where(enters.any(axis=1), np.inf, cost)
     return (cost, out) if terms else cost
@@ -336,8 +346,26 @@ def _end_geometry(sc: _Scene) -> _EndGeometry:
     return _EndGeometry(dcpa=dcpa, s_along=s_along, q_starboard=q_starboard, speed_end=speed_end)
 
 
+def turn_along(psi0: float, heading: np.ndarray) -> np.ndarray:
+    """Each candidate's turn [rad, + = port] from ``psi0`` to its last heading, counted
+    along the way: ``heading`` ``(S, T)`` unwrapped from ``psi0`` (steps under 180 deg).
+
+    Not wrapped at the end: a port turn of 200 deg is not a starboard one of 160.
+
+    >>> turn_along(0.0, np.radians([[90.0, 180.0, 270.0]])).round(3).tolist()
+    [4.712]
+    """
+    heading = np.asarray(heading, dtype=float)
+    start = np.full((heading.shape[0], 1), float(psi0))
+    return np.unwrap(np.concatenate([start, heading], axis=1), axis=1)[:, -1] - float(psi0)
+
+
 def _rule_terms(
-    sc: _Scene, encounters: Encounters, end: _EndGeometry, out: dict[str, np.ndarray]
+    sc: _Scene,
+    encounters: Encounters,
+    end: _EndGeometry,
+    out: dict[str, np.ndarray],
+    spare_least_port: bool = False,
 ) -> None:
     """Fill the rules' terms of ``out`` (all but ``domain``) from the present geometry
     (CPA past or not, stand-on acting or not) and each candidate's end state."""
@@ -347,8 +375,12 @@ def _rule_terms(
     kind = np.asarray(encounters.kind, dtype=np.int64)
     role = np.asarray(encounters.role, dtype=np.int64)
     start = np.asarray(encounters.course_start, dtype=float)
-    dpsi = wrap_pi(sc.traj_heading[:, -1:] - start[None])  # (S, K), > 0 = to port
     dpsi_now = wrap_pi(psi0 - start)  # (K,)
+    # the end heading from the course at the start, the turn counted along the way: a
+    # hard port turn past 180 deg from the start must not read as a starboard one
+    # (Imazu 13 at the coastal scale went on turning to port so)
+    turn = turn_along(psi0, sc.traj_heading)  # (S,)
+    dpsi = dpsi_now[None] + turn[:, None]  # (S, K), > 0 = to port
     before_cpa = tcpa_now > 0.0
     acting = (dcpa_now < th.act_dcpa) & before_cpa & (tcpa_now < th.act_tcpa)
     give = role == Role.GIVE_WAY
@@ -362,7 +394,8 @@ def _rule_terms(
     apparent = ps.w_apparent * np.clip(1.0 + dpsi / ps.min_alteration, 0.0, 1.0)
     out["apparent"] = (apparent * apparent_on).sum(axis=1)
     port_on = (give & rules_side) | (stand & (kind == Encounter.CROSSING))
-    to_port = (dpsi > ps.port_tolerance) & (dpsi > dpsi_now[None] + 1e-9)
+    least = max(float(turn.min()), 0.0) if spare_least_port else 0.0
+    to_port = (dpsi > ps.port_tolerance) & (dpsi > dpsi_now[None] + least + 1e-9)
     bearing = wrap_pi(psi0 - np.arctan2(tg_xy[:, 1] - y0, tg_xy[:, 0] - x0))  # + = starboard
     forward = np.abs(bearing) < np.pi / 2
     forbidden = (to_port & (port_on & (before_cpa | forward))[None]).any(axis=1)

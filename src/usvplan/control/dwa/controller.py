@@ -80,6 +80,11 @@ hardest-braking sample whose collision comes latest (dodging a moving obstacle),
 or, if that makes no difference and the USV is at rest, a turn in place (a disc
 turning in place cannot hit anything) toward an escape across the nearest closing
 obstacle's course, or toward the look-ahead point when nothing is closing.
+
+The fallbacks keep the critics' vetoes (e.g. the COLREGs critic's turn to port):
+an escape manoeuvre or a last-resort sample that a critic vetoes is taken only when
+no option the critics allow avoids a collision (rules 2(b), 17(b);
+``info["departed"]``; :mod:`usvplan.control.dwa.critics.step`).
 """
 
 from __future__ import annotations
@@ -93,7 +98,8 @@ import numpy as np
 
 from usvplan.control.base import Capability, Command, CommandStatus
 from usvplan.control.dwa import spec
-from usvplan.control.dwa.critics import Critic, CriticContext, build_critics, choose_sample
+from usvplan.control.dwa.critics import Critic, CriticContext, build_critics
+from usvplan.control.dwa.critics.step import StepCritics
 from usvplan.control.dwa.critics.timed import TimedPathCritic
 from usvplan.control.dwa.generator import Rollout, TrajectoryGenerator
 from usvplan.control.dwa.params import DWAParams, paper_critics, passage_critics
@@ -339,6 +345,7 @@ class DWA(PathFollowing):
             "n_admissible": n_admissible,
             "triggered": np.flatnonzero(triggered),
         }
+        step = StepCritics(self.critics, self._context(state, target, obstacles, ro, t))
         # V_a (a braking-distance rule) can reject every collision-free sample when a
         # moving obstacle closes in; stopping in its way is worse, so it is then relaxed.
         info["va_relaxed"] = n_feasible > 0 and n_admissible == 0
@@ -357,21 +364,23 @@ class DWA(PathFollowing):
         # every end trapped for a while (not a disc flickering at the trigger's edge):
         # turn out of the way, if a manoeuvre can
         if self.escapes.trapped(all_trapped):
-            if (cmd := self._escape(state, target, obstacles, info)) is not None:
+            if (cmd := self._escape(state, target, obstacles, info, step)) is not None:
                 return cmd
         k = -1
         if n_feasible:
-            k, score = self._choose(state, target, obstacles, ro, admissible, t)
+            k, score = step.choose(ro.trajectories(), admissible)
             if k >= 0:
                 info.update(score=score, sample=k)
         if k < 0:
-            if len(obstacles) and (cmd := self._escape(state, target, obstacles, info)) is not None:
+            cmd = self._escape(state, target, obstacles, info, step) if len(obstacles) else None
+            if cmd is not None:
                 return cmd
-            return self._fallback(state, target, obstacles, ro, info)
+            return self._fallback(state, target, obstacles, ro, info, step)
         if self.escapes.stalled(state, float(ro.samples.surge[k]), t):
             # at rest for a while and the samples offer no way on (a sample holds its yaw
             # rate, so none swings clear of a corner from rest): a manoeuvre can
-            if (cmd := self._escape(state, target, obstacles, info, CommandStatus.OK)) is not None:
+            cmd = self._escape(state, target, obstacles, info, step, CommandStatus.OK)
+            if cmd is not None:
                 return cmd
         self.escapes.forget()
         return self._command(ro, k, CommandStatus.OK, info)
@@ -382,47 +391,34 @@ class DWA(PathFollowing):
         target: np.ndarray,
         obstacles: ObstacleSnapshot,
         info: dict[str, Any],
+        step: StepCritics,
         status: CommandStatus = CommandStatus.EVADING,
     ) -> Command | None:
-        """A clean escape manoeuvre as the command, if there is one (``status``)."""
-        m = None if self.tracker.timed else self.escapes.manoeuvre(state, obstacles, target)
-        if m is None:  # (a timed path is a space-time plan already: it is followed)
+        """A clean escape manoeuvre as the command, if there is one (``status``); one the
+        critics veto only if every clean one is (``info["departed"]``)."""
+        if self.tracker.timed:  # a timed path is a space-time plan already: it is followed
             return None
-        info.update(manoeuvre=m, gap=m.gap)
+        vetoed = step.vetoed if step.may_veto else None
+        m = self.escapes.manoeuvre(state, obstacles, target, vetoed)
+        if m is None:
+            return None
+        info.update(manoeuvre=m, gap=m.gap, departed=m.departed)
         return Command(m.surge, m.omega, status, info)
 
-    def _choose(
-        self,
-        state: State,
-        target: np.ndarray,
-        obstacles: ObstacleSnapshot,
-        ro: Rollout,
-        admissible: np.ndarray,
+    def _context(
+        self, state: State, target: np.ndarray, obstacles: ObstacleSnapshot, ro: Rollout,
         t: float,
-    ) -> tuple[int, float]:
-        """Best admissible sample at ``t`` [s] by the weighted normalised critics (-1: all
-        vetoed)."""
+    ) -> CriticContext:  # fmt: skip
+        """What the critics read at ``t`` [s] besides the rollouts."""
         p, veh = self.params, self.vehicle
-        ctx = CriticContext(
-            x=float(state.x),
-            y=float(state.y),
-            psi=float(state.psi),
-            target=target,
-            v_max=veh.v_max,
-            horizon=p.predict_time,
-            robot_radius=veh.robot_radius,
-            reach=veh.v_max * p.predict_time,
-            r=float(state.r),
-            omega_max=veh.omega_max,
+        return CriticContext(
+            x=float(state.x), y=float(state.y), psi=float(state.psi), target=target,
+            v_max=veh.v_max, horizon=p.predict_time, robot_radius=veh.robot_radius,
+            reach=veh.v_max * p.predict_time, r=float(state.r), omega_max=veh.omega_max,
             goal_tolerance=p.goal_tolerance if self.tracker.targets_goal else 0.0,
-            u=float(state.u),
-            goal=self.goal,
-            path=self.path,
-            obstacles=obstacles,
-            triggered=ro.result.triggered,
-            t=t,
-        )
-        return choose_sample(self.critics, ctx, ro.trajectories(), admissible)
+            u=float(state.u), goal=self.goal, path=self.path, obstacles=obstacles,
+            triggered=ro.result.triggered, t=t,
+        )  # fmt: skip
 
     def _fallback(
         self,
@@ -431,10 +427,16 @@ class DWA(PathFollowing):
         obstacles: ObstacleSnapshot,
         ro: Rollout,
         info: dict[str, Any],
+        step: StepCritics,
     ) -> Command:
-        """No sample to score: evade a closing obstacle, else brake."""
-        k = self._last_resort(ro, state, self.vehicle, obstacles, self.params.predict_time)
+        """No sample to score: evade a closing obstacle, else brake. The last resort keeps
+        the critics' vetoes while an allowed sample is collision-free
+        (:func:`~usvplan.control.dwa.recovery.fallbacks.keep_vetoes`)."""
+        extra = {"allowed": ~step.vetoed(ro.trajectories())} if step.may_veto else {}
+        k = self._last_resort(ro, state, self.vehicle, obstacles, self.params.predict_time,
+                              **extra)  # fmt: skip
         if k >= 0:
+            info["departed"] = bool(extra) and not extra["allowed"][k]
             return self._command(ro, k, CommandStatus.EVADING, info)
         omega = fallbacks.brake_yaw(ro, state, target, self.vehicle, obstacles, self.control_period)
         return Command(self.vehicle.v_min, omega, CommandStatus.BRAKING, info)

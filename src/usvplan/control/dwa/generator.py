@@ -49,7 +49,9 @@ class Trajectories(NamedTuple):
     the way) without a kernel change. ``xs``/``ys`` are step-major ``(T + 1, S)``
     [m] at ``times`` ``(T + 1,)`` [s] from now (row 0 is the start); a trajectory
     ends at ``end_step`` (goal stop or first contact; later rows are where it would
-    have gone). Heading at step ``k``: ``psi0 + omega * times[k]`` (yaw rate held).
+    have gone). Heading at step ``k``: ``psi0 + omega * times[k]`` (yaw rate held),
+    or ``psi`` ``(T + 1, S)`` [rad] where given (a manoeuvre whose yaw rate changes:
+    :mod:`usvplan.control.dwa.recovery.escapes` has the critics' vetoes check them).
     """
 
     v: np.ndarray  # (S,) commanded surge speed [m/s] (the sample's start speed)
@@ -65,9 +67,12 @@ class Trajectories(NamedTuple):
     map_distance: np.ndarray | None = None  # (S,) least hull-centre distance to the map [m]
     first_contact: np.ndarray | None = None  # (S,) int step of first contact; T + 1 = none
     psi0: float = 0.0  # heading at the start [rad]
+    psi: np.ndarray | None = None  # (T + 1, S) headings [rad], when the yaw rate is not held
 
     def headings(self) -> np.ndarray:
         """Heading [rad] of every sample at every step, ``(T + 1, S)``."""
+        if self.psi is not None:
+            return self.psi
         return self.psi0 + self.times[:, None] * self.omega[None, :]
 
 

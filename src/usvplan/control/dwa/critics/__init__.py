@@ -337,18 +337,24 @@ def best_sample(total: np.ndarray, keep: np.ndarray) -> int:
 
 
 def choose_sample(
-    critics: Sequence[Critic], ctx: CriticContext, traj: Any, admissible: np.ndarray
+    critics: Sequence[Critic],
+    ctx: CriticContext,
+    traj: Any,
+    admissible: np.ndarray,
+    prepare: bool = True,
 ) -> tuple[int, float]:
     """Eq. 22: the best ``admissible`` trajectory of ``traj`` by the weighted critics,
     each normalised by its sum over the samples kept; a critic that may veto drops
     the samples it scores ``-inf``. Returns ``(index, score)``, ``(-1, -inf)`` when
-    every sample is vetoed; ties go to the lowest index."""
+    every sample is vetoed; ties go to the lowest index. ``prepare=False``: the
+    critics were prepared for ``ctx`` already (``critics.step.StepCritics``)."""
     scores = []
     keep = admissible
     for critic in critics:
         if critic.weight == 0.0:
             continue
-        critic.prepare(ctx)
+        if prepare:
+            critic.prepare(ctx)
         raw = np.asarray(critic.score(ctx, traj), dtype=np.float64)
         if critic.may_veto:
             keep = keep & (raw > -np.inf)

@@ -68,7 +68,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from usvplan.colregs.cost import CostParams, Encounters, Targets, colregs_cost
+from usvplan.colregs.cost import CostParams, Encounters, Targets, colregs_cost, turn_along
 from usvplan.colregs.encounter import ColregsParams, Encounter, EncounterTracker, Role
 from usvplan.colregs.geometry import cpa_tcpa, velocity, wrap_pi
 from usvplan.colregs.scaling import resolve
@@ -244,14 +244,18 @@ class ColregsCritic(Critic):
         heading = traj.headings()[1:].T
         _, targets, encounters = self._step
         xy = np.stack([traj.xs[1:].T, traj.ys[1:].T], axis=-1)  # (S, T, 2)
+        # the samples are all own ship can do now: a port veto spares the ones that
+        # turn least when none ends short of the present heading (a ship's yaw rate)
         cost = colregs_cost(
             xy, heading, traj.times[1:], self._own, targets, encounters,
-            self._cost,
+            self._cost, spare_least_port=True,
         )  # fmt: skip
         if self._hold.size:
             tol = self._cost.port_tolerance
-            dpsi = wrap_pi(heading[:, -1:] - self._hold[None])  # > 0: to port of the start
+            turn = turn_along(ctx.psi, heading)  # counted along: 200 deg port is port
+            least = max(float(turn.min()), 0.0)
             now = wrap_pi(ctx.psi - self._hold)
-            port = ((dpsi > tol) & (dpsi > now[None] + 1e-9)).any(axis=1)
+            dpsi = now[None] + turn[:, None]  # > 0: to port of the start
+            port = ((dpsi > tol) & (dpsi > now[None] + least + 1e-9)).any(axis=1)
             cost = np.where(port, np.inf, cost)
         return np.where(np.isinf(cost), -np.inf, 1.0 / (1.0 + cost))

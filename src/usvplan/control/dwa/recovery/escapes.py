@@ -22,6 +22,14 @@ with the largest least gap to the discs (capped at ``gap_cap``) wins, ties withi
 5 cm going to the previous manoeuvre if it is still clean, then to the end nearest
 the look-ahead point. The command is the manoeuvre's first setpoint.
 
+The manoeuvres know no rules of the road; the DWA's critics do. With ``vetoed`` (the
+step's critics, :class:`~usvplan.control.dwa.critics.step.StepCritics`) a clean
+manoeuvre that some critic vetoes — a turn to port that rules 14, 15 or 17(c)
+forbid, own hull entering a ship domain — is left out while a clean one that no
+critic vetoes remains. Only when none does is a vetoed one taken (``departed``):
+rules 2(b) and 17(b) allow departing from the rules to avoid immediate danger, and
+every clean manoeuvre avoids a collision the DWA's samples do not.
+
 Examples
 --------
 A vessel heading east along the southern shore, a disc closing head-on: the
@@ -43,10 +51,12 @@ manoeuvre turns to port (north), away from the shore and the disc's path.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
 
+from usvplan.control.dwa.generator import Trajectories
 from usvplan.control.dwa.params import DWAParams
 from usvplan.maps.grid import GridMap
 from usvplan.snapshot import ObstacleSnapshot
@@ -62,7 +72,8 @@ class Manoeuvre(NamedTuple):
     """The chosen manoeuvre: first setpoint ``(surge [m/s], omega [rad/s])``, its heading
     [rad] and speed [m/s], its least hull gap to the discs [m] (at most the cap), the
     setpoints per control period ``commands`` (P, 2) and the positions ``path`` (P n, 2)
-    [m] at every substep of ``substep`` [s]."""
+    [m] at every substep of ``substep`` [s]; ``departed``: the critics veto it and
+    every clean manoeuvre (the rules give way to immediate danger, module docs)."""
 
     surge: float
     omega: float
@@ -72,6 +83,7 @@ class Manoeuvre(NamedTuple):
     commands: np.ndarray
     path: np.ndarray
     substep: float
+    departed: bool = False
 
 
 def _wrap(a: np.ndarray) -> np.ndarray:
@@ -95,6 +107,7 @@ def escape_manoeuvre(
     n_headings: int = 16,
     speed_fractions: tuple[float, ...] = (1.0, 0.5, 0.25),
     gap_cap: float = 1.0,
+    vetoed: Callable[[Trajectories], np.ndarray] | None = None,
 ) -> Manoeuvre | None:
     """The best escape manoeuvre (module docs), or ``None`` if none is clean.
 
@@ -114,12 +127,17 @@ def escape_manoeuvre(
         The predicted discs' radii grow by ``growth * t`` [m].
     previous : (heading [rad], speed [m/s]), optional
         The manoeuvre of the last control period (it wins ties).
+    vetoed : callable, optional
+        ``vetoed(traj) -> (C,) bool`` over manoeuvres as
+        :class:`~usvplan.control.dwa.generator.Trajectories` (their states at every
+        control period): which the critics veto (module docs).
     """
     heads = state.psi + 2.0 * np.pi * np.arange(n_headings) / n_headings
     speeds = vehicle.v_max * np.asarray(speed_fractions, dtype=float)
     heading = np.repeat(heads, speeds.size)
     speed = np.tile(speeds, n_headings)
-    pts, r_cmds, h = _roll_out(state, vehicle, heading, speed, control_period, horizon, current)
+    pts, psi, r_cmds, h = _roll_out(state, vehicle, heading, speed, control_period, horizon,
+                                    current)  # fmt: skip
     hull = vehicle.robot_radius
     # the map: static_margin (no closer than now) at every substep (the physics step)
     here = float(grid.clearance([state.x, state.y])) - hull
@@ -134,6 +152,16 @@ def escape_manoeuvre(
         gap = np.minimum(gap, gap_cap)
     if not clean.any():
         return None
+    departed = False
+    if vetoed is not None:
+        idx = np.flatnonzero(clean)
+        per_period = pts.shape[0] // r_cmds.shape[0]  # substeps a control period
+        bad = vetoed(_as_trajectories(state, pts[:, idx], psi[:, idx], per_period, h,
+                                      speed[idx], r_cmds[0, idx], gap[idx]))  # fmt: skip
+        if bad.all():  # every clean one is vetoed: depart from the rules (rule 2(b))
+            departed = True
+        else:
+            clean[idx[bad]] = False
     pick = _choose(clean, gap, heading, speed, pts[-1], target, previous, n_headings)
     commands = np.column_stack([np.full(r_cmds.shape[0], speed[pick]), r_cmds[:, pick]])
     return Manoeuvre(
@@ -145,7 +173,35 @@ def escape_manoeuvre(
         commands=commands,
         path=pts[:, pick].copy(),
         substep=h,
+        departed=departed,
     )
+
+
+def _as_trajectories(
+    state: State,
+    pts: np.ndarray,
+    psi: np.ndarray,
+    per_period: int,
+    h: float,
+    speed: np.ndarray,
+    omega: np.ndarray,
+    gap: np.ndarray,
+) -> Trajectories:
+    """Manoeuvres (positions ``pts`` (P n, C, 2) [m] and headings ``psi`` (P n, C) [rad]
+    at every substep ``h`` [s], ``per_period`` substeps a control period) as the
+    critics see samples: their states at the start and at every control period."""
+    at = np.arange(per_period - 1, pts.shape[0], per_period)
+    c = pts.shape[1]
+    xs = np.vstack([np.full(c, state.x), pts[at, :, 0]])
+    ys = np.vstack([np.full(c, state.y), pts[at, :, 1]])
+    heads = np.vstack([np.full(c, state.psi), psi[at]])
+    times = h * np.concatenate([[0.0], at + 1.0])
+    end_pose = np.column_stack([xs[-1], ys[-1], heads[-1]])
+    return Trajectories(
+        v=speed, omega=omega, end_pose=end_pose, gap=gap,
+        time_to_caution=np.full(c, times[-1]), xs=xs, ys=ys, times=times,
+        psi0=float(state.psi), psi=heads,
+    )  # fmt: skip
 
 
 def _roll_out(
@@ -156,10 +212,10 @@ def _roll_out(
     control_period: float,
     horizon: float,
     current: tuple[float, float],
-) -> tuple[np.ndarray, np.ndarray, float]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
     """Turn onto each ``heading`` at each ``speed`` (``(C,)`` each) over ``horizon``:
-    the positions ``(P n, C, 2)`` [m] at every substep, the yaw-rate setpoints
-    ``(P, C)`` [rad/s] per control period and the substep [s]."""
+    the positions ``(P n, C, 2)`` [m] and headings ``(P n, C)`` [rad] at every substep,
+    the yaw-rate setpoints ``(P, C)`` [rad/s] per control period and the substep [s]."""
     n_sub = max(1, math.ceil(control_period / _SUBSTEP - 1e-9))
     h = control_period / n_sub
     n_periods = max(1, math.ceil(horizon / control_period - 1e-9))
@@ -168,6 +224,7 @@ def _roll_out(
     u, r = np.full(c, state.u), np.full(c, state.r)
     du, dr = vehicle.a_v_max * h, vehicle.a_omega_max * h
     pts = np.empty((n_periods * n_sub, c, 2))
+    heads = np.empty((n_periods * n_sub, c))
     r_cmds = np.empty((n_periods, c))
     for p in range(n_periods):
         err = _wrap(heading - psi)
@@ -184,7 +241,8 @@ def _roll_out(
             y = y + k * u * np.sin(mid) + current[1] * h
             psi = psi + r * h
             pts[p * n_sub + s] = np.column_stack([x, y])
-    return pts, r_cmds, h
+            heads[p * n_sub + s] = psi
+    return pts, heads, r_cmds, h
 
 
 def _disc_gaps(
@@ -296,10 +354,15 @@ class Escapes:
         self._previous = None
 
     def manoeuvre(
-        self, state: State, obstacles: ObstacleSnapshot, target: np.ndarray
+        self,
+        state: State,
+        obstacles: ObstacleSnapshot,
+        target: np.ndarray,
+        vetoed: Callable[[Trajectories], np.ndarray] | None = None,
     ) -> Manoeuvre | None:
-        """The clean manoeuvre to command now (:func:`escape_manoeuvre`), or ``None``
-        (also when ``escape_manoeuvres`` is off)."""
+        """The clean manoeuvre to command now (:func:`escape_manoeuvre`, keeping the
+        critics' vetoes ``vetoed`` where one can), or ``None`` (also when
+        ``escape_manoeuvres`` is off)."""
         p = self.params
         if not p.escape_manoeuvres:
             return None
@@ -316,6 +379,7 @@ class Escapes:
             growth=p.prediction_growth,
             current=self.current,
             previous=self._previous,
+            vetoed=vetoed,
         )
         self._previous = None if m is None else (m.heading, m.speed)
         return m

@@ -13,8 +13,12 @@
 * :func:`latest_contact` — the same situation, ``last_resort: time_to_contact``:
   the map-safe sample whose first contact with a predicted disc comes latest.
 * ``LAST_RESORTS`` — the registry of the last two, chosen by the DWA's ``last_resort``
-  (each takes ``(ro, state, vehicle, obstacles, horizon)`` and returns a sample index
-  or -1 to brake; one more is one function and one line here).
+  (each takes ``(ro, state, vehicle, obstacles, horizon, allowed=None)`` and returns
+  a sample index or -1 to brake; one more is one function and one line here).
+  ``allowed`` marks the samples no critic vetoes (e.g. no turn to port that the
+  COLREGs forbid): while one of those is collision-free, the candidates are the
+  allowed ones (:func:`keep_vetoes`); else the vetoes give way (rules 2(b), 17(b):
+  departing from the rules to avoid immediate danger).
 * :func:`brake_yaw` — nothing better than braking (``status="braking"``): the yaw
   rate of the hardest-braking sample whose collision comes latest, or, at rest, a
   turn in place toward an escape across the nearest closing obstacle's course.
@@ -37,6 +41,7 @@ __all__ = [
     "brake_yaw",
     "escape_at_end",
     "evasion",
+    "keep_vetoes",
     "latest_contact",
     "prefer_ways_out",
 ]
@@ -114,6 +119,7 @@ def evasion(
     vehicle: VehicleParams,
     obstacles: ObstacleSnapshot,
     horizon: float,
+    allowed: np.ndarray | None = None,
 ) -> int:
     """Sample that keeps farthest from the moving obstacles, or -1 to brake.
 
@@ -124,11 +130,12 @@ def evasion(
     each is rolled out again over the whole horizon (the kernel stops at the
     first contact) and the one with the largest predicted minimum distance to
     the moving obstacles wins (ties: the lower index). -1 when there is no
-    candidate or the winner is a braking sample. ``horizon`` [s]: the DWA's.
+    candidate or the winner is a braking sample. ``horizon`` [s]: the DWA's;
+    ``allowed``: the samples no critic vetoes (module docs, :func:`keep_vetoes`).
     """
     s, setup = ro.samples, ro.setup
     vs, ws, accs, v_top = s.surge, s.yaw_rate, s.accel, s.v_top
-    idx = _stoppable(ro, vehicle, horizon)
+    idx = keep_vetoes(ro, _stoppable(ro, vehicle, horizon), allowed)
     if idx.size == 0 or len(obstacles) == 0:
         return -1
     xy = positions(
@@ -157,6 +164,7 @@ def latest_contact(
     vehicle: VehicleParams,
     obstacles: ObstacleSnapshot,
     horizon: float,
+    allowed: np.ndarray | None = None,
 ) -> int:
     """The map-safe sample whose first contact with a predicted disc comes latest.
 
@@ -169,11 +177,12 @@ def latest_contact(
     the samples clear of the map over the horizon that can stop within their gap
     to it (as :func:`evasion`); ties go to the largest least hull-rim distance over
     the horizon, then to the lower index. -1 when there is no candidate or no
-    obstacle. ``state`` is unused (the rollout starts there); ``horizon`` [s]: the DWA's.
+    obstacle. ``state`` is unused (the rollout starts there); ``horizon`` [s]: the DWA's;
+    ``allowed``: the samples no critic vetoes (module docs, :func:`keep_vetoes`).
     """
     r, setup, obs = ro.result, ro.setup, ro.obstacles
     never = setup.n_steps + 1
-    idx = _stoppable(ro, vehicle, horizon)
+    idx = keep_vetoes(ro, _stoppable(ro, vehicle, horizon), allowed)
     if idx.size == 0 or len(obstacles) == 0:
         return -1
     t = setup.dt * np.arange(setup.n_steps + 1)
@@ -190,6 +199,20 @@ def latest_contact(
     # lexicographic: latest contact, then the largest least distance, then the index
     order = np.lexsort((idx, -least, -first))
     return int(idx[order[0]])
+
+
+def keep_vetoes(ro: Rollout, idx: np.ndarray, allowed: np.ndarray | None) -> np.ndarray:
+    """The candidates ``idx`` the critics allow (``allowed`` (S,) bool), if one of them is
+    collision-free (``ro.screening.feasible``); else all of ``idx``.
+
+    A vetoed sample (a COLREGs-forbidden turn to port, a ship domain entered) is no
+    legal evasion while an allowed one avoids a collision; when none does, the rules
+    give way to the immediate danger (rules 2(b), 17(b)).
+    """
+    if allowed is None or idx.size == 0:
+        return idx
+    ok = idx[allowed[idx]]
+    return ok if ro.screening.feasible[ok].any() else idx
 
 
 def brake_yaw(
