@@ -42,7 +42,8 @@ def test_two_workers_give_the_rows_of_a_serial_run(cluster, tmp_path):
     assert same(rows) == same(run(jobs))
     workers = {r["worker"] for r in rows}
     assert str(os.getpid()) not in workers and 1 <= len(workers) <= 2
-    assert same(read_results(tmp_path / "results")) == same(rows)
+    # the dataset holds the rows in the order they finished (two workers: either order)
+    assert sorted(same(read_results(tmp_path / "results"))) == sorted(same(rows))
 
 
 def _kill_a_busy_worker(client, killed: list) -> None:
