@@ -47,12 +47,16 @@ def test_two_workers_give_the_rows_of_a_serial_run(cluster, tmp_path):
 
 
 def _kill_a_busy_worker(client, killed: list) -> None:
-    """Wait until a run is in progress on a worker, then SIGKILL that worker process."""
+    """Wait until a run is assigned to a worker, then SIGKILL that worker process.
+
+    At once: a task assigned to a worker that dies counts against it whether it had
+    started or not, and these runs take only 0.4-0.7 s on an idle machine (a pause
+    "into the run" of 0.3 s sometimes came after its end: the kill then cost nothing).
+    """
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline and not killed:
         busy = [w for w, tasks in client.processing().items() if tasks]
         if busy:
-            time.sleep(0.3)  # into the run
             pid = client.run(os.getpid, workers=busy[:1])[busy[0]]
             os.kill(pid, signal.SIGKILL)
             killed.append(pid)

@@ -375,6 +375,36 @@ def prepare_workers(client: Any, init: Init) -> int:
     return max(1, sum(int(w.get("nthreads", 1)) for w in info.values()))
 
 
+TASK_SECONDS = 2.0
+"""Runs a Dask task holds, in seconds of their measured time: the client's and the
+scheduler's work per task (about 8 ms on the 2-core reference machine, in the
+driver's process, which shares the cores with the workers) then costs under 1 %."""
+
+MAX_TASK_RUNS = 32
+"""Most runs in one Dask task (what a killed worker's retry runs again)."""
+
+
+class _TaskSizes:
+    """How many runs go in the next Dask task: one each until a run has been timed,
+    then as many as take :data:`TASK_SECONDS`, but never so many that the queue's end
+    leaves a worker idle (at most ``remaining / (2 * threads)``)."""
+
+    def __init__(self, threads: int) -> None:
+        self.threads, self.timed, self.seconds = threads, 0, 0.0
+
+    def record(self, rows: list[dict[str, Any]]) -> None:
+        for row in rows:
+            if row.get("elapsed_s"):
+                self.timed += 1
+                self.seconds += float(row["elapsed_s"])
+
+    def next(self, remaining: int) -> int:
+        if not self.timed:
+            return 1
+        want = int(TASK_SECONDS / max(self.seconds / self.timed, 1e-3))
+        return max(1, min(MAX_TASK_RUNS, want, remaining // (2 * self.threads)))
+
+
 def run_dask(
     jobs: Sequence[BatchJob],
     todo: list[int],
@@ -383,39 +413,43 @@ def run_dask(
     init: Init,
     retries: int = 2,
 ) -> None:
-    """Run the jobs on ``client``'s workers, at most two per worker thread in flight;
-    a job that raises outside the simulation (its run's own errors are rows) is
-    tried ``retries`` more times."""
+    """Run the jobs on ``client``'s workers, at most two tasks per worker thread in
+    flight, a task holding one run or, once runs are timed, as many short ones as take
+    about :data:`TASK_SECONDS`; a task that raises outside the simulation (its runs'
+    own errors are rows) is tried ``retries`` more times."""
     import uuid
 
     from distributed import as_completed
 
     threads = prepare_workers(client, init)
     batch = uuid.uuid4().hex[:8]
-    queue = iter(todo)
-    futures: dict[Any, int] = {}
+    queue, sizes = list(todo), _TaskSizes(threads)
+    futures: dict[Any, list[int]] = {}
     done = as_completed()
 
-    def submit(i: int) -> None:
-        key = f"usvplan-run-{batch}-{i}"
-        job = light(jobs[i])
-        fut = client.submit(jobs_module.run_job, job, key=key, pure=False, retries=retries)
-        futures[fut] = i
+    def submit() -> None:
+        n = sizes.next(len(queue))
+        chunk, queue[:n] = queue[:n], []
+        key = f"usvplan-run-{batch}-{chunk[0]}-{len(chunk)}"
+        payload = [light(jobs[i]) for i in chunk]
+        fut = client.submit(jobs_module.run_jobs, payload, key=key, pure=False, retries=retries)
+        futures[fut] = chunk
         done.add(fut)
 
-    for i in itertools.islice(queue, 2 * threads):
-        submit(i)
+    for _ in range(min(2 * threads, len(queue))):
+        submit()
     try:
         for fut in done:
-            i = futures.pop(fut)
+            chunk = futures.pop(fut)
             try:
-                row = fut.result()
+                rows = fut.result()
             except Exception as exc:  # KilledWorker after the retries, a lost scheduler
-                row = error_row(jobs[i], exc)
-            finish(i, row)
-            nxt = next(queue, None)
-            if nxt is not None:
-                submit(nxt)
+                rows = [error_row(jobs[i], exc) for i in chunk]
+            sizes.record(rows)
+            for i, row in zip(chunk, rows, strict=True):
+                finish(i, row)
+            if queue:
+                submit()
     except BaseException:
         with sigint_ignored(), contextlib.suppress(Exception):
             client.cancel(list(futures))

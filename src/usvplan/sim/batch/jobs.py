@@ -33,6 +33,7 @@ __all__ = [
     "job_from_mapping",
     "job_from_path",
     "run_job",
+    "run_jobs",
 ]
 
 BATCH_COLUMNS: tuple[str, ...] = (
@@ -281,3 +282,8 @@ def light(job: BatchJob) -> BatchJob:
         g = sc["map"]
         sc = {**sc, "map": GridMap(g.occupancy, g.resolution, g.origin)}
     return dataclasses.replace(job, scenario=sc)
+
+
+def run_jobs(jobs: list[BatchJob]) -> list[dict[str, Any]]:
+    """:func:`run_job` of each job, in order: one Dask task of several short runs."""
+    return [run_job(job) for job in jobs]
