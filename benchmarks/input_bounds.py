@@ -1,6 +1,7 @@
 """Time to refuse or accept inputs of 1, 10 and 50 MB of every kind, before vs. after.
 
-Each case writes one file (a scenario YAML, an AIS CSV, an NMEA log, a GeoJSON
+Each case writes one file (a scenario YAML, an AIS CSV, an NMEA log of position
+reports only and one half of whose sentences are of types usvplan skips, a GeoJSON
 chart, a PGM, PNG, Moving AI ``.map``, text or ``.npy`` map) and times the library
 call that reads it (``Scenario.from_yaml``, ``read_marinecadastre``, ``read_nmea``,
 ``read_chart``, ``load_map``) in a fresh process, imports excluded, once with the
@@ -127,6 +128,31 @@ def _nmea(path: Path, size: int) -> None:
     path.write_text("".join(lines))
 
 
+def _nmea_mixed(path: Path, size: int) -> None:
+    """A receiver's mix: half position reports (type 1), half message types usvplan
+    does not read (base stations 4, aids to navigation 21, long-range 27, binary 8),
+    with a two-part static report (type 5) every 50 lines."""
+    from pyais import encode_dict
+
+    def one(kind: int, k: int, **extra: object) -> list[str]:
+        fields = {"msg_type": kind, "mmsi": 211_000_000 + k % 50, **extra}
+        return encode_dict(fields, sentence_type="VDM")
+
+    position = {"lat": 54.0, "lon": 10.0}
+    cycle: list[str] = []
+    for k in range(50):
+        cycle += one(1, k, lat=54.0 + k * 1e-4, lon=10.0, speed=10.0, course=90.0)
+        cycle += one((4, 21, 27, 8)[k % 4], k, **({} if k % 4 in (0, 3) else position))
+    cycle += one(5, 0, shipname="TEST", to_bow=60, to_stern=20, to_port=8, to_starboard=8)
+    lines, total, i = [], 0, 0
+    while total < size:
+        line = f"{1_700_000_000 + i}.0 {cycle[i % len(cycle)]}\n"
+        lines.append(line)
+        total += len(line)
+        i += 1
+    path.write_text("".join(lines))
+
+
 def _geojson(path: Path, size: int) -> None:
     feature = (
         '{{"type": "Feature", "properties": {{}}, "geometry": {{"type": "Polygon", '
@@ -182,6 +208,7 @@ KINDS: dict[str, tuple[str, str, Callable[[Path, int], None]]] = {
     "scenario 10 000 obstacles": ("scenario", ".yaml", _scenario),
     "AIS CSV": ("ais csv", ".csv", _ais),
     "NMEA log": ("nmea", ".nmea", _nmea),
+    "NMEA log, half unused types": ("nmea", ".nmea", _nmea_mixed),
     "GeoJSON chart": ("chart", ".geojson", _geojson),
     "PGM map": ("map", ".pgm", _pgm),
     "PNG map": ("map", ".png", _png),

@@ -179,9 +179,10 @@ class ScenarioCounts:
     """The list limits of a scenario, checked item by item while the file is parsed.
 
     Called by :func:`usvplan._yaml.count_sequence_items` with each sequence item's
-    path and index: ``obstacles`` beyond :data:`MAX_OBSTACLES`, and waypoints +
-    trajectory samples beyond :data:`MAX_OBSTACLE_POINTS` over all obstacles, are
-    refused at the first item too many, before any object is built.
+    path and index while libyaml composes the node tree: ``obstacles`` beyond
+    :data:`MAX_OBSTACLES`, and waypoints + trajectory samples beyond
+    :data:`MAX_OBSTACLE_POINTS` over all obstacles, are refused at the first item
+    too many, before the rest of the file is parsed and before any value is built.
 
     Examples
     --------

@@ -344,12 +344,21 @@ def _load_grid(spec: Any, base_dir: Path) -> GridMap:
 
 
 def _obstacles(items: Any) -> tuple[MovingObstacle, ...]:
-    """The ``obstacles`` list: each item's motion model is the one whose key it has."""
+    """The ``obstacles`` list: each item's motion model is the one whose key it has.
+
+    All items at once where they are plain (:func:`usvplan.sim._bulk_obstacles.bulk_obstacles`,
+    20x faster for 10 000 obstacles), else one after the other, which words the first error.
+    """
+    from usvplan.sim._bulk_obstacles import bulk_obstacles
     from usvplan.sim.motion import MOTION_MODELS
 
     if not isinstance(items, Sequence) or isinstance(items, str):
         raise ScenarioError("obstacles: expected a list")
     check_count("obstacles", len(items), "MAX_OBSTACLES", "moving obstacles")
+    if items.__class__ is list and _built_in_models(MOTION_MODELS):
+        bulk = bulk_obstacles(items)
+        if bulk is not None:
+            return bulk
     points_left = MAX_OBSTACLE_POINTS
     out = []
     for i, item in enumerate(items):
@@ -391,6 +400,21 @@ def _obstacles(items: Any) -> tuple[MovingObstacle, ...]:
             ob = dataclasses.replace(ob, name=str(item["name"]))
         out.append(ob)
     return tuple(out)
+
+
+def _built_in_models(models: Any) -> bool:
+    """The registry holds the three models of :mod:`usvplan.sim.motion` only (those
+    :func:`~usvplan.sim._bulk_obstacles.bulk_obstacles` knows), not a plug-in's."""
+    from usvplan.sim import motion
+
+    built_in = {
+        "trajectory": motion.SampledTrajectory,
+        "velocity": motion.ConstantVelocity,
+        "waypoints": motion.Waypoints,
+    }
+    return models.names() == sorted(built_in) and all(
+        models.get(name) is cls for name, cls in built_in.items()
+    )
 
 
 def _is_sized(value: Any) -> bool:

@@ -2,7 +2,10 @@
 
 Every sentence is parsed and decoded by ``pyais`` (multi-part messages assembled by
 its stream reader, checksums checked, malformed sentences skipped); this module only
-picks the fields and the time of each message:
+picks the fields and the time of each message. A single-part sentence whose message
+type (its payload's first character) is none of those below is dropped before pyais
+parses it (:func:`_unwanted`: base stations, binary and safety messages, long-range
+reports make up much of a receiver's log):
 
 * **time**, in this order: the NMEA 4 tag block's ``c:`` field (UNIX time; values
   above 1e11 are taken as milliseconds, which some receivers write), a Gatehouse
@@ -26,6 +29,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 from collections.abc import Iterator
 from datetime import UTC, datetime
 from typing import NamedTuple
@@ -41,7 +45,35 @@ __all__ = ["NmeaReport", "read_nmea", "read_nmea_reports"]
 _POSITION_TYPES = {1, 2, 3, 18, 19}
 _STATIC_TYPES = {5, 19, 24}
 _MAX_LINES = 50_000_000
-_SENTENCE_START = ("!", "\\", "$")
+_SENTENCE_START = re.compile(r"[!\\$]")
+
+
+def _armored(kind: int) -> str:
+    """The payload character of 6-bit value ``kind`` (AIS armoring: '0' + v, from 40
+    on 8 later, 'X' to '_' skipped); a payload's first character is its message type."""
+    return chr(48 + kind + (8 if kind >= 40 else 0))
+
+
+# first payload characters of the message types read here: a single-part sentence
+# starting otherwise (types 4, 8, 21, 27, ...) is dropped before pyais parses it
+_WANTED_FIRST = frozenset(_armored(k) for k in _POSITION_TYPES | _STATIC_TYPES)
+
+
+def _unwanted(sentence: str) -> bool:
+    """``sentence`` (a tag block allowed before it) is an AIVDM/AIVDO sentence in one
+    part whose message type this module ignores: dropping it changes nothing.
+
+    Only single-part sentences are judged (a part of a multi-part message takes its
+    type from the first part, and dropping one would change pyais's assembly);
+    anything not plainly of this form is kept, for pyais to parse or skip.
+    """
+    if sentence[:1] == "\\":  # a tag block: pyais reads it with its sentence only
+        end = sentence.find("\\", 1)
+        sentence = sentence[end + 1 :] if end > 0 else ""
+    if sentence[:1] != "!":
+        return False
+    fields = sentence.split(",", 6)
+    return len(fields) > 6 and fields[1] == "1" and fields[5][:1] not in _WANTED_FIRST
 
 
 class NmeaReport(NamedTuple):
@@ -104,8 +136,12 @@ def _decoded(path: str | os.PathLike[str]) -> Iterator[tuple[int, float, object]
     from pyais.stream import IterMessages
 
     state = {"line": 0, "time": math.nan}
+    # a sentence right after a '$' line is kept: pyais hands a Gatehouse wrapper
+    # ($PGHP) to the next sentence it reads, which must stay the same one
+    after_dollar = False
 
     def lines() -> Iterator[bytes]:
+        nonlocal after_dollar
         with open(path, "rb") as handle:
             for number, raw in enumerate(handle, start=1):
                 if number > _MAX_LINES:
@@ -118,14 +154,18 @@ def _decoded(path: str | os.PathLike[str]) -> Iterator[tuple[int, float, object]
                     ) from None
                 if not text or text.startswith("#"):
                     continue
-                cut = min((i for i in (text.find(c) for c in _SENTENCE_START) if i >= 0),
-                          default=-1)  # fmt: skip
-                if cut < 0:
+                start = _SENTENCE_START.search(text)  # the first '!', '\\' or '$'
+                if start is None:
                     continue  # no sentence on this line
-                state["line"] = number
+                cut = start.start()
                 prefix = text[:cut]
-                state["time"] = _parse_time(prefix, path, number) if prefix.strip() else math.nan
-                yield text[cut:].encode("ascii")
+                time = _parse_time(prefix, path, number) if prefix.strip() else math.nan
+                sentence = text[cut:]
+                if not after_dollar and _unwanted(sentence):
+                    continue  # after the time check: a bad time column is still an error
+                after_dollar = sentence[:1] == "$"
+                state["line"], state["time"] = number, time
+                yield sentence.encode("ascii")
 
     # IterMessages yields a message as soon as its last fragment is read, so `state`
     # then describes that last line.
