@@ -175,7 +175,9 @@ def test_a_leg_past_the_tangent_planes_horizon_has_every_reading_and_is_certifie
     d = np.array([x[-1] - x[0], y[-1] - y[0]])
     off = np.abs(d[0] * (y - y[0]) - d[1] * (x - x[0])) / np.hypot(*d)
     assert off.max() < 1e-3
-    # certified under all four readings, against an island beside the leg's start
+    # certified under all four readings, against an island beside the leg's start, in
+    # chords of 50 km: with one island for all the land, the bounds of the chords tens of
+    # degrees from it say little, and every one of them is measured exactly
     island = polygon_land([shapely.box(-111.0, 23.0, -110.5, 23.5)])
-    cert = certify(np.array([lat1, lat2]), np.array([lon1, lon2]), island)
+    cert = certify(np.array([lat1, lat2]), np.array([lon1, lon2]), island, spacing=50_000.0)
     assert not cert.on_land and 50_000.0 < cert.clearance < 200_000.0
