@@ -114,7 +114,8 @@ def _rhumb(lat1: float, lon1: float, lat2: float, lon2: float, t: np.ndarray):
 
 def _local(lat1: float, lon1: float, lat2: float, lon2: float, t: np.ndarray):
     definition = f"+proj=ortho +ellps=WGS84 +lat_0={lat1!r} +lon_0={lon1!r}"
-    lat, lon = _straight_in(definition, lat1, lon1, lat2, lon2, t)
+    with np.errstate(invalid="ignore"):  # a far end past the horizon is inf: below
+        lat, lon = _straight_in(definition, lat1, lon1, lat2, lon2, t)
     if np.all(np.isfinite(lat)) and np.all(np.isfinite(lon)):
         return lat, lon
     # The far end lies beyond the tangent plane's horizon (a leg of some 10 000 km, as an
