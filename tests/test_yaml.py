@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 import yaml
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 
 from usvplan._yaml import DuplicateKeyError, load_yaml
@@ -113,6 +113,7 @@ def _pyyaml(text):
 
 
 @given(st.lists(st.tuples(st.sampled_from(SPELLINGS), flow), min_size=1, max_size=5))
+@example(pairs=[(".nan", "1"), (".nan", "1")])  # one NaN object: a duplicate key
 def test_values_and_errors_are_pyyaml_s(pairs):
     text = "".join(f"k{i}{key}: {value}\n" for i, (key, value) in enumerate(pairs))
     assert _outcome(load_yaml, text) == _outcome(_pyyaml, text)

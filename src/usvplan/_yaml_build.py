@@ -172,6 +172,9 @@ class _Builder:
 def _first_mark(builder: _Builder, node: Any, name: Any) -> yaml.Mark:
     """Where the key equal to ``name`` first appears in mapping ``node`` (an error path)."""
     for key_node, _ in node.value:
-        if builder.scalar(key_node) == name:
+        # `is` as the dict's own lookup: PyYAML gives every '.nan' its one NaN object,
+        # which a dict finds again though it equals nothing
+        found = builder.scalar(key_node)
+        if found is name or found == name:
             return key_node.start_mark
     raise AssertionError("a duplicate key has a first occurrence")  # pragma: no cover
