@@ -153,7 +153,7 @@ def _group(pgid: int) -> dict[int, str]:
 
 # moments of the start-up, seen from outside: (engine, processes in the group besides
 # the command, then seconds more): a first child spawning (the resource tracker, a
-# worker importing), both workers importing, the workers joining and warming up
+# worker importing), both workers importing (the driver warming up), the workers joining
 START_UP = [("dask", 1, 0.0), ("dask", 3, 0.0), ("dask", 3, 0.8),
             ("processes", 3, 0.0), ("processes", 3, 0.4)]  # fmt: skip
 STOP_LINE = re.compile(

@@ -46,10 +46,11 @@ def test_the_first_payload_character_is_the_message_type(kind):
         sentences = _sentence(kind)
     except Exception:  # a type pyais cannot encode from these fields alone
         pytest.skip(f"pyais encodes no type {kind} from an mmsi")
-    payload = sentences[0].split(",")[5]
-    assert payload[0] == nmea._armored(kind)
-    assert nmea._unwanted(sentences[0]) is (len(sentences) == 1 and kind not in READ)
-    assert nmea._unwanted("\\c:1700000000*55\\" + sentences[0]) is nmea._unwanted(sentences[0])
+    first = sentences[0].encode("ascii")  # the reader judges the line's bytes
+    payload = first.split(b",")[5]
+    assert payload[:1] == nmea._armored(kind)
+    assert nmea._unwanted(first) is (len(sentences) == 1 and kind not in READ)
+    assert nmea._unwanted(b"\\c:1700000000*55\\" + first) is nmea._unwanted(first)
 
 
 def test_a_synthetic_mixed_log_gives_the_same_reports(tmp_path):

@@ -45,13 +45,13 @@ __all__ = ["NmeaReport", "read_nmea", "read_nmea_reports"]
 _POSITION_TYPES = {1, 2, 3, 18, 19}
 _STATIC_TYPES = {5, 19, 24}
 _MAX_LINES = 50_000_000
-_SENTENCE_START = re.compile(r"[!\\$]")
+_SENTENCE_START = re.compile(rb"[!\\$]")
 
 
-def _armored(kind: int) -> str:
+def _armored(kind: int) -> bytes:
     """The payload character of 6-bit value ``kind`` (AIS armoring: '0' + v, from 40
     on 8 later, 'X' to '_' skipped); a payload's first character is its message type."""
-    return chr(48 + kind + (8 if kind >= 40 else 0))
+    return bytes([48 + kind + (8 if kind >= 40 else 0)])
 
 
 # first payload characters of the message types read here: a single-part sentence
@@ -59,7 +59,7 @@ def _armored(kind: int) -> str:
 _WANTED_FIRST = frozenset(_armored(k) for k in _POSITION_TYPES | _STATIC_TYPES)
 
 
-def _unwanted(sentence: str) -> bool:
+def _unwanted(sentence: bytes) -> bool:
     """``sentence`` (a tag block allowed before it) is an AIVDM/AIVDO sentence in one
     part whose message type this module ignores: dropping it changes nothing.
 
@@ -67,13 +67,13 @@ def _unwanted(sentence: str) -> bool:
     type from the first part, and dropping one would change pyais's assembly);
     anything not plainly of this form is kept, for pyais to parse or skip.
     """
-    if sentence[:1] == "\\":  # a tag block: pyais reads it with its sentence only
-        end = sentence.find("\\", 1)
-        sentence = sentence[end + 1 :] if end > 0 else ""
-    if sentence[:1] != "!":
+    if sentence[:1] == b"\\":  # a tag block: pyais reads it with its sentence only
+        end = sentence.find(b"\\", 1)
+        sentence = sentence[end + 1 :] if end > 0 else b""
+    if sentence[:1] != b"!":
         return False
-    fields = sentence.split(",", 6)
-    return len(fields) > 6 and fields[1] == "1" and fields[5][:1] not in _WANTED_FIRST
+    fields = sentence.split(b",", 6)
+    return len(fields) > 6 and fields[1] == b"1" and fields[5][:1] not in _WANTED_FIRST
 
 
 class NmeaReport(NamedTuple):
@@ -90,12 +90,13 @@ class NmeaReport(NamedTuple):
     second: int  #: the report's own UTC second field (60 = not available)
 
 
-def _parse_time(text: str, path: object, line: int) -> float:
-    text = text.strip().rstrip(",;").strip()
+def _parse_time(column: bytes, path: object, line: int) -> float:
+    column = column.strip().rstrip(b",;").strip()
     try:
-        return float(text)
+        return float(column)
     except ValueError:
         pass
+    text = column.decode("ascii")
     try:
         stamp = datetime.fromisoformat(text.replace("Z", "+00:00"))
     except ValueError:
@@ -146,26 +147,26 @@ def _decoded(path: str | os.PathLike[str]) -> Iterator[tuple[int, float, object]
             for number, raw in enumerate(handle, start=1):
                 if number > _MAX_LINES:
                     raise TrafficFormatError(f"{path}: more than {_MAX_LINES} lines (the limit)")
-                try:
-                    text = raw.decode("ascii").strip()
-                except UnicodeDecodeError:
+                if not raw.isascii():
                     raise TrafficFormatError(
                         f"{path}:{number}: not an ASCII NMEA line (expected AIVDM/AIVDO sentences)"
-                    ) from None
-                if not text or text.startswith("#"):
+                    )
+                text = raw.strip()
+                if not text or text[:1] == b"#":
                     continue
-                start = _SENTENCE_START.search(text)  # the first '!', '\\' or '$'
-                if start is None:
-                    continue  # no sentence on this line
-                cut = start.start()
-                prefix = text[:cut]
-                time = _parse_time(prefix, path, number) if prefix.strip() else math.nan
-                sentence = text[cut:]
+                if text[:1] in b"!\\$":  # no time column (a one-byte test, no regex)
+                    time, sentence = math.nan, text
+                else:
+                    start = _SENTENCE_START.search(text)  # the first '!', '\\' or '$'
+                    if start is None:
+                        continue  # no sentence on this line
+                    time = _parse_time(text[: start.start()], path, number)
+                    sentence = text[start.start() :]
                 if not after_dollar and _unwanted(sentence):
                     continue  # after the time check: a bad time column is still an error
-                after_dollar = sentence[:1] == "$"
+                after_dollar = sentence[:1] == b"$"
                 state["line"], state["time"] = number, time
-                yield sentence.encode("ascii")
+                yield sentence
 
     # IterMessages yields a message as soon as its last fragment is read, so `state`
     # then describes that last line.
@@ -174,8 +175,10 @@ def _decoded(path: str | os.PathLike[str]) -> Iterator[tuple[int, float, object]
             decoded = message.decode()
         except Exception:  # pyais raises its own types for payloads it cannot decode
             continue
-        t = _tag_time(message)
-        if math.isnan(t):
+        t = math.nan
+        if message.tag_block is not None:
+            t = _tag_time(message)
+        if math.isnan(t) and message.wrapper_msg is not None:
             t = _wrapper_time(message)
         if math.isnan(t):
             t = state["time"]
@@ -183,7 +186,7 @@ def _decoded(path: str | os.PathLike[str]) -> Iterator[tuple[int, float, object]
 
 
 def _float(value: object) -> float:
-    return float(value) if isinstance(value, int | float) else math.nan
+    return float(value) if type(value) is float or isinstance(value, int) else math.nan
 
 
 def read_nmea_reports(
@@ -208,28 +211,26 @@ def read_nmea_reports(
     try:
         check_file_size(path, "MAX_NMEA_BYTES", TrafficFormatError)  # before a byte is read
         for line, t, msg in _decoded(path):
-            kind = int(getattr(msg, "msg_type", 0))
-            mmsi = int(getattr(msg, "mmsi", 0) or 0)
+            kind = msg.msg_type
             if kind in _STATIC_TYPES:
-                _merge_static(static, mmsi, msg)
+                _merge_static(static, int(msg.mmsi or 0), msg)
             if kind not in _POSITION_TYPES:
                 continue
-            lat, lon = _float(getattr(msg, "lat", None)), _float(getattr(msg, "lon", None))
+            lat, lon = _float(msg.lat), _float(msg.lon)
             if not (-90.0 <= lat <= 90.0 and -180.0 <= lon <= 180.0):
                 continue  # 91 / 181: position not available
-            sog = _float(getattr(msg, "speed", None))
-            cog = _float(getattr(msg, "course", None))
+            sog, cog = _float(msg.speed), _float(msg.course)
             reports.append(
                 NmeaReport(
-                    line=line,
-                    time=t,
-                    msg_type=kind,
-                    mmsi=mmsi,
-                    lat=lat,
-                    lon=lon,
-                    sog_kn=sog if 0.0 <= sog < 102.25 else math.nan,
-                    cog_deg=cog if 0.0 <= cog < 360.0 else math.nan,
-                    second=int(getattr(msg, "second", 60) or 0),
+                    line,
+                    t,
+                    int(kind),
+                    int(msg.mmsi or 0),
+                    lat,
+                    lon,
+                    sog if 0.0 <= sog < 102.25 else math.nan,
+                    cog if 0.0 <= cog < 360.0 else math.nan,
+                    int(msg.second or 0),  # NmeaReport's field order
                 )
             )
     except OSError as exc:

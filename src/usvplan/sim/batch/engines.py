@@ -14,10 +14,11 @@ once (memory stays bounded however many jobs there are).
   killer) breaks the pool: the jobs in flight get ``error`` rows and the rest go
   on in a new pool.
 * :func:`run_dask`: on a :class:`distributed.Client` (:func:`dask_client` makes a
-  LocalCluster or joins a scheduler). Every worker first runs a small warm-up
-  simulation, the first worker alone and then the others, so that numba compiles
-  (or loads) each kernel and writes its cache once, never with several workers
-  writing the same cache files at once. A job whose worker dies is run again by
+  LocalCluster or joins a scheduler). numba's cache is written once, never by
+  several processes at the same time: for a LocalCluster the driver runs a small
+  warm-up simulation while the workers start (they run no kernel before it ends,
+  then only read the cache); on a scheduler's workers, which may have caches of
+  their own, the first worker runs it alone and then the others. A job whose worker dies is run again by
   the scheduler on another worker (``distributed.scheduler.allowed-failures``
   times: ``retries`` on a LocalCluster), then gets an ``error`` row naming the
   error (``KilledWorker``): never lost. The worker processes of a LocalCluster
@@ -342,9 +343,12 @@ def _start_local(workers: int, memory_limit: str | float, config: dict) -> tuple
     thread = threading.Thread(target=build, name="usvplan LocalCluster start", daemon=True)
     thread.start()
     try:
+        # numba's cache written here, once, while the workers start: they run no kernel
+        # before this returns, then only read it (same machine, same interpreter)
+        warm_up()
         while not done.wait(0.05):
             pass
-    except KeyboardInterrupt:
+    except BaseException:  # Ctrl-C, or the warm-up failed: let the start-up end, close
         with sigint_ignored():
             done.wait()
         _close(built.get("client"), built.get("cluster"))
@@ -360,14 +364,17 @@ def _workers(client: Any) -> list[str]:
 
 
 def prepare_workers(client: Any, init: Init) -> int:
-    """Set up and warm up every worker (the first alone); return the worker threads."""
+    """Set up every worker and, on a cluster not built here, warm each up (the first
+    alone); return the worker threads. A LocalCluster of ours needs no warm-up: the
+    driver wrote numba's cache while it started (:func:`_start_local`), and its
+    workers, like the pool's, load the kernels in their first runs, side by side."""
     from distributed.diagnostics.plugin import WorkerPlugin
 
     own = bool(getattr(client, "_usvplan_own", False))
     plugin = type("UsvplanSetup", (_Setup, WorkerPlugin), {})(init, own)
     client.register_plugin(plugin, name="usvplan-setup")
     addresses = _workers(client)
-    if addresses:  # one writer of numba's cache at a time: the first, then the rest
+    if addresses and not own:  # one writer of numba's cache at a time: the first, then the rest
         client.run(warm_up, workers=addresses[:1])
         if addresses[1:]:
             client.run(warm_up, workers=addresses[1:])
