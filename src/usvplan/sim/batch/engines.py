@@ -18,10 +18,11 @@ once (memory stays bounded however many jobs there are).
   several processes at the same time: for a LocalCluster the driver runs a small
   warm-up simulation while the workers start (they run no kernel before it ends,
   then only read the cache); on a scheduler's workers, which may have caches of
-  their own, the first worker runs it alone and then the others. A job whose worker dies is run again by
-  the scheduler on another worker (``distributed.scheduler.allowed-failures``
-  times: ``retries`` on a LocalCluster), then gets an ``error`` row naming the
-  error (``KilledWorker``): never lost. The worker processes of a LocalCluster
+  their own, the first worker runs it alone and then the others. A job whose
+  worker dies is run again by the scheduler on another worker
+  (``distributed.scheduler.allowed-failures`` times: ``retries`` on a
+  LocalCluster), then gets an ``error`` row naming the error (``KilledWorker``):
+  never lost. The worker processes of a LocalCluster
   start with SIGINT ignored (:func:`spawned_ignoring_sigint`), so the terminal's
   Ctrl-C reaches this process only, even while they import; the cluster is built
   in a thread of its own, so that a Ctrl-C during its start-up lets it finish
