@@ -25,6 +25,9 @@ class ObstacleSnapshot:
     ``length`` and ``beam`` (n,) [m] (0 for a plain disc; ``None``: no vessels), which
     the COLREGs critic sizes the ship domain from (heading = direction of motion).
     ``t`` is the time [s] of the snapshot (the COLREGs critic's encounter clock).
+    ``ids`` (n,) int: who each row is, kept from one snapshot to the next (a tracker's
+    track numbers, which come and go); ``None``: the rows are the same movers in the
+    same order for as long as their number stays the same.
     """
 
     positions: np.ndarray
@@ -34,6 +37,7 @@ class ObstacleSnapshot:
     length: np.ndarray | None = None
     beam: np.ndarray | None = None
     t: float = 0.0
+    ids: np.ndarray | None = None
 
     @classmethod
     def empty(cls, t: float = 0.0) -> ObstacleSnapshot:

@@ -10,7 +10,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from usvplan.errors import ParameterError
-from usvplan.prediction.predictors import PREDICTORS, ConstantTurn, TrackMemory
+from usvplan.prediction.memory import TrackMemory
+from usvplan.prediction.predictors import PREDICTORS, ConstantTurn
 from usvplan.snapshot import ObstacleSnapshot
 
 
@@ -158,3 +159,67 @@ def test_a_racetrack_is_replayed_exactly_where_constant_turn_is_metres_off(seen)
     truth = np.array([racetrack_snapshot(snap.t + k * dt).positions[0] for k in range(n + 1)])
     np.testing.assert_allclose(memory.predict(snap, dt, n)[:, 0], truth, atol=1e-6)
     assert np.max(np.hypot(*(turn.predict(snap, dt, n)[:, 0] - truth).T)) > 1.0
+
+
+def _with_a_flickering_track(snap, k):
+    """``snap``'s disc as track 7, with a second track (an id new every 30 steps) that
+    comes and goes every few steps, in front of it or behind it."""
+    if k % 4 == 3:
+        return ObstacleSnapshot(
+            snap.positions, snap.velocities, snap.radii, t=snap.t, ids=np.array([7])
+        )
+    other = np.array([[50.0 + k, -50.0]])
+    pos = np.vstack([other, snap.positions]) if k % 2 else np.vstack([snap.positions, other])
+    vel = (
+        np.vstack([[1.0, 0.0], snap.velocities])
+        if k % 2
+        else np.vstack([snap.velocities, [1.0, 0.0]])
+    )
+    ids = np.array([100 + k // 30, 7]) if k % 2 else np.array([7, 100 + k // 30])
+    return ObstacleSnapshot(pos, vel, np.full(2, 0.5), t=snap.t, ids=ids)
+
+
+def test_with_identities_a_track_keeps_its_history_while_others_come_and_go():
+    """A tracker's snapshots (``ids``): the number and order of the tracks change every
+    step; the disc on a circle (track 7) is still predicted by its turn before a lap
+    and replayed after one, exactly as if it were alone."""
+    rate, period = 0.5, 0.1
+    lap = 2.0 * math.pi / rate
+    alone, memory, turn = TrackMemory(), TrackMemory(), ConstantTurn()
+    for k in range(round(1.3 * lap / period)):
+        snap = circle_snapshot((2.0, 1.0), 2.0, rate, 0.3, k * period)
+        mixed = _with_a_flickering_track(snap, k)
+        alone.observe(snap)
+        memory.observe(mixed)
+        turn.observe(mixed)
+        row = int(np.flatnonzero(mixed.ids == 7)[0])
+        if k > 20:  # the window's oldest snapshot holds track 7: the circle's turn rate
+            assert turn.turn_rates(mixed)[row] == pytest.approx(rate, rel=1e-6)
+    assert alone.match(snap)[0] is not None
+    hit = memory.match(mixed)[row]
+    assert hit is not None and hit == pytest.approx(alone.match(snap)[0])
+    np.testing.assert_allclose(
+        memory.predict(mixed, 0.25, 60)[:, row], alone.predict(snap, 0.25, 60)[:, 0], atol=1e-9
+    )
+    bound = memory.error_bound(np.array([0.0, 10.0]))
+    assert np.isfinite(bound[row]).all() and np.isnan(bound[1 - row]).all()
+
+
+def test_a_track_unseen_for_part_of_its_lap_is_not_replayed():
+    rate, period = 0.5, 0.1
+    lap = 2.0 * math.pi / rate
+    memory = TrackMemory()
+    for k in range(round(1.3 * lap / period)):
+        snap = circle_snapshot((0.0, 0.0), 2.0, rate, 0.0, k * period)
+        if 40 <= k < 60:  # out of view (behind an island) for 2 s of the lap
+            snap = ObstacleSnapshot(
+                np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0), t=snap.t, ids=np.zeros(0, int)
+            )
+        else:
+            snap = ObstacleSnapshot(
+                snap.positions, snap.velocities, snap.radii, t=snap.t, ids=np.array([3])
+            )
+        memory.observe(snap)
+    assert memory.match(snap) == [None]
+    memory.predict(snap, 0.25, 8)
+    assert memory.error_bound(np.array([1.0])) is None  # nothing vouched for

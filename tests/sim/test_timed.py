@@ -225,3 +225,34 @@ def test_with_no_movers_the_timed_route_reaches_the_goal_at_cruise(goal_x):
 def test_the_empty_snapshot_keeps_its_time():
     assert ObstacleSnapshot.empty(7.5).t == 7.5
     assert ObstacleSnapshot.empty().t == 0.0
+
+
+def test_a_replayed_loop_is_planned_to_the_pattern_horizon_with_the_predictors_bound():
+    """A disc on a circle seen for more than a lap is replayed (track_memory vouches for
+    it: its own error bound, to ``pattern_horizon``); a straight mover beside it is
+    grown by the route's growth and leaves the plan after ``prediction_horizon``."""
+    from usvplan.prediction.memory import TrackMemory
+
+    grid = GridMap(np.zeros((60, 80), bool), resolution=0.1)
+    p = SIPPParams(futures="predicted", prediction_horizon=4.0, pattern_horizon=10.0)
+    memory = TrackMemory(TrackMemory.Params(replay_error=0.2, replay_growth=0.1))
+    route = TimedRoute(p, grid, [], 0.2, 0.5, 60.0, memory)
+    for k in range(80):  # the unit circle at 1 rad/s, 8 s: more than a lap
+        t = 0.1 * k
+        snap = ObstacleSnapshot(
+            np.array([[3.0 + math.cos(t), 3.0 + math.sin(t)], [0.5 + 0.2 * t, 1.0]]),
+            np.array([[-math.sin(t), math.cos(t)], [0.2, 0.0]]),
+            np.array([0.5, 0.4]),
+            t=t,
+        )
+        memory.observe(snap)
+    mv = route._movers(snap.t, snap, 50.0)
+    t = 0.25 * np.arange(41)  # to 10 s, with one knot 1 ms after 4 s
+    np.testing.assert_allclose(mv.times, np.concatenate([t[:17], [4.001], t[17:], [10.001]]))
+    looped = snap.t + mv.times[:-1]
+    circle = np.column_stack([3.0 + np.cos(looped), 3.0 + np.sin(looped)])
+    np.testing.assert_allclose(mv.positions[0, :-1], circle, atol=2e-3)
+    np.testing.assert_allclose(mv.radii[0, :17], 0.5 + 0.2 + 0.1 * t[:17])
+    # the straight mover: the route's growth (0.3 m/s up to the 0.6 m cap), gone after 4 s
+    np.testing.assert_allclose(mv.radii[1, :17], 0.4 + np.minimum(0.3 * t[:17], 0.6))
+    assert (mv.positions[1, 17:, 1] < 0.0).all() and (mv.positions[1, :17, 1] == 1.0).all()

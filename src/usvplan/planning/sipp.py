@@ -108,6 +108,13 @@ class SIPPParams(Params):
     prediction_horizon: float = param(
         12.0, unit="s", low=0.5, high=600.0, doc="closed loop: predicted movers planned this far"
     )
+    pattern_horizon: float = param(
+        24.0,
+        unit="s",
+        low=0.5,
+        high=600.0,
+        doc="closed loop: and those whose predictor vouches for its error (a replayed loop)",
+    )
     lead_time: float = param(
         2.0, unit="s", low=0.1, high=600.0, doc="closed loop: pace from the plan's point this ahead"
     )

@@ -24,7 +24,6 @@ every predictor alike.
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections import deque
 
 import numpy as np
@@ -38,7 +37,6 @@ __all__ = [
     "ConstantTurn",
     "ConstantVelocity",
     "Predictor",
-    "TrackMemory",
     "constant_turn_track",
 ]
 
@@ -55,6 +53,13 @@ class Predictor(Component):
     def predict(self, snapshot: ObstacleSnapshot, dt: float, n_steps: int) -> np.ndarray:
         """Centre positions ``(n_steps + 1, m, 2)`` [m] at ``k dt`` [s] from the snapshot."""
         raise NotImplementedError
+
+    def error_bound(self, ages: np.ndarray) -> np.ndarray | None:
+        """How far [m] each disc of the last :meth:`predict` may be from its predicted
+        centre at prediction ages ``ages`` (K,) [s]: ``(m, K)``, NaN for a disc whose
+        prediction the predictor vouches nothing for; None: it vouches for none (the
+        consumer's own growth applies: ``SIPPParams.growth``, ``prediction_growth``)."""
+        return None
 
 
 class ConstantVelocity(Predictor):
@@ -78,6 +83,7 @@ def constant_turn_track(
     turn at ``turn_rates`` (m,) [rad/s] (counter-clockwise positive) from ``positions``
     (m, 2) [m] with ``velocities`` (m, 2) [m/s]: arcs of circles (straight where 0).
 
+    >>> import math
     >>> p = constant_turn_track(np.zeros((1, 2)), np.array([[1.0, 0.0]]),
     ...                         np.array([math.pi / 2]), np.array([1.0]))
     >>> np.round(p[0, 0] * math.pi / 2, 6).tolist()  # a quarter circle of radius 2 / pi
@@ -86,6 +92,30 @@ def constant_turn_track(
     t = np.asarray(times, dtype=np.float64)[:, None]
     w = np.asarray(turn_rates, dtype=np.float64)[None, :]
     return _arc(positions[None, :, :], velocities[None, :, :], w, t)
+
+
+def _ids_of(snapshot: ObstacleSnapshot) -> np.ndarray | None:
+    return None if snapshot.ids is None else np.asarray(snapshot.ids, dtype=np.int64)
+
+
+def _same_movers(ids: np.ndarray | None, vel: np.ndarray, snapshot: ObstacleSnapshot) -> bool:
+    """Whether a history entry (its ``ids`` and rows) can be matched to ``snapshot``'s
+    rows: both carry identities, or neither does and the number of rows is the same."""
+    if (ids is None) != (snapshot.ids is None):
+        return False
+    return ids is not None or len(vel) == len(snapshot)
+
+
+def _rows_in(old: np.ndarray | None, new: np.ndarray | None, m: int) -> np.ndarray:
+    """For each of the ``m`` present rows, its row among ``old`` (-1: not there); without
+    identities the rows are the same."""
+    if old is None or new is None:
+        return np.arange(m)
+    if len(old) == 0:
+        return np.full(m, -1)
+    order = np.argsort(old, kind="stable")
+    at = np.minimum(np.searchsorted(old[order], new), len(old) - 1)
+    return np.where(old[order][at] == new, order[at], -1)
 
 
 def _arc(p: np.ndarray, v: np.ndarray, w: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -110,6 +140,7 @@ class ConstantTurn(Predictor):
     time between them (0 with no such snapshot, a changed number of discs, or a disc
     slower than ``min_speed``).
 
+    >>> import math
     >>> pred = ConstantTurn()
     >>> for t in (0.0, 0.5):  # a disc on the unit circle at 1 rad/s
     ...     pos = np.array([[math.cos(t), math.sin(t)]])
@@ -137,8 +168,9 @@ class ConstantTurn(Predictor):
 
     def __init__(self, params: Params | None = None) -> None:
         super().__init__(params)
-        # (t [s], velocities (m, 2)); bounded: one entry per control step over the window
-        self._history: deque[tuple[float, np.ndarray]] = deque()
+        # (t [s], ids (m,) or None, velocities (m, 2)); bounded: one entry per control
+        # step over the window
+        self._history: deque[tuple[float, np.ndarray | None, np.ndarray]] = deque()
 
     def reset(self) -> None:
         self._history.clear()
@@ -146,20 +178,24 @@ class ConstantTurn(Predictor):
     def observe(self, snapshot: ObstacleSnapshot) -> None:
         vel = np.array(snapshot.velocities, dtype=np.float64).reshape(-1, 2)
         h = self._history
-        if h and (h[-1][1].shape != vel.shape or snapshot.t <= h[-1][0]):
-            h.clear()  # other discs, or time went back: a new track
-        h.append((float(snapshot.t), vel))
+        if h and (snapshot.t <= h[-1][0] or not _same_movers(h[-1][1], h[-1][2], snapshot)):
+            h.clear()  # time went back, or other discs without identities: a new track
+        h.append((float(snapshot.t), _ids_of(snapshot), vel))
         while len(h) > 2 and h[-1][0] - h[1][0] >= self.params.window:
             h.popleft()
 
     def turn_rates(self, snapshot: ObstacleSnapshot) -> np.ndarray:
-        """Estimated turn rate [rad/s] of every disc of ``snapshot`` (m,)."""
+        """Estimated turn rate [rad/s] of every disc of ``snapshot`` (m,): 0 for a disc
+        the window's oldest snapshot does not hold (a new track)."""
         m = len(snapshot)
         vel = np.asarray(snapshot.velocities, dtype=np.float64).reshape(m, 2)
         h = self._history
-        if not h or h[0][1].shape != vel.shape or snapshot.t - h[0][0] <= 1e-9:
+        if not h or snapshot.t - h[0][0] <= 1e-9 or not _same_movers(h[0][1], h[0][2], snapshot):
             return np.zeros(m)
-        t0, v0 = h[0]
+        t0, ids0, v0 = h[0]
+        rows = _rows_in(ids0, _ids_of(snapshot), m)
+        v0 = v0[np.maximum(rows, 0)] if len(v0) else np.zeros((m, 2))
+        v0 = np.where((rows >= 0)[:, None], v0, 0.0)  # a new track: slow, so no turn
         turn = np.arctan2(
             v0[:, 0] * vel[:, 1] - v0[:, 1] * vel[:, 0], (v0 * vel).sum(axis=1)
         )  # signed angle from v0 to vel, in (-pi, pi]
@@ -178,176 +214,11 @@ class ConstantTurn(Predictor):
         return constant_turn_track(pos, vel, self.turn_rates(snapshot), times)
 
 
-class TrackMemory(Predictor):
-    """Replays each disc's own recorded track once it comes round again; constant turn else.
-
-    Every observed snapshot is recorded (times, positions, velocities; at most
-    ``max_samples``, the oldest dropped: a lap longer than the memory is never
-    replayed). At :meth:`predict` each disc is matched afresh against its record: a
-    point of the record (between samples, on the arcs of constant turn that join them)
-    within ``match_distance`` of the disc, at a heading within ``match_heading`` and a
-    speed within the relative ``match_speed`` of the disc's, and from which the disc
-    has since gone farther than ``leave_distance`` (it left and came back: a lap). A
-    matched disc is predicted by replaying its record from that point, time-shifted
-    and at the ratio of its present speed to the recorded one, the last lap repeated
-    as often as the horizon needs. An unmatched disc (no lap yet, or it left its
-    recorded route by more than the thresholds) is predicted by
-    :class:`ConstantTurn` with the same ``window``, ``min_speed`` and
-    ``max_turn_rate``. The snapshot predicted from must be the last one observed
-    (else every disc falls back).
-
-    >>> pred = TrackMemory()
-    >>> for k in range(80):  # a disc on the unit circle at 1 rad/s, seen every 0.1 s
-    ...     t = 0.1 * k
-    ...     pos = np.array([[math.cos(t), math.sin(t)]])
-    ...     vel = np.array([[-math.sin(t), math.cos(t)]])
-    ...     snap = ObstacleSnapshot(pos, vel, np.ones(1), t=t)
-    ...     pred.observe(snap)
-    >>> p = pred.predict(snap, 0.25, 40)[-1, 0]  # 10 s ahead, more than a lap
-    >>> bool(np.allclose(p, [math.cos(17.9), math.sin(17.9)], atol=1e-9))
-    True
-    """
-
-    name = "track_memory"
-
-    @dataclasses.dataclass(frozen=True)
-    class Params(ConstantTurn.Params):
-        max_samples: int = param(
-            3000, low=3, high=100_000, doc="snapshots recorded (the oldest dropped)"
-        )
-        match_distance: float = param(
-            0.3, unit="m", low=0.0, low_open=True, doc="a disc this near its record may replay it"
-        )
-        match_heading: float = param(
-            0.35, unit="rad", low=0.0, high=math.pi, doc="largest heading difference of a match"
-        )
-        match_speed: float = param(
-            0.2, low=0.0, high=1.0, doc="largest relative speed difference of a match"
-        )
-        leave_distance: float = param(
-            1.0, unit="m", low=0.0, low_open=True, doc="how far a disc goes off a point in a lap"
-        )
-
-    def __init__(self, params: Params | None = None) -> None:
-        super().__init__(params)
-        p = self.params
-        keys = [f.name for f in dataclasses.fields(ConstantTurn.Params)]
-        self._fallback = ConstantTurn(ConstantTurn.Params(**{k: getattr(p, k) for k in keys}))
-        self.reset()
-
-    def reset(self) -> None:
-        self._fallback.reset()
-        self._n = 0  # samples recorded, in the first _n rows of the buffers
-        self._t = np.zeros(0)
-        self._p = np.zeros((0, 0, 2))
-        self._v = np.zeros((0, 0, 2))
-
-    def record(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The recorded times (n,) [s], positions and velocities (n, m, 2) [m, m/s]."""
-        n = self._n
-        return self._t[:n], self._p[:n], self._v[:n]
-
-    def observe(self, snapshot: ObstacleSnapshot) -> None:
-        self._fallback.observe(snapshot)
-        m = len(snapshot)
-        pos = np.asarray(snapshot.positions, dtype=np.float64).reshape(m, 2)
-        vel = np.asarray(snapshot.velocities, dtype=np.float64).reshape(m, 2)
-        t, n = float(snapshot.t), self._n
-        if n and (self._p.shape[1] != m or t < self._t[n - 1]):
-            self.reset()  # other discs, or time went back: a new record
-            self._fallback.observe(snapshot)
-            n = 0
-        if n and t == self._t[n - 1]:
-            n -= 1  # the same instant seen again: the newer view replaces it
-        elif n == self.params.max_samples:
-            for buf in (self._t, self._p, self._v):
-                buf[:-1] = buf[1:]  # full: drop the oldest
-            n -= 1
-        elif n == len(self._t):  # grow by doubling, up to the cap
-            size = min(self.params.max_samples, max(64, 2 * n))
-            self._t = np.concatenate([self._t[:n], np.zeros(size - n)])
-            self._p = np.concatenate([self._p[:n].reshape(n, m, 2), np.zeros((size - n, m, 2))])
-            self._v = np.concatenate([self._v[:n].reshape(n, m, 2), np.zeros((size - n, m, 2))])
-        self._t[n], self._p[n], self._v[n] = t, pos, vel
-        self._n = n + 1
-
-    def _curve(self, i: int, phase: np.ndarray) -> np.ndarray:
-        """Disc ``i``'s recorded position [m] at record times ``phase`` [s]: between two
-        samples, the blend of the constant-turn arcs from either end (exact on a circle
-        or a line, through every sample)."""
-        t, p, v = self.record()
-        j = np.clip(np.searchsorted(t, phase, side="right") - 1, 0, len(t) - 2)
-        v0, v1 = v[j, i], v[j + 1, i]
-        h = t[j + 1] - t[j]
-        turn = np.arctan2(v0[..., 0] * v1[..., 1] - v0[..., 1] * v1[..., 0], (v0 * v1).sum(-1))
-        slow = np.minimum(np.hypot(*v0.T), np.hypot(*v1.T)) < self.params.min_speed
-        w = np.where(slow, 0.0, turn / h)
-        u = phase - t[j]
-        lam = (u / h)[..., None]
-        return (1.0 - lam) * _arc(p[j, i], v0, w, u) + lam * _arc(p[j + 1, i], v1, w, u - h)
-
-    def match(self, snapshot: ObstacleSnapshot) -> list[tuple[float, float] | None]:
-        """Per disc, the matched record time [s] and the speed ratio, or None."""
-        m, n = len(snapshot), self._n
-        t, p, v = self.record()
-        if n < 3 or p.shape[1] != m or snapshot.t != t[-1]:
-            return [None] * m
-        q = self.params
-        d = np.hypot(*np.moveaxis(p[:-1] - p[-1], -1, 0))  # (n - 1, m) to the present point
-        speed = np.hypot(*np.moveaxis(v, -1, 0))  # (n, m)
-        cos = (v[:-1] * v[-1]).sum(-1) / np.maximum(speed[:-1] * speed[-1], 1e-300)
-        near = (
-            (d < q.match_distance)
-            & (cos >= math.cos(q.match_heading))
-            & (np.abs(speed[-1] - speed[:-1]) <= q.match_speed * speed[:-1])
-            & (speed[-1] >= q.min_speed)
-        )
-        out: list[tuple[float, float] | None] = []
-        for i in range(m):
-            far = np.flatnonzero(d[:, i] > q.leave_distance)
-            hits = np.flatnonzero(near[: far[-1], i]) if far.size else far
-            if hits.size == 0:
-                out.append(None)
-                continue
-            # the latest pass near the present point, at its nearest sample
-            gaps = np.flatnonzero(np.diff(hits) > 1)
-            run = hits[gaps[-1] + 1 :] if gaps.size else hits
-            phase = float(t[run[np.argmin(d[run, i])]])
-            lo, hi = float(t[0]), float(t[far[-1]])
-            for _ in range(8):  # Gauss-Newton onto the foot of the present point
-                e = 1e-6
-                c, c1, c2 = self._curve(i, np.array([phase, phase - e, phase + e]))
-                tangent = (c2 - c1) / (2.0 * e)
-                step = float((p[-1, i] - c) @ tangent / max(tangent @ tangent, 1e-300))
-                phase = min(max(phase + step, lo), hi)
-            c = self._curve(i, np.array([phase]))[0]
-            k = min(int(np.searchsorted(t, phase, side="right")) - 1, n - 2)
-            lam = (phase - t[k]) / (t[k + 1] - t[k])
-            then = (1.0 - lam) * speed[k, i] + lam * speed[k + 1, i]
-            if np.hypot(*(c - p[-1, i])) >= q.match_distance or then < q.min_speed:
-                out.append(None)
-                continue
-            out.append((phase, float(speed[-1, i] / then)))
-        return out
-
-    def predict(self, snapshot: ObstacleSnapshot, dt: float, n_steps: int) -> np.ndarray:
-        track = self._fallback.predict(snapshot, dt, n_steps)
-        ahead = dt * np.arange(n_steps + 1)
-        for i, hit in enumerate(self.match(snapshot)):
-            if hit is not None:
-                phase, ratio = hit
-                lap = float(snapshot.t) - phase  # record time of the last lap
-                replay = self._curve(i, phase + np.mod(ahead * ratio, lap))
-                # shifted onto the present position (row 0 is where the disc is)
-                track[:, i] = replay + (track[0, i] - replay[0])
-        return track
-
-
 PREDICTORS = Registry(
     "predictor",
     {
         "constant_velocity": "usvplan.prediction.predictors:ConstantVelocity",
         "constant_turn": "usvplan.prediction.predictors:ConstantTurn",
-        "track_memory": "usvplan.prediction.predictors:TrackMemory",
+        "track_memory": "usvplan.prediction.memory:TrackMemory",
     },
 )

@@ -274,15 +274,30 @@ class TimedRoute:
             return mv._replace(times=mv.times - t)
         dt = 0.25
         n = max(1, math.ceil(min(self.p.prediction_horizon, left) / dt))
-        track = self.predictor.predict(snap, dt, n)  # (n + 1, m, 2)
-        times = dt * np.arange(n + 1)
-        pos = np.ascontiguousarray(np.moveaxis(track, 0, 1))  # (m, n + 1, 2)
+        n_long = max(n, math.ceil(min(self.p.pattern_horizon, left) / dt))
+        track = self.predictor.predict(snap, dt, n_long)  # (n_long + 1, m, 2)
+        times = dt * np.arange(n_long + 1)
+        pos = np.ascontiguousarray(np.moveaxis(track, 0, 1))  # (m, n_long + 1, 2)
         radii = np.asarray(snap.radii, dtype=float)[:, None] + self.grown(times)
+        bound = self.predictor.error_bound(times)  # (m, n_long + 1) or None
+        vouched = np.zeros(len(snap), dtype=bool)
+        if bound is not None:  # the predictor's own error where it states one
+            vouched = np.isfinite(bound).all(axis=1)
+            radii = np.where(np.isfinite(bound), np.asarray(snap.radii)[:, None] + bound, radii)
+        if not vouched.any():
+            times, pos, radii = times[: n + 1], pos[:, : n + 1], radii[:, : n + 1]
         self.expected = Movers(times, pos, radii)
-        # past the horizon each disc leaves the map (straight down, in a millisecond):
-        # the plan beyond it is the next replan's business
+        # past its horizon a disc leaves the map (straight down, in a millisecond): the
+        # plan beyond it is the next replan's business; a disc whose prediction the
+        # predictor vouches for (a replayed pattern) is planned to `pattern_horizon`
         gone = pos[:, -1:, :].copy()
         gone[:, 0, 1] = self.grid.origin[1] - 2.0 * radii.max(initial=0.0) - 1.0
+        if vouched.any() and n < n_long:
+            cut = n + 1  # the others leave right after the short horizon
+            pos = np.concatenate([pos[:, :cut], pos[:, n : n + 1], pos[:, cut:]], axis=1)
+            pos[~vouched, cut:] = gone[~vouched]
+            radii = np.concatenate([radii[:, :cut], radii[:, n : n + 1], radii[:, cut:]], axis=1)
+            times = np.concatenate([times[:cut], [times[n] + 1e-3], times[cut:]])
         return Movers(
             np.concatenate([times, [times[-1] + 1e-3]]),
             np.concatenate([pos, gone], axis=1),

@@ -244,4 +244,5 @@ class Tracker:
             largest = np.linalg.eigvalsh(cov[:, :2, :2])[:, -1]
             radii = radii + self.params.sigma_margin * np.sqrt(np.maximum(largest, 0.0))
         t = self.t if math.isfinite(self.t) else 0.0
-        return ObstacleSnapshot(mean[:, :2].copy(), mean[:, 2:4].copy(), radii, t=t)
+        ids = self.track_id[self.confirmed].copy()  # the predictors' histories follow them
+        return ObstacleSnapshot(mean[:, :2].copy(), mean[:, 2:4].copy(), radii, t=t, ids=ids)
