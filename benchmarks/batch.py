@@ -36,7 +36,7 @@ from pathlib import Path
 import usvplan.sim.batch.store as store
 from monte_carlo import scenario_generator  # the same runs as benchmarks/monte_carlo.py
 from usvplan.sim.batch import job_from_mapping, run
-from usvplan.sim.batch.engines import dask_client, prepare_workers
+from usvplan.sim.batch.dask_engine import dask_client, prepare_workers
 
 FLUSH = {"s": 0.0}
 _real_flush = store.ParquetStore.flush
@@ -81,12 +81,13 @@ def main() -> None:
     ap.add_argument("--runs", type=int, default=40)
     ap.add_argument("--first", type=int, default=0, help="first seed")
     ap.add_argument("--repeats", type=int, default=1)
+    ap.add_argument("--engines", default="pool 1,pool 2,dask 1,dask 2", help="comma-separated")
     args = ap.parse_args()
     make = scenario_generator()
     jobs = [
         job_from_mapping(f"seed {s}", make(s)) for s in range(args.first, args.first + args.runs)
     ]
-    names = ["pool 1", "pool 2", "dask 1", "dask 2"]
+    names = [n.strip() for n in args.engines.split(",")]
     results: dict[str, list[dict]] = {n: [] for n in names}
     with tempfile.TemporaryDirectory() as tmp:
         for r in range(args.repeats):
@@ -108,10 +109,13 @@ def main() -> None:
         med[name] = (args.runs / wall, args.runs / (wall - start))
         print(f"| {name} | {wall:.1f} | {start:.1f} | {med[name][0]:.2f} | {med[name][1]:.2f} "
               f"| {100 * parquet:.2f} | {100 * cpu:.1f} |")  # fmt: skip
-    d1, d2, pool = med["dask 1"], med["dask 2"], med["pool 2"]
-    print(f"\npool 2 / pool 1 (the machine's own scaling): {pool[0] / med['pool 1'][0]:.2f}x")
-    print(f"dask 2 / dask 1: {d2[0] / d1[0]:.2f}x (after start-up {d2[1] / d1[1]:.2f}x)")
-    print(f"dask 2 / pool 2: {d2[0] / pool[0]:.2f} (after start-up {d2[1] / pool[0]:.2f})")
+    d1, d2, pool, p1 = (med.get(n) for n in ("dask 1", "dask 2", "pool 2", "pool 1"))
+    if pool and p1:
+        print(f"\npool 2 / pool 1 (the machine's own scaling): {pool[0] / p1[0]:.2f}x")
+    if d1 and d2:
+        print(f"dask 2 / dask 1: {d2[0] / d1[0]:.2f}x (after start-up {d2[1] / d1[1]:.2f}x)")
+    if d2 and pool:
+        print(f"dask 2 / pool 2: {d2[0] / pool[0]:.2f} (after start-up {d2[1] / pool[0]:.2f})")
 
 
 if __name__ == "__main__":

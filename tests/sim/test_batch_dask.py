@@ -19,7 +19,7 @@ from _batch_cases import open_water
 
 from usvplan.cli.main import main
 from usvplan.sim.batch import job_from_mapping, read_results, run
-from usvplan.sim.batch.engines import dask_client
+from usvplan.sim.batch.dask_engine import dask_client
 
 
 def scenario(goal_x: float, cells: int = 8) -> dict:

@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any, NamedTuple
 
 from usvplan.errors import ParameterError
-from usvplan.sim.batch import engines
+from usvplan.sim.batch import dask_engine, engines
 from usvplan.sim.batch.jobs import BatchJob
 from usvplan.sim.batch.store import open_store, resume_key, write_csv
 
@@ -211,11 +211,11 @@ def _execute(engine: str, jobs: Sequence[BatchJob], todo: list[int], finish: eng
     """Run the jobs ``todo`` on ``engine`` (here when one process is enough)."""
     if engine == "dask" and todo:
         if dask.client is not None:
-            engines.run_dask(jobs, todo, finish, dask.client, init, dask.retries)
+            dask_engine.run_dask(jobs, todo, finish, dask.client, init, dask.retries)
             return
-        with engines.dask_client(dask.workers, dask.scheduler, dask.memory_limit,
+        with dask_engine.dask_client(dask.workers, dask.scheduler, dask.memory_limit,
                                  dask.retries) as own:  # fmt: skip
-            engines.run_dask(jobs, todo, finish, own, init, dask.retries)
+            dask_engine.run_dask(jobs, todo, finish, own, init, dask.retries)
     elif dask.workers == 1 or len(todo) <= 1:
         engines.run_serial(jobs, todo, finish, init)
     else:
