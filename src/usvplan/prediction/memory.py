@@ -72,11 +72,13 @@ class TrackMemory(Predictor):
         leave_distance: float = param(
             1.0, unit="m", low=0.0, low_open=True, doc="how far a disc goes off a point in a lap"
         )
+        # tuned on the first 20 arenas of seed 0 (0.1 m and 0.05 m/s: 13 of 20 reached;
+        # these: 15), checked on seed 1 (10 -> 13 of 20): docs/performance.md
         replay_error: float = param(
-            0.1, unit="m", low=0.0, high=100.0, doc="a replayed disc's error bound at once"
+            0.05, unit="m", low=0.0, high=100.0, doc="a replayed disc's error bound at once"
         )
         replay_growth: float = param(
-            0.05, unit="m/s", low=0.0, high=10.0, doc="and its growth with the replay's age"
+            0.02, unit="m/s", low=0.0, high=10.0, doc="and its growth with the replay's age"
         )
         max_discs: int = param(
             512, low=1, high=100_000, doc="identities recorded (then a new record)"
