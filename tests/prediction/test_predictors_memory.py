@@ -223,3 +223,59 @@ def test_a_track_unseen_for_part_of_its_lap_is_not_replayed():
     assert memory.match(snap) == [None]
     memory.predict(snap, 0.25, 8)
     assert memory.error_bound(np.array([1.0])) is None  # nothing vouched for
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    gaps=st.lists(st.tuples(st.integers(0, 250), st.integers(1, 30)), max_size=4),
+    speed=st.floats(0.5, 2.0),
+)
+def test_a_track_seen_with_gaps_is_predicted_finite_and_replayed_only_when_its_lap_is_whole(
+    gaps, speed
+):
+    """A tracker's track on a circle, unseen for random stretches: every prediction is
+    finite (a match read a sample the track was unseen at: NaN, found in a closed loop
+    with detections), and where it is replayed its lap since the match was seen whole."""
+    rate, period = speed / 2.0, 0.1
+    hidden = {k for start, length in gaps for k in range(start, start + length)}
+    memory = TrackMemory()
+    for k in range(round(1.5 * 2.0 * math.pi / rate / period)):
+        snap = circle_snapshot((0.0, 0.0), 2.0, rate, 0.0, k * period)
+        seen = k not in hidden
+        snap = ObstacleSnapshot(
+            snap.positions[:seen], snap.velocities[:seen], snap.radii[:seen], t=snap.t,
+            ids=np.array([5])[:seen],
+        )  # fmt: skip
+        memory.observe(snap)
+        if seen and k % 5 == 0:
+            track = memory.predict(snap, 0.25, 48)
+            assert np.isfinite(track).all()
+            hit = memory.match(snap)[0]
+            if hit is not None:
+                t, pos, _ = memory.record()
+                assert np.isfinite(pos[t >= hit[0] - period, 0]).all()
+
+
+def test_a_match_next_to_a_gap_in_the_record_is_no_match_not_nan():
+    """The case a closed loop with detections hit (a NaN prediction, refused by SIPP):
+    the nearest recorded pass starts right after a stretch the track was unseen, the
+    sample before it (seen, but at a heading off the circle's: not a near sample) is the
+    search's lower end, and the foot of the present point lies before it. The search's
+    finite difference at that end reads the unseen sample: NaN. No replay then."""
+    rate, period = 0.5, 0.1  # 2 m circle at 1 m/s: a lap of 4 pi s
+    memory = TrackMemory()
+    for k in range(155):  # to t = 15.4 s: the foot one lap back at 2.83 s
+        snap = circle_snapshot((0.0, 0.0), 2.0, rate, 0.0, k * period)
+        if 20 <= k <= 28:
+            snap = ObstacleSnapshot(
+                np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0), t=snap.t, ids=np.zeros(0, int)
+            )
+        else:
+            vel = snap.velocities
+            if k == 29:  # turned 0.5 rad off the circle's heading
+                c, s = math.cos(0.5), math.sin(0.5)
+                vel = vel @ np.array([[c, s], [-s, c]])
+            snap = ObstacleSnapshot(snap.positions, vel, snap.radii, t=snap.t, ids=np.array([5]))
+        memory.observe(snap)
+    assert memory.match(snap) == [None]
+    assert np.isfinite(memory.predict(snap, 0.25, 48)).all()

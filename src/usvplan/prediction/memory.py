@@ -205,10 +205,11 @@ class TrackMemory(Predictor):
                 out.append(None)
                 continue
             # the latest pass near the present point, at its nearest sample; the lap
-            # since then recorded whole (a track unseen for a while is not replayed)
+            # since then recorded whole (a track unseen for a while is not replayed; from
+            # one sample before the search's lower end, which its finite difference reads)
             gaps = np.flatnonzero(np.diff(hits) > 1)
             run = hits[gaps[-1] + 1 :] if gaps.size else hits
-            if not np.isfinite(p[max(run[0] - 1, 0) :, i]).all():
+            if not np.isfinite(p[max(run[0] - 2, 0) :, i]).all():
                 out.append(None)
                 continue
             phase = float(t[run[np.argmin(d[run, i])]])
@@ -223,7 +224,8 @@ class TrackMemory(Predictor):
             k = min(int(np.searchsorted(t, phase, side="right")) - 1, n - 2)
             lam = (phase - t[k]) / (t[k + 1] - t[k])
             then = (1.0 - lam) * speed[k, i] + lam * speed[k + 1, i]
-            if np.hypot(*(c - p[-1, i])) >= q.match_distance or then < q.min_speed:
+            # (not `>=`: NaN, a step into a sample the track was unseen at, is no match)
+            if not (np.hypot(*(c - p[-1, i])) < q.match_distance and then >= q.min_speed):
                 out.append(None)
                 continue
             out.append((phase, float(speed[-1, i] / then)))
