@@ -119,9 +119,15 @@ def _nmea(path: Path, size: int) -> None:
         )[0]
         for k in range(200)
     ]  # fmt: skip
+    _timed_log(path, size, sentences)
+
+
+def _timed_log(path: Path, size: int, sentences: list[str]) -> None:
+    """``sentences`` over and over behind a POSIX-seconds time column (one a second)
+    until the file holds ``size`` bytes."""
     lines, total, i = [], 0, 0
     while total < size:
-        line = f"{1_700_000_000 + i}.0 {sentences[i % 200]}\n"
+        line = f"{1_700_000_000 + i}.0 {sentences[i % len(sentences)]}\n"
         lines.append(line)
         total += len(line)
         i += 1
@@ -131,7 +137,7 @@ def _nmea(path: Path, size: int) -> None:
 def _nmea_mixed(path: Path, size: int) -> None:
     """A receiver's mix: half position reports (type 1), half message types usvplan
     does not read (base stations 4, aids to navigation 21, long-range 27, binary 8),
-    with a two-part static report (type 5) every 50 lines."""
+    with a two-part static report (type 5) after every 100 lines."""
     from pyais import encode_dict
 
     def one(kind: int, k: int, **extra: object) -> list[str]:
@@ -144,13 +150,7 @@ def _nmea_mixed(path: Path, size: int) -> None:
         cycle += one(1, k, lat=54.0 + k * 1e-4, lon=10.0, speed=10.0, course=90.0)
         cycle += one((4, 21, 27, 8)[k % 4], k, **({} if k % 4 in (0, 3) else position))
     cycle += one(5, 0, shipname="TEST", to_bow=60, to_stern=20, to_port=8, to_starboard=8)
-    lines, total, i = [], 0, 0
-    while total < size:
-        line = f"{1_700_000_000 + i}.0 {cycle[i % len(cycle)]}\n"
-        lines.append(line)
-        total += len(line)
-        i += 1
-    path.write_text("".join(lines))
+    _timed_log(path, size, cycle)
 
 
 def _geojson(path: Path, size: int) -> None:

@@ -107,10 +107,11 @@ class TrackMemory(Predictor):
 
     def _columns(self, snapshot: ObstacleSnapshot, add: bool) -> np.ndarray:
         """The record's column of each row of ``snapshot`` (-1: none), new identities
-        given new columns when ``add``."""
+        given new columns when ``add`` (:meth:`observe`, which has started a new record
+        if the snapshot's discs without identities are not the record's)."""
         m = len(snapshot)
         if snapshot.ids is None:
-            same = self._column is None and self._p.shape[1] == m
+            same = add or (self._column is None and self._p.shape[1] == m)
             return np.arange(m) if same else np.full(m, -1)
         cols = self._column if self._column is not None else {}
         out = np.empty(m, dtype=np.int64)
@@ -138,11 +139,9 @@ class TrackMemory(Predictor):
             self.reset()  # time went back, or other discs: a new record
             self._fallback.observe(snapshot)
             n = 0
-        if n == 0 and not keyed:
-            self._p, self._v = np.zeros((len(self._t), m, 2)), np.zeros((len(self._t), m, 2))
         cols = self._columns(snapshot, add=True)
-        width = int(cols.max(initial=-1)) + 1 if keyed else m
-        if width > self._p.shape[1]:  # new identities: columns unseen until now
+        width = int(cols.max(initial=-1)) + 1
+        if width > self._p.shape[1]:  # new identities (or a new record): unseen until now
             more = np.full((len(self._t), width - self._p.shape[1], 2), np.nan)
             self._p = np.concatenate([self._p, more], axis=1)
             self._v = np.concatenate([self._v, more.copy()], axis=1)
@@ -180,9 +179,13 @@ class TrackMemory(Predictor):
 
     def match(self, snapshot: ObstacleSnapshot) -> list[tuple[float, float] | None]:
         """Per disc, the matched record time [s] and the speed ratio, or None."""
+        return self._match(snapshot, self._columns(snapshot, add=False))
+
+    def _match(
+        self, snapshot: ObstacleSnapshot, cols: np.ndarray
+    ) -> list[tuple[float, float] | None]:
         m, n = len(snapshot), self._n
         t, p, v = self.record()
-        cols = self._columns(snapshot, add=False)
         if n < 3 or snapshot.t != t[-1] or (snapshot.ids is None and (cols < 0).any()):
             return [None] * m
         p, v = p[:, np.maximum(cols, 0)], v[:, np.maximum(cols, 0)]  # the snapshot's discs
@@ -234,8 +237,8 @@ class TrackMemory(Predictor):
     def predict(self, snapshot: ObstacleSnapshot, dt: float, n_steps: int) -> np.ndarray:
         track = self._fallback.predict(snapshot, dt, n_steps)
         ahead = dt * np.arange(n_steps + 1)
-        hits = self.match(snapshot)
         cols = self._columns(snapshot, add=False)
+        hits = self._match(snapshot, cols)
         self._replayed = np.array([hit is not None for hit in hits], dtype=bool)
         for i, hit in enumerate(hits):
             if hit is not None:

@@ -278,12 +278,13 @@ class TimedRoute:
         track = self.predictor.predict(snap, dt, n_long)  # (n_long + 1, m, 2)
         times = dt * np.arange(n_long + 1)
         pos = np.ascontiguousarray(np.moveaxis(track, 0, 1))  # (m, n_long + 1, 2)
-        radii = np.asarray(snap.radii, dtype=float)[:, None] + self.grown(times)
+        own = np.asarray(snap.radii, dtype=float)[:, None]
+        radii = own + self.grown(times)
         bound = self.predictor.error_bound(times)  # (m, n_long + 1) or None
         vouched = np.zeros(len(snap), dtype=bool)
         if bound is not None:  # the predictor's own error where it states one
             vouched = np.isfinite(bound).all(axis=1)
-            radii = np.where(np.isfinite(bound), np.asarray(snap.radii)[:, None] + bound, radii)
+            radii = np.where(np.isfinite(bound), own + bound, radii)
         if not vouched.any():
             times, pos, radii = times[: n + 1], pos[:, : n + 1], radii[:, : n + 1]
         self.expected = Movers(times, pos, radii)

@@ -106,10 +106,8 @@ def _parse_time(column: bytes, path: object, line: int) -> float:
     return (stamp if stamp.tzinfo else stamp.replace(tzinfo=UTC)).timestamp()
 
 
-def _tag_time(message: object) -> float:
-    tb = getattr(message, "tag_block", None)
-    if tb is None:
-        return math.nan
+def _tag_time(tb: object) -> float:
+    """The receiver time of NMEA 4 tag block ``tb`` [s], NaN if it has none."""
     try:
         tb.init()
         value = tb.receiver_timestamp
@@ -124,9 +122,9 @@ def _tag_time(message: object) -> float:
     return stamp / 1000.0 if stamp > 1e11 else stamp
 
 
-def _wrapper_time(message: object) -> float:
-    wrapper = getattr(message, "wrapper_msg", None)
-    stamp = getattr(wrapper, "timestamp", None) if wrapper is not None else None
+def _wrapper_time(wrapper: object) -> float:
+    """The time of Gatehouse wrapper ``wrapper`` [s], NaN if it has none."""
+    stamp = getattr(wrapper, "timestamp", None)
     if not isinstance(stamp, datetime):
         return math.nan
     return (stamp if stamp.tzinfo else stamp.replace(tzinfo=UTC)).timestamp()
@@ -177,16 +175,19 @@ def _decoded(path: str | os.PathLike[str]) -> Iterator[tuple[int, float, object]
             continue
         t = math.nan
         if message.tag_block is not None:
-            t = _tag_time(message)
+            t = _tag_time(message.tag_block)
         if math.isnan(t) and message.wrapper_msg is not None:
-            t = _wrapper_time(message)
+            t = _wrapper_time(message.wrapper_msg)
         if math.isnan(t):
             t = state["time"]
         yield state["line"], t, decoded
 
 
+_NUMBER = (int, float)
+
+
 def _float(value: object) -> float:
-    return float(value) if type(value) is float or isinstance(value, int) else math.nan
+    return float(value) if isinstance(value, _NUMBER) else math.nan
 
 
 def read_nmea_reports(
@@ -222,15 +223,15 @@ def read_nmea_reports(
             sog, cog = _float(msg.speed), _float(msg.course)
             reports.append(
                 NmeaReport(
-                    line,
-                    t,
-                    int(kind),
-                    int(msg.mmsi or 0),
-                    lat,
-                    lon,
-                    sog if 0.0 <= sog < 102.25 else math.nan,
-                    cog if 0.0 <= cog < 360.0 else math.nan,
-                    int(msg.second or 0),  # NmeaReport's field order
+                    line=line,
+                    time=t,
+                    msg_type=int(kind),
+                    mmsi=int(msg.mmsi or 0),
+                    lat=lat,
+                    lon=lon,
+                    sog_kn=sog if 0.0 <= sog < 102.25 else math.nan,
+                    cog_deg=cog if 0.0 <= cog < 360.0 else math.nan,
+                    second=int(msg.second or 0),
                 )
             )
     except OSError as exc:
